@@ -1,0 +1,92 @@
+cmake_minimum_required(VERSION 3.25)
+project(sylva VERSION 0.1.0 LANGUAGES C)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SYLVA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SYLVA_WERROR "Treat warnings as errors" OFF)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+add_compile_options(-Wall -Wextra -Wconversion -Wshadow
+                    $<$<COMPILE_LANGUAGE:C>:-Wstrict-prototypes>)
+if(SYLVA_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(SYLVA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# POSIX for rename, fsync, pthreads, clock_gettime.
+add_compile_definitions(_POSIX_C_SOURCE=200809L)
+
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(glfw3 3.3 REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(meshoptimizer REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+pkg_check_modules(CGLM REQUIRED IMPORTED_TARGET cglm)
+pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_library(MATH_LIBRARY m REQUIRED)
+
+# A module exposes exactly one header, <module>/<module>.h. Only that copy is
+# put on the include path of the module and of whatever links it, so a module
+# that includes a header it may not use fails to compile.
+function(sylva_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;LINKS;PRIVATE_LINKS" ${ARGN})
+  add_library(${name} STATIC ${M_SOURCES})
+  set(pub ${CMAKE_BINARY_DIR}/public/${name})
+  configure_file(${CMAKE_SOURCE_DIR}/${name}/${name}.h ${pub}/${name}/${name}.h COPYONLY)
+  target_include_directories(${name} PUBLIC ${pub})
+  target_link_libraries(${name} PUBLIC ${M_LINKS} PRIVATE ${M_PRIVATE_LINKS})
+endfunction()
+
+sylva_module(core
+  SOURCES core/error.c core/log.c core/rng.c core/alloc.c core/image.c
+          core/file.c core/thread.c
+  LINKS ${MATH_LIBRARY} Threads::Threads
+  PRIVATE_LINKS PkgConfig::STB)
+
+sylva_module(terrain
+  SOURCES terrain/heightfield.c terrain/sources.c terrain/procedural.c
+          terrain/sample.c terrain/raycast.c terrain/chunks.c terrain/view.c
+  LINKS core
+  PRIVATE_LINKS embree PkgConfig::STB)
+
+add_custom_command(
+  OUTPUT ${CMAKE_BINARY_DIR}/generated/scene_default_ini.c
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/data/default.ini
+          -DOUT=${CMAKE_BINARY_DIR}/generated/scene_default_ini.c -DNAME=scene_default_ini
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/data/default.ini ${CMAKE_SOURCE_DIR}/cmake/embed.cmake)
+
+sylva_module(scene
+  SOURCES scene/scene.c ${CMAKE_BINARY_DIR}/generated/scene_default_ini.c
+  LINKS core terrain
+  PRIVATE_LINKS PkgConfig::INIH)
+
+sylva_module(render
+  SOURCES render/gl.c render/context.c render/context_glfw.c
+          render/context_egl.c render/context_osmesa.c render/shader.c
+          render/terrain_draw.c render/sky.c render/frame.c
+  LINKS core terrain
+  PRIVATE_LINKS glfw PkgConfig::EGL PkgConfig::OSMESA PkgConfig::CGLM)
+
+add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c)
+target_link_libraries(sylva PRIVATE scene render)
+target_compile_definitions(sylva PRIVATE SYLVA_VERSION="${PROJECT_VERSION}")
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

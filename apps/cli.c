@@ -1,0 +1,201 @@
+#include "cli.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+    const char *name;
+    unsigned group;
+    int takes_value;
+} _flag;
+
+static const _flag _flags[] = {
+    {"--scene", CLI_SCENE, 1},      {"--set", CLI_SCENE, 1},         {"--terrain", CLI_SCENE, 1},
+    {"--seed", CLI_SCENE, 1},       {"--backend", CLI_BACKEND, 1},   {"--width", CLI_SIZE, 1},
+    {"--height", CLI_SIZE, 1},      {"--camera", CLI_CAMERA, 1},     {"--out", CLI_OUT, 1},
+    {"--lod", CLI_LOD, 1},          {"--frames", CLI_FRAMES, 1},     {"--screenshot", CLI_SCREENSHOT, 1},
+};
+
+static sy_status _int_arg(const char *flag, const char *v, long lo, long hi, long *out, sy_error *err)
+{
+    char *end;
+    errno = 0;
+    long n = strtol(v, &end, 10);
+    if (end == v || *end || errno == ERANGE || n < lo || n > hi)
+        return sy_fail(err, SY_ERR_INPUT, "%s '%s': must be an integer %ld..%ld", flag, v, lo, hi);
+    *out = n;
+    return SY_OK;
+}
+
+static sy_status _camera_arg(const char *v, render_camera *cam, sy_error *err)
+{
+    float f[5];
+    const char *p = v;
+    for (int k = 0; k < 5; k++) {
+        char *end;
+        errno = 0;
+        f[k] = strtof(p, &end);
+        int sep_ok = k < 4 ? *end == ',' : *end == '\0';
+        if (end == p || !sep_ok || errno == ERANGE || !isfinite(f[k]) || fabsf(f[k]) > 1e7f)
+            return sy_fail(err, SY_ERR_INPUT, "--camera '%s': expected X,Y,Z,YAW,PITCH (metres and degrees)", v);
+        p = end + 1;
+    }
+    if (f[4] < -89.9f || f[4] > 89.9f)
+        return sy_fail(err, SY_ERR_INPUT, "--camera '%s': pitch %g outside -89.9..89.9 degrees", v, (double)f[4]);
+    *cam = (render_camera){{f[0], f[1], f[2]}, f[3], f[4], 0.0f};
+    return SY_OK;
+}
+
+static sy_status _png_path(const char *flag, const char *v, sy_error *err)
+{
+    char ext[8];
+    if (!v[0] || strcmp(sy_path_ext(v, ext, sizeof ext), "png") != 0)
+        return sy_fail(err, SY_ERR_INPUT, "%s '%s': must be a .png file name", flag, v);
+    return SY_OK;
+}
+
+sy_status cli_parse(int argc, char **argv, int first, const char *command, unsigned allowed,
+                    cli_options *o, sy_error *err)
+{
+    memset(o, 0, sizeof *o);
+    o->command = command;
+    o->width = 1280;
+    o->height = 720;
+    sy_status st = scene_config_create(&o->config, err);
+    if (st) return st;
+    /* A scene file is applied first wherever it stands, so every --set
+     * overrides it whatever the order on the line. */
+    for (int pass = 0; pass < 2 && st == SY_OK; pass++) {
+        for (int a = first; a < argc && st == SY_OK; a++) {
+            char name[64];
+            const char *arg = argv[a], *value = NULL, *eq = strchr(arg, '=');
+            if (strncmp(arg, "--", 2) != 0) {
+                st = sy_fail(err, SY_ERR_INPUT, "%s: unexpected argument '%s' (see sylva --help)", command, arg);
+                break;
+            }
+            size_t nlen = eq ? (size_t)(eq - arg) : strlen(arg);
+            if (nlen >= sizeof name) nlen = sizeof name - 1;
+            memcpy(name, arg, nlen);
+            name[nlen] = '\0';
+            const _flag *f = NULL;
+            for (size_t k = 0; k < sizeof _flags / sizeof _flags[0]; k++)
+                if (strcmp(_flags[k].name, name) == 0 && (_flags[k].group & allowed)) f = &_flags[k];
+            if (!f) {
+                st = sy_fail(err, SY_ERR_INPUT, "%s: unknown option '%s' (see sylva --help)", command, name);
+                break;
+            }
+            if (eq) {
+                value = eq + 1;
+            } else if (a + 1 < argc) {
+                value = argv[++a];
+            } else {
+                st = sy_fail(err, SY_ERR_INPUT, "%s: needs a value", name);
+                break;
+            }
+            int is_scene = strcmp(name, "--scene") == 0;
+            if (pass == 0) {
+                if (is_scene) st = scene_config_load_file(o->config, value, err);
+                continue;
+            }
+            if (is_scene) continue;
+            long n = 0;
+            if (strcmp(name, "--set") == 0) {
+                st = scene_config_set(o->config, value, "--set", err);
+            } else if (strcmp(name, "--terrain") == 0) {
+                char buf[4200];
+                if (strlen(value) > 4096) {
+                    st = sy_fail(err, SY_ERR_INPUT, "--terrain: path too long");
+                } else {
+                    snprintf(buf, sizeof buf, "terrain.source=%s", value);
+                    st = scene_config_set(o->config, buf, "--terrain", err);
+                }
+            } else if (strcmp(name, "--seed") == 0) {
+                char buf[128];
+                if (strlen(value) > 64) {
+                    st = sy_fail(err, SY_ERR_INPUT, "--seed '%.20s...': must be an integer", value);
+                } else {
+                    snprintf(buf, sizeof buf, "terrain.seed=%s", value);
+                    st = scene_config_set(o->config, buf, "--seed", err);
+                }
+            } else if (strcmp(name, "--backend") == 0) {
+                if (strcmp(value, "egl") == 0) o->backend = RENDER_BACKEND_EGL;
+                else if (strcmp(value, "osmesa") == 0) o->backend = RENDER_BACKEND_OSMESA;
+                else st = sy_fail(err, SY_ERR_INPUT, "--backend '%s': must be egl or osmesa", value);
+            } else if (strcmp(name, "--width") == 0) {
+                st = _int_arg(name, value, 1, 16384, &n, err);
+                o->width = (int)n;
+            } else if (strcmp(name, "--height") == 0) {
+                st = _int_arg(name, value, 1, 16384, &n, err);
+                o->height = (int)n;
+            } else if (strcmp(name, "--camera") == 0) {
+                st = _camera_arg(value, &o->camera, err);
+                o->have_camera = 1;
+            } else if (strcmp(name, "--out") == 0) {
+                st = _png_path(name, value, err);
+                o->out = value;
+            } else if (strcmp(name, "--lod") == 0) {
+                if (strcmp(value, "auto") == 0) o->full_lod = 0;
+                else if (strcmp(value, "full") == 0) o->full_lod = 1;
+                else st = sy_fail(err, SY_ERR_INPUT, "--lod '%s': must be auto or full", value);
+            } else if (strcmp(name, "--frames") == 0) {
+                st = _int_arg(name, value, 1, 100000000, &n, err);
+                o->frames = n;
+            } else if (strcmp(name, "--screenshot") == 0) {
+                st = _png_path(name, value, err);
+                o->screenshot = value;
+            }
+        }
+    }
+    if (st) cli_free(o);
+    return st;
+}
+
+void cli_free(cli_options *o)
+{
+    scene_config_destroy(o->config);
+    o->config = NULL;
+}
+
+sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_error *err)
+{
+    memset(s, 0, sizeof *s);
+    double t0 = sy_time_now();
+    sy_status st = scene_build(o->config, &s->scene, err);
+    if (st) return st;
+    const terrain_heightfield *hf = &s->scene.terrain;
+    sy_log(SY_LOG_INFO, "terrain %dx%d samples, %.0fx%.0f m, heights %.1f..%.1f m (%.2f s)", hf->width,
+           hf->height, (double)hf->size_x, (double)hf->size_z, (double)hf->h_min, (double)hf->h_max,
+           sy_time_now() - t0);
+    render_context_desc cd = {
+        .backend = window ? RENDER_BACKEND_WINDOW : o->backend,
+        .width = o->width,
+        .height = o->height,
+        .title = "sylva",
+    };
+    st = render_context_create(&cd, &s->ctx, err);
+    if (st == SY_OK) {
+        sy_log(SY_LOG_INFO, "rendering with %s (%s)", render_backend_name(render_context_backend(s->ctx)),
+               render_context_renderer(s->ctx));
+        st = render_world_create(hf, &s->scene.chunks, &s->world, err);
+    }
+    if (st) cli_session_close(s);
+    return st;
+}
+
+void cli_session_close(cli_session *s)
+{
+    render_world_destroy(s->world);
+    render_context_destroy(s->ctx);
+    scene_free(&s->scene);
+    memset(s, 0, sizeof *s);
+}
+
+render_camera cli_camera(const cli_options *o, const scene *sc)
+{
+    if (o->have_camera) return o->camera;
+    terrain_view v;
+    terrain_suggest_view(&sc->terrain, &v);
+    return (render_camera){{v.eye[0], v.eye[1], v.eye[2]}, v.yaw_deg, v.pitch_deg, 0.0f};
+}

@@ -1,0 +1,63 @@
+/* Private to apps/: the command line shared by the subcommands. */
+#ifndef SYLVA_APPS_CLI_H
+#define SYLVA_APPS_CLI_H
+
+#include "render/render.h"
+#include "scene/scene.h"
+
+enum {
+    CLI_SCENE = 1 << 0,    /* --scene --set --terrain --seed */
+    CLI_BACKEND = 1 << 1,  /* --backend */
+    CLI_SIZE = 1 << 2,     /* --width --height */
+    CLI_CAMERA = 1 << 3,   /* --camera */
+    CLI_OUT = 1 << 4,      /* --out */
+    CLI_LOD = 1 << 5,      /* --lod */
+    CLI_FRAMES = 1 << 6,   /* --frames */
+    CLI_SCREENSHOT = 1 << 7 /* --screenshot */
+};
+
+typedef struct cli_options {
+    const char *command;
+    scene_config *config;
+    render_backend backend;
+    int width, height;
+    int have_camera;
+    render_camera camera;
+    const char *out;
+    int full_lod;
+    long frames;         /* 0: unlimited */
+    const char *screenshot;
+} cli_options;
+
+/* Parses argv[first..argc) for `command`, accepting the flag groups in
+ * `allowed`. On error the message names the flag and its allowed values. */
+sy_status cli_parse(int argc, char **argv, int first, const char *command, unsigned allowed,
+                    cli_options *o, sy_error *err);
+void cli_free(cli_options *o);
+
+/* Builds the scene and, headless or windowed, a context and world for it. */
+typedef struct cli_session {
+    scene scene;
+    render_context *ctx;
+    render_world *world;
+} cli_session;
+
+sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_error *err);
+void cli_session_close(cli_session *s);
+/* The --camera view, or one chosen from the terrain. */
+render_camera cli_camera(const cli_options *o, const scene *sc);
+
+int cmd_render(int argc, char **argv, int first);
+int cmd_explore(int argc, char **argv, int first);
+
+/* Camera motion in the explorer, kept apart from the window for tests. */
+typedef struct explore_motion {
+    float speed_mps; /* base speed; Shift multiplies it by 5 */
+} explore_motion;
+
+void explore_camera_step(render_camera *cam, const render_input *in, float dt, explore_motion *m,
+                         const terrain_heightfield *hf);
+
+#define EXPLORE_EYE_HEIGHT_M 1.7f
+
+#endif

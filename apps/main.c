@@ -1,0 +1,53 @@
+/* sylva: terrain-scale vegetation. One program, git-style subcommands. */
+#include "cli.h"
+
+#include <stdio.h>
+#include <string.h>
+
+static const char *_usage =
+    "usage: sylva <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  explore   open a window and fly over the scene\n"
+    "            W/A/S/D move, E/Q up/down, Shift faster, wheel sets speed,\n"
+    "            right mouse drag looks, F2 wireframe, Esc quits\n"
+    "            [--width W --height H] [--camera X,Y,Z,YAW,PITCH]\n"
+    "            [--frames N] [--screenshot F.png]   (stop after N frames)\n"
+    "  render    draw the scene headless into a PNG\n"
+    "            [--out F.png] (default forest.png) [--width W --height H]\n"
+    "            [--camera X,Y,Z,YAW,PITCH] [--lod auto|full]\n"
+    "            [--backend egl|osmesa] (default: EGL when it works, else OSMesa)\n"
+    "\n"
+    "scene options (every command):\n"
+    "  --scene F.ini          scene file (default: the built-in data/default.ini)\n"
+    "  --set section.key=V    override one scene setting, e.g. --set terrain.seed=7\n"
+    "  --terrain PATH         same as --set terrain.source=PATH (.png .pgm .r16 .asc)\n"
+    "  --seed N               same as --set terrain.seed=N\n"
+    "\n"
+    "With no command, sylva opens the explorer when a display is present and\n"
+    "otherwise renders the default scene to forest.png.\n"
+    "Camera: metres, yaw is the compass bearing of the view (0 north, 90 east),\n"
+    "pitch in degrees, up positive. Exit status: 0 ok, 1 runtime failure,\n"
+    "2 bad usage or input.\n";
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        if (render_window_available()) return cmd_explore(argc, argv, 1);
+        char *args[] = {argv[0], "render", "--out", "forest.png", NULL};
+        return cmd_render(4, args, 2);
+    }
+    const char *cmd = argv[1];
+    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
+        fputs(_usage, stdout);
+        return 0;
+    }
+    if (strcmp(cmd, "--version") == 0) {
+        printf("sylva %s\n", SYLVA_VERSION);
+        return 0;
+    }
+    if (strcmp(cmd, "render") == 0) return cmd_render(argc, argv, 2);
+    if (strcmp(cmd, "explore") == 0) return cmd_explore(argc, argv, 2);
+    fprintf(stderr, "sylva: unknown command '%s' (commands: explore, render; see sylva --help)\n", cmd);
+    return 2;
+}

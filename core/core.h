@@ -1,0 +1,155 @@
+/* core: the ground every sylva module stands on.
+ *
+ * What it does: status codes with one-line messages, a log callback that
+ * tests can capture, a seeded PCG32 random generator whose streams can be
+ * split per tile, allocation hooks, PNG and whole-file IO with atomic writes
+ * (temporary file + rename, so a failure never leaves a partial file), a
+ * monotonic clock and a small parallel-for.
+ * What it does not: anything about terrain, plants, wind or drawing.
+ * Depends on: libc, pthreads, stb_image / stb_image_write.
+ */
+#ifndef SYLVA_CORE_H
+#define SYLVA_CORE_H
+
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+/* ---- status and errors ------------------------------------------------ */
+
+/* The numeric values are the program's exit statuses. */
+typedef enum sy_status {
+    SY_OK = 0,
+    SY_ERR_RUNTIME = 1, /* the machine failed us: GL, memory, a disk write */
+    SY_ERR_INPUT = 2    /* the user's input is wrong: a file, flag or value */
+} sy_status;
+
+typedef struct sy_error {
+    sy_status status;
+    char msg[512]; /* one line, no trailing newline; names what and where */
+} sy_error;
+
+/* Records a failure in err (which may be NULL) and returns st. The first
+ * failure wins: a later call does not overwrite an earlier message. */
+sy_status sy_fail(sy_error *err, sy_status st, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+sy_status sy_failv(sy_error *err, sy_status st, const char *fmt, va_list ap);
+void sy_error_clear(sy_error *err);
+
+/* ---- logging ----------------------------------------------------------- */
+
+typedef enum sy_log_level {
+    SY_LOG_DEBUG = 0,
+    SY_LOG_INFO = 1,
+    SY_LOG_WARN = 2,
+    SY_LOG_ERROR = 3
+} sy_log_level;
+
+typedef void (*sy_log_fn)(sy_log_level level, const char *msg, void *user);
+
+/* fn == NULL restores the default sink (stderr, "sylva: " prefix). */
+void sy_log_set_callback(sy_log_fn fn, void *user);
+/* Messages below this level are dropped; default SY_LOG_INFO. */
+void sy_log_set_level(sy_log_level min_level);
+void sy_log(sy_log_level level, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+
+/* ---- random numbers (PCG32) --------------------------------------------- */
+
+typedef struct sy_rng {
+    uint64_t state;
+    uint64_t inc;
+} sy_rng;
+
+/* Different streams of one seed are independent sequences: split work per
+ * tile by passing the tile index as the stream, and the result is the same
+ * whatever the thread count or tile order. */
+void sy_rng_init(sy_rng *rng, uint64_t seed, uint64_t stream);
+uint32_t sy_rng_u32(sy_rng *rng);
+/* Uniform in [0, 1). */
+float sy_rng_float(sy_rng *rng);
+double sy_rng_double(sy_rng *rng);
+/* Uniform in [lo, hi). */
+float sy_rng_range(sy_rng *rng, float lo, float hi);
+/* Uniform integer in [0, n), unbiased; n > 0. */
+uint32_t sy_rng_below(sy_rng *rng, uint32_t n);
+/* A well-mixed 64-bit hash (splitmix64 finaliser), for deriving seeds. */
+uint64_t sy_hash64(uint64_t x);
+
+/* ---- allocation hooks --------------------------------------------------- */
+
+typedef struct sy_allocator {
+    void *(*alloc)(size_t size, void *user);
+    void *(*realloc)(void *ptr, size_t size, void *user);
+    void (*free)(void *ptr, void *user);
+    void *user;
+} sy_allocator;
+
+/* NULL restores libc. Set it before creating any object. */
+void sy_set_allocator(const sy_allocator *a);
+void *sy_malloc(size_t size);
+/* Zeroed; NULL when n * size overflows. */
+void *sy_calloc(size_t n, size_t size);
+void *sy_realloc(void *ptr, size_t size);
+void sy_free(void *ptr);
+/* n * size without overflow: returns 0 and leaves *out alone on overflow. */
+int sy_size_mul(size_t n, size_t size, size_t *out);
+char *sy_strdup(const char *s);
+
+/* ---- images ------------------------------------------------------------- */
+
+typedef struct sy_image {
+    int width;
+    int height;
+    int channels; /* 1 grey, 2 grey+alpha, 3 RGB, 4 RGBA */
+    int bits;     /* 8 or 16 bits per channel */
+    void *pixels; /* rows top to bottom, no padding; sy_free'd */
+} sy_image;
+
+/* Loads PNG (and whatever else stb_image reads). want_channels 0 keeps the
+ * file's; 16-bit files stay 16-bit, 8-bit files stay 8-bit. */
+sy_status sy_image_load(const char *path, int want_channels, sy_image *out, sy_error *err);
+sy_status sy_image_load_memory(const void *data, size_t size, const char *name,
+                               int want_channels, sy_image *out, sy_error *err);
+/* Writes a PNG atomically: 8-bit with 1-4 channels, 16-bit grey. */
+sy_status sy_image_write_png(const char *path, const sy_image *img, sy_error *err);
+sy_status sy_image_alloc(sy_image *img, int width, int height, int channels, int bits,
+                         sy_error *err);
+void sy_image_free(sy_image *img);
+
+/* ---- files -------------------------------------------------------------- */
+
+/* Reads a whole file; *data is sy_free'd and NUL-terminated past *size. */
+sy_status sy_file_read(const char *path, void **data, size_t *size, sy_error *err);
+sy_status sy_file_write_atomic(const char *path, const void *data, size_t size, sy_error *err);
+
+/* A file written under a temporary name beside its target and renamed into
+ * place by commit; abort (or a failed commit) removes the temporary. */
+typedef struct sy_atomic_file {
+    FILE *fp;
+    char *path;
+    char *tmp_path;
+} sy_atomic_file;
+
+sy_status sy_atomic_open(sy_atomic_file *af, const char *path, sy_error *err);
+sy_status sy_atomic_commit(sy_atomic_file *af, sy_error *err);
+void sy_atomic_abort(sy_atomic_file *af);
+
+/* Last path component's extension, lower-cased into buf ("" when none). */
+const char *sy_path_ext(const char *path, char *buf, size_t bufsize);
+/* Directory part of path joined with rel (rel returned as is when absolute). */
+char *sy_path_join_dir(const char *path_in_dir, const char *rel);
+
+/* ---- time and threads ---------------------------------------------------- */
+
+double sy_time_now(void); /* monotonic seconds */
+int sy_cpu_count(void);
+
+/* Calls fn on disjoint index ranges covering [0, n) on up to `threads`
+ * threads (0 = all cores). Ranges are handed out in order of request, so fn
+ * must make its result depend on the indices only, never on the thread. */
+typedef void (*sy_range_fn)(size_t begin, size_t end, int thread, void *user);
+void sy_parallel_for(size_t n, size_t grain, int threads, sy_range_fn fn, void *user);
+
+#endif

@@ -1,0 +1,148 @@
+#include "core/core.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+sy_status sy_file_read(const char *path, void **data, size_t *size, sy_error *err)
+{
+    *data = NULL;
+    *size = 0;
+    FILE *fp = fopen(path, "rb");
+    if (!fp) return sy_fail(err, SY_ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
+    struct stat st;
+    if (fstat(fileno(fp), &st) != 0 || !S_ISREG(st.st_mode)) {
+        fclose(fp);
+        return sy_fail(err, SY_ERR_INPUT, "%s: not a regular file", path);
+    }
+    size_t n = (size_t)st.st_size;
+    char *buf = sy_malloc(n + 1);
+    if (!buf) {
+        fclose(fp);
+        return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory reading %zu bytes", path, n);
+    }
+    size_t got = fread(buf, 1, n, fp);
+    int bad = ferror(fp);
+    fclose(fp);
+    if (bad || got != n) {
+        sy_free(buf);
+        return sy_fail(err, SY_ERR_INPUT, "%s: read error", path);
+    }
+    buf[n] = '\0';
+    *data = buf;
+    *size = n;
+    return SY_OK;
+}
+
+sy_status sy_atomic_open(sy_atomic_file *af, const char *path, sy_error *err)
+{
+    af->fp = NULL;
+    af->tmp_path = NULL;
+    af->path = sy_strdup(path);
+    size_t n = strlen(path) + 16;
+    af->tmp_path = sy_malloc(n);
+    if (!af->path || !af->tmp_path) {
+        sy_atomic_abort(af);
+        return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path);
+    }
+    snprintf(af->tmp_path, n, "%s.tmp.XXXXXX", path);
+    int fd = mkstemp(af->tmp_path);
+    if (fd < 0) {
+        int e = errno;
+        sy_free(af->tmp_path);
+        af->tmp_path = NULL;
+        sy_atomic_abort(af);
+        return sy_fail(err, SY_ERR_INPUT, "%s: cannot create: %s", path, strerror(e));
+    }
+    /* mkstemp makes the file 0600; give it the usual permissions. */
+    mode_t mask = umask(0);
+    umask(mask);
+    fchmod(fd, 0666 & ~mask);
+    af->fp = fdopen(fd, "wb");
+    if (!af->fp) {
+        close(fd);
+        sy_atomic_abort(af);
+        return sy_fail(err, SY_ERR_RUNTIME, "%s: cannot open for writing", path);
+    }
+    return SY_OK;
+}
+
+void sy_atomic_abort(sy_atomic_file *af)
+{
+    if (af->fp) fclose(af->fp);
+    if (af->tmp_path) remove(af->tmp_path);
+    sy_free(af->tmp_path);
+    sy_free(af->path);
+    af->fp = NULL;
+    af->tmp_path = NULL;
+    af->path = NULL;
+}
+
+sy_status sy_atomic_commit(sy_atomic_file *af, sy_error *err)
+{
+    int bad = ferror(af->fp) != 0;
+    bad |= fflush(af->fp) != 0;
+    bad |= fsync(fileno(af->fp)) != 0 && errno != EINVAL;
+    bad |= fclose(af->fp) != 0;
+    af->fp = NULL;
+    if (bad) {
+        int e = errno;
+        sy_fail(err, SY_ERR_RUNTIME, "%s: write failed: %s", af->path, strerror(e));
+        sy_atomic_abort(af);
+        return SY_ERR_RUNTIME;
+    }
+    if (rename(af->tmp_path, af->path) != 0) {
+        int e = errno;
+        sy_fail(err, SY_ERR_RUNTIME, "%s: cannot rename into place: %s", af->path, strerror(e));
+        sy_atomic_abort(af);
+        return SY_ERR_RUNTIME;
+    }
+    sy_free(af->tmp_path);
+    sy_free(af->path);
+    af->tmp_path = NULL;
+    af->path = NULL;
+    return SY_OK;
+}
+
+sy_status sy_file_write_atomic(const char *path, const void *data, size_t size, sy_error *err)
+{
+    sy_atomic_file af;
+    sy_status st = sy_atomic_open(&af, path, err);
+    if (st) return st;
+    if (size && fwrite(data, 1, size, af.fp) != size) {
+        sy_fail(err, SY_ERR_RUNTIME, "%s: write failed", path);
+        sy_atomic_abort(&af);
+        return SY_ERR_RUNTIME;
+    }
+    return sy_atomic_commit(&af, err);
+}
+
+const char *sy_path_ext(const char *path, char *buf, size_t bufsize)
+{
+    const char *slash = strrchr(path, '/');
+    const char *base = slash ? slash + 1 : path;
+    const char *dot = strrchr(base, '.');
+    size_t i = 0;
+    if (dot && dot != base) {
+        for (const char *c = dot + 1; *c && i + 1 < bufsize; c++)
+            buf[i++] = (char)tolower((unsigned char)*c);
+    }
+    if (bufsize) buf[i] = '\0';
+    return buf;
+}
+
+char *sy_path_join_dir(const char *path_in_dir, const char *rel)
+{
+    const char *slash = strrchr(path_in_dir, '/');
+    if (rel[0] == '/' || !slash) return sy_strdup(rel);
+    size_t dir = (size_t)(slash - path_in_dir) + 1;
+    size_t n = dir + strlen(rel) + 1;
+    char *out = sy_malloc(n);
+    if (!out) return NULL;
+    memcpy(out, path_in_dir, dir);
+    memcpy(out + dir, rel, strlen(rel) + 1);
+    return out;
+}

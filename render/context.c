@@ -1,0 +1,207 @@
+#include "context_internal.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+const char *render_backend_name(render_backend b)
+{
+    switch (b) {
+    case RENDER_BACKEND_EGL: return "egl";
+    case RENDER_BACKEND_OSMESA: return "osmesa";
+    case RENDER_BACKEND_WINDOW: return "window";
+    default: return "auto";
+    }
+}
+
+static void _destroy_backend(render_context *ctx)
+{
+    if (ctx->backend == RENDER_BACKEND_EGL) _render_egl_destroy(ctx);
+    else if (ctx->backend == RENDER_BACKEND_OSMESA) _render_osmesa_destroy(ctx);
+    else if (ctx->backend == RENDER_BACKEND_WINDOW) _render_glfw_destroy(ctx);
+}
+
+static void _release(render_context *ctx);
+
+static sy_status _make_offscreen(render_context *ctx, sy_error *err)
+{
+    GLint max_samples = 1;
+    rgl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    int samples = ctx->samples > max_samples ? max_samples : ctx->samples;
+    ctx->samples = samples < 1 ? 1 : samples;
+    rgl.GenFramebuffers(1, &ctx->fbo);
+    rgl.BindFramebuffer(GL_FRAMEBUFFER, ctx->fbo);
+    rgl.GenRenderbuffers(1, &ctx->color_rb);
+    rgl.BindRenderbuffer(GL_RENDERBUFFER, ctx->color_rb);
+    rgl.RenderbufferStorageMultisample(GL_RENDERBUFFER, ctx->samples > 1 ? ctx->samples : 0, GL_RGBA8,
+                                       ctx->width, ctx->height);
+    rgl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ctx->color_rb);
+    rgl.GenRenderbuffers(1, &ctx->depth_rb);
+    rgl.BindRenderbuffer(GL_RENDERBUFFER, ctx->depth_rb);
+    rgl.RenderbufferStorageMultisample(GL_RENDERBUFFER, ctx->samples > 1 ? ctx->samples : 0,
+                                       GL_DEPTH_COMPONENT24, ctx->width, ctx->height);
+    rgl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, ctx->depth_rb);
+    GLenum status = rgl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE)
+        return sy_fail(err, SY_ERR_RUNTIME, "offscreen framebuffer %dx%d incomplete (0x%x)", ctx->width,
+                       ctx->height, status);
+    if (ctx->samples > 1) {
+        rgl.GenFramebuffers(1, &ctx->resolve_fbo);
+        rgl.BindFramebuffer(GL_FRAMEBUFFER, ctx->resolve_fbo);
+        rgl.GenRenderbuffers(1, &ctx->resolve_rb);
+        rgl.BindRenderbuffer(GL_RENDERBUFFER, ctx->resolve_rb);
+        rgl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, ctx->width, ctx->height);
+        rgl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ctx->resolve_rb);
+        status = rgl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+        if (status != GL_FRAMEBUFFER_COMPLETE)
+            return sy_fail(err, SY_ERR_RUNTIME, "resolve framebuffer incomplete (0x%x)", status);
+    }
+    rgl.BindFramebuffer(GL_FRAMEBUFFER, ctx->fbo);
+    return SY_OK;
+}
+
+static sy_status _create_one(render_context *ctx, render_backend b, const render_context_desc *desc,
+                             sy_error *err)
+{
+    ctx->backend = b;
+    sy_status st;
+    render_gl_proc (*proc)(const char *);
+    if (b == RENDER_BACKEND_EGL) {
+        st = _render_egl_create(ctx, err);
+        proc = _render_egl_proc;
+    } else if (b == RENDER_BACKEND_OSMESA) {
+        st = _render_osmesa_create(ctx, err);
+        proc = _render_osmesa_proc;
+    } else {
+        st = _render_glfw_create(ctx, desc, err);
+        proc = _render_glfw_proc;
+    }
+    if (st) {
+        ctx->backend = RENDER_BACKEND_AUTO;
+        return st;
+    }
+    if (!render_gl_load(proc)) {
+        _destroy_backend(ctx);
+        ctx->backend = RENDER_BACKEND_AUTO;
+        return sy_fail(err, SY_ERR_RUNTIME, "%s: OpenGL 3.3 core functions missing", render_backend_name(b));
+    }
+    const char *r = (const char *)rgl.GetString(GL_RENDERER);
+    snprintf(ctx->renderer, sizeof ctx->renderer, "%s", r ? r : "unknown");
+    if (b != RENDER_BACKEND_WINDOW) {
+        st = _make_offscreen(ctx, err);
+        if (st) return st;
+    }
+    return SY_OK;
+}
+
+sy_status render_context_create(const render_context_desc *desc, render_context **out, sy_error *err)
+{
+    *out = NULL;
+    render_context_desc d = desc ? *desc : (render_context_desc){0};
+    if (!d.width) d.width = 1280;
+    if (!d.height) d.height = 720;
+    if (!d.samples) d.samples = 4;
+    if (d.width < 1 || d.height < 1 || d.width > 16384 || d.height > 16384)
+        return sy_fail(err, SY_ERR_INPUT, "image size %dx%d: each side must be 1..16384", d.width, d.height);
+    render_context *ctx = sy_calloc(1, sizeof *ctx);
+    if (!ctx) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    ctx->width = d.width;
+    ctx->height = d.height;
+    ctx->samples = d.samples;
+    sy_status st;
+    if (d.backend == RENDER_BACKEND_AUTO) {
+        sy_error egl_err = {0};
+        st = _create_one(ctx, RENDER_BACKEND_EGL, &d, &egl_err);
+        if (st) {
+            _release(ctx);
+            sy_log(SY_LOG_INFO, "EGL unavailable (%s); trying OSMesa", egl_err.msg);
+            st = _create_one(ctx, RENDER_BACKEND_OSMESA, &d, err);
+        }
+    } else {
+        st = _create_one(ctx, d.backend, &d, err);
+    }
+    if (st) {
+        render_context_destroy(ctx);
+        return st;
+    }
+    *out = ctx;
+    return SY_OK;
+}
+
+/* Frees the framebuffers (while the context is current) and the backend. */
+static void _release(render_context *ctx)
+{
+    if (ctx->backend != RENDER_BACKEND_AUTO && rgl.DeleteFramebuffers) {
+        GLuint fbos[2] = {ctx->fbo, ctx->resolve_fbo};
+        GLuint rbs[3] = {ctx->color_rb, ctx->depth_rb, ctx->resolve_rb};
+        if (ctx->fbo) rgl.DeleteFramebuffers(2, fbos);
+        if (ctx->color_rb) rgl.DeleteRenderbuffers(3, rbs);
+    }
+    ctx->fbo = ctx->resolve_fbo = ctx->color_rb = ctx->depth_rb = ctx->resolve_rb = 0;
+    _destroy_backend(ctx);
+    ctx->backend = RENDER_BACKEND_AUTO;
+}
+
+void render_context_destroy(render_context *ctx)
+{
+    if (!ctx) return;
+    _release(ctx);
+    sy_free(ctx);
+}
+
+render_backend render_context_backend(const render_context *ctx) { return ctx->backend; }
+const char *render_context_renderer(const render_context *ctx) { return ctx->renderer; }
+
+void render_context_size(const render_context *ctx, int *width, int *height)
+{
+    if (ctx->backend == RENDER_BACKEND_WINDOW) {
+        _render_glfw_size(ctx, width, height);
+        return;
+    }
+    *width = ctx->width;
+    *height = ctx->height;
+}
+
+void render_context_begin_frame(render_context *ctx)
+{
+    rgl.BindFramebuffer(GL_FRAMEBUFFER, ctx->fbo);
+}
+
+sy_status render_context_read(render_context *ctx, sy_image *out, sy_error *err)
+{
+    int w, h;
+    render_context_size(ctx, &w, &h);
+    sy_status st = sy_image_alloc(out, w, h, 4, 8, err);
+    if (st) return st;
+    if (ctx->backend == RENDER_BACKEND_WINDOW) {
+        rgl.BindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+        rgl.ReadBuffer(GL_BACK);
+    } else if (ctx->resolve_fbo) {
+        rgl.BindFramebuffer(GL_READ_FRAMEBUFFER, ctx->fbo);
+        rgl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, ctx->resolve_fbo);
+        rgl.BlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        rgl.BindFramebuffer(GL_READ_FRAMEBUFFER, ctx->resolve_fbo);
+    } else {
+        rgl.BindFramebuffer(GL_READ_FRAMEBUFFER, ctx->fbo);
+    }
+    rgl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    rgl.ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, out->pixels);
+    rgl.BindFramebuffer(GL_FRAMEBUFFER, ctx->fbo);
+    GLenum e = rgl.GetError();
+    if (e != GL_NO_ERROR) {
+        sy_image_free(out);
+        return sy_fail(err, SY_ERR_RUNTIME, "reading the frame failed (GL error 0x%x)", e);
+    }
+    /* GL rows run bottom-up; images run top-down. */
+    size_t row = (size_t)w * 4;
+    unsigned char *p = out->pixels, tmp[4 * 4096];
+    for (int y = 0; y < h / 2; y++) {
+        unsigned char *a = p + row * (size_t)y, *b = p + row * (size_t)(h - 1 - y);
+        for (size_t off = 0; off < row; off += sizeof tmp) {
+            size_t n = row - off < sizeof tmp ? row - off : sizeof tmp;
+            memcpy(tmp, a + off, n);
+            memcpy(a + off, b + off, n);
+            memcpy(b + off, tmp, n);
+        }
+    }
+    return SY_OK;
+}

@@ -1,0 +1,153 @@
+/* The interactive window: every GLFW call of sylva lives in this file. */
+#include "context_internal.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+typedef struct {
+    GLFWwindow *win;
+    int wireframe_presses;
+    double scroll;
+    double last_x, last_y;
+    int have_last;
+} _glfw;
+
+static char _glfw_error[256];
+
+static void _on_error(int code, const char *msg)
+{
+    snprintf(_glfw_error, sizeof _glfw_error, "%s (GLFW error 0x%x)", msg, code);
+}
+
+static void _on_key(GLFWwindow *win, int key, int scancode, int action, int mods)
+{
+    (void)scancode;
+    (void)mods;
+    _glfw *g = glfwGetWindowUserPointer(win);
+    if (action != GLFW_PRESS) return;
+    if (key == GLFW_KEY_F2) g->wireframe_presses++;
+    if (key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(win, GLFW_TRUE);
+}
+
+static void _on_scroll(GLFWwindow *win, double dx, double dy)
+{
+    (void)dx;
+    _glfw *g = glfwGetWindowUserPointer(win);
+    g->scroll += dy;
+}
+
+int render_window_available(void)
+{
+    const char *x = getenv("DISPLAY"), *wl = getenv("WAYLAND_DISPLAY");
+    if ((!x || !x[0]) && (!wl || !wl[0])) return 0;
+    glfwSetErrorCallback(_on_error);
+    if (!glfwInit()) return 0;
+    glfwTerminate();
+    return 1;
+}
+
+sy_status _render_glfw_create(render_context *ctx, const render_context_desc *desc, sy_error *err)
+{
+    _glfw_error[0] = '\0';
+    glfwSetErrorCallback(_on_error);
+    if (!glfwInit()) return sy_fail(err, SY_ERR_RUNTIME, "window: %s", _glfw_error);
+    glfwDefaultWindowHints();
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    glfwWindowHint(GLFW_SAMPLES, ctx->samples > 1 ? ctx->samples : 0);
+    glfwWindowHint(GLFW_VISIBLE, desc->hidden ? GLFW_FALSE : GLFW_TRUE);
+    GLFWwindow *win = glfwCreateWindow(ctx->width, ctx->height, desc->title ? desc->title : "sylva",
+                                       NULL, NULL);
+    if (!win) {
+        glfwTerminate();
+        return sy_fail(err, SY_ERR_RUNTIME, "window: cannot open a %dx%d OpenGL 3.3 window: %s",
+                       ctx->width, ctx->height, _glfw_error);
+    }
+    _glfw *g = sy_calloc(1, sizeof *g);
+    if (!g) {
+        glfwDestroyWindow(win);
+        glfwTerminate();
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    }
+    g->win = win;
+    glfwSetWindowUserPointer(win, g);
+    glfwSetKeyCallback(win, _on_key);
+    glfwSetScrollCallback(win, _on_scroll);
+    glfwMakeContextCurrent(win);
+    glfwSwapInterval(1);
+    ctx->impl = g;
+    return SY_OK;
+}
+
+void _render_glfw_destroy(render_context *ctx)
+{
+    _glfw *g = ctx->impl;
+    if (!g) return;
+    glfwDestroyWindow(g->win);
+    glfwTerminate();
+    sy_free(g);
+    ctx->impl = NULL;
+}
+
+render_gl_proc _render_glfw_proc(const char *name) { return (render_gl_proc)glfwGetProcAddress(name); }
+
+void _render_glfw_size(const render_context *ctx, int *w, int *h)
+{
+    const _glfw *g = ctx->impl;
+    glfwGetFramebufferSize(g->win, w, h);
+}
+
+void render_window_poll(render_context *ctx, render_input *out)
+{
+    memset(out, 0, sizeof *out);
+    _glfw *g = ctx->impl;
+    if (ctx->backend != RENDER_BACKEND_WINDOW || !g) {
+        out->quit = 1;
+        return;
+    }
+    glfwPollEvents();
+    GLFWwindow *w = g->win;
+    out->forward = glfwGetKey(w, GLFW_KEY_W) == GLFW_PRESS;
+    out->back = glfwGetKey(w, GLFW_KEY_S) == GLFW_PRESS;
+    out->left = glfwGetKey(w, GLFW_KEY_A) == GLFW_PRESS;
+    out->right = glfwGetKey(w, GLFW_KEY_D) == GLFW_PRESS;
+    out->up = glfwGetKey(w, GLFW_KEY_E) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_SPACE) == GLFW_PRESS;
+    out->down = glfwGetKey(w, GLFW_KEY_Q) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_C) == GLFW_PRESS;
+    out->fast = glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ||
+                glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
+    out->quit = glfwWindowShouldClose(w);
+    out->toggle_wireframe = g->wireframe_presses;
+    g->wireframe_presses = 0;
+    out->scroll = g->scroll;
+    g->scroll = 0;
+    out->looking = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
+    /* While the right button is held the cursor is captured, so a drag
+     * never runs into the screen edge. */
+    glfwSetInputMode(w, GLFW_CURSOR, out->looking ? GLFW_CURSOR_DISABLED : GLFW_CURSOR_NORMAL);
+    double x, y;
+    glfwGetCursorPos(w, &x, &y);
+    if (out->looking && g->have_last) {
+        out->look_dx = x - g->last_x;
+        out->look_dy = y - g->last_y;
+    }
+    g->last_x = x;
+    g->last_y = y;
+    g->have_last = out->looking;
+}
+
+void render_window_swap(render_context *ctx)
+{
+    _glfw *g = ctx->impl;
+    if (g) glfwSwapBuffers(g->win);
+}
+
+void render_window_set_title(render_context *ctx, const char *title)
+{
+    _glfw *g = ctx->impl;
+    if (g) glfwSetWindowTitle(g->win, title);
+}

@@ -1,0 +1,102 @@
+#include "world_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+#include <cglm/cglm.h>
+
+struct render_world {
+    const terrain_heightfield *hf;
+    render_sky sky;
+    render_terrain *terrain;
+};
+
+sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunks *chunks,
+                              render_world **out, sy_error *err)
+{
+    *out = NULL;
+    render_world *w = sy_calloc(1, sizeof *w);
+    if (!w) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    w->hf = hf;
+    sy_status st = render_sky_create(&w->sky, err);
+    if (st == SY_OK) st = render_terrain_create(hf, chunks, &w->terrain, err);
+    if (st) {
+        render_world_destroy(w);
+        return st;
+    }
+    *out = w;
+    return SY_OK;
+}
+
+void render_world_destroy(render_world *w)
+{
+    if (!w) return;
+    render_sky_destroy(&w->sky);
+    render_terrain_destroy(w->terrain);
+    sy_free(w);
+}
+
+static void _direction(float yaw_deg, float pitch_deg, vec3 out)
+{
+    float yaw = glm_rad(yaw_deg), pitch = glm_rad(pitch_deg);
+    out[0] = sinf(yaw) * cosf(pitch);
+    out[1] = sinf(pitch);
+    out[2] = -cosf(yaw) * cosf(pitch);
+}
+
+static void _frame_state(const render_world *w, const render_camera *cam, const render_frame_desc *frame,
+                         float fov_y, render_frame_state *fs)
+{
+    const terrain_heightfield *hf = w->hf;
+    memset(fs, 0, sizeof *fs);
+    vec3 eye = {cam->eye[0], cam->eye[1], cam->eye[2]}, fwd, target, up = {0, 1, 0};
+    _direction(cam->yaw_deg, cam->pitch_deg, fwd);
+    glm_vec3_add(eye, fwd, target);
+    if (fabsf(fwd[1]) > 0.999f) up[0] = 0, up[1] = 0, up[2] = fwd[1] > 0 ? 1.0f : -1.0f;
+    mat4 view, proj, vp, inv;
+    glm_lookat(eye, target, up, view);
+    float extent = fmaxf(hf->size_x, hf->size_z);
+    float above = cam->eye[1] - terrain_height(hf, cam->eye[0], cam->eye[2]);
+    float near_m = glm_clamp(0.25f * above, 0.2f, 50.0f);
+    float far_m = fmaxf(3.0f * extent, 4.0f * (hf->h_max - hf->h_min));
+    glm_perspective(fov_y, (float)frame->width / (float)frame->height, near_m, far_m, proj);
+    glm_mat4_mul(proj, view, vp);
+    glm_mat4_inv(vp, inv);
+    memcpy(fs->view_proj, vp, sizeof fs->view_proj);
+    memcpy(fs->inv_view_proj, inv, sizeof fs->inv_view_proj);
+    vec4 planes[6];
+    glm_frustum_planes(vp, planes);
+    memcpy(fs->planes, planes, sizeof fs->planes);
+    memcpy(fs->eye, cam->eye, sizeof fs->eye);
+
+    float az = frame->sun_azimuth_deg, el = frame->sun_elevation_deg;
+    if (az == 0.0f && el == 0.0f) az = 205.0f, el = 34.0f;
+    vec3 sun;
+    _direction(az, el, sun);
+    memcpy(fs->sun_dir, sun, sizeof fs->sun_dir);
+    const float sun_color[3] = {1.00f, 0.90f, 0.76f};
+    const float zenith[3] = {0.11f, 0.25f, 0.58f};
+    const float horizon[3] = {0.56f, 0.66f, 0.78f};
+    memcpy(fs->sun_color, sun_color, sizeof sun_color);
+    memcpy(fs->sky_zenith, zenith, sizeof zenith);
+    memcpy(fs->sky_horizon, horizon, sizeof horizon);
+    /* Haze that swallows about two thirds of the light over the terrain's
+     * extent: far ridges fade, near ground keeps its colour. */
+    fs->fog_density = 1.0f / (0.9f * extent);
+}
+
+void render_world_draw(render_world *w, const render_camera *cam, const render_frame_desc *frame,
+                       render_stats *stats)
+{
+    float fov_y = glm_rad(cam->fov_y_deg > 0 ? cam->fov_y_deg : 50.0f);
+    render_frame_state fs;
+    _frame_state(w, cam, frame, fov_y, &fs);
+    rgl.Viewport(0, 0, frame->width, frame->height);
+    rgl.ClearColor(0, 0, 0, 1);
+    rgl.ClearDepth(1.0);
+    rgl.Enable(GL_DEPTH_TEST);
+    rgl.DepthFunc(GL_LESS);
+    rgl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    render_sky_draw(&w->sky, &fs);
+    render_terrain_draw(w->terrain, &fs, frame, fov_y, stats);
+}

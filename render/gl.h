@@ -1,0 +1,114 @@
+/* Private to render/: the one GL function table, filled by render_gl_load
+ * from the current context's GetProcAddress. Call GL as rgl.Clear(...). */
+#ifndef SYLVA_RENDER_GL_H
+#define SYLVA_RENDER_GL_H
+
+#include <GL/glcorearb.h>
+
+#define RENDER_GL_FUNCS(X)                                                            \
+    X(PFNGLGETERRORPROC, GetError)                                                    \
+    X(PFNGLGETSTRINGPROC, GetString)                                                  \
+    X(PFNGLGETINTEGERVPROC, GetIntegerv)                                              \
+    X(PFNGLCLEARPROC, Clear)                                                          \
+    X(PFNGLCLEARCOLORPROC, ClearColor)                                                \
+    X(PFNGLCLEARDEPTHPROC, ClearDepth)                                                \
+    X(PFNGLVIEWPORTPROC, Viewport)                                                    \
+    X(PFNGLENABLEPROC, Enable)                                                        \
+    X(PFNGLDISABLEPROC, Disable)                                                      \
+    X(PFNGLDEPTHFUNCPROC, DepthFunc)                                                  \
+    X(PFNGLDEPTHMASKPROC, DepthMask)                                                  \
+    X(PFNGLCOLORMASKPROC, ColorMask)                                                  \
+    X(PFNGLCULLFACEPROC, CullFace)                                                    \
+    X(PFNGLFRONTFACEPROC, FrontFace)                                                  \
+    X(PFNGLPOLYGONMODEPROC, PolygonMode)                                              \
+    X(PFNGLPOLYGONOFFSETPROC, PolygonOffset)                                          \
+    X(PFNGLBLENDFUNCPROC, BlendFunc)                                                  \
+    X(PFNGLFINISHPROC, Finish)                                                        \
+    X(PFNGLPIXELSTOREIPROC, PixelStorei)                                              \
+    X(PFNGLREADPIXELSPROC, ReadPixels)                                                \
+    X(PFNGLREADBUFFERPROC, ReadBuffer)                                                \
+    X(PFNGLDRAWBUFFERPROC, DrawBuffer)                                                \
+    X(PFNGLGENTEXTURESPROC, GenTextures)                                              \
+    X(PFNGLDELETETEXTURESPROC, DeleteTextures)                                        \
+    X(PFNGLBINDTEXTUREPROC, BindTexture)                                              \
+    X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                                          \
+    X(PFNGLTEXIMAGE2DPROC, TexImage2D)                                                \
+    X(PFNGLTEXSUBIMAGE2DPROC, TexSubImage2D)                                          \
+    X(PFNGLTEXIMAGE3DPROC, TexImage3D)                                                \
+    X(PFNGLTEXSUBIMAGE3DPROC, TexSubImage3D)                                          \
+    X(PFNGLTEXPARAMETERIPROC, TexParameteri)                                          \
+    X(PFNGLTEXPARAMETERFPROC, TexParameterf)                                          \
+    X(PFNGLGENERATEMIPMAPPROC, GenerateMipmap)                                        \
+    X(PFNGLGENBUFFERSPROC, GenBuffers)                                                \
+    X(PFNGLDELETEBUFFERSPROC, DeleteBuffers)                                          \
+    X(PFNGLBINDBUFFERPROC, BindBuffer)                                                \
+    X(PFNGLBUFFERDATAPROC, BufferData)                                                \
+    X(PFNGLBUFFERSUBDATAPROC, BufferSubData)                                          \
+    X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays)                                      \
+    X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays)                                \
+    X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray)                                      \
+    X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray)                      \
+    X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)                              \
+    X(PFNGLVERTEXATTRIBIPOINTERPROC, VertexAttribIPointer)                            \
+    X(PFNGLVERTEXATTRIBDIVISORPROC, VertexAttribDivisor)                              \
+    X(PFNGLCREATESHADERPROC, CreateShader)                                            \
+    X(PFNGLSHADERSOURCEPROC, ShaderSource)                                            \
+    X(PFNGLCOMPILESHADERPROC, CompileShader)                                          \
+    X(PFNGLGETSHADERIVPROC, GetShaderiv)                                              \
+    X(PFNGLGETSHADERINFOLOGPROC, GetShaderInfoLog)                                    \
+    X(PFNGLDELETESHADERPROC, DeleteShader)                                            \
+    X(PFNGLCREATEPROGRAMPROC, CreateProgram)                                          \
+    X(PFNGLATTACHSHADERPROC, AttachShader)                                            \
+    X(PFNGLBINDATTRIBLOCATIONPROC, BindAttribLocation)                                \
+    X(PFNGLLINKPROGRAMPROC, LinkProgram)                                              \
+    X(PFNGLGETPROGRAMIVPROC, GetProgramiv)                                            \
+    X(PFNGLGETPROGRAMINFOLOGPROC, GetProgramInfoLog)                                  \
+    X(PFNGLDELETEPROGRAMPROC, DeleteProgram)                                          \
+    X(PFNGLUSEPROGRAMPROC, UseProgram)                                                \
+    X(PFNGLGETUNIFORMLOCATIONPROC, GetUniformLocation)                                \
+    X(PFNGLUNIFORM1IPROC, Uniform1i)                                                  \
+    X(PFNGLUNIFORM1FPROC, Uniform1f)                                                  \
+    X(PFNGLUNIFORM2FPROC, Uniform2f)                                                  \
+    X(PFNGLUNIFORM3FPROC, Uniform3f)                                                  \
+    X(PFNGLUNIFORM4FPROC, Uniform4f)                                                  \
+    X(PFNGLUNIFORM3FVPROC, Uniform3fv)                                                \
+    X(PFNGLUNIFORM4FVPROC, Uniform4fv)                                                \
+    X(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv)                                    \
+    X(PFNGLDRAWARRAYSPROC, DrawArrays)                                                \
+    X(PFNGLDRAWELEMENTSPROC, DrawElements)                                            \
+    X(PFNGLDRAWELEMENTSBASEVERTEXPROC, DrawElementsBaseVertex)                        \
+    X(PFNGLMULTIDRAWELEMENTSBASEVERTEXPROC, MultiDrawElementsBaseVertex)              \
+    X(PFNGLDRAWARRAYSINSTANCEDPROC, DrawArraysInstanced)                              \
+    X(PFNGLDRAWELEMENTSINSTANCEDPROC, DrawElementsInstanced)                          \
+    X(PFNGLDRAWELEMENTSINSTANCEDBASEVERTEXPROC, DrawElementsInstancedBaseVertex)      \
+    X(PFNGLGENFRAMEBUFFERSPROC, GenFramebuffers)                                      \
+    X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers)                                \
+    X(PFNGLBINDFRAMEBUFFERPROC, BindFramebuffer)                                      \
+    X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)                            \
+    X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, FramebufferRenderbuffer)                      \
+    X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus)                        \
+    X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                                      \
+    X(PFNGLGENRENDERBUFFERSPROC, GenRenderbuffers)                                    \
+    X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)                              \
+    X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                                    \
+    X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)                              \
+    X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample)        \
+    X(PFNGLGENQUERIESPROC, GenQueries)                                                \
+    X(PFNGLDELETEQUERIESPROC, DeleteQueries)                                          \
+    X(PFNGLBEGINQUERYPROC, BeginQuery)                                                \
+    X(PFNGLENDQUERYPROC, EndQuery)                                                    \
+    X(PFNGLGETQUERYOBJECTUI64VPROC, GetQueryObjectui64v)
+
+typedef struct render_gl_table {
+#define RENDER_GL_FIELD(type, name) type name;
+    RENDER_GL_FUNCS(RENDER_GL_FIELD)
+#undef RENDER_GL_FIELD
+} render_gl_table;
+
+extern render_gl_table rgl;
+
+/* Private helpers shared inside render/. */
+GLuint render_program(const char *name, const char *vs, const char *fs, sy_error *err);
+GLint render_uniform(GLuint program, const char *name);
+
+#endif

@@ -1,0 +1,113 @@
+/* render: OpenGL 3.3 core drawing of a sylva scene.
+ *
+ * What it does: opens a GL context (a GLFW window, or headless through EGL
+ * surfaceless/device rendering or OSMesa, each into a framebuffer object),
+ * loads every GL function through one table from the current context's own
+ * GetProcAddress, and draws the terrain (chunked LOD mesh, sun light,
+ * slope/altitude materials with procedural detail, fog, sky). Screenshots
+ * come back as top-down RGBA images.
+ * What it does not: decide what to draw (LOD choice and culling logic stay
+ * in terrain/ and vegetation/), or touch files.
+ * Depends on: core, terrain; GLFW, EGL, OSMesa and cglm privately.
+ *
+ * To draw into a game's own context, skip render_context_* and call
+ * render_gl_load with the game's GetProcAddress, then render_world_*.
+ */
+#ifndef SYLVA_RENDER_H
+#define SYLVA_RENDER_H
+
+#include "core/core.h"
+#include "terrain/terrain.h"
+
+/* ---- contexts --------------------------------------------------------------- */
+
+typedef enum render_backend {
+    RENDER_BACKEND_AUTO = 0, /* headless: EGL when it works, else OSMesa */
+    RENDER_BACKEND_EGL,
+    RENDER_BACKEND_OSMESA,
+    RENDER_BACKEND_WINDOW    /* GLFW */
+} render_backend;
+
+typedef struct render_context_desc {
+    render_backend backend;
+    int width;          /* 0: 1280 */
+    int height;         /* 0: 720 */
+    int samples;        /* multisampling; 0: 4, 1: off */
+    const char *title;  /* window title */
+    int hidden;         /* window: create it invisible (tests) */
+} render_context_desc;
+
+typedef struct render_context render_context;
+
+sy_status render_context_create(const render_context_desc *desc, render_context **out,
+                                sy_error *err);
+void render_context_destroy(render_context *ctx);
+render_backend render_context_backend(const render_context *ctx);
+const char *render_backend_name(render_backend b);
+/* GL_RENDERER of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)". */
+const char *render_context_renderer(const render_context *ctx);
+/* Drawable size in pixels (a window's framebuffer can change size). */
+void render_context_size(const render_context *ctx, int *width, int *height);
+/* Makes the context's framebuffer the target of the next draw. */
+void render_context_begin_frame(render_context *ctx);
+/* Reads the last frame as 8-bit RGBA, top row first. */
+sy_status render_context_read(render_context *ctx, sy_image *out, sy_error *err);
+
+/* Whether a window can be opened here (a display is present and usable). */
+int render_window_available(void);
+
+typedef struct render_input {
+    int forward, back, left, right, up, down; /* W S A D, E/Space Q/C held */
+    int fast;            /* Shift held */
+    int quit;            /* Esc pressed or window closed */
+    int toggle_wireframe;/* F2 pressed since the last poll */
+    int looking;         /* right mouse button held */
+    double look_dx;      /* mouse motion in pixels since the last poll */
+    double look_dy;
+    double scroll;       /* wheel steps since the last poll */
+} render_input;
+
+void render_window_poll(render_context *ctx, render_input *out);
+void render_window_swap(render_context *ctx);
+void render_window_set_title(render_context *ctx, const char *title);
+
+/* Fills the GL function table from a GetProcAddress; contexts made by
+ * render_context_create do this themselves. Returns 0 when a GL 3.3 core
+ * function is missing. */
+typedef void (*render_gl_proc)(void);
+int render_gl_load(render_gl_proc (*get_proc)(const char *name));
+
+/* ---- drawing a world ---------------------------------------------------------- */
+
+typedef struct render_camera {
+    float eye[3];
+    float yaw_deg;    /* compass bearing of the view: 0 north (-z), 90 east (+x) */
+    float pitch_deg;  /* up positive */
+    float fov_y_deg;  /* 0: 50 */
+} render_camera;
+
+typedef struct render_frame_desc {
+    int width, height;   /* viewport in pixels */
+    int wireframe;
+    int full_detail;     /* every terrain chunk at full resolution */
+    float pixel_error;   /* terrain LOD error bound; 0: 1.5 px */
+    float sun_azimuth_deg;   /* compass bearing of the sun; 0 with elevation 0: defaults */
+    float sun_elevation_deg;
+} render_frame_desc;
+
+typedef struct render_stats {
+    size_t terrain_triangles;
+    int terrain_chunks_drawn;
+} render_stats;
+
+typedef struct render_world render_world;
+
+/* Needs a current context. The heightfield and chunks are referenced, not
+ * copied: keep them alive while the world lives. */
+sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunks *chunks,
+                              render_world **out, sy_error *err);
+void render_world_destroy(render_world *w);
+void render_world_draw(render_world *w, const render_camera *cam, const render_frame_desc *frame,
+                       render_stats *stats);
+
+#endif

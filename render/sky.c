@@ -1,0 +1,78 @@
+#include "world_internal.h"
+
+static const char *_sky_vs =
+    "out vec2 v_ndc;\n"
+    "void main() {\n"
+    "    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2)) * 2.0 - 1.0;\n"
+    "    v_ndc = p;\n"
+    "    gl_Position = vec4(p, 1.0, 1.0);\n"
+    "}\n";
+
+/* Shared with the terrain so the fog fades into exactly this sky. */
+const char *render_sky_glsl =
+    "uniform vec3 u_sun_dir, u_sun_color, u_zenith, u_horizon;\n"
+    "vec3 sky_color(vec3 dir) {\n"
+    "    float up = max(dir.y, 0.0);\n"
+    "    vec3 c = mix(u_horizon, u_zenith, pow(up, 0.45));\n"
+    "    float below = clamp(-dir.y * 4.0, 0.0, 1.0);\n"
+    "    c = mix(c, u_horizon * 0.82, below);\n"
+    "    float s = max(dot(dir, u_sun_dir), 0.0);\n"
+    "    c += u_sun_color * (0.22 * pow(s, 8.0) + 0.35 * pow(s, 64.0));\n"
+    "    return c;\n"
+    "}\n"
+    "vec3 to_display(vec3 c) {\n"
+    "    c = c / (1.0 + 0.18 * c);\n"
+    "    return pow(clamp(c, 0.0, 1.0), vec3(1.0 / 2.2));\n"
+    "}\n";
+
+static const char *_sky_fs_main =
+    "in vec2 v_ndc;\n"
+    "uniform mat4 u_inv_view_proj;\n"
+    "out vec4 o_color;\n"
+    "void main() {\n"
+    "    vec4 a = u_inv_view_proj * vec4(v_ndc, -1.0, 1.0);\n"
+    "    vec4 b = u_inv_view_proj * vec4(v_ndc, 1.0, 1.0);\n"
+    "    vec3 dir = normalize(b.xyz / b.w - a.xyz / a.w);\n"
+    "    vec3 c = sky_color(dir);\n"
+    "    float s = dot(dir, u_sun_dir);\n"
+    "    c += u_sun_color * 6.0 * smoothstep(0.99985, 0.99993, s);\n"
+    "    o_color = vec4(to_display(c), 1.0);\n"
+    "}\n";
+
+sy_status render_sky_create(render_sky *sky, sy_error *err)
+{
+    char fs[4096];
+    snprintf(fs, sizeof fs, "%s%s", render_sky_glsl, _sky_fs_main);
+    sky->program = render_program("sky", _sky_vs, fs, err);
+    if (!sky->program) return SY_ERR_RUNTIME;
+    rgl.GenVertexArrays(1, &sky->vao);
+    return SY_OK;
+}
+
+void render_sky_destroy(render_sky *sky)
+{
+    if (sky->program) rgl.DeleteProgram(sky->program);
+    if (sky->vao) rgl.DeleteVertexArrays(1, &sky->vao);
+    sky->program = sky->vao = 0;
+}
+
+void render_sky_set_uniforms(GLuint p, const render_frame_state *fs)
+{
+    rgl.Uniform3fv(render_uniform(p, "u_sun_dir"), 1, fs->sun_dir);
+    rgl.Uniform3fv(render_uniform(p, "u_sun_color"), 1, fs->sun_color);
+    rgl.Uniform3fv(render_uniform(p, "u_zenith"), 1, fs->sky_zenith);
+    rgl.Uniform3fv(render_uniform(p, "u_horizon"), 1, fs->sky_horizon);
+}
+
+void render_sky_draw(render_sky *sky, const render_frame_state *fs)
+{
+    rgl.UseProgram(sky->program);
+    rgl.UniformMatrix4fv(render_uniform(sky->program, "u_inv_view_proj"), 1, GL_FALSE, fs->inv_view_proj);
+    render_sky_set_uniforms(sky->program, fs);
+    rgl.Disable(GL_DEPTH_TEST);
+    rgl.DepthMask(GL_FALSE);
+    rgl.BindVertexArray(sky->vao);
+    rgl.DrawArrays(GL_TRIANGLES, 0, 3);
+    rgl.DepthMask(GL_TRUE);
+    rgl.Enable(GL_DEPTH_TEST);
+}

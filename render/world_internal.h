@@ -1,0 +1,41 @@
+/* Private to render/: shared by the world's passes. */
+#ifndef SYLVA_RENDER_WORLD_INTERNAL_H
+#define SYLVA_RENDER_WORLD_INTERNAL_H
+
+#include "render/render.h"
+
+#include "gl.h"
+
+/* Lighting and view state of one frame, shared by the sky and terrain passes. */
+typedef struct render_frame_state {
+    float view_proj[16];
+    float inv_view_proj[16];
+    float eye[3];
+    float sun_dir[3];   /* unit vector toward the sun */
+    float sun_color[3]; /* linear */
+    float sky_zenith[3];
+    float sky_horizon[3];
+    float fog_density;  /* per metre */
+    float planes[6][4]; /* frustum planes, inside where dot(p, (x,1)) >= 0 */
+} render_frame_state;
+
+typedef struct render_sky {
+    GLuint program, vao;
+} render_sky;
+
+sy_status render_sky_create(render_sky *sky, sy_error *err);
+void render_sky_destroy(render_sky *sky);
+void render_sky_draw(render_sky *sky, const render_frame_state *fs);
+/* GLSL of sky_color(dir) and to_display(c), and its uniforms' setter. */
+extern const char *render_sky_glsl;
+void render_sky_set_uniforms(GLuint program, const render_frame_state *fs);
+
+typedef struct render_terrain render_terrain;
+
+sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chunks *chunks,
+                                render_terrain **out, sy_error *err);
+void render_terrain_destroy(render_terrain *t);
+void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const render_frame_desc *frame,
+                         float fov_y, render_stats *stats);
+
+#endif

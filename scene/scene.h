@@ -1,0 +1,51 @@
+/* scene: one scene file in, a terrain (and later its vegetation and wind) out.
+ *
+ * What it does: reads scene settings from INI text (a file, the built-in
+ * default scene, or `section.key=value` overrides), checks every value
+ * against its allowed range, remembers where each value came from so errors
+ * name the file and line (or the flag), and builds the scene's objects.
+ * What it does not: draw, or parse the command line.
+ * Depends on: core, terrain, inih.
+ *
+ * Relative paths in a scene file are relative to that file's folder; paths
+ * given with --set are relative to the working directory.
+ */
+#ifndef SYLVA_SCENE_H
+#define SYLVA_SCENE_H
+
+#include "core/core.h"
+#include "terrain/terrain.h"
+
+/* The built-in default scene, the same text as data/default.ini. */
+extern const char scene_default_ini[];
+
+typedef struct scene_config scene_config;
+
+/* A config holding the built-in default scene. */
+sy_status scene_config_create(scene_config **out, sy_error *err);
+void scene_config_destroy(scene_config *cfg);
+
+/* Replaces the settings with those of a scene file (keys it leaves out keep
+ * their defaults). */
+sy_status scene_config_load_file(scene_config *cfg, const char *path, sy_error *err);
+/* Applies INI text; `name` is used in messages and relative paths. */
+sy_status scene_config_load_text(scene_config *cfg, const char *text, const char *name, sy_error *err);
+/* Applies one `section.key=value`; `where` names its origin in messages
+ * ("--set", "--terrain"). */
+sy_status scene_config_set(scene_config *cfg, const char *assignment, const char *where,
+                           sy_error *err);
+
+/* The terrain settings, with paths resolved; valid while cfg lives. */
+const terrain_desc *scene_config_terrain(const scene_config *cfg);
+/* The value of section.key as text, or NULL when unknown. */
+const char *scene_config_get(const scene_config *cfg, const char *section, const char *key);
+
+typedef struct scene {
+    terrain_heightfield terrain;
+    terrain_chunks chunks;
+} scene;
+
+sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err);
+void scene_free(scene *s);
+
+#endif

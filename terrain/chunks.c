@@ -1,0 +1,199 @@
+#include "terrain/terrain.h"
+
+#include <math.h>
+#include <string.h>
+
+/* A chunk covers quads [i0, i1) x [j0, j1). At LOD l it keeps every 2^l-th
+ * column and row counted from its own corner, plus its last column and row,
+ * so chunks at the terrain's ragged east and south edges still close. */
+
+static void _span(int c, int cq, int quads, int *a, int *b)
+{
+    *a = c * cq;
+    *b = *a + cq < quads ? *a + cq : quads;
+}
+
+/* Coarse samples bracketing fine index k on a span starting at a0 and ending
+ * at a1 with step s. */
+static void _bracket(int k, int a0, int a1, int s, int *lo, int *hi, float *t)
+{
+    int l = a0 + ((k - a0) / s) * s;
+    int h = l + s < a1 ? l + s : a1;
+    *lo = l;
+    *hi = h;
+    *t = h > l ? (float)(k - l) / (float)(h - l) : 0.0f;
+}
+
+static float _lerp(float a, float b, float t) { return a + (b - a) * t; }
+
+/* Height of the LOD surface (triangulated on its coarse grid) at a node. */
+static float _lod_height(const terrain_heightfield *hf, int i, int j, int i0, int i1, int j0, int j1, int s)
+{
+    int ia, ib, ja, jb;
+    float fx, fz;
+    _bracket(i, i0, i1, s, &ia, &ib, &fx);
+    _bracket(j, j0, j1, s, &ja, &jb, &fz);
+    float h0 = terrain_sample(hf, ia, ja), h1 = terrain_sample(hf, ib, ja);
+    float h2 = terrain_sample(hf, ib, jb), h3 = terrain_sample(hf, ia, jb);
+    if (fx + fz <= 1.0f) return h0 + fx * (h1 - h0) + fz * (h3 - h0);
+    return h2 + (1.0f - fx) * (h3 - h2) + (1.0f - fz) * (h1 - h2);
+}
+
+sy_status terrain_chunks_create(const terrain_heightfield *hf, int chunk_quads,
+                                terrain_chunks *out, sy_error *err)
+{
+    memset(out, 0, sizeof *out);
+    int qx = hf->width - 1, qz = hf->height - 1, longest = qx > qz ? qx : qz;
+    int cq = chunk_quads;
+    if (cq <= 0) {
+        cq = 32;
+        while ((longest + cq - 1) / cq > 64) cq *= 2;
+    }
+    if (cq & (cq - 1) || cq < 1 || cq > 4096)
+        return sy_fail(err, SY_ERR_INPUT, "terrain chunk size %d: must be a power of two up to 4096", cq);
+    out->chunk_quads = cq;
+    out->chunks_x = (qx + cq - 1) / cq;
+    out->chunks_z = (qz + cq - 1) / cq;
+    int lods = 1;
+    while ((1 << (lods - 1)) < cq) lods++;
+    out->lod_count = lods;
+    size_t nc = (size_t)out->chunks_x * (size_t)out->chunks_z;
+    out->error_m = sy_calloc(nc * (size_t)lods, sizeof(float));
+    out->bounds = sy_calloc(nc * 2, sizeof(float));
+    if (!out->error_m || !out->bounds) {
+        terrain_chunks_free(out);
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory for terrain chunks");
+    }
+    for (int cz = 0; cz < out->chunks_z; cz++)
+        for (int cx = 0; cx < out->chunks_x; cx++) {
+            size_t c = (size_t)cz * (size_t)out->chunks_x + (size_t)cx;
+            int i0, i1, j0, j1;
+            _span(cx, cq, qx, &i0, &i1);
+            _span(cz, cq, qz, &j0, &j1);
+            float lo = INFINITY, hi = -INFINITY;
+            for (int j = j0; j <= j1; j++)
+                for (int i = i0; i <= i1; i++) {
+                    float h = terrain_sample(hf, i, j);
+                    lo = h < lo ? h : lo;
+                    hi = h > hi ? h : hi;
+                }
+            out->bounds[2 * c] = lo;
+            out->bounds[2 * c + 1] = hi;
+            float *e = out->error_m + c * (size_t)lods;
+            for (int l = 1; l < lods; l++) {
+                float worst = e[l - 1];
+                for (int j = j0; j <= j1; j++)
+                    for (int i = i0; i <= i1; i++) {
+                        float d = fabsf(terrain_sample(hf, i, j) - _lod_height(hf, i, j, i0, i1, j0, j1, 1 << l));
+                        worst = d > worst ? d : worst;
+                    }
+                e[l] = worst;
+            }
+        }
+    return SY_OK;
+}
+
+void terrain_chunks_free(terrain_chunks *c)
+{
+    if (!c) return;
+    sy_free(c->error_m);
+    sy_free(c->bounds);
+    memset(c, 0, sizeof *c);
+}
+
+size_t terrain_chunk_vertex_bound(const terrain_chunks *c)
+{
+    return (size_t)(c->chunk_quads + 1) * (size_t)(c->chunk_quads + 1);
+}
+
+size_t terrain_chunk_index_bound(const terrain_chunks *c)
+{
+    return (size_t)c->chunk_quads * (size_t)c->chunk_quads * 6u;
+}
+
+/* The sample indices of a span at step s: a0, a0+s, ..., then a1. */
+static int _samples(int a0, int a1, int s, int *out)
+{
+    int n = 0;
+    for (int k = a0; k < a1; k += s) out[n++] = k;
+    out[n++] = a1;
+    return n;
+}
+
+size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c, int cx, int cz,
+                          int lod, const int neighbour_lod[4], float *out_xyz,
+                          uint32_t *out_indices, size_t *out_vertex_count)
+{
+    int cq = c->chunk_quads, i0, i1, j0, j1;
+    _span(cx, cq, hf->width - 1, &i0, &i1);
+    _span(cz, cq, hf->height - 1, &j0, &j1);
+    int s = 1 << lod;
+    int cols[4097], rows[4097];
+    int nx = _samples(i0, i1, s, cols), nz = _samples(j0, j1, s, rows);
+    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
+    int nb[4];
+    for (int e = 0; e < 4; e++) nb[e] = neighbour_lod && neighbour_lod[e] > lod ? 1 << neighbour_lod[e] : 0;
+
+    size_t v = 0;
+    for (int b = 0; b < nz; b++)
+        for (int a = 0; a < nx; a++) {
+            int i = cols[a], j = rows[b];
+            float y = terrain_sample(hf, i, j);
+            int lo, hi;
+            float t;
+            /* On an edge shared with a coarser chunk, lie on its edge. */
+            if (a == 0 && nb[TERRAIN_WEST]) {
+                _bracket(j, j0, j1, nb[TERRAIN_WEST], &lo, &hi, &t);
+                y = _lerp(terrain_sample(hf, i, lo), terrain_sample(hf, i, hi), t);
+            } else if (a == nx - 1 && nb[TERRAIN_EAST]) {
+                _bracket(j, j0, j1, nb[TERRAIN_EAST], &lo, &hi, &t);
+                y = _lerp(terrain_sample(hf, i, lo), terrain_sample(hf, i, hi), t);
+            } else if (b == 0 && nb[TERRAIN_NORTH]) {
+                _bracket(i, i0, i1, nb[TERRAIN_NORTH], &lo, &hi, &t);
+                y = _lerp(terrain_sample(hf, lo, j), terrain_sample(hf, hi, j), t);
+            } else if (b == nz - 1 && nb[TERRAIN_SOUTH]) {
+                _bracket(i, i0, i1, nb[TERRAIN_SOUTH], &lo, &hi, &t);
+                y = _lerp(terrain_sample(hf, lo, j), terrain_sample(hf, hi, j), t);
+            }
+            out_xyz[3 * v + 0] = (float)i * dx;
+            out_xyz[3 * v + 1] = y;
+            out_xyz[3 * v + 2] = (float)j * dz;
+            v++;
+        }
+    *out_vertex_count = v;
+
+    size_t n = 0;
+    for (int b = 0; b + 1 < nz; b++)
+        for (int a = 0; a + 1 < nx; a++) {
+            uint32_t v0 = (uint32_t)(b * nx + a), v1 = v0 + 1, v3 = v0 + (uint32_t)nx, v2 = v3 + 1;
+            /* Split along (i+1, j)-(i, j+1), counter-clockwise from above. */
+            out_indices[n++] = v0, out_indices[n++] = v3, out_indices[n++] = v1;
+            out_indices[n++] = v2, out_indices[n++] = v1, out_indices[n++] = v3;
+        }
+    return n;
+}
+
+void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *hf,
+                           const float eye[3], float fov_y, float viewport_h, float pixel_error,
+                           int *out_lods)
+{
+    float k = viewport_h / (2.0f * tanf(fov_y * 0.5f));
+    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
+    int cq = c->chunk_quads;
+    for (int cz = 0; cz < c->chunks_z; cz++)
+        for (int cx = 0; cx < c->chunks_x; cx++) {
+            size_t ci = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
+            int i0, i1, j0, j1;
+            _span(cx, cq, hf->width - 1, &i0, &i1);
+            _span(cz, cq, hf->height - 1, &j0, &j1);
+            /* Distance from the eye to the chunk's box. */
+            float bx = fmaxf(fmaxf((float)i0 * dx - eye[0], 0.0f), eye[0] - (float)i1 * dx);
+            float bz = fmaxf(fmaxf((float)j0 * dz - eye[2], 0.0f), eye[2] - (float)j1 * dz);
+            float by = fmaxf(fmaxf(c->bounds[2 * ci] - eye[1], 0.0f), eye[1] - c->bounds[2 * ci + 1]);
+            float d = sqrtf(bx * bx + by * by + bz * bz);
+            const float *e = c->error_m + ci * (size_t)c->lod_count;
+            int lod = 0;
+            while (lod + 1 < c->lod_count && e[lod + 1] * k <= pixel_error * d) lod++;
+            out_lods[ci] = lod;
+        }
+}

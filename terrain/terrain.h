@@ -1,0 +1,171 @@
+/* terrain: the ground plants stand on.
+ *
+ * What it does: a heightfield in metres from a built-in procedural source or
+ * from heightmap files (8/16-bit grey PNG, binary PGM, raw little-endian
+ * 16-bit .r16, ESRI ASCII grid .asc); bilinear sampling of height, normal
+ * and slope anywhere; an Embree scene of the terrain (plus obstacle meshes)
+ * with a batched, multi-threaded downward raycast; chunked meshes with a
+ * level of detail per chunk that never crack against a neighbour of other
+ * detail; and a suggested viewpoint for any terrain.
+ * What it does not: draw anything (render/ uploads the chunk meshes).
+ * Depends on: core, Embree 3, stb_perlin.
+ *
+ * Conventions: metres; y up; x in [0, size_x] runs east, z in [0, size_z]
+ * runs south. Column i sits at x = i * size_x / (width - 1) and row j at
+ * z = j * size_z / (height - 1); row 0 is the north edge (the top row of a
+ * heightmap image). Each grid quad is split into two triangles along the
+ * diagonal from (i+1, j) to (i, j+1), the same split Embree uses for grids,
+ * so the drawn surface and the raycast surface are one surface.
+ */
+#ifndef SYLVA_TERRAIN_H
+#define SYLVA_TERRAIN_H
+
+#include "core/core.h"
+
+#define TERRAIN_MIN_SIDE 2
+#define TERRAIN_MAX_SIDE 16384
+
+/* ---- heightfield ---------------------------------------------------------- */
+
+typedef struct terrain_desc {
+    const char *source;   /* NULL or "procedural": built-in; otherwise a file path */
+    float size_x_m;       /* 0: from the source (.asc) or 2048; one of x/z alone keeps aspect */
+    float size_z_m;
+    float height_min_m;   /* image sources map sample 0 .. max to min .. max;  */
+    float height_max_m;   /* both 0: 0 .. 350. Ignored for .asc (real heights) */
+    uint64_t seed;        /* procedural source */
+    int resolution;       /* procedural samples per side; 0: 1025 */
+    int raw_width;        /* .r16: samples per row and rows; 0: square from the size */
+    int raw_height;
+    int threads;          /* 0: all cores */
+} terrain_desc;
+
+typedef struct terrain_heightfield {
+    int width;      /* samples per row (x) */
+    int height;     /* rows (z) */
+    float size_x;   /* metres */
+    float size_z;
+    float *h;       /* width * height heights in metres, row-major */
+    float h_min;    /* lowest and highest sample */
+    float h_max;
+} terrain_heightfield;
+
+/* Fills defaults for zero fields into a copy; the one place defaults live. */
+terrain_desc terrain_desc_defaults(const terrain_desc *desc);
+sy_status terrain_load(const terrain_desc *desc, terrain_heightfield *out, sy_error *err);
+/* Wraps a copy of caller heights (width * height, row-major). */
+sy_status terrain_from_heights(int width, int height, float size_x, float size_z,
+                               const float *heights, terrain_heightfield *out, sy_error *err);
+void terrain_free(terrain_heightfield *hf);
+
+/* Loaders for one format each, for callers that know what they hold. `name`
+ * is used in messages. Image formats return samples in 0..1. */
+sy_status terrain_parse_pgm(const void *data, size_t size, const char *name, int *w, int *h,
+                            float **out01, sy_error *err);
+sy_status terrain_parse_r16(const void *data, size_t size, const char *name, int want_w,
+                            int want_h, int *w, int *h, float **out01, sy_error *err);
+typedef struct terrain_asc_info {
+    double cell_x_m;    /* sample spacing east-west and north-south, in metres */
+    double cell_z_m;    /* (converted from degrees when the grid is geographic) */
+    int geographic;     /* cellsize was in degrees */
+    size_t nodata_count;
+} terrain_asc_info;
+sy_status terrain_parse_asc(const char *text, size_t size, const char *name, int *w, int *h,
+                            float **out_m, terrain_asc_info *info, sy_error *err);
+
+/* ---- sampling ------------------------------------------------------------ */
+/* Outside the terrain, x and z are clamped to its edges: a query there
+ * answers for the nearest point of the terrain. */
+
+float terrain_height(const terrain_heightfield *hf, float x, float z);         /* bilinear */
+float terrain_height_tri(const terrain_heightfield *hf, float x, float z);     /* the mesh */
+void terrain_normal(const terrain_heightfield *hf, float x, float z, float out_n[3]);
+float terrain_slope_deg(const terrain_heightfield *hf, float x, float z);
+/* The height of sample (i, j), clamped to the grid. */
+float terrain_sample(const terrain_heightfield *hf, int i, int j);
+
+/* ---- raycasts (Embree) --------------------------------------------------- */
+
+#define TERRAIN_GEOM_NONE 0xffffffffu
+#define TERRAIN_GEOM_GROUND 0u
+
+typedef struct terrain_rt terrain_rt;
+
+/* How the ground enters the scene. Grids are Embree's own heightfield-like
+ * primitive (the default: less memory and faster to build, see README);
+ * triangles are kept for comparison. */
+typedef enum terrain_rt_geometry {
+    TERRAIN_RT_GRID = 0,
+    TERRAIN_RT_TRIANGLES = 1
+} terrain_rt_geometry;
+
+sy_status terrain_rt_create(const terrain_heightfield *hf, terrain_rt_geometry geometry,
+                            terrain_rt **out, sy_error *err);
+/* Adds a triangle mesh (obstacles: rocks, buildings) and returns its
+ * geometry id through out_id; takes effect at the next terrain_rt_commit. */
+sy_status terrain_rt_add_mesh(terrain_rt *rt, const float *xyz, size_t vertex_count,
+                              const uint32_t *indices, size_t index_count, uint32_t *out_id,
+                              sy_error *err);
+void terrain_rt_commit(terrain_rt *rt);
+void terrain_rt_destroy(terrain_rt *rt);
+
+/* Casts n rays straight down through the points xz[2k], xz[2k+1] from above
+ * everything in the scene. Per ray: height of the first surface hit, its
+ * unit upward-facing geometric normal (out_n may be NULL) and geometry id
+ * (out_geom may be NULL; TERRAIN_GEOM_NONE and NaN height on a miss).
+ * Runs on `threads` threads (0: all cores). */
+void terrain_raycast_down(const terrain_rt *rt, size_t n, const float *xz, float *out_y,
+                          float *out_n, uint32_t *out_geom, int threads);
+/* One ray per call, for comparison in benchmarks and tests. */
+float terrain_raycast_down1(const terrain_rt *rt, float x, float z, uint32_t *out_geom);
+
+/* ---- chunked meshes with levels of detail -------------------------------- */
+
+typedef struct terrain_chunks {
+    int chunk_quads; /* quads per chunk side at full detail (power of two) */
+    int chunks_x;
+    int chunks_z;
+    int lod_count;   /* LOD l samples every 2^l-th row and column */
+    float *error_m;  /* chunks_x * chunks_z * lod_count: worst height error of each LOD */
+    float *bounds;   /* per chunk: min_y, max_y */
+} terrain_chunks;
+
+/* chunk_quads 0 picks one so there are at most 64 chunks on a side. */
+sy_status terrain_chunks_create(const terrain_heightfield *hf, int chunk_quads,
+                                terrain_chunks *out, sy_error *err);
+void terrain_chunks_free(terrain_chunks *c);
+size_t terrain_chunk_vertex_bound(const terrain_chunks *c);
+size_t terrain_chunk_index_bound(const terrain_chunks *c);
+
+/* Edge order for neighbour LODs. */
+enum { TERRAIN_WEST = 0, TERRAIN_EAST = 1, TERRAIN_NORTH = 2, TERRAIN_SOUTH = 3 };
+
+/* Builds chunk (cx, cz) at `lod`. neighbour_lod[edge] is the LOD of the chunk
+ * across that edge (or -1 at the terrain border); where it is coarser, the
+ * edge vertices are placed on the coarser neighbour's edge so the two meshes
+ * meet without cracks. Writes xyz triples and triangle indices (counter-
+ * clockwise seen from above) and returns the index count. */
+size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c, int cx, int cz,
+                          int lod, const int neighbour_lod[4], float *out_xyz,
+                          uint32_t *out_indices, size_t *out_vertex_count);
+
+/* Picks a LOD per chunk so that its height error seen from `eye` stays under
+ * `pixel_error` pixels on a viewport `viewport_h` pixels tall with vertical
+ * field of view `fov_y` (radians). Fills chunks_x * chunks_z LODs. */
+void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *hf,
+                           const float eye[3], float fov_y, float viewport_h, float pixel_error,
+                           int *out_lods);
+
+/* ---- a viewpoint ----------------------------------------------------------- */
+
+typedef struct terrain_view {
+    float eye[3];
+    float yaw_deg;   /* compass bearing of the view: 0 north (-z), 90 east (+x) */
+    float pitch_deg; /* up positive */
+} terrain_view;
+
+/* An eye a little above a high point, looking along the longest stretch of
+ * terrain that can be seen from there, pitched to show ground and sky. */
+void terrain_suggest_view(const terrain_heightfield *hf, terrain_view *out);
+
+#endif

@@ -1,0 +1,11 @@
+/* Private to terrain/: the procedural source. */
+#ifndef SYLVA_TERRAIN_INTERNAL_H
+#define SYLVA_TERRAIN_INTERNAL_H
+
+#include "terrain/terrain.h"
+
+/* Fills w * h samples in 0..1 of a landscape covering size_x by size_z metres. */
+sy_status terrain_procedural(int w, int h, float size_x, float size_z, uint64_t seed,
+                             int threads, float *out01, sy_error *err);
+
+#endif
