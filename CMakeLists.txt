@@ -60,6 +60,7 @@ sylva_module(core
 sylva_module(terrain
   SOURCES terrain/heightfield.c terrain/sources.c terrain/procedural.c
           terrain/sample.c terrain/raycast.c terrain/chunks.c terrain/view.c
+          terrain/lighting.c
   LINKS core
   PRIVATE_LINKS embree PkgConfig::STB)
 

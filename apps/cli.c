@@ -199,3 +199,9 @@ render_camera cli_camera(const cli_options *o, const scene *sc)
     terrain_suggest_view(&sc->terrain, &v);
     return (render_camera){{v.eye[0], v.eye[1], v.eye[2]}, v.yaw_deg, v.pitch_deg, 0.0f};
 }
+
+void cli_sun(const render_camera *first_view, render_frame_desc *frame)
+{
+    frame->sun_azimuth_deg = fmodf(first_view->yaw_deg + 135.0f, 360.0f);
+    frame->sun_elevation_deg = 32.0f;
+}

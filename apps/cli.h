@@ -46,6 +46,9 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
 void cli_session_close(cli_session *s);
 /* The --camera view, or one chosen from the terrain. */
 render_camera cli_camera(const cli_options *o, const scene *sc);
+/* The sun of a session: behind the first view's right shoulder, 32 degrees
+ * high, so relief reads in the opening picture; it stays put afterwards. */
+void cli_sun(const render_camera *first_view, render_frame_desc *frame);
 
 int cmd_render(int argc, char **argv, int first);
 int cmd_explore(int argc, char **argv, int first);

@@ -47,6 +47,7 @@ int cmd_explore(int argc, char **argv, int first)
     render_camera cam = cli_camera(&o, &s.scene);
     explore_motion motion = {20.0f};
     render_frame_desc frame = {0};
+    cli_sun(&cam, &frame);
     double last = sy_time_now(), title_t = last;
     long frames = 0, title_frames = 0;
     sy_status st = SY_OK;

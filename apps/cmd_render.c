@@ -23,6 +23,7 @@ int cmd_render(int argc, char **argv, int first)
     }
     render_camera cam = cli_camera(&o, &s.scene);
     render_frame_desc frame = {.width = o.width, .height = o.height, .full_detail = o.full_lod};
+    cli_sun(&cam, &frame);
     render_stats stats = {0};
     double t0 = sy_time_now();
     render_context_begin_frame(s.ctx);

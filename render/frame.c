@@ -80,9 +80,9 @@ static void _frame_state(const render_world *w, const render_camera *cam, const 
     memcpy(fs->sun_color, sun_color, sizeof sun_color);
     memcpy(fs->sky_zenith, zenith, sizeof zenith);
     memcpy(fs->sky_horizon, horizon, sizeof horizon);
-    /* Haze that swallows about two thirds of the light over the terrain's
-     * extent: far ridges fade, near ground keeps its colour. */
-    fs->fog_density = 1.0f / (0.9f * extent);
+    /* Haze that takes about a third of the light over the terrain's extent:
+     * far ridges fade, near ground keeps its colour. */
+    fs->fog_density = 1.0f / (2.2f * extent);
 }
 
 void render_world_draw(render_world *w, const render_camera *cam, const render_frame_desc *frame,

@@ -12,7 +12,8 @@
 struct render_terrain {
     const terrain_heightfield *hf;
     const terrain_chunks *chunks;
-    GLuint program, vao, vbo, ibo, normal_tex;
+    GLuint program, vao, vbo, ibo, normal_tex, light_tex;
+    float light_sun[3]; /* the sun direction light_tex was baked for */
     size_t nchunks;
     int *lod, *built_lod; /* per chunk: wanted and in the buffers (-1: nothing) */
     GLsizei *count;       /* per chunk: indices */
@@ -39,6 +40,7 @@ static const char *_terrain_vs =
 static const char *_terrain_fs_main =
     "in vec3 v_world;\n"
     "uniform sampler2D u_normals;\n"
+    "uniform sampler2D u_light;\n"
     "uniform vec2 u_size;\n"
     "uniform vec2 u_height_range;\n"
     "uniform vec3 u_eye;\n"
@@ -73,6 +75,7 @@ static const char *_terrain_fs_main =
     "    if (u_wireframe != 0) { o_color = vec4(0.05, 0.08, 0.05, 1.0); return; }\n"
     "    vec2 uv = v_world.xz / u_size;\n"
     "    vec3 n = normalize(texture(u_normals, uv).xyz * 2.0 - 1.0);\n"
+    "    vec2 light = texture(u_light, uv).rg;\n"
     "    float px = length(fwidth(v_world.xz));\n"
     "    float slope = degrees(acos(clamp(n.y, 0.0, 1.0)));\n"
     "    float alt = (v_world.y - u_height_range.x) / max(u_height_range.y - u_height_range.x, 1.0);\n"
@@ -84,7 +87,7 @@ static const char *_terrain_fs_main =
     "    grass *= 0.75 + 0.5 * fine;\n"
     "    vec3 soil = mix(vec3(0.150, 0.105, 0.065), vec3(0.230, 0.180, 0.120), mid) * (0.8 + 0.4 * fine);\n"
     "    float strata = fbm(vec2(v_world.y * 0.35, (v_world.x + v_world.z) * 0.01), px * 0.35);\n"
-    "    vec3 rock = mix(vec3(0.150, 0.140, 0.130), vec3(0.300, 0.285, 0.265), strata);\n"
+    "    vec3 rock = mix(vec3(0.090, 0.080, 0.070), vec3(0.190, 0.170, 0.150), strata);\n"
     "    rock *= 0.7 + 0.6 * fine;\n"
     "    vec3 snow = vec3(0.80, 0.83, 0.88) * (0.92 + 0.08 * fine);\n"
     "    float s = slope + (mid - 0.5) * 12.0;\n"
@@ -95,10 +98,11 @@ static const char *_terrain_fs_main =
     "    vec3 albedo = mix(grass, soil, clamp(w_soil, 0.0, 1.0));\n"
     "    albedo = mix(albedo, rock, w_rock);\n"
     "    albedo = mix(albedo, snow, w_snow);\n"
-    "    float sun = max(dot(n, u_sun_dir), 0.0);\n"
-    "    vec3 sky_amb = mix(u_horizon * 0.55, u_zenith, 0.5 + 0.5 * n.y);\n"
-    "    vec3 bounce = albedo * u_sun_color * 0.12 * (1.0 - n.y);\n"
-    "    vec3 c = albedo * (u_sun_color * sun * 2.6 + sky_amb * 0.9) + bounce;\n"
+    "    float sun = max(dot(n, u_sun_dir), 0.0) * light.r;\n"
+    "    float sky = light.g * light.g;\n"
+    "    vec3 sky_amb = mix(u_horizon * 0.5, u_zenith * 1.2, 0.5 + 0.5 * n.y) * sky;\n"
+    "    vec3 bounce = u_sun_color * 0.10 * (1.0 - n.y) * sky;\n"
+    "    vec3 c = albedo * (u_sun_color * sun * 2.2 + sky_amb * 0.85 + bounce);\n"
     "    vec3 to_eye = v_world - u_eye;\n"
     "    float dist = length(to_eye);\n"
     "    vec3 dir = to_eye / max(dist, 1e-3);\n"
@@ -108,6 +112,53 @@ static const char *_terrain_fs_main =
     "}\n";
 
 /* Normals of the full heightfield, at most 4096 texels a side. */
+static void _texture_params(void)
+{
+    rgl.GenerateMipmap(GL_TEXTURE_2D);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+}
+
+/* Sun and sky visibility, baked for one sun direction at up to 1024 texels
+ * a side (they are soft terms) and re-baked when the sun moves. */
+static void _bake_light(render_terrain *t, const float sun[3])
+{
+    if (t->light_tex && memcmp(sun, t->light_sun, sizeof t->light_sun) == 0) return;
+    const terrain_heightfield *hf = t->hf;
+    int tw = hf->width < 1024 ? hf->width : 1024, th = hf->height < 1024 ? hf->height : 1024;
+    size_t n = (size_t)tw * (size_t)th;
+    /* The sky term is smoother still: bake it at half resolution. */
+    int sw = (tw + 1) / 2, sh = (th + 1) / 2;
+    float *sunv = sy_malloc(n * sizeof(float)), *skyv = sy_malloc((size_t)sw * (size_t)sh * sizeof(float));
+    unsigned char *px = sy_malloc(n * 2);
+    if (sunv && skyv && px) {
+        double t0 = sy_time_now();
+        terrain_sun_visibility(hf, sun, tw, th, sunv, 0);
+        terrain_sky_visibility(hf, sw, sh, skyv, 0);
+        for (int j = 0; j < th; j++)
+            for (int i = 0; i < tw; i++) {
+                size_t k = (size_t)j * (size_t)tw + (size_t)i;
+                float sky = skyv[(size_t)(j / 2) * (size_t)sw + (size_t)(i / 2)];
+                px[2 * k] = (unsigned char)lrintf(sunv[k] * 255.0f);
+                px[2 * k + 1] = (unsigned char)lrintf(sky * 255.0f);
+            }
+        if (!t->light_tex) rgl.GenTextures(1, &t->light_tex);
+        rgl.BindTexture(GL_TEXTURE_2D, t->light_tex);
+        rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RG8, tw, th, 0, GL_RG, GL_UNSIGNED_BYTE, px);
+        _texture_params();
+        memcpy(t->light_sun, sun, sizeof t->light_sun);
+        sy_log(SY_LOG_DEBUG, "terrain light baked at %dx%d in %.2f s", tw, th, sy_time_now() - t0);
+    } else {
+        sy_log(SY_LOG_ERROR, "out of memory baking terrain light");
+    }
+    sy_free(sunv);
+    sy_free(skyv);
+    sy_free(px);
+}
+
 static sy_status _make_normals(render_terrain *t, sy_error *err)
 {
     const terrain_heightfield *hf = t->hf;
@@ -128,11 +179,7 @@ static sy_status _make_normals(render_terrain *t, sy_error *err)
     rgl.BindTexture(GL_TEXTURE_2D, t->normal_tex);
     rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
     rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, tw, th, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
-    rgl.GenerateMipmap(GL_TEXTURE_2D);
-    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    _texture_params();
     sy_free(px);
     return SY_OK;
 }
@@ -188,6 +235,7 @@ void render_terrain_destroy(render_terrain *t)
     if (!t) return;
     if (t->program) rgl.DeleteProgram(t->program);
     if (t->normal_tex) rgl.DeleteTextures(1, &t->normal_tex);
+    if (t->light_tex) rgl.DeleteTextures(1, &t->light_tex);
     if (t->vao) rgl.DeleteVertexArrays(1, &t->vao);
     if (t->vbo) rgl.DeleteBuffers(1, &t->vbo);
     if (t->ibo) rgl.DeleteBuffers(1, &t->ibo);
@@ -278,6 +326,7 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
         terrain_chunks_select(c, hf, fs->eye, fov_y, (float)frame->height, err_px, t->lod);
     }
     _rebuild(t);
+    _bake_light(t, fs->sun_dir);
 
     float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
     GLsizei draws = 0;
@@ -312,7 +361,10 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     rgl.Uniform1f(render_uniform(p, "u_fog_density"), fs->fog_density);
     rgl.Uniform1i(render_uniform(p, "u_wireframe"), frame->wireframe);
     rgl.Uniform1i(render_uniform(p, "u_normals"), 0);
+    rgl.Uniform1i(render_uniform(p, "u_light"), 1);
     render_sky_set_uniforms(p, fs);
+    rgl.ActiveTexture(GL_TEXTURE1);
+    rgl.BindTexture(GL_TEXTURE_2D, t->light_tex);
     rgl.ActiveTexture(GL_TEXTURE0);
     rgl.BindTexture(GL_TEXTURE_2D, t->normal_tex);
     rgl.Enable(GL_CULL_FACE);

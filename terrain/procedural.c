@@ -107,7 +107,78 @@ static void _landscape_rows(size_t begin, size_t end, int thread, void *user)
             L->out[j * (size_t)L->w + (size_t)i] = _landscape_at(L, (float)i * dx, (float)j * dz);
 }
 
-sy_status terrain_procedural(int w, int h, float size_x, float size_z, uint64_t seed,
+/* Hydraulic erosion by droplets: each runs downhill with some inertia,
+ * picks up soil where it speeds up and drops it where it slows, carving
+ * gullies into slopes and laying flat floors in the valleys. Heights here
+ * are in cell units so slopes are true slopes. Droplets run one after the
+ * other from one random stream: the result does not depend on threads. */
+static void _erode(float *hgt, int w, int h, uint64_t seed, int droplets)
+{
+    enum { RADIUS = 2, MAX_STEPS = 48 };
+    const float inertia = 0.08f, capacity_k = 6.0f, min_capacity = 0.01f;
+    const float erode_rate = 0.35f, deposit_rate = 0.25f, evaporate = 0.03f, gravity = 4.0f;
+    float brush[(2 * RADIUS + 1) * (2 * RADIUS + 1)], brush_sum = 0.0f;
+    for (int dz = -RADIUS; dz <= RADIUS; dz++)
+        for (int dx = -RADIUS; dx <= RADIUS; dx++) {
+            float wgt = fmaxf(0.0f, (float)RADIUS + 0.5f - sqrtf((float)(dx * dx + dz * dz)));
+            brush[(dz + RADIUS) * (2 * RADIUS + 1) + dx + RADIUS] = wgt;
+            brush_sum += wgt;
+        }
+    sy_rng rng;
+    sy_rng_init(&rng, seed, 0xe705104ull);
+    for (int d = 0; d < droplets; d++) {
+        /* Droplets stay where the whole brush fits inside the grid. */
+        const float lo_x = (float)RADIUS, hi_x = (float)(w - RADIUS - 1);
+        const float lo_z = (float)RADIUS, hi_z = (float)(h - RADIUS - 1);
+        float px = sy_rng_range(&rng, lo_x, hi_x), pz = sy_rng_range(&rng, lo_z, hi_z);
+        float dirx = 0.0f, dirz = 0.0f, speed = 1.0f, water = 1.0f, sediment = 0.0f;
+        for (int step = 0; step < MAX_STEPS; step++) {
+            int ix = (int)px, iz = (int)pz;
+            float u = px - (float)ix, v = pz - (float)iz;
+            float *c = hgt + (size_t)iz * (size_t)w + (size_t)ix;
+            float h00 = c[0], h10 = c[1], h01 = c[w], h11 = c[w + 1];
+            float gx = (h10 - h00) * (1 - v) + (h11 - h01) * v;
+            float gz = (h01 - h00) * (1 - u) + (h11 - h10) * u;
+            float here = h00 * (1 - u) * (1 - v) + h10 * u * (1 - v) + h01 * (1 - u) * v + h11 * u * v;
+            dirx = dirx * inertia - gx * (1 - inertia);
+            dirz = dirz * inertia - gz * (1 - inertia);
+            float len = sqrtf(dirx * dirx + dirz * dirz);
+            if (len < 1e-6f) break; /* a flat pit: nowhere to run */
+            dirx /= len;
+            dirz /= len;
+            float nx = px + dirx, nz = pz + dirz;
+            if (nx < lo_x || nz < lo_z || nx >= hi_x || nz >= hi_z) break;
+            int jx = (int)nx, jz = (int)nz;
+            float a = nx - (float)jx, b = nz - (float)jz;
+            const float *e = hgt + (size_t)jz * (size_t)w + (size_t)jx;
+            float there = e[0] * (1 - a) * (1 - b) + e[1] * a * (1 - b) + e[w] * (1 - a) * b + e[w + 1] * a * b;
+            float dh = there - here;
+            float capacity = fmaxf(-dh * speed * water * capacity_k, min_capacity);
+            if (sediment > capacity || dh > 0.0f) {
+                float drop = dh > 0.0f ? fminf(dh, sediment) : (sediment - capacity) * deposit_rate;
+                sediment -= drop;
+                c[0] += drop * (1 - u) * (1 - v);
+                c[1] += drop * u * (1 - v);
+                c[w] += drop * (1 - u) * v;
+                c[w + 1] += drop * u * v;
+            } else {
+                float take = fminf((capacity - sediment) * erode_rate, -dh);
+                for (int dz = -RADIUS; dz <= RADIUS; dz++)
+                    for (int dx = -RADIUS; dx <= RADIUS; dx++) {
+                        float wgt = brush[(dz + RADIUS) * (2 * RADIUS + 1) + dx + RADIUS] / brush_sum;
+                        c[(ptrdiff_t)dz * w + dx] -= take * wgt;
+                    }
+                sediment += take;
+            }
+            speed = sqrtf(fmaxf(0.0f, speed * speed - dh * gravity));
+            water *= 1.0f - evaporate;
+            px = nx;
+            pz = nz;
+        }
+    }
+}
+
+sy_status terrain_procedural(int w, int h, float size_x, float size_z, float relief_m, uint64_t seed,
                              int threads, float *out01, sy_error *err)
 {
     (void)err;
@@ -122,7 +193,7 @@ sy_status terrain_procedural(int w, int h, float size_x, float size_z, uint64_t 
     _layer_init(&L.rivers, &rng);
     sy_parallel_for((size_t)h, 8, threads, _landscape_rows, &L);
 
-    /* Stretch to 0..1, then bend the curve so low ground widens into valley
+    /* Stretch to 0..1 and bend the curve so low ground widens into valley
      * floors and the high ground rises into peaks. */
     size_t n = (size_t)w * (size_t)h;
     float lo = out01[0], hi = out01[0];
@@ -131,6 +202,19 @@ sy_status terrain_procedural(int w, int h, float size_x, float size_z, uint64_t 
         hi = fmaxf(hi, out01[k]);
     }
     float inv = hi > lo ? 1.0f / (hi - lo) : 0.0f;
-    for (size_t k = 0; k < n; k++) out01[k] = powf((out01[k] - lo) * inv, 1.35f);
+    float cell = fminf(size_x / (float)(w - 1), size_z / (float)(h - 1));
+    float to_cells = relief_m / cell;
+    for (size_t k = 0; k < n; k++) out01[k] = powf((out01[k] - lo) * inv, 1.35f) * to_cells;
+
+    if (w >= 16 && h >= 16) _erode(out01, w, h, seed, (int)(n / 3));
+
+    lo = out01[0];
+    hi = out01[0];
+    for (size_t k = 1; k < n; k++) {
+        lo = fminf(lo, out01[k]);
+        hi = fmaxf(hi, out01[k]);
+    }
+    inv = hi > lo ? 1.0f / (hi - lo) : 0.0f;
+    for (size_t k = 0; k < n; k++) out01[k] = (out01[k] - lo) * inv;
     return SY_OK;
 }

@@ -156,6 +156,18 @@ void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *h
                            const float eye[3], float fov_y, float viewport_h, float pixel_error,
                            int *out_lods);
 
+/* ---- lighting terms baked from the heightfield -------------------------------- */
+
+/* Fills out_w * out_h values (row-major over the whole terrain) with how much
+ * of the sun each point sees: 1 in full light, 0 in a hill's shadow, soft in
+ * between. sun_dir points toward the sun. */
+void terrain_sun_visibility(const terrain_heightfield *hf, const float sun_dir[3], int out_w,
+                            int out_h, float *out, int threads);
+/* Fills out_w * out_h values with the share of open sky seen by each point
+ * (1 on an open plain or a crest, less in valleys and gullies). */
+void terrain_sky_visibility(const terrain_heightfield *hf, int out_w, int out_h, float *out,
+                            int threads);
+
 /* ---- a viewpoint ----------------------------------------------------------- */
 
 typedef struct terrain_view {
