@@ -22,6 +22,9 @@ if(SYLVA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Linked into every program of a sanitizer build (see the file).
+  add_library(sanitize_keep_loaded OBJECT cmake/sanitize_keep_loaded.c)
+  link_libraries(sanitize_keep_loaded)
 endif()
 # POSIX for rename, fsync, pthreads, clock_gettime.
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
@@ -83,7 +86,7 @@ sylva_module(render
   LINKS core terrain
   PRIVATE_LINKS glfw PkgConfig::EGL PkgConfig::OSMESA PkgConfig::CGLM)
 
-add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c)
+add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c)
 target_link_libraries(sylva PRIVATE scene render)
 target_compile_definitions(sylva PRIVATE SYLVA_VERSION="${PROJECT_VERSION}")
 
@@ -91,3 +94,7 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# Benchmarks: built, never run as tests (timings belong in reports, not asserts).
+add_executable(bench_raycast bench/bench_raycast.c)
+target_link_libraries(bench_raycast PRIVATE terrain)

@@ -3,32 +3,6 @@
 #include <math.h>
 #include <stdio.h>
 
-#define _DEG 0.017453292519943f
-
-void explore_camera_step(render_camera *cam, const render_input *in, float dt, explore_motion *m,
-                         const terrain_heightfield *hf)
-{
-    if (in->scroll != 0.0) m->speed_mps *= powf(1.25f, (float)in->scroll);
-    m->speed_mps = fminf(fmaxf(m->speed_mps, 0.5f), 2000.0f);
-    if (in->looking) {
-        cam->yaw_deg += (float)in->look_dx * 0.15f;
-        cam->pitch_deg -= (float)in->look_dy * 0.15f;
-    }
-    cam->yaw_deg = fmodf(cam->yaw_deg, 360.0f);
-    if (cam->yaw_deg < 0) cam->yaw_deg += 360.0f;
-    cam->pitch_deg = fminf(fmaxf(cam->pitch_deg, -89.0f), 89.0f);
-    float yaw = cam->yaw_deg * _DEG, pitch = cam->pitch_deg * _DEG;
-    float fwd[3] = {sinf(yaw) * cosf(pitch), sinf(pitch), -cosf(yaw) * cosf(pitch)};
-    float right[3] = {cosf(yaw), 0.0f, sinf(yaw)};
-    float v = m->speed_mps * (in->fast ? 5.0f : 1.0f) * dt;
-    float f = (float)(in->forward - in->back), r = (float)(in->right - in->left), u = (float)(in->up - in->down);
-    for (int k = 0; k < 3; k++) cam->eye[k] += v * (f * fwd[k] + r * right[k]);
-    cam->eye[1] += v * u;
-    /* Never below the ground, wherever the camera flies. */
-    float ground = terrain_height(hf, cam->eye[0], cam->eye[2]) + EXPLORE_EYE_HEIGHT_M;
-    if (!(cam->eye[1] >= ground)) cam->eye[1] = ground;
-}
-
 int cmd_explore(int argc, char **argv, int first)
 {
     sy_error err = {0};
@@ -38,9 +12,17 @@ int cmd_explore(int argc, char **argv, int first)
         fprintf(stderr, "sylva: %s\n", err.msg);
         return (int)err.status;
     }
+    /* A screenshot path that cannot be written fails before the window opens. */
+    sy_atomic_file shot = {0};
+    if (o.screenshot && sy_atomic_open(&shot, o.screenshot, &err)) {
+        fprintf(stderr, "sylva: %s\n", err.msg);
+        cli_free(&o);
+        return (int)err.status;
+    }
     cli_session s;
     if (cli_session_open(&o, 1, &s, &err)) {
         fprintf(stderr, "sylva: %s\n", err.msg);
+        if (o.screenshot) sy_atomic_abort(&shot);
         cli_free(&o);
         return (int)err.status;
     }
@@ -70,9 +52,17 @@ int cmd_explore(int argc, char **argv, int first)
         int last_frame = o.frames && frames >= o.frames;
         if (last_frame && o.screenshot) {
             sy_image img;
+            void *png = NULL;
+            size_t n = 0;
             st = render_context_read(s.ctx, &img, &err);
-            if (st == SY_OK) st = sy_image_write_png(o.screenshot, &img, &err);
+            if (st == SY_OK) st = sy_image_encode_png(&img, &png, &n, &err);
+            if (st == SY_OK && fwrite(png, 1, n, shot.fp) != n)
+                st = sy_fail(&err, SY_ERR_RUNTIME, "%s: write failed", o.screenshot);
+            if (st == SY_OK) st = sy_atomic_commit(&shot, &err);
+            else sy_atomic_abort(&shot);
+            sy_free(png);
             sy_image_free(&img);
+            o.screenshot = NULL;
         }
         render_window_swap(s.ctx);
         if (now - title_t > 0.5) {
@@ -86,6 +76,7 @@ int cmd_explore(int argc, char **argv, int first)
         }
         if (last_frame) break;
     }
+    if (o.screenshot) sy_atomic_abort(&shot); /* closed before the last frame */
     cli_session_close(&s);
     cli_free(&o);
     if (st) {

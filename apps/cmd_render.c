@@ -16,8 +16,16 @@ int cmd_render(int argc, char **argv, int first)
                   &o, &err))
         return _fail(&err);
     const char *out = o.out ? o.out : "forest.png";
+    /* Claim the output first, so an unwritable path fails before any work;
+     * the picture only takes the name once it is complete. */
+    sy_atomic_file af;
+    if (sy_atomic_open(&af, out, &err)) {
+        cli_free(&o);
+        return _fail(&err);
+    }
     cli_session s;
     if (cli_session_open(&o, 0, &s, &err)) {
+        sy_atomic_abort(&af);
         cli_free(&o);
         return _fail(&err);
     }
@@ -29,9 +37,16 @@ int cmd_render(int argc, char **argv, int first)
     render_context_begin_frame(s.ctx);
     render_world_draw(s.world, &cam, &frame, &stats);
     sy_image img = {0};
+    void *png = NULL;
+    size_t png_size = 0;
     sy_status st = render_context_read(s.ctx, &img, &err);
     double t1 = sy_time_now();
-    if (st == SY_OK) st = sy_image_write_png(out, &img, &err);
+    if (st == SY_OK) st = sy_image_encode_png(&img, &png, &png_size, &err);
+    if (st == SY_OK && fwrite(png, 1, png_size, af.fp) != png_size)
+        st = sy_fail(&err, SY_ERR_RUNTIME, "%s: write failed", out);
+    if (st == SY_OK) st = sy_atomic_commit(&af, &err);
+    else sy_atomic_abort(&af);
+    sy_free(png);
     sy_image_free(&img);
     if (st == SY_OK)
         printf("wrote %s (%dx%d; camera %.1f,%.1f,%.1f,%.1f,%.1f; %zu terrain triangles; %.0f ms)\n", out,

@@ -48,7 +48,8 @@ typedef enum sy_log_level {
 
 typedef void (*sy_log_fn)(sy_log_level level, const char *msg, void *user);
 
-/* fn == NULL restores the default sink (stderr, "sylva: " prefix). */
+/* fn == NULL restores the default sink: "sylva: " lines, debug and info
+ * on stdout, warnings and errors on stderr. */
 void sy_log_set_callback(sy_log_fn fn, void *user);
 /* Messages below this level are dropped; default SY_LOG_INFO. */
 void sy_log_set_level(sy_log_level min_level);
@@ -112,7 +113,9 @@ typedef struct sy_image {
 sy_status sy_image_load(const char *path, int want_channels, sy_image *out, sy_error *err);
 sy_status sy_image_load_memory(const void *data, size_t size, const char *name,
                                int want_channels, sy_image *out, sy_error *err);
-/* Writes a PNG atomically: 8-bit with 1-4 channels, 16-bit grey. */
+/* PNG bytes of an image (8-bit with 1-4 channels, or 16-bit grey), sy_free'd. */
+sy_status sy_image_encode_png(const sy_image *img, void **out, size_t *out_size, sy_error *err);
+/* Writes a PNG atomically. */
 sy_status sy_image_write_png(const char *path, const sy_image *img, sy_error *err);
 sy_status sy_image_alloc(sy_image *img, int width, int height, int channels, int bits,
                          sy_error *err);

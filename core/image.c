@@ -95,15 +95,14 @@ static void _sy_put32(unsigned char *p, uint32_t v)
     p[3] = (unsigned char)v;
 }
 
-static int _sy_png_chunk(FILE *fp, const char *type, const unsigned char *data, uint32_t n)
+/* Writes one PNG chunk at p and returns the end of it. */
+static unsigned char *_sy_png_chunk(unsigned char *p, const char *type, const unsigned char *data, uint32_t n)
 {
-    unsigned char head[8], tail[4];
-    _sy_put32(head, n);
-    memcpy(head + 4, type, 4);
-    uint32_t crc = _sy_crc32(_sy_crc32(0, head + 4, 4), data, n);
-    _sy_put32(tail, crc);
-    return fwrite(head, 1, 8, fp) == 8 && (n == 0 || fwrite(data, 1, n, fp) == n) &&
-           fwrite(tail, 1, 4, fp) == 4;
+    _sy_put32(p, n);
+    memcpy(p + 4, type, 4);
+    if (n) memcpy(p + 8, data, n);
+    _sy_put32(p + 8 + n, _sy_crc32(0, p + 4, 4 + (size_t)n));
+    return p + 12 + n;
 }
 
 /* stb_image_write only writes 8-bit PNGs; 16-bit grey is written here with
@@ -130,32 +129,35 @@ static unsigned char *_sy_png16_idat(const sy_image *img, int *out_len)
     return z;
 }
 
-sy_status sy_image_write_png(const char *path, const sy_image *img, sy_error *err)
+sy_status sy_image_encode_png(const sy_image *img, void **out, size_t *out_size, sy_error *err)
 {
+    *out = NULL;
+    *out_size = 0;
     if (!img->pixels || img->width <= 0 || img->height <= 0)
-        return sy_fail(err, SY_ERR_INPUT, "%s: empty image", path);
+        return sy_fail(err, SY_ERR_INPUT, "cannot encode an empty image");
     int ok_format = (img->bits == 8 && img->channels >= 1 && img->channels <= 4) ||
                     (img->bits == 16 && img->channels == 1);
     if (!ok_format)
-        return sy_fail(err, SY_ERR_INPUT, "%s: cannot write %d-bit %d-channel PNG", path,
-                       img->bits, img->channels);
-    unsigned char *png = NULL;
+        return sy_fail(err, SY_ERR_INPUT, "cannot encode a %d-bit %d-channel PNG", img->bits, img->channels);
     int len = 0;
     if (img->bits == 8) {
-        png = stbi_write_png_to_mem(img->pixels, img->width * img->channels, img->width,
-                                    img->height, img->channels, &len);
-        if (!png) return sy_fail(err, SY_ERR_RUNTIME, "%s: PNG encoding failed", path);
-        sy_status st = sy_file_write_atomic(path, png, (size_t)len, err);
+        unsigned char *png = stbi_write_png_to_mem(img->pixels, img->width * img->channels, img->width,
+                                                   img->height, img->channels, &len);
+        if (!png) return sy_fail(err, SY_ERR_RUNTIME, "PNG encoding failed");
+        *out = sy_malloc((size_t)len);
+        if (*out) memcpy(*out, png, (size_t)len);
         free(png);
-        return st;
+        if (!*out) return sy_fail(err, SY_ERR_RUNTIME, "out of memory encoding a PNG");
+        *out_size = (size_t)len;
+        return SY_OK;
     }
     unsigned char *z = _sy_png16_idat(img, &len);
-    if (!z) return sy_fail(err, SY_ERR_RUNTIME, "%s: PNG encoding failed", path);
-    sy_atomic_file af;
-    sy_status st = sy_atomic_open(&af, path, err);
-    if (st) {
+    if (!z) return sy_fail(err, SY_ERR_RUNTIME, "PNG encoding failed");
+    size_t total = 8 + (12 + 13) + (12 + (size_t)len) + 12;
+    unsigned char *png = sy_malloc(total), *p = png;
+    if (!png) {
         free(z);
-        return st;
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory encoding a PNG");
     }
     static const unsigned char sig[8] = {137, 80, 78, 71, 13, 10, 26, 10};
     unsigned char ihdr[13];
@@ -164,13 +166,25 @@ sy_status sy_image_write_png(const char *path, const sy_image *img, sy_error *er
     ihdr[8] = 16; /* bit depth */
     ihdr[9] = 0;  /* greyscale */
     ihdr[10] = ihdr[11] = ihdr[12] = 0;
-    int ok = fwrite(sig, 1, 8, af.fp) == 8 && _sy_png_chunk(af.fp, "IHDR", ihdr, 13) &&
-             _sy_png_chunk(af.fp, "IDAT", z, (uint32_t)len) &&
-             _sy_png_chunk(af.fp, "IEND", NULL, 0);
+    memcpy(p, sig, 8);
+    p += 8;
+    p = _sy_png_chunk(p, "IHDR", ihdr, 13);
+    p = _sy_png_chunk(p, "IDAT", z, (uint32_t)len);
+    p = _sy_png_chunk(p, "IEND", NULL, 0);
     free(z);
-    if (!ok) {
-        sy_atomic_abort(&af);
-        return sy_fail(err, SY_ERR_RUNTIME, "%s: write failed", path);
-    }
-    return sy_atomic_commit(&af, err);
+    *out = png;
+    *out_size = (size_t)(p - png);
+    return SY_OK;
+}
+
+sy_status sy_image_write_png(const char *path, const sy_image *img, sy_error *err)
+{
+    void *png;
+    size_t n;
+    sy_error local = {0};
+    sy_status st = sy_image_encode_png(img, &png, &n, &local);
+    if (st) return sy_fail(err, st, "%s: %s", path, local.msg);
+    st = sy_file_write_atomic(path, png, n, err);
+    sy_free(png);
+    return st;
 }

@@ -28,6 +28,9 @@ void sy_log(sy_log_level level, const char *fmt, ...)
         _sy_log.fn(level, msg, _sy_log.user);
         return;
     }
+    /* Progress goes to stdout; stderr carries only what went wrong, so a
+     * failure is exactly one line there. */
     static const char *names[] = {"debug: ", "", "warning: ", "error: "};
-    fprintf(stderr, "sylva: %s%s\n", names[level], msg);
+    fprintf(level >= SY_LOG_WARN ? stderr : stdout, "sylva: %s%s\n", names[level], msg);
+    if (level < SY_LOG_WARN) fflush(stdout);
 }

@@ -275,9 +275,7 @@ sy_status scene_config_set(scene_config *cfg, const char *assignment, const char
     section[slen] = '\0';
     memcpy(key, dot + 1, klen);
     key[klen] = '\0';
-    char w[512];
-    snprintf(w, sizeof w, "%.64s %s.%s", where, section, key);
-    return _assign(cfg, section, key, eq + 1, w, NULL, err);
+    return _assign(cfg, section, key, eq + 1, where, NULL, err);
 }
 
 const char *scene_config_get(const scene_config *cfg, const char *section, const char *key)

@@ -196,8 +196,9 @@ typedef struct {
     uint32_t *out_geom;
 } _rt_batch;
 
-/* Packets of 16: rays of neighbouring points run down the same part of the
- * tree, which is where packets pay (see the raycast benchmark). */
+/* One rtcIntersect1 per point: measured against 16-wide packets on the
+ * grid geometry (bench_raycast), single rays of neighbouring points were
+ * as fast or faster, so the batch gains from threads alone. */
 static void _rt_batch_run(size_t begin, size_t end, int thread, void *user)
 {
     (void)thread;
@@ -206,33 +207,20 @@ static void _rt_batch_run(size_t begin, size_t end, int thread, void *user)
     _rt_thread_modes();
     struct RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    _Alignas(64) struct RTCRayHit16 rh;
-    _Alignas(64) int valid[16];
-    for (size_t k0 = begin; k0 < end; k0 += 16) {
-        size_t n = end - k0 < 16 ? end - k0 : 16;
-        for (size_t l = 0; l < 16; l++) {
-            size_t k = k0 + (l < n ? l : 0);
-            valid[l] = l < n ? -1 : 0;
-            rh.ray.org_x[l] = b->xz[2 * k];
-            rh.ray.org_y[l] = rt->top;
-            rh.ray.org_z[l] = b->xz[2 * k + 1];
-            rh.ray.dir_x[l] = 0.0f;
-            rh.ray.dir_y[l] = -1.0f;
-            rh.ray.dir_z[l] = 0.0f;
-            rh.ray.tnear[l] = 0.0f;
-            rh.ray.tfar[l] = rt->depth;
-            rh.ray.time[l] = 0.0f;
-            rh.ray.mask[l] = 0xffffffffu;
-            rh.ray.id[l] = (unsigned)l;
-            rh.ray.flags[l] = 0;
-            rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
-        }
-        rtcIntersect16(valid, rt->scene, &ctx, &rh);
-        for (size_t l = 0; l < n; l++)
-            _rt_store(rt, k0 + l, rh.ray.tfar[l], rh.hit.Ng_x[l], rh.hit.Ng_y[l], rh.hit.Ng_z[l],
-                      rh.hit.geomID[l], b->out_y, b->out_n, b->out_geom);
+    struct RTCRayHit rh;
+    for (size_t k = begin; k < end; k++) {
+        memset(&rh, 0, sizeof rh);
+        rh.ray.org_x = b->xz[2 * k];
+        rh.ray.org_y = rt->top;
+        rh.ray.org_z = b->xz[2 * k + 1];
+        rh.ray.dir_y = -1.0f;
+        rh.ray.tfar = rt->depth;
+        rh.ray.mask = 0xffffffffu;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(rt->scene, &ctx, &rh);
+        _rt_store(rt, k, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.geomID, b->out_y, b->out_n,
+                  b->out_geom);
     }
 }
 
@@ -245,22 +233,10 @@ void terrain_raycast_down(const terrain_rt *rt, size_t n, const float *xz, float
 
 float terrain_raycast_down1(const terrain_rt *rt, float x, float z, uint32_t *out_geom)
 {
-    struct RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    struct RTCRayHit rh;
-    memset(&rh, 0, sizeof rh);
-    rh.ray.org_x = x;
-    rh.ray.org_y = rt->top;
-    rh.ray.org_z = z;
-    rh.ray.dir_y = -1.0f;
-    rh.ray.tfar = rt->depth;
-    rh.ray.mask = 0xffffffffu;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(rt->scene, &ctx, &rh);
-    float y;
+    float xz[2] = {x, z}, y;
     uint32_t geom;
-    _rt_store(rt, 0, rh.ray.tfar, 0, 1, 0, rh.hit.geomID, &y, NULL, &geom);
+    _rt_batch b = {rt, xz, &y, NULL, &geom};
+    _rt_batch_run(0, 1, 0, &b);
     if (out_geom) *out_geom = geom;
     return y;
 }

@@ -11,3 +11,19 @@ endfunction()
 
 sylva_test(test_core SOURCES test_core.c LINKS core LABELS logic)
 sylva_test(test_terrain SOURCES test_terrain.c LINKS terrain LABELS logic)
+sylva_test(test_scene SOURCES test_scene.c LINKS scene LABELS logic)
+target_compile_definitions(test_scene PRIVATE SYLVA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+sylva_test(test_render SOURCES test_render.c LINKS scene render LABELS image)
+
+# Command-line tests drive the built program on generated inputs.
+add_executable(make_inputs make_inputs.c)
+target_link_libraries(make_inputs PRIVATE core)
+add_executable(pnginfo pnginfo.c)
+target_link_libraries(pnginfo PRIVATE core)
+add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:sylva>
+                          $<TARGET_FILE:make_inputs> $<TARGET_FILE:pnginfo>)
+set_tests_properties(cli PROPERTIES LABELS "cli;image")
+add_test(NAME window COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/window_test.sh $<TARGET_FILE:sylva>
+                             $<TARGET_FILE:pnginfo>)
+set_tests_properties(window PROPERTIES LABELS "cli;image" SKIP_RETURN_CODE 77)
+sylva_test(test_apps SOURCES test_apps.c ${CMAKE_SOURCE_DIR}/apps/explore_camera.c LINKS scene render LABELS logic)

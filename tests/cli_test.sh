@@ -1,0 +1,153 @@
+#!/bin/sh
+# The sylva program as a user meets it: good runs, and every kind of bad
+# input answered by exit status 2, one line on stderr naming the culprit,
+# and no output file left behind.
+# usage: cli_test.sh SYLVA MAKE_INPUTS PNGINFO
+set -u
+SYLVA=$1
+MAKE_INPUTS=$2
+PNGINFO=$3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work" || exit 1
+"$MAKE_INPUTS" . || exit 1
+fails=0
+checks=0
+
+fail() {
+    echo "FAIL: $*"
+    fails=$((fails + 1))
+}
+
+# expect_bad WANT ARGS...: exit 2, one stderr line containing WANT, no
+# out.png and no temporary beside it.
+expect_bad() {
+    want=$1
+    shift
+    checks=$((checks + 1))
+    rm -f out.png out.png.tmp.*
+    "$SYLVA" "$@" >stdout.txt 2>stderr.txt
+    rc=$?
+    lines=$(wc -l <stderr.txt)
+    if [ "$rc" -ne 2 ]; then
+        fail "sylva $*: exit $rc, want 2: $(cat stderr.txt)"
+    elif [ "$lines" -ne 1 ]; then
+        fail "sylva $*: $lines lines on stderr: $(cat stderr.txt)"
+    elif ! grep -qF -- "$want" stderr.txt; then
+        fail "sylva $*: stderr lacks '$want': $(cat stderr.txt)"
+    elif ! grep -q '^sylva: ' stderr.txt; then
+        fail "sylva $*: stderr does not start with 'sylva: '"
+    fi
+    if ls out.png out.png.tmp.* >/dev/null 2>&1; then
+        fail "sylva $*: left an output file"
+    fi
+}
+
+# expect_png FILE W H [snowy]: a picture of that size with a blue sky above
+# and darker ground below (snowy: the ground may be bright snow, so only
+# the sky is checked).
+expect_png() {
+    checks=$((checks + 1))
+    info=$("$PNGINFO" "$1") || { fail "$1 is not a readable PNG"; return; }
+    snowy=${4:-}
+    set -- "$1" "$2" "$3" $info
+    if [ "$4" -ne "$2" ] || [ "$5" -ne "$3" ]; then
+        fail "$1 is $4x$5, want $2x$3"
+    fi
+    # top band: blue over red; bottom band: darker than the top
+    if [ "$8" -le $(( $6 + 15 )) ]; then
+        fail "$1 has no sky at the top: $info"
+    elif [ -z "$snowy" ] && [ $(( $9 + ${10} + ${11} )) -ge $(( $6 + $7 + $8 )) ]; then
+        fail "$1 has no land at the bottom: $info"
+    fi
+}
+
+# ---- good runs -------------------------------------------------------------
+checks=$((checks + 1))
+"$SYLVA" --version | grep -q '^sylva [0-9]' || fail "--version"
+checks=$((checks + 1))
+"$SYLVA" --help | grep -q 'usage: sylva' || fail "--help"
+
+"$SYLVA" render --out t.png >stdout.txt 2>stderr.txt || fail "render: $(cat stderr.txt)"
+expect_png t.png 1280 720
+grep -q 'rendering with egl\|rendering with osmesa' stdout.txt || fail "render does not say which backend"
+[ -s stderr.txt ] && fail "render wrote to stderr: $(cat stderr.txt)"
+
+"$SYLVA" render --backend osmesa --width 320 --height 200 --out o.png >/dev/null || fail "render --backend osmesa"
+expect_png o.png 320 200
+"$SYLVA" render --backend=egl --width=320 --height=200 --out=e.png --lod full >/dev/null || fail "render --backend egl"
+expect_png e.png 320 200
+# A real DEM stretched to 20 km and 1500 m, by flags and by scene file.
+"$SYLVA" render --terrain dem16.png --set terrain.height_max_m=1500 --set terrain.size_x_m=20000 \
+    --width 320 --height 180 --out dem.png >stdout.txt || fail "render dem16.png"
+grep -q '20000x15000 m' stdout.txt || fail "DEM size: $(cat stdout.txt)"
+expect_png dem.png 320 180 snowy
+"$SYLVA" render --scene dem.ini --width 320 --height 180 --out dem2.png >/dev/null || fail "render --scene dem.ini"
+checks=$((checks + 1))
+cmp -s dem.png dem2.png || fail "scene file and flags give different pictures"
+for f in dem.pgm good.asc; do
+    "$SYLVA" render --terrain "$f" --width 160 --height 90 --out "$f.png" >/dev/null 2>stderr.txt ||
+        fail "render --terrain $f: $(cat stderr.txt)"
+    checks=$((checks + 1))
+done
+"$SYLVA" render --terrain dem.r16 --set terrain.raw_width=257 --width 160 --height 90 --out r16.png \
+    >/dev/null 2>stderr.txt || fail "render --terrain dem.r16: $(cat stderr.txt)"
+checks=$((checks + 1))
+cmp -s r16.png dem.pgm.png || fail "the same DEM as .r16 and .pgm renders differently"
+"$SYLVA" render --terrain good.asc --width 160 --height 90 --out asc.png >stdout.txt
+grep -q '100x75 m, heights 490.0..560.0 m' stdout.txt || fail "asc size and heights: $(cat stdout.txt)"
+checks=$((checks + 1))
+"$SYLVA" render --camera 1000,400,1500,0,-10 --width 160 --height 90 --out cam.png >stdout.txt ||
+    fail "render --camera"
+grep -q 'camera 1000.0,400.0,1500.0,0.0,-10.0' stdout.txt || fail "camera not used: $(cat stdout.txt)"
+# With no command and no display, sylva renders the default scene to forest.png.
+mkdir -p noargs
+(cd noargs && env -u DISPLAY -u WAYLAND_DISPLAY "$SYLVA" >/dev/null) || fail "sylva with no arguments"
+expect_png noargs/forest.png 1280 720
+
+# ---- bad usage ---------------------------------------------------------------
+expect_bad "unknown command 'frobnicate'" frobnicate
+expect_bad "unknown option '--bogus'" render --bogus
+expect_bad "unexpected argument 'stray'" render stray
+expect_bad "--width '0'" render --width 0
+expect_bad "--height 'tall'" render --height tall
+expect_bad "--width" render --width
+expect_bad "--camera '1,2,3'" render --camera 1,2,3
+expect_bad "--camera '1,2,3,4,nan'" render --camera 1,2,3,4,nan
+expect_bad "pitch 95" render --camera 1,2,3,4,95
+expect_bad "--out 'x.jpg'" render --out x.jpg
+expect_bad "--backend 'vulkan'" render --backend vulkan
+expect_bad "--lod 'some'" render --lod some
+expect_bad "--frames '-1'" explore --frames -1
+expect_bad "unknown option '--frames'" render --frames 3
+expect_bad "no/such/dir/out.png" render --out no/such/dir/out.png
+
+# ---- bad scene values ------------------------------------------------------------
+expect_bad "--set: terrain.size_x_m = 'nan'" render --set terrain.size_x_m=nan --out out.png
+expect_bad "terrain.size_z_m = '-5'" render --set terrain.size_z_m=-5 --out out.png
+expect_bad "unknown key 'colour'" render --set terrain.colour=red --out out.png
+expect_bad "unknown section [sky]" render --set sky.colour=red --out out.png
+expect_bad "expected section.key=value" render --set nodot --out out.png
+expect_bad "--seed: terrain.seed = 'x'" render --seed x --out out.png
+expect_bad "terrain.resolution = '1'" render --set terrain.resolution=1 --out out.png
+expect_bad "bad.ini:3: terrain.height_max_m = 'lots'" render --scene bad.ini --out out.png
+expect_bad "missing.ini: cannot open" render --scene missing.ini --out out.png
+
+# ---- bad heightmaps ----------------------------------------------------------------
+expect_bad "truncated.png: corrupt or truncated" render --terrain truncated.png --out out.png
+expect_bad "zero.png: empty file" render --terrain zero.png --out out.png
+expect_bad "corrupt.png" render --terrain corrupt.png --out out.png
+expect_bad "one.png: heightmap is 1x1" render --terrain one.png --out out.png
+expect_bad "wide.png: heightmap is 16385x2" render --terrain wide.png --out out.png
+expect_bad "truncated.pgm: PGM data truncated" render --terrain truncated.pgm --out out.png
+expect_bad "mismatch.r16: file holds 1000 samples but 30x30 needs 900" \
+    render --terrain mismatch.r16 --set terrain.raw_width=30 --set terrain.raw_height=30 --out out.png
+expect_bad "mismatch.r16: 1000 samples do not make a square" render --terrain mismatch.r16 --out out.png
+expect_bad "nohead.asc: missing header line 'cellsize'" render --terrain nohead.asc --out out.png
+expect_bad "shortrow.asc:7: row 2 has 2 values, ncols is 3" render --terrain shortrow.asc --out out.png
+expect_bad "text.asc:7: 'five' is not a number" render --terrain text.asc --out out.png
+expect_bad "absent.png: cannot open" render --terrain absent.png --out out.png
+expect_bad "heights.tif: unknown heightmap format" render --terrain heights.tif --out out.png
+
+echo "$checks checks, $fails failed"
+[ "$fails" -eq 0 ]

@@ -1,0 +1,169 @@
+/* Image tests: the default scene drawn headless, on each backend. */
+#include "render/render.h"
+#include "scene/scene.h"
+
+#include "test.h"
+#include "test_util.h"
+
+typedef struct {
+    double r, g, b;
+} rgb;
+
+static rgb mean_rows(const sy_image *img, int y0, int y1)
+{
+    rgb m = {0, 0, 0};
+    const unsigned char *p = img->pixels;
+    size_t n = 0;
+    for (int y = y0; y < y1; y++)
+        for (int x = 0; x < img->width; x++, n++) {
+            const unsigned char *q = p + 4 * ((size_t)y * (size_t)img->width + (size_t)x);
+            m.r += q[0];
+            m.g += q[1];
+            m.b += q[2];
+        }
+    m.r /= (double)n;
+    m.g /= (double)n;
+    m.b /= (double)n;
+    return m;
+}
+
+static scene test_scene;
+static int scene_ready;
+static void free_scene(void) { scene_free(&test_scene); }
+
+static const scene *get_scene(void)
+{
+    if (scene_ready) return &test_scene;
+    sy_error e = {0};
+    scene_config *cfg;
+    if (scene_config_create(&cfg, &e) || scene_config_set(cfg, "terrain.resolution=257", "--set", &e) ||
+        scene_build(cfg, &test_scene, &e)) {
+        fprintf(stderr, "scene: %s\n", e.msg);
+        exit(1);
+    }
+    scene_config_destroy(cfg);
+    scene_ready = 1;
+    atexit(free_scene);
+    return &test_scene;
+}
+
+static int draw(render_backend b, int w, int h, int wireframe, int full, sy_image *out)
+{
+    sy_error e = {0};
+    render_context *ctx;
+    render_context_desc cd = {.backend = b, .width = w, .height = h};
+    if (render_context_create(&cd, &ctx, &e)) {
+        fprintf(stderr, "%s: %s\n", render_backend_name(b), e.msg);
+        return 0;
+    }
+    CHECK(render_context_backend(ctx) == b);
+    CHECK(strlen(render_context_renderer(ctx)) > 0);
+    const scene *sc = get_scene();
+    render_world *world;
+    if (render_world_create(&sc->terrain, &sc->chunks, &world, &e)) {
+        fprintf(stderr, "world: %s\n", e.msg);
+        render_context_destroy(ctx);
+        return 0;
+    }
+    terrain_view v;
+    terrain_suggest_view(&sc->terrain, &v);
+    render_camera cam = {{v.eye[0], v.eye[1], v.eye[2]}, v.yaw_deg, v.pitch_deg, 0};
+    render_frame_desc f = {.width = w, .height = h, .wireframe = wireframe, .full_detail = full,
+                           .sun_azimuth_deg = 300, .sun_elevation_deg = 30};
+    render_stats st;
+    render_context_begin_frame(ctx);
+    render_world_draw(world, &cam, &f, &st);
+    CHECK(st.terrain_triangles > 0 && st.terrain_chunks_drawn > 0);
+    int ok = render_context_read(ctx, out, &e) == SY_OK;
+    render_world_destroy(world);
+    render_context_destroy(ctx);
+    return ok;
+}
+
+static void check_landscape(const sy_image *img)
+{
+    CHECK(img->width == 320 && img->height == 180 && img->channels == 4);
+    rgb top = mean_rows(img, 0, 12), bottom = mean_rows(img, 160, 180);
+    /* Sky above: bright and blue. Ground below: darker and not blue. */
+    CHECK_MSG(top.b > top.r + 15 && top.b > 120, "top %.0f %.0f %.0f", top.r, top.g, top.b);
+    CHECK_MSG(bottom.g > bottom.b && bottom.r + bottom.g + bottom.b < top.r + top.g + top.b,
+              "bottom %.0f %.0f %.0f", bottom.r, bottom.g, bottom.b);
+}
+
+static double mean_abs_diff(const sy_image *a, const sy_image *b)
+{
+    size_t n = (size_t)a->width * (size_t)a->height * 4;
+    const unsigned char *p = a->pixels, *q = b->pixels;
+    double s = 0;
+    for (size_t k = 0; k < n; k++) s += abs(p[k] - q[k]);
+    return s / (double)n;
+}
+
+static void backend_case(render_backend b)
+{
+    sy_image a = {0}, again = {0}, wire = {0}, full = {0};
+    if (!draw(b, 320, 180, 0, 0, &a) || !draw(b, 320, 180, 0, 0, &again) || !draw(b, 320, 180, 1, 0, &wire) ||
+        !draw(b, 320, 180, 0, 1, &full)) {
+        CHECK_MSG(0, "%s could not draw", render_backend_name(b));
+    } else {
+        check_landscape(&a);
+        check_landscape(&full);
+        CHECK(memcmp(a.pixels, again.pixels, 320 * 180 * 4) == 0); /* deterministic */
+        CHECK(mean_abs_diff(&a, &wire) > 10);  /* wireframe looks different */
+        CHECK(mean_abs_diff(&a, &full) < 3);   /* LOD keeps the picture */
+        char name[64];
+        snprintf(name, sizeof name, "render_%s.png", render_backend_name(b));
+        sy_error e = {0};
+        CHECK(sy_image_write_png(test_path(name), &a, &e) == SY_OK);
+    }
+    sy_image_free(&a);
+    sy_image_free(&again);
+    sy_image_free(&wire);
+    sy_image_free(&full);
+}
+
+static int t_osmesa(void)
+{
+    backend_case(RENDER_BACKEND_OSMESA);
+    return 0;
+}
+
+static int t_egl(void)
+{
+    backend_case(RENDER_BACKEND_EGL);
+    return 0;
+}
+
+static int t_auto_and_bad_sizes(void)
+{
+    sy_error e = {0};
+    render_context *ctx;
+    REQUIRE(render_context_create(&(render_context_desc){.width = 64, .height = 32}, &ctx, &e) == SY_OK);
+    render_backend b = render_context_backend(ctx);
+    CHECK(b == RENDER_BACKEND_EGL || b == RENDER_BACKEND_OSMESA);
+    int w, h;
+    render_context_size(ctx, &w, &h);
+    CHECK(w == 64 && h == 32);
+    render_context_destroy(ctx);
+    render_context_destroy(NULL);
+    sy_error be = {0};
+    CHECK(render_context_create(&(render_context_desc){.width = -3}, &ctx, &be) == SY_ERR_INPUT);
+    CHECK(render_context_create(&(render_context_desc){.width = 20000}, &ctx, &be) == SY_ERR_INPUT);
+    return 0;
+}
+
+static render_gl_proc no_proc(const char *name)
+{
+    (void)name;
+    return NULL;
+}
+
+static int t_loader_reports_missing(void)
+{
+    sy_log_set_level(SY_LOG_ERROR + 1); /* silence the per-function messages */
+    CHECK(render_gl_load(no_proc) == 0);
+    sy_log_set_level(SY_LOG_INFO);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_osmesa), TEST(t_egl), TEST(t_auto_and_bad_sizes), TEST(t_loader_reports_missing))

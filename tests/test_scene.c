@@ -1,0 +1,129 @@
+#include "scene/scene.h"
+
+#include "test.h"
+#include "test_util.h"
+
+static int t_default_scene(void)
+{
+    sy_error e = {0};
+    scene_config *cfg;
+    REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
+    const terrain_desc *t = scene_config_terrain(cfg);
+    CHECK(strcmp(t->source, "procedural") == 0);
+    CHECK(t->size_x_m == 0 && t->size_z_m == 0); /* auto */
+    CHECK(t->height_max_m == 350.0f && t->resolution == 1025 && t->seed == 1);
+    CHECK(strcmp(scene_config_get(cfg, "terrain", "size_x_m"), "auto") == 0);
+    CHECK(scene_config_get(cfg, "terrain", "nope") == NULL);
+    /* The embedded text is the shipped file. */
+    void *file;
+    size_t n;
+    REQUIRE(sy_file_read(SYLVA_SOURCE_DIR "/data/default.ini", &file, &n, &e) == SY_OK);
+    CHECK(n == strlen(scene_default_ini) && memcmp(file, scene_default_ini, n) == 0);
+    sy_free(file);
+    scene_config_destroy(cfg);
+    scene_config_destroy(NULL);
+    return 0;
+}
+
+static int t_set_and_files(void)
+{
+    sy_error e = {0};
+    scene_config *cfg;
+    REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "terrain.height_max_m=1500", "--set", &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "terrain.size_x_m=20000", "--set", &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "terrain.seed=18446744073709551615", "--set", &e) == SY_OK);
+    const terrain_desc *t = scene_config_terrain(cfg);
+    CHECK(t->height_max_m == 1500.0f && t->size_x_m == 20000.0f && t->seed == UINT64_MAX);
+
+    const char *ini = "; a scene\n[terrain]\nsource = maps/dem.png\nheight_max_m = 800 ; inline comment\n";
+    const char *path = test_path("scene.ini");
+    REQUIRE(test_write(path, ini, strlen(ini)));
+    REQUIRE(scene_config_load_file(cfg, path, &e) == SY_OK);
+    t = scene_config_terrain(cfg);
+    char want[600];
+    snprintf(want, sizeof want, "%s/maps/dem.png", test_dir());
+    CHECK_MSG(strcmp(t->source, want) == 0, "source %s", t->source); /* relative to the scene file */
+    CHECK(t->height_max_m == 800.0f);
+    CHECK(t->size_x_m == 0.0f); /* a file replaces earlier overrides; omitted keys keep defaults */
+    CHECK(t->resolution == 1025);
+    CHECK(scene_config_set(cfg, "terrain.source=here.png", "--set", &e) == SY_OK);
+    CHECK(strcmp(scene_config_terrain(cfg)->source, "here.png") == 0); /* flags: relative to cwd */
+    scene_config_destroy(cfg);
+    return 0;
+}
+
+static void expect_file_error(const char *text, const char *want1, const char *want2)
+{
+    sy_error e = {0};
+    scene_config *cfg;
+    if (scene_config_create(&cfg, &e) != SY_OK) {
+        CHECK(0);
+        return;
+    }
+    const char *path = test_path("bad.ini");
+    test_write(path, text, strlen(text));
+    CHECK(scene_config_load_file(cfg, path, &e) == SY_ERR_INPUT);
+    CHECK_MSG(strstr(e.msg, want1) && strstr(e.msg, want2), "'%s' lacks '%s' / '%s'", e.msg, want1, want2);
+    CHECK(strchr(e.msg, '\n') == NULL);
+    scene_config_destroy(cfg);
+}
+
+static int t_errors_name_file_and_line(void)
+{
+    expect_file_error("[terrain]\nseed = 3\nsize_x_m = -4\n", "bad.ini:3", "size_x_m");
+    expect_file_error("[terrain]\nsize_z_m = nan\n", "bad.ini:2", "size_z_m");
+    expect_file_error("[terrain]\n\nfoo = 1\n", "bad.ini:3", "unknown key 'foo'");
+    expect_file_error("[weather]\nrain = 1\n", "bad.ini:2", "unknown section [weather]");
+    expect_file_error("[terrain]\njust words\n", "bad.ini:2", "key = value");
+    expect_file_error("[terrain]\nresolution = 1\n", "bad.ini:2", "2..16384");
+    expect_file_error("[terrain]\nresolution = 12x\n", "bad.ini:2", "resolution");
+    expect_file_error("[terrain]\nseed = -1\n", "bad.ini:2", "seed");
+    expect_file_error("[terrain]\nheight_max_m = 1e9\n", "bad.ini:2", "height_max_m");
+    expect_file_error("[terrain]\nsource =\n", "bad.ini:2", "source");
+    char long_line[6000] = "[terrain]\nsource = ";
+    memset(long_line + strlen(long_line), 'a', 5000);
+    expect_file_error(long_line, "bad.ini:2", "longer than");
+
+    sy_error e = {0};
+    scene_config *cfg;
+    REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
+    const char *bad_sets[] = {"terrain.seed", "seed=3", ".seed=3", "terrain.=3", "terrain.nope=1",
+                              "terrain.size_x_m=0", "terrain.size_x_m=inf"};
+    for (size_t k = 0; k < sizeof bad_sets / sizeof bad_sets[0]; k++) {
+        sy_error se = {0};
+        CHECK_MSG(scene_config_set(cfg, bad_sets[k], "--set", &se) == SY_ERR_INPUT, "%s", bad_sets[k]);
+        CHECK(strstr(se.msg, "--set") != NULL);
+    }
+    sy_error me = {0};
+    CHECK(scene_config_load_file(cfg, test_path("missing.ini"), &me) == SY_ERR_INPUT);
+    CHECK(strstr(me.msg, "missing.ini") != NULL);
+    /* Cross-key checks name where the value came from. */
+    CHECK(scene_config_set(cfg, "terrain.height_min_m=900", "--set", &e) == SY_OK);
+    scene sc;
+    sy_error be = {0};
+    CHECK(scene_build(cfg, &sc, &be) == SY_ERR_INPUT);
+    CHECK_MSG(strstr(be.msg, "height_max_m") && strstr(be.msg, "data/default.ini:"), "%s", be.msg);
+    scene_config_destroy(cfg);
+    return 0;
+}
+
+static int t_build(void)
+{
+    sy_error e = {0};
+    scene_config *cfg;
+    REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "terrain.resolution=129", "--set", &e) == SY_OK);
+    scene sc;
+    REQUIRE(scene_build(cfg, &sc, &e) == SY_OK);
+    CHECK(sc.terrain.width == 129 && sc.terrain.size_x == 2048.0f);
+    CHECK(sc.chunks.chunks_x * sc.chunks.chunk_quads >= 128);
+    scene_free(&sc);
+    CHECK(scene_config_set(cfg, "terrain.source=absent.png", "--terrain", &e) == SY_OK);
+    sy_error be = {0};
+    CHECK(scene_build(cfg, &sc, &be) == SY_ERR_INPUT && strstr(be.msg, "absent.png"));
+    scene_config_destroy(cfg);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_default_scene), TEST(t_set_and_files), TEST(t_errors_name_file_and_line), TEST(t_build))

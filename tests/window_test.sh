@@ -1,0 +1,26 @@
+#!/bin/sh
+# The explorer's window path under a virtual X server: it opens a GL 3.3
+# window, draws frames and saves the last one. Skipped (77) without xvfb-run.
+# usage: window_test.sh SYLVA PNGINFO
+set -u
+SYLVA=$1
+PNGINFO=$2
+command -v xvfb-run >/dev/null 2>&1 || { echo "xvfb-run not installed: skipped"; exit 77; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work" || exit 1
+xvfb-run -a -s "-screen 0 1024x768x24" "$SYLVA" explore --frames 8 --width 640 --height 360 \
+    --set terrain.resolution=257 --screenshot shot.png >stdout.txt 2>stderr.txt
+rc=$?
+cat stdout.txt stderr.txt
+[ "$rc" -eq 0 ] || { echo "FAIL: explore exited $rc"; exit 1; }
+grep -q "rendering with window" stdout.txt || { echo "FAIL: explore did not open a window"; exit 1; }
+info=$("$PNGINFO" shot.png) || { echo "FAIL: no screenshot"; exit 1; }
+set -- $info
+[ "$1" -eq 640 ] && [ "$2" -eq 360 ] || { echo "FAIL: screenshot is $1x$2"; exit 1; }
+[ "$5" -gt $(( $3 + 15 )) ] || { echo "FAIL: no sky at the top of the window: $info"; exit 1; }
+[ $(( $6 + $7 + $8 )) -lt $(( $3 + $4 + $5 )) ] || { echo "FAIL: no ground at the bottom: $info"; exit 1; }
+# Bad flags in the explorer are input errors too.
+xvfb-run -a "$SYLVA" explore --screenshot nodir/x.png >/dev/null 2>err.txt
+[ $? -eq 2 ] || { echo "FAIL: explore with an unwritable screenshot path"; exit 1; }
+echo "window test passed: $info"
