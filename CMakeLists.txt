@@ -74,6 +74,13 @@ add_custom_command(
           -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   DEPENDS ${CMAKE_SOURCE_DIR}/data/default.ini ${CMAKE_SOURCE_DIR}/cmake/embed.cmake)
 
+sylva_module(wind
+  SOURCES wind/gust.c wind/pendulum.c wind/field.c
+  LINKS core)
+# sqrt never sees a negative and nothing reads FP exception flags here;
+# without errno and trapping math the group loops vectorise.
+target_compile_options(wind PRIVATE -fno-math-errno -fno-trapping-math)
+
 sylva_module(scene
   SOURCES scene/scene.c ${CMAKE_BINARY_DIR}/generated/scene_default_ini.c
   LINKS core terrain
@@ -98,3 +105,5 @@ endif()
 # Benchmarks: built, never run as tests (timings belong in reports, not asserts).
 add_executable(bench_raycast bench/bench_raycast.c)
 target_link_libraries(bench_raycast PRIVATE terrain)
+add_executable(bench_wind bench/bench_wind.c)
+target_link_libraries(bench_wind PRIVATE wind)

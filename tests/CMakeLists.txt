@@ -27,3 +27,4 @@ add_test(NAME window COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/window_test.sh $<TAR
                              $<TARGET_FILE:pnginfo>)
 set_tests_properties(window PROPERTIES LABELS "cli;image" SKIP_RETURN_CODE 77)
 sylva_test(test_apps SOURCES test_apps.c ${CMAKE_SOURCE_DIR}/apps/explore_camera.c LINKS scene render LABELS logic)
+sylva_test(test_wind SOURCES test_wind.c LINKS wind LABELS logic)

@@ -91,6 +91,8 @@ wind_pendulum_params wind_pendulum_params_defaults(const wind_pendulum_params *p
  * speed, velocity += speed * dt * 0.02; angle += velocity; clamp angle to
  * +-90 degrees; velocity += -sin(angle) / length; velocity *= damping. */
 void wind_pendulum_step_seed(wind_pendulum *p, const wind_pendulum_params *prm, float wind_speed);
+/* The lean the smooth pendulum settles at in a steady wind (radians). */
+float wind_pendulum_rest(float speed, float length);
 /* One tick of the smooth pendulum driven by a wind of `speed` toward dir. */
 void wind_pendulum_step_smooth(wind_pendulum *p, const wind_pendulum_params *prm, float speed,
                                const float dir[2]);
@@ -158,7 +160,9 @@ size_t wind_group_index(const wind_field *f, float x, float z, int species);
 /* group_count states, cell-major: group = cell * species_count + species. */
 const wind_group_state *wind_field_groups(const wind_field *f);
 /* The pendulum behind a group (for the CSV and tests). */
-const wind_pendulum *wind_field_pendulum(const wind_field *f, size_t group);
+wind_pendulum wind_field_pendulum(const wind_field *f, size_t group);
+/* The wind of the cell holding (x, z): exactly what its pendulums are fed. */
+wind_sample wind_cell_sample(const wind_field *f, float x, float z);
 wind_pendulum_mode wind_field_mode(const wind_field *f);
 
 #endif
