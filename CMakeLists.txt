@@ -83,7 +83,7 @@ target_compile_options(wind PRIVATE -fno-math-errno -fno-trapping-math)
 
 sylva_module(scene
   SOURCES scene/scene.c ${CMAKE_BINARY_DIR}/generated/scene_default_ini.c
-  LINKS core terrain
+  LINKS core terrain wind
   PRIVATE_LINKS PkgConfig::INIH)
 
 sylva_module(render
@@ -93,7 +93,8 @@ sylva_module(render
   LINKS core terrain
   PRIVATE_LINKS glfw PkgConfig::EGL PkgConfig::OSMESA PkgConfig::CGLM)
 
-add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c)
+add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c
+  apps/cmd_wind.c)
 target_link_libraries(sylva PRIVATE scene render)
 target_compile_definitions(sylva PRIVATE SYLVA_VERSION="${PROJECT_VERSION}")
 

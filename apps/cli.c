@@ -16,6 +16,8 @@ static const _flag _flags[] = {
     {"--seed", CLI_SCENE, 1},       {"--backend", CLI_BACKEND, 1},   {"--width", CLI_SIZE, 1},
     {"--height", CLI_SIZE, 1},      {"--camera", CLI_CAMERA, 1},     {"--out", CLI_OUT, 1},
     {"--lod", CLI_LOD, 1},          {"--frames", CLI_FRAMES, 1},     {"--screenshot", CLI_SCREENSHOT, 1},
+    {"--ticks", CLI_WIND, 1},       {"--csv", CLI_WIND, 1},          {"--at", CLI_WIND, 1},
+    {"--species", CLI_WIND, 1},
 };
 
 static sy_status _int_arg(const char *flag, const char *v, long lo, long hi, long *out, sy_error *err)
@@ -29,30 +31,37 @@ static sy_status _int_arg(const char *flag, const char *v, long lo, long hi, lon
     return SY_OK;
 }
 
-static sy_status _camera_arg(const char *v, render_camera *cam, sy_error *err)
+static sy_status _file_arg(const char *flag, const char *v, const char *want_ext, sy_error *err)
 {
-    float f[5];
-    const char *p = v;
-    for (int k = 0; k < 5; k++) {
-        char *end;
-        errno = 0;
-        f[k] = strtof(p, &end);
-        int sep_ok = k < 4 ? *end == ',' : *end == '\0';
-        if (end == p || !sep_ok || errno == ERANGE || !isfinite(f[k]) || fabsf(f[k]) > 1e7f)
-            return sy_fail(err, SY_ERR_INPUT, "--camera '%s': expected X,Y,Z,YAW,PITCH (metres and degrees)", v);
-        p = end + 1;
-    }
-    if (f[4] < -89.9f || f[4] > 89.9f)
-        return sy_fail(err, SY_ERR_INPUT, "--camera '%s': pitch %g outside -89.9..89.9 degrees", v, (double)f[4]);
-    *cam = (render_camera){{f[0], f[1], f[2]}, f[3], f[4], 0.0f};
+    char ext[8];
+    if (!v[0] || strcmp(sy_path_ext(v, ext, sizeof ext), want_ext) != 0)
+        return sy_fail(err, SY_ERR_INPUT, "%s '%s': must be a .%s file name", flag, v, want_ext);
     return SY_OK;
 }
 
-static sy_status _png_path(const char *flag, const char *v, sy_error *err)
+static sy_status _floats_arg(const char *flag, const char *v, int n, const char *what, float *out, sy_error *err)
 {
-    char ext[8];
-    if (!v[0] || strcmp(sy_path_ext(v, ext, sizeof ext), "png") != 0)
-        return sy_fail(err, SY_ERR_INPUT, "%s '%s': must be a .png file name", flag, v);
+    const char *p = v;
+    for (int k = 0; k < n; k++) {
+        char *end;
+        errno = 0;
+        out[k] = strtof(p, &end);
+        int sep_ok = k < n - 1 ? *end == ',' : *end == '\0';
+        if (end == p || !sep_ok || errno == ERANGE || !isfinite(out[k]) || fabsf(out[k]) > 1e7f)
+            return sy_fail(err, SY_ERR_INPUT, "%s '%s': expected %s", flag, v, what);
+        p = end + 1;
+    }
+    return SY_OK;
+}
+
+static sy_status _camera_arg(const char *v, render_camera *cam, sy_error *err)
+{
+    float f[5];
+    sy_status st = _floats_arg("--camera", v, 5, "X,Y,Z,YAW,PITCH (metres and degrees)", f, err);
+    if (st) return st;
+    if (f[4] < -89.9f || f[4] > 89.9f)
+        return sy_fail(err, SY_ERR_INPUT, "--camera '%s': pitch %g outside -89.9..89.9 degrees", v, (double)f[4]);
+    *cam = (render_camera){{f[0], f[1], f[2]}, f[3], f[4], 0.0f};
     return SY_OK;
 }
 
@@ -133,7 +142,7 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                 st = _camera_arg(value, &o->camera, err);
                 o->have_camera = 1;
             } else if (strcmp(name, "--out") == 0) {
-                st = _png_path(name, value, err);
+                st = _file_arg(name, value, "png", err);
                 o->out = value;
             } else if (strcmp(name, "--lod") == 0) {
                 if (strcmp(value, "auto") == 0) o->full_lod = 0;
@@ -143,8 +152,19 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                 st = _int_arg(name, value, 1, 100000000, &n, err);
                 o->frames = n;
             } else if (strcmp(name, "--screenshot") == 0) {
-                st = _png_path(name, value, err);
+                st = _file_arg(name, value, "png", err);
                 o->screenshot = value;
+            } else if (strcmp(name, "--ticks") == 0) {
+                st = _int_arg(name, value, 1, 10000000, &n, err);
+                o->ticks = n;
+            } else if (strcmp(name, "--csv") == 0) {
+                st = _file_arg(name, value, "csv", err);
+                o->csv = value;
+            } else if (strcmp(name, "--at") == 0) {
+                st = _floats_arg(name, value, 2, "X,Z in metres", o->at, err);
+                o->have_at = 1;
+            } else if (strcmp(name, "--species") == 0) {
+                o->species = value;
             }
         }
     }

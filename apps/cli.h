@@ -13,7 +13,8 @@ enum {
     CLI_OUT = 1 << 4,      /* --out */
     CLI_LOD = 1 << 5,      /* --lod */
     CLI_FRAMES = 1 << 6,   /* --frames */
-    CLI_SCREENSHOT = 1 << 7 /* --screenshot */
+    CLI_SCREENSHOT = 1 << 7, /* --screenshot */
+    CLI_WIND = 1 << 8        /* --ticks --csv --at --species */
 };
 
 typedef struct cli_options {
@@ -27,6 +28,11 @@ typedef struct cli_options {
     int full_lod;
     long frames;         /* 0: unlimited */
     const char *screenshot;
+    long ticks;          /* wind: 0 when not given */
+    const char *csv;
+    int have_at;
+    float at[2];
+    const char *species;
 } cli_options;
 
 /* Parses argv[first..argc) for `command`, accepting the flag groups in
@@ -52,6 +58,7 @@ void cli_sun(const render_camera *first_view, render_frame_desc *frame);
 
 int cmd_render(int argc, char **argv, int first);
 int cmd_explore(int argc, char **argv, int first);
+int cmd_wind(int argc, char **argv, int first);
 
 /* Camera motion in the explorer, kept apart from the window for tests. */
 typedef struct explore_motion {

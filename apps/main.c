@@ -17,6 +17,11 @@ static const char *_usage =
     "            [--out F.png] (default forest.png) [--width W --height H]\n"
     "            [--camera X,Y,Z,YAW,PITCH] [--lod auto|full]\n"
     "            [--backend egl|osmesa] (default: EGL when it works, else OSMesa)\n"
+    "  wind      the wind at one point, one CSV row per 1/60 s tick\n"
+    "            --ticks N --csv F.csv [--at X,Z] (default: the centre)\n"
+    "            [--species NAME] (whose pendulum; default: the first)\n"
+    "            columns: tick,t,phase,speed_global,dir_x,dir_z,speed_local,angle,velocity\n"
+    "            e.g. --set wind.pendulum=seed --set wind.volatility=50\n"
     "\n"
     "scene options (every command):\n"
     "  --scene F.ini          scene file (default: the built-in data/default.ini)\n"
@@ -48,6 +53,7 @@ int main(int argc, char **argv)
     }
     if (strcmp(cmd, "render") == 0) return cmd_render(argc, argv, 2);
     if (strcmp(cmd, "explore") == 0) return cmd_explore(argc, argv, 2);
-    fprintf(stderr, "sylva: unknown command '%s' (commands: explore, render; see sylva --help)\n", cmd);
+    if (strcmp(cmd, "wind") == 0) return cmd_wind(argc, argv, 2);
+    fprintf(stderr, "sylva: unknown command '%s' (commands: explore, render, wind; see sylva --help)\n", cmd);
     return 2;
 }

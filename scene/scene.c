@@ -1,5 +1,6 @@
 #include "scene/scene.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdbool.h>
@@ -8,57 +9,91 @@
 
 #include <ini.h>
 
-/* Every setting is one entry of this table: its section and key, how its
- * text is read and the range it must lie in. Values are kept as text with
- * the place they came from, and turned into descriptors on demand. */
+/* Every setting a scene may hold is one row of this table: its section,
+ * its key, how its text is read and the range it must lie in. Sections
+ * named "species.NAME" all follow the "species" rows. Values are kept as
+ * text with the place they came from, and turned into descriptors on
+ * demand, so an error found late can still name its file and line. */
 
-typedef enum { _K_TEXT, _K_PATH, _K_SIZE, _K_HEIGHT, _K_U64, _K_INT } _key_kind;
+typedef enum { _K_PATH, _K_SIZE, _K_HEIGHT, _K_U64, _K_INT, _K_FLOAT, _K_FLOAT_AUTO, _K_CHOICE } _key_kind;
 
 typedef struct {
     const char *section;
     const char *key;
     _key_kind kind;
-    double lo, hi; /* _K_INT range */
+    double lo, hi;       /* numeric range */
+    const char *choices; /* _K_CHOICE: "a|b" */
 } _key_def;
 
 static const _key_def _keys[] = {
-    {"terrain", "source", _K_PATH, 0, 0},
-    {"terrain", "size_x_m", _K_SIZE, 0, 0},
-    {"terrain", "size_z_m", _K_SIZE, 0, 0},
-    {"terrain", "height_min_m", _K_HEIGHT, 0, 0},
-    {"terrain", "height_max_m", _K_HEIGHT, 0, 0},
-    {"terrain", "seed", _K_U64, 0, 0},
-    {"terrain", "resolution", _K_INT, TERRAIN_MIN_SIDE, TERRAIN_MAX_SIDE},
-    {"terrain", "raw_width", _K_INT, 0, TERRAIN_MAX_SIDE},
-    {"terrain", "raw_height", _K_INT, 0, TERRAIN_MAX_SIDE},
+    {"terrain", "source", _K_PATH, 0, 0, NULL},
+    {"terrain", "size_x_m", _K_SIZE, 0, 0, NULL},
+    {"terrain", "size_z_m", _K_SIZE, 0, 0, NULL},
+    {"terrain", "height_min_m", _K_HEIGHT, 0, 0, NULL},
+    {"terrain", "height_max_m", _K_HEIGHT, 0, 0, NULL},
+    {"terrain", "seed", _K_U64, 0, 0, NULL},
+    {"terrain", "resolution", _K_INT, TERRAIN_MIN_SIDE, TERRAIN_MAX_SIDE, NULL},
+    {"terrain", "raw_width", _K_INT, 0, TERRAIN_MAX_SIDE, NULL},
+    {"terrain", "raw_height", _K_INT, 0, TERRAIN_MAX_SIDE, NULL},
+    {"wind", "speed_min", _K_FLOAT, 0, 100, NULL},
+    {"wind", "speed_max", _K_FLOAT, 0, 100, NULL},
+    {"wind", "inc_min", _K_FLOAT, 1e-6, 100, NULL},
+    {"wind", "inc_max", _K_FLOAT, 1e-6, 100, NULL},
+    {"wind", "volatility", _K_FLOAT, 50, 10000, NULL},
+    {"wind", "dir_min_deg", _K_FLOAT, 0, 360, NULL},
+    {"wind", "dir_max_deg", _K_FLOAT, 0, 360, NULL},
+    {"wind", "seed", _K_U64, 0, 0, NULL},
+    {"wind", "cell_m", _K_FLOAT, 1, 10000, NULL},
+    {"wind", "front_speed_mps", _K_FLOAT_AUTO, 0.1, 1000, NULL},
+    {"wind", "noise_scale_m", _K_FLOAT, 1, 1e6, NULL},
+    {"wind", "noise_amount", _K_FLOAT, 0, 1, NULL},
+    {"wind", "exposure", _K_FLOAT, 0, 1, NULL},
+    {"wind", "pendulum", _K_CHOICE, 0, 0, "smooth|seed"},
+    {"species", "length", _K_FLOAT, 1, 100000, NULL},
+    {"species", "damping", _K_FLOAT, 1e-6, 1, NULL},
+    {"species", "upper_weight", _K_FLOAT, 0, 1, NULL},
 };
 #define _NKEYS (sizeof _keys / sizeof _keys[0])
 
+typedef struct {
+    char *section, *key, *value, *where;
+} _entry;
+
 struct scene_config {
-    char *value[_NKEYS]; /* text as given (paths resolved) */
-    char *where[_NKEYS]; /* "file:line" or the flag */
-    terrain_desc terrain;
+    _entry *e;
+    size_t n, cap;
+    terrain_desc terrain; /* caches of the text, rebuilt on demand */
+    wind_field_desc wind;
+    wind_pendulum_params *pendulums;
 };
 
-static int _key_index(const char *section, const char *key)
+static const char *_template(const char *section)
 {
+    return strncmp(section, "species.", 8) == 0 ? "species" : section;
+}
+
+static const _key_def *_key_def_of(const char *section, const char *key)
+{
+    const char *t = _template(section);
     for (size_t k = 0; k < _NKEYS; k++)
-        if (strcmp(_keys[k].section, section) == 0 && strcmp(_keys[k].key, key) == 0) return (int)k;
-    return -1;
+        if (strcmp(_keys[k].section, t) == 0 && strcmp(_keys[k].key, key) == 0) return &_keys[k];
+    return NULL;
 }
 
 static int _section_known(const char *section)
 {
+    const char *t = _template(section);
     for (size_t k = 0; k < _NKEYS; k++)
-        if (strcmp(_keys[k].section, section) == 0) return 1;
+        if (strcmp(_keys[k].section, t) == 0) return 1;
     return 0;
 }
 
 static void _known_keys(const char *section, char *buf, size_t n)
 {
+    const char *t = _template(section);
     buf[0] = '\0';
     for (size_t k = 0; k < _NKEYS; k++)
-        if (strcmp(_keys[k].section, section) == 0) {
+        if (strcmp(_keys[k].section, t) == 0) {
             size_t len = strlen(buf);
             snprintf(buf + len, n - len, "%s%s", len ? ", " : "", _keys[k].key);
         }
@@ -76,17 +111,14 @@ static int _parse_double(const char *text, double *out)
 
 /* Checks a value against its key's rules; on success *canon holds the text
  * to store (a resolved path for paths). */
-static sy_status _check(const _key_def *d, const char *value, const char *where, const char *base,
-                        char **canon, sy_error *err)
+static sy_status _check(const _key_def *d, const char *section, const char *value, const char *where,
+                        const char *base, char **canon, sy_error *err)
 {
     double v;
     *canon = NULL;
     switch (d->kind) {
-    case _K_TEXT:
-        break;
     case _K_PATH:
-        if (!value[0])
-            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s is empty", where, d->section, d->key);
+        if (!value[0]) return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s is empty", where, section, d->key);
         if (base && strcmp(value, "procedural") != 0 && strncmp(value, "builtin:", 8) != 0) {
             *canon = sy_path_join_dir(base, value);
             if (!*canon) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
@@ -96,14 +128,21 @@ static sy_status _check(const _key_def *d, const char *value, const char *where,
     case _K_SIZE:
         if (strcmp(value, "auto") == 0) break;
         if (!_parse_double(value, &v) || !(v > 0.0) || v > 1e7)
-            return sy_fail(err, SY_ERR_INPUT,
-                           "%s: %s.%s = '%s': must be a size in metres, 0 < size <= 1e7, or auto",
-                           where, d->section, d->key, value);
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be a size in metres, 0 < size <= 1e7, or auto",
+                           where, section, d->key, value);
         break;
     case _K_HEIGHT:
         if (!_parse_double(value, &v) || fabs(v) > 1e6)
-            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be a height in metres within +-1e6",
-                           where, d->section, d->key, value);
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be a height in metres within +-1e6", where,
+                           section, d->key, value);
+        break;
+    case _K_FLOAT_AUTO:
+        if (strcmp(value, "auto") == 0) break;
+        /* fall through */
+    case _K_FLOAT:
+        if (!_parse_double(value, &v) || v < d->lo || v > d->hi)
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be a number %g..%g%s", where, section, d->key,
+                           value, d->lo, d->hi, d->kind == _K_FLOAT_AUTO ? " or auto" : "");
         break;
     case _K_U64: {
         char *end;
@@ -111,8 +150,8 @@ static sy_status _check(const _key_def *d, const char *value, const char *where,
         unsigned long long u = strtoull(value, &end, 10);
         (void)u;
         if (value[0] == '-' || end == value || *end || errno == ERANGE)
-            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be an integer 0..18446744073709551615",
-                           where, d->section, d->key, value);
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be an integer 0..18446744073709551615", where,
+                           section, d->key, value);
         break;
     }
     case _K_INT: {
@@ -120,8 +159,22 @@ static sy_status _check(const _key_def *d, const char *value, const char *where,
         errno = 0;
         long n = strtol(value, &end, 10);
         if (end == value || *end || errno == ERANGE || (double)n < d->lo || (double)n > d->hi)
-            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be an integer %g..%g", where,
-                           d->section, d->key, value, d->lo, d->hi);
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be an integer %g..%g", where, section, d->key,
+                           value, d->lo, d->hi);
+        break;
+    }
+    case _K_CHOICE: {
+        size_t n = strlen(value);
+        int ok = 0;
+        for (const char *c = d->choices; *c;) {
+            const char *bar = strchr(c, '|');
+            size_t len = bar ? (size_t)(bar - c) : strlen(c);
+            ok |= len == n && strncmp(c, value, n) == 0;
+            c += len + (bar ? 1 : 0);
+        }
+        if (!ok)
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be one of %s", where, section, d->key, value,
+                           d->choices);
         break;
     }
     }
@@ -129,29 +182,74 @@ static sy_status _check(const _key_def *d, const char *value, const char *where,
     return *canon ? SY_OK : sy_fail(err, SY_ERR_RUNTIME, "out of memory");
 }
 
+static _entry *_find(const scene_config *cfg, const char *section, const char *key)
+{
+    for (size_t k = 0; k < cfg->n; k++)
+        if (strcmp(cfg->e[k].section, section) == 0 && strcmp(cfg->e[k].key, key) == 0) return &cfg->e[k];
+    return NULL;
+}
+
+static void _entry_free(_entry *e)
+{
+    sy_free(e->section);
+    sy_free(e->key);
+    sy_free(e->value);
+    sy_free(e->where);
+}
+
 static sy_status _assign(scene_config *cfg, const char *section, const char *key, const char *value,
                          const char *where, const char *base, sy_error *err)
 {
     if (!_section_known(section))
-        return sy_fail(err, SY_ERR_INPUT, "%s: unknown section [%s] (known: [terrain])", where, section);
-    int k = _key_index(section, key);
-    if (k < 0) {
+        return sy_fail(err, SY_ERR_INPUT, "%s: unknown section [%s] (known: [terrain], [wind], [species.NAME])", where,
+                       section);
+    if (strncmp(section, "species.", 8) == 0) {
+        const char *name = section + 8;
+        int ok = name[0] != '\0' && strlen(name) <= 64;
+        for (const char *c = name; *c; c++) ok &= isalnum((unsigned char)*c) || *c == '_' || *c == '-';
+        if (!ok)
+            return sy_fail(err, SY_ERR_INPUT, "%s: species name '%s': use 1..64 letters, digits, '_' or '-'", where,
+                           name);
+    }
+    const _key_def *d = _key_def_of(section, key);
+    if (!d) {
         char known[512];
         _known_keys(section, known, sizeof known);
-        return sy_fail(err, SY_ERR_INPUT, "%s: unknown key '%s' in [%s] (known: %s)", where, key, section,
-                       known);
+        return sy_fail(err, SY_ERR_INPUT, "%s: unknown key '%s' in [%s] (known: %s)", where, key, section, known);
     }
-    char *canon, *w = sy_strdup(where);
-    sy_status st = w ? _check(&_keys[k], value, where, base, &canon, err)
-                     : sy_fail(err, SY_ERR_RUNTIME, "out of memory");
-    if (st) {
+    char *canon;
+    sy_status st = _check(d, section, value, where, base, &canon, err);
+    if (st) return st;
+    char *w = sy_strdup(where);
+    _entry *e = _find(cfg, section, key);
+    if (!e && cfg->n == cfg->cap) {
+        size_t cap = cfg->cap ? cfg->cap * 2 : 32;
+        _entry *ne = sy_realloc(cfg->e, cap * sizeof *ne);
+        if (ne) cfg->e = ne, cfg->cap = cap;
+    }
+    if (!w || (!e && cfg->n == cfg->cap)) {
+        sy_free(canon);
         sy_free(w);
-        return st;
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     }
-    sy_free(cfg->value[k]);
-    sy_free(cfg->where[k]);
-    cfg->value[k] = canon;
-    cfg->where[k] = w;
+    if (e) {
+        sy_free(e->value);
+        sy_free(e->where);
+    } else {
+        e = &cfg->e[cfg->n];
+        e->section = sy_strdup(section);
+        e->key = sy_strdup(key);
+        if (!e->section || !e->key) {
+            sy_free(e->section);
+            sy_free(e->key);
+            sy_free(canon);
+            sy_free(w);
+            return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+        }
+        cfg->n++;
+    }
+    e->value = canon;
+    e->where = w;
     return SY_OK;
 }
 
@@ -213,19 +311,18 @@ sy_status scene_config_load_text(scene_config *cfg, const char *text, const char
 
 static void _clear(scene_config *cfg)
 {
-    for (size_t k = 0; k < _NKEYS; k++) {
-        sy_free(cfg->value[k]);
-        sy_free(cfg->where[k]);
-        cfg->value[k] = cfg->where[k] = NULL;
-    }
+    for (size_t k = 0; k < cfg->n; k++) _entry_free(&cfg->e[k]);
+    cfg->n = 0;
 }
+
+#define _DEFAULT_NAME "data/default.ini"
 
 sy_status scene_config_create(scene_config **out, sy_error *err)
 {
     *out = NULL;
     scene_config *cfg = sy_calloc(1, sizeof *cfg);
     if (!cfg) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
-    sy_status st = scene_config_load_text(cfg, scene_default_ini, "data/default.ini", err);
+    sy_status st = scene_config_load_text(cfg, scene_default_ini, _DEFAULT_NAME, err);
     if (st) {
         scene_config_destroy(cfg);
         return st;
@@ -238,6 +335,8 @@ void scene_config_destroy(scene_config *cfg)
 {
     if (!cfg) return;
     _clear(cfg);
+    sy_free(cfg->e);
+    sy_free(cfg->pendulums);
     sy_free(cfg);
 }
 
@@ -251,22 +350,42 @@ sy_status scene_config_load_file(scene_config *cfg, const char *path, sy_error *
         sy_free(text);
         return sy_fail(err, SY_ERR_INPUT, "%s: not a text file", path);
     }
-    /* A scene file replaces the defaults as a whole: start from the
-     * built-in scene, then apply the file, so omitted keys keep defaults. */
+    /* A scene file replaces the settings as a whole: start from the
+     * built-in scene so omitted keys keep their defaults, then apply the
+     * file. A file that names its own species replaces the default ones. */
     _clear(cfg);
-    st = scene_config_load_text(cfg, scene_default_ini, "data/default.ini", err);
+    st = scene_config_load_text(cfg, scene_default_ini, _DEFAULT_NAME, err);
+    size_t defaults = cfg->n;
     if (st == SY_OK) st = scene_config_load_text(cfg, text, path, err);
     sy_free(text);
-    return st;
+    if (st) return st;
+    int own_species = 0;
+    for (size_t k = defaults; k < cfg->n; k++) own_species |= strncmp(cfg->e[k].section, "species.", 8) == 0;
+    if (!own_species) return SY_OK;
+    size_t kept = 0;
+    for (size_t k = 0; k < cfg->n; k++) {
+        int drop = strncmp(cfg->e[k].section, "species.", 8) == 0 &&
+                   strncmp(cfg->e[k].where, _DEFAULT_NAME ":", sizeof _DEFAULT_NAME) == 0;
+        if (drop) _entry_free(&cfg->e[k]);
+        else cfg->e[kept++] = cfg->e[k];
+    }
+    cfg->n = kept;
+    return SY_OK;
 }
 
-sy_status scene_config_set(scene_config *cfg, const char *assignment, const char *where,
-                           sy_error *err)
+sy_status scene_config_set(scene_config *cfg, const char *assignment, const char *where, sy_error *err)
 {
     const char *eq = strchr(assignment, '=');
     const char *dot = strchr(assignment, '.');
     if (!eq || !dot || dot > eq || dot == assignment || dot + 1 == eq)
         return sy_fail(err, SY_ERR_INPUT, "%s '%s': expected section.key=value", where, assignment);
+    /* "species.NAME.key": the section takes two parts. */
+    if ((size_t)(dot - assignment) == 7 && strncmp(assignment, "species", 7) == 0) {
+        const char *dot2 = strchr(dot + 1, '.');
+        if (!dot2 || dot2 > eq || dot2 == dot + 1 || dot2 + 1 == eq)
+            return sy_fail(err, SY_ERR_INPUT, "%s '%s': expected species.NAME.key=value", where, assignment);
+        dot = dot2;
+    }
     char section[128], key[256];
     size_t slen = (size_t)(dot - assignment), klen = (size_t)(eq - dot - 1);
     if (slen >= sizeof section || klen >= sizeof key)
@@ -280,8 +399,14 @@ sy_status scene_config_set(scene_config *cfg, const char *assignment, const char
 
 const char *scene_config_get(const scene_config *cfg, const char *section, const char *key)
 {
-    int k = _key_index(section, key);
-    return k < 0 ? NULL : cfg->value[k];
+    const _entry *e = _find(cfg, section, key);
+    return e ? e->value : NULL;
+}
+
+const char *scene_config_where(const scene_config *cfg, const char *section, const char *key)
+{
+    const _entry *e = _find(cfg, section, key);
+    return e ? e->where : "scene";
 }
 
 static double _num(const scene_config *cfg, const char *section, const char *key)
@@ -290,17 +415,22 @@ static double _num(const scene_config *cfg, const char *section, const char *key
     return v && strcmp(v, "auto") != 0 ? strtod(v, NULL) : 0.0;
 }
 
+static uint64_t _u64(const scene_config *cfg, const char *section, const char *key)
+{
+    const char *v = scene_config_get(cfg, section, key);
+    return v ? strtoull(v, NULL, 10) : 0;
+}
+
 const terrain_desc *scene_config_terrain(const scene_config *cfg)
 {
     scene_config *c = (scene_config *)cfg; /* the descriptor is a cache of the text */
-    const char *seed = scene_config_get(cfg, "terrain", "seed");
     c->terrain = (terrain_desc){
         .source = scene_config_get(cfg, "terrain", "source"),
         .size_x_m = (float)_num(cfg, "terrain", "size_x_m"),
         .size_z_m = (float)_num(cfg, "terrain", "size_z_m"),
         .height_min_m = (float)_num(cfg, "terrain", "height_min_m"),
         .height_max_m = (float)_num(cfg, "terrain", "height_max_m"),
-        .seed = seed ? strtoull(seed, NULL, 10) : 0,
+        .seed = _u64(cfg, "terrain", "seed"),
         .resolution = (int)_num(cfg, "terrain", "resolution"),
         .raw_width = (int)_num(cfg, "terrain", "raw_width"),
         .raw_height = (int)_num(cfg, "terrain", "raw_height"),
@@ -308,18 +438,116 @@ const terrain_desc *scene_config_terrain(const scene_config *cfg)
     return &c->terrain;
 }
 
+int scene_config_species_count(const scene_config *cfg)
+{
+    int n = 0;
+    for (size_t k = 0; k < cfg->n; k++) {
+        if (strncmp(cfg->e[k].section, "species.", 8) != 0) continue;
+        int first = 1;
+        for (size_t j = 0; j < k && first; j++) first = strcmp(cfg->e[j].section, cfg->e[k].section) != 0;
+        n += first;
+    }
+    return n;
+}
+
+const char *scene_config_species_name(const scene_config *cfg, int index)
+{
+    int n = 0;
+    for (size_t k = 0; k < cfg->n; k++) {
+        if (strncmp(cfg->e[k].section, "species.", 8) != 0) continue;
+        int first = 1;
+        for (size_t j = 0; j < k && first; j++) first = strcmp(cfg->e[j].section, cfg->e[k].section) != 0;
+        if (first && n++ == index) return cfg->e[k].section + 8;
+    }
+    return NULL;
+}
+
+int scene_config_species_index(const scene_config *cfg, const char *name)
+{
+    for (int s = 0; s < scene_config_species_count(cfg); s++)
+        if (strcmp(scene_config_species_name(cfg, s), name) == 0) return s;
+    return -1;
+}
+
+wind_pendulum_params scene_config_species_pendulum(const scene_config *cfg, int index)
+{
+    char section[80];
+    const char *name = scene_config_species_name(cfg, index);
+    snprintf(section, sizeof section, "species.%s", name ? name : "");
+    wind_pendulum_params p = {(float)_num(cfg, section, "length"), (float)_num(cfg, section, "damping")};
+    return wind_pendulum_params_defaults(&p);
+}
+
+const wind_field_desc *scene_config_wind(const scene_config *cfg)
+{
+    scene_config *c = (scene_config *)cfg; /* the descriptor is a cache of the text */
+    /* In the file 0 means none; in the descriptor, negative does. */
+    float noise = (float)_num(cfg, "wind", "noise_amount"), exposure = (float)_num(cfg, "wind", "exposure");
+    const char *pendulum = scene_config_get(cfg, "wind", "pendulum");
+    c->wind = (wind_field_desc){
+        .gust = {.speed_min = (float)_num(cfg, "wind", "speed_min"),
+                 .speed_max = (float)_num(cfg, "wind", "speed_max"),
+                 .inc_min = (float)_num(cfg, "wind", "inc_min"),
+                 .inc_max = (float)_num(cfg, "wind", "inc_max"),
+                 .volatility = (float)_num(cfg, "wind", "volatility"),
+                 .dir_min_deg = (float)_num(cfg, "wind", "dir_min_deg"),
+                 .dir_max_deg = (float)_num(cfg, "wind", "dir_max_deg"),
+                 .seed = _u64(cfg, "wind", "seed")},
+        .cell_m = (float)_num(cfg, "wind", "cell_m"),
+        .front_speed_mps = (float)_num(cfg, "wind", "front_speed_mps"),
+        .noise_scale_m = (float)_num(cfg, "wind", "noise_scale_m"),
+        .noise_amount = noise > 0.0f ? noise : -1.0f,
+        .exposure = exposure > 0.0f ? exposure : -1.0f,
+        .pendulum = pendulum && strcmp(pendulum, "seed") == 0 ? WIND_PENDULUM_SEED : WIND_PENDULUM_SMOOTH,
+    };
+    int ns = scene_config_species_count(cfg);
+    sy_free(c->pendulums);
+    c->pendulums = ns > 0 ? sy_calloc((size_t)ns, sizeof *c->pendulums) : NULL;
+    if (c->pendulums) {
+        for (int s = 0; s < ns; s++) c->pendulums[s] = scene_config_species_pendulum(cfg, s);
+        c->wind.species = c->pendulums;
+        c->wind.species_count = ns;
+    }
+    return &c->wind;
+}
+
+/* A cross-key check that failed in a module names the file and line of the
+ * setting: the module's message starts with "wind.KEY = ". */
+static sy_status _locate(const scene_config *cfg, const char *section, sy_status st, const sy_error *local,
+                         sy_error *err)
+{
+    char key[64] = "";
+    size_t n = strlen(section);
+    if (strncmp(local->msg, section, n) == 0 && local->msg[n] == '.') {
+        sscanf(local->msg + n + 1, "%63[a-z_]", key);
+        if (key[0] && _find(cfg, section, key))
+            return sy_fail(err, st, "%s: %s", scene_config_where(cfg, section, key), local->msg);
+    }
+    return sy_fail(err, st, "%s", local->msg);
+}
+
 sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
 {
     memset(out, 0, sizeof *out);
     const terrain_desc *td = scene_config_terrain(cfg);
-    if (!(td->height_max_m > td->height_min_m)) {
-        int k = _key_index("terrain", "height_max_m");
+    if (!(td->height_max_m > td->height_min_m))
         return sy_fail(err, SY_ERR_INPUT, "%s: terrain.height_max_m = %g must be above height_min_m = %g",
-                       cfg->where[k] ? cfg->where[k] : "scene", (double)td->height_max_m,
+                       scene_config_where(cfg, "terrain", "height_max_m"), (double)td->height_max_m,
                        (double)td->height_min_m);
+    sy_error local = {0};
+    sy_status st = terrain_load(td, &out->terrain, &local);
+    if (st) return _locate(cfg, "terrain", st, &local, err);
+    st = terrain_chunks_create(&out->terrain, 0, &out->chunks, err);
+    if (st == SY_OK) {
+        wind_field_desc wd = *scene_config_wind(cfg);
+        wd.heights = out->terrain.h;
+        wd.heights_w = out->terrain.width;
+        wd.heights_h = out->terrain.height;
+        wd.size_x_m = out->terrain.size_x;
+        wd.size_z_m = out->terrain.size_z;
+        st = wind_field_create(&wd, &out->wind, &local);
+        if (st) st = _locate(cfg, "wind", st, &local, err);
     }
-    sy_status st = terrain_load(td, &out->terrain, err);
-    if (st == SY_OK) st = terrain_chunks_create(&out->terrain, 0, &out->chunks, err);
     if (st) scene_free(out);
     return st;
 }
@@ -327,6 +555,8 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
 void scene_free(scene *s)
 {
     if (!s) return;
+    wind_field_destroy(s->wind);
     terrain_chunks_free(&s->chunks);
     terrain_free(&s->terrain);
+    memset(s, 0, sizeof *s);
 }

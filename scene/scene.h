@@ -1,11 +1,11 @@
-/* scene: one scene file in, a terrain (and later its vegetation and wind) out.
+/* scene: one scene file in, a terrain, its wind (and later its vegetation) out.
  *
  * What it does: reads scene settings from INI text (a file, the built-in
  * default scene, or `section.key=value` overrides), checks every value
  * against its allowed range, remembers where each value came from so errors
  * name the file and line (or the flag), and builds the scene's objects.
  * What it does not: draw, or parse the command line.
- * Depends on: core, terrain, inih.
+ * Depends on: core, terrain, wind, inih.
  *
  * Relative paths in a scene file are relative to that file's folder; paths
  * given with --set are relative to the working directory.
@@ -15,6 +15,7 @@
 
 #include "core/core.h"
 #include "terrain/terrain.h"
+#include "wind/wind.h"
 
 /* The built-in default scene, the same text as data/default.ini. */
 extern const char scene_default_ini[];
@@ -35,14 +36,27 @@ sy_status scene_config_load_text(scene_config *cfg, const char *text, const char
 sy_status scene_config_set(scene_config *cfg, const char *assignment, const char *where,
                            sy_error *err);
 
-/* The terrain settings, with paths resolved; valid while cfg lives. */
+/* The terrain settings, with paths resolved; valid while cfg lives and
+ * until the next call. */
 const terrain_desc *scene_config_terrain(const scene_config *cfg);
-/* The value of section.key as text, or NULL when unknown. */
+/* The wind settings with one pendulum per species (no terrain heights:
+ * scene_build adds them); valid likewise. */
+const wind_field_desc *scene_config_wind(const scene_config *cfg);
+/* The value of section.key as text, or NULL when unset. */
 const char *scene_config_get(const scene_config *cfg, const char *section, const char *key);
+/* Where section.key was set ("file:line" or the flag), or "scene". */
+const char *scene_config_where(const scene_config *cfg, const char *section, const char *key);
+
+/* Species are the [species.NAME] sections, in the order they first appear. */
+int scene_config_species_count(const scene_config *cfg);
+const char *scene_config_species_name(const scene_config *cfg, int index);
+int scene_config_species_index(const scene_config *cfg, const char *name); /* -1: none */
+wind_pendulum_params scene_config_species_pendulum(const scene_config *cfg, int index);
 
 typedef struct scene {
     terrain_heightfield terrain;
     terrain_chunks chunks;
+    wind_field *wind; /* one pendulum group per species per cell */
 } scene;
 
 sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err);

@@ -20,12 +20,12 @@ fail() {
 }
 
 # expect_bad WANT ARGS...: exit 2, one stderr line containing WANT, no
-# out.png and no temporary beside it.
+# out.png or out.csv and no temporary beside them.
 expect_bad() {
     want=$1
     shift
     checks=$((checks + 1))
-    rm -f out.png out.png.tmp.*
+    rm -f out.png out.png.tmp.* out.csv out.csv.tmp.*
     "$SYLVA" "$@" >stdout.txt 2>stderr.txt
     rc=$?
     lines=$(wc -l <stderr.txt)
@@ -38,7 +38,7 @@ expect_bad() {
     elif ! grep -q '^sylva: ' stderr.txt; then
         fail "sylva $*: stderr does not start with 'sylva: '"
     fi
-    if ls out.png out.png.tmp.* >/dev/null 2>&1; then
+    if ls out.png out.png.tmp.* out.csv out.csv.tmp.* >/dev/null 2>&1; then
         fail "sylva $*: left an output file"
     fi
 }
@@ -105,6 +105,23 @@ mkdir -p noargs
 (cd noargs && env -u DISPLAY -u WAYLAND_DISPLAY "$SYLVA" >/dev/null) || fail "sylva with no arguments"
 expect_png noargs/forest.png 1280 720
 
+# The wind at a point, as CSV.
+"$SYLVA" wind --ticks 600 --csv w.csv --set terrain.resolution=129 >stdout.txt 2>stderr.txt || fail "wind: $(cat stderr.txt)"
+checks=$((checks + 1))
+[ "$(head -1 w.csv)" = "tick,t,phase,speed_global,dir_x,dir_z,speed_local,angle,velocity" ] || fail "wind CSV header"
+checks=$((checks + 1))
+[ "$(wc -l <w.csv)" -eq 601 ] || fail "wind CSV has $(wc -l <w.csv) lines, want 601"
+checks=$((checks + 1))
+awk -F, 'NR > 1 && ($1 != NR - 1 || ($3 != "calm" && $3 != "rising" && $3 != "falling") || $4 < 1 || $4 > 12 ||
+    ($5 * $5 + $6 * $6 - 1) ^ 2 > 1e-6 || $7 < 0) { bad++ } END { exit bad > 0 }' w.csv || fail "wind CSV values"
+printf '[species.pine]\nlength = 120\ndamping = 0.95\n[species.oak]\nlength = 40\n' >trees.ini
+"$SYLVA" wind --scene trees.ini --species oak --ticks 3000 --csv seed.csv --at 100,200 --set wind.pendulum=seed \
+    --set wind.volatility=50 --set terrain.resolution=129 >stdout.txt 2>stderr.txt || fail "wind seed: $(cat stderr.txt)"
+grep -q "seed pendulum, species oak" stdout.txt || fail "wind did not use the seed pendulum of oak: $(cat stdout.txt)"
+checks=$((checks + 1))
+awk -F, 'NR > 1 && ($8 > 1.5708 || $8 < -1.5708) { bad++ } NR > 1 && $3 != "calm" { gusty++ }
+    END { exit bad > 0 || gusty == 0 }' seed.csv || fail "seed angles out of range or no gusts"
+
 # ---- bad usage ---------------------------------------------------------------
 expect_bad "unknown command 'frobnicate'" frobnicate
 expect_bad "unknown option '--bogus'" render --bogus
@@ -121,6 +138,21 @@ expect_bad "--lod 'some'" render --lod some
 expect_bad "--frames '-1'" explore --frames -1
 expect_bad "unknown option '--frames'" render --frames 3
 expect_bad "no/such/dir/out.png" render --out no/such/dir/out.png
+
+expect_bad "needs --ticks N" wind --csv w2.csv
+expect_bad "--ticks '0'" wind --ticks 0 --csv w2.csv
+expect_bad "--csv 'w.txt'" wind --ticks 5 --csv w.txt
+expect_bad "--at 1e+06,5: outside the terrain" wind --ticks 5 --csv out.csv --at 1e6,5 --set terrain.resolution=65
+expect_bad "--at 'north'" wind --ticks 5 --csv out.csv --at north
+expect_bad "--species 'birch': no such species in the scene (species: pine, oak)" \
+    wind --scene trees.ini --species birch --ticks 5 --csv out.csv
+expect_bad "wind.volatility = '20': must be a number 50..10000" wind --ticks 5 --csv out.csv --set wind.volatility=20
+expect_bad "wind.pendulum = 'wobbly': must be one of smooth|seed" render --set wind.pendulum=wobbly --out out.png
+expect_bad "--set: wind.speed_min = 20 is above speed_max = 12" \
+    wind --ticks 5 --csv out.csv --set wind.speed_min=20 --set terrain.resolution=65
+expect_bad "unknown key 'colour' in [species.pine]" render --set species.pine.colour=red --out out.png
+expect_bad "species.pine.length = '0'" render --set species.pine.length=0 --out out.png
+expect_bad "species name 'a b'" render --set "species.a b.length=3" --out out.png
 
 # ---- bad scene values ------------------------------------------------------------
 expect_bad "--set: terrain.size_x_m = 'nan'" render --set terrain.size_x_m=nan --out out.png

@@ -75,6 +75,9 @@ static int t_errors_name_file_and_line(void)
     expect_file_error("[terrain]\nsize_z_m = nan\n", "bad.ini:2", "size_z_m");
     expect_file_error("[terrain]\n\nfoo = 1\n", "bad.ini:3", "unknown key 'foo'");
     expect_file_error("[weather]\nrain = 1\n", "bad.ini:2", "unknown section [weather]");
+    expect_file_error("[wind]\nvolatility = 3\n", "bad.ini:2", "50..10000");
+    expect_file_error("[wind]\npendulum = fast\n", "bad.ini:2", "smooth|seed");
+    expect_file_error("[species.fir]\nlength = big\n", "bad.ini:2", "species.fir.length");
     expect_file_error("[terrain]\njust words\n", "bad.ini:2", "key = value");
     expect_file_error("[terrain]\nresolution = 1\n", "bad.ini:2", "2..16384");
     expect_file_error("[terrain]\nresolution = 12x\n", "bad.ini:2", "resolution");
@@ -118,6 +121,7 @@ static int t_build(void)
     REQUIRE(scene_build(cfg, &sc, &e) == SY_OK);
     CHECK(sc.terrain.width == 129 && sc.terrain.size_x == 2048.0f);
     CHECK(sc.chunks.chunks_x * sc.chunks.chunk_quads >= 128);
+    CHECK(sc.wind && wind_field_cells_x(sc.wind) == 64); /* 2048 m in 32 m cells */
     scene_free(&sc);
     CHECK(scene_config_set(cfg, "terrain.source=absent.png", "--terrain", &e) == SY_OK);
     sy_error be = {0};
@@ -126,4 +130,51 @@ static int t_build(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_default_scene), TEST(t_set_and_files), TEST(t_errors_name_file_and_line), TEST(t_build))
+static int t_wind_and_species(void)
+{
+    sy_error e = {0};
+    scene_config *cfg;
+    REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
+    const wind_field_desc *w = scene_config_wind(cfg);
+    CHECK(w->gust.speed_min == 1.0f && w->gust.speed_max == 12.0f && w->gust.volatility == 600.0f);
+    CHECK(w->gust.dir_min_deg == 315.0f && w->gust.dir_max_deg == 45.0f && w->cell_m == 32.0f);
+    CHECK(w->front_speed_mps == 0.0f && w->pendulum == WIND_PENDULUM_SMOOTH);
+    CHECK(scene_config_species_count(cfg) == 0 && w->species_count == 0);
+    CHECK(scene_config_set(cfg, "wind.pendulum=seed", "--set", &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "wind.noise_amount=0", "--set", &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "species.pine.length=120", "--set", &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "species.oak.damping=0.9", "--set", &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "species.pine.damping=0.95", "--set", &e) == SY_OK);
+    w = scene_config_wind(cfg);
+    CHECK(w->pendulum == WIND_PENDULUM_SEED && w->noise_amount < 0.0f); /* 0 in a file: none */
+    REQUIRE(scene_config_species_count(cfg) == 2 && w->species_count == 2);
+    CHECK(strcmp(scene_config_species_name(cfg, 0), "pine") == 0 && strcmp(scene_config_species_name(cfg, 1), "oak") == 0);
+    CHECK(scene_config_species_index(cfg, "oak") == 1 && scene_config_species_index(cfg, "elm") == -1);
+    CHECK(w->species[0].length == 120.0f && w->species[0].damping == 0.95f);
+    CHECK(w->species[1].length == 300.0f && w->species[1].damping == 0.9f); /* defaults fill the rest */
+    /* A scene file with species of its own drops the others. */
+    const char *ini = "[species.birch]\nlength = 80\n[wind]\nspeed_max = 30\n";
+    const char *path = test_path("birch.ini");
+    REQUIRE(test_write(path, ini, strlen(ini)));
+    REQUIRE(scene_config_load_file(cfg, path, &e) == SY_OK);
+    CHECK(scene_config_species_count(cfg) == 1 && strcmp(scene_config_species_name(cfg, 0), "birch") == 0);
+    CHECK(scene_config_wind(cfg)->gust.speed_max == 30.0f);
+    CHECK_MSG(strstr(scene_config_where(cfg, "wind", "speed_max"), "birch.ini:4") != NULL, "%s",
+              scene_config_where(cfg, "wind", "speed_max"));
+    /* Cross-key errors from the wind module name the line. */
+    CHECK(scene_config_set(cfg, "terrain.resolution=65", "--set", &e) == SY_OK);
+    const char *bad = "[wind]\nspeed_min = 20\nspeed_max = 10\n";
+    REQUIRE(test_write(path, bad, strlen(bad)));
+    REQUIRE(scene_config_load_file(cfg, path, &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "terrain.resolution=65", "--set", &e) == SY_OK);
+    scene sc;
+    sy_error be = {0};
+    CHECK(scene_build(cfg, &sc, &be) == SY_ERR_INPUT);
+    CHECK_MSG(strstr(be.msg, "birch.ini:2: wind.speed_min = 20 is above speed_max = 10") != NULL, "%s", be.msg);
+    sy_error se = {0};
+    CHECK(scene_config_set(cfg, "species..length=3", "--set", &se) == SY_ERR_INPUT);
+    scene_config_destroy(cfg);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_wind_and_species), TEST(t_default_scene), TEST(t_set_and_files), TEST(t_errors_name_file_and_line), TEST(t_build))
