@@ -64,7 +64,7 @@ int cmd_wind(int argc, char **argv, int first)
     for (long t = 0; t < o.ticks; t++) {
         wind_field_tick(f);
         const wind_gust *g = wind_field_gust(f);
-        wind_sample local = wind_cell_sample(f, x, z);
+        wind_local local = wind_cell_sample(f, x, z);
         wind_pendulum p = wind_field_pendulum(f, group);
         fprintf(af.fp, "%llu,%.4f,%s,%.4f,%.5f,%.5f,%.4f,%.6f,%.7f\n", (unsigned long long)g->tick,
                 (double)g->tick / WIND_TICK_HZ, wind_phase_name(g->phase), (double)g->speed, (double)g->dir[0],

@@ -295,8 +295,8 @@ static int t_front_delay(void)
     float *a = malloc(N * sizeof(float)), *b = malloc(N * sizeof(float));
     for (int t = 0; t < N; t++) {
         wind_field_tick(f);
-        a[t] = wind_sample_at(f, 1900, 3100).speed; /* upwind */
-        b[t] = wind_sample_at(f, 1900, 2600).speed; /* 500 m downwind */
+        a[t] = wind_sample(f, 1900, 3100).speed; /* upwind */
+        b[t] = wind_sample(f, 1900, 2600).speed; /* 500 m downwind */
     }
     double lag_s = correlation_lag(a, b, N, 6000) / 60.0;
     CHECK_MSG(fabs(lag_s - 50.0) <= 5.0, "front took %.1f s over 500 m at 10 m/s", lag_s);
@@ -331,8 +331,8 @@ static int t_ridge_exposure(void)
     double sum_crest = 0, sum_lee = 0;
     for (int t = 0; t < 6000; t++) {
         wind_field_tick(f);
-        sum_crest += wind_sample_at(f, 2000, 2000).speed;
-        sum_lee += wind_sample_at(f, 2000, 1700).speed;
+        sum_crest += wind_sample(f, 2000, 2000).speed;
+        sum_lee += wind_sample(f, 2000, 1700).speed;
     }
     CHECK(sum_lee < 0.8 * sum_crest);
     free(h);
@@ -377,7 +377,7 @@ static int t_field_groups_and_frame_rate(void)
     }
     CHECK(bad_axis == 0 && leaning > 0);
     /* Tops move downwind: the lean points along the local wind. */
-    wind_sample s = wind_cell_sample(a, 500, 300);
+    wind_local s = wind_cell_sample(a, 500, 300);
     wind_pendulum p = wind_field_pendulum(a, wind_group_index(a, 500, 300, 0));
     CHECK(p.lean[0] * s.dir[0] + p.lean[1] * s.dir[1] > 0);
     wind_field_destroy(a);
@@ -389,7 +389,7 @@ static int t_field_groups_and_frame_rate(void)
     REQUIRE(wind_field_create(&d, &a, &e) == SY_OK);
     for (int t = 0; t < 600; t++) wind_field_tick(a);
     const wind_group_state *gs = wind_field_groups(a);
-    wind_sample c0 = wind_cell_sample(a, 25, 25);
+    wind_local c0 = wind_cell_sample(a, 25, 25);
     CHECK_NEAR(gs[0].axis_x, c0.dir[0], 1e-6);
     CHECK_NEAR(gs[0].axis_z, c0.dir[1], 1e-6);
     CHECK_NEAR(gs[0].angle, wind_field_pendulum(a, 0).angle, 1e-7);

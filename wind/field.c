@@ -360,7 +360,7 @@ size_t wind_group_index(const wind_field *f, float x, float z, int species)
 
 float wind_field_exposure(const wind_field *f, float x, float z) { return f->exposure[_cell_of(f, x, z)]; }
 
-wind_sample wind_sample_at(const wind_field *f, float x, float z)
+wind_local wind_sample(const wind_field *f, float x, float z)
 {
     /* Bilinear between cell centres. */
     float u = x / f->cell_w - 0.5f, v = z / f->cell_h - 0.5f;
@@ -371,7 +371,7 @@ wind_sample wind_sample_at(const wind_field *f, float x, float z)
     float a = u - (float)i, b = v - (float)j;
     size_t c00 = (size_t)j * (size_t)f->cells_x + (size_t)i, c10 = (size_t)j * (size_t)f->cells_x + (size_t)i1;
     size_t c01 = (size_t)j1 * (size_t)f->cells_x + (size_t)i, c11 = (size_t)j1 * (size_t)f->cells_x + (size_t)i1;
-    wind_sample s;
+    wind_local s;
     s.speed = _lerp(_lerp(f->speed[c00], f->speed[c10], a), _lerp(f->speed[c01], f->speed[c11], a), b);
     float dx = _lerp(_lerp(f->dir_x[c00], f->dir_x[c10], a), _lerp(f->dir_x[c01], f->dir_x[c11], a), b);
     float dz = _lerp(_lerp(f->dir_z[c00], f->dir_z[c10], a), _lerp(f->dir_z[c01], f->dir_z[c11], a), b);
@@ -387,10 +387,10 @@ wind_sample wind_sample_at(const wind_field *f, float x, float z)
     return s;
 }
 
-wind_sample wind_cell_sample(const wind_field *f, float x, float z)
+wind_local wind_cell_sample(const wind_field *f, float x, float z)
 {
     size_t c = _cell_of(f, x, z);
-    wind_sample s = {f->speed[c], {f->dir_x[c], f->dir_z[c]}, (wind_phase)f->phase[c]};
+    wind_local s = {f->speed[c], {f->dir_x[c], f->dir_z[c]}, (wind_phase)f->phase[c]};
     return s;
 }
 

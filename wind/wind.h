@@ -131,11 +131,11 @@ typedef struct wind_group_state {
     float speed; /* local wind, m/s */
 } wind_group_state;
 
-typedef struct wind_sample {
+typedef struct wind_local {
     float speed;   /* m/s */
     float dir[2];  /* unit (x, z) */
     wind_phase phase; /* of the gust that is passing here */
-} wind_sample;
+} wind_local;
 
 sy_status wind_field_create(const wind_field_desc *desc, wind_field **out, sy_error *err);
 void wind_field_destroy(wind_field *f);
@@ -148,7 +148,7 @@ uint64_t wind_field_ticks(const wind_field *f);
 const wind_gust *wind_field_gust(const wind_field *f);
 
 /* Local wind anywhere (clamped to the terrain), bilinear between cells. */
-wind_sample wind_sample_at(const wind_field *f, float x, float z);
+wind_local wind_sample(const wind_field *f, float x, float z);
 /* A cell's terrain exposure factor (1 on open flat ground). */
 float wind_field_exposure(const wind_field *f, float x, float z);
 
@@ -162,7 +162,7 @@ const wind_group_state *wind_field_groups(const wind_field *f);
 /* The pendulum behind a group (for the CSV and tests). */
 wind_pendulum wind_field_pendulum(const wind_field *f, size_t group);
 /* The wind of the cell holding (x, z): exactly what its pendulums are fed. */
-wind_sample wind_cell_sample(const wind_field *f, float x, float z);
+wind_local wind_cell_sample(const wind_field *f, float x, float z);
 wind_pendulum_mode wind_field_mode(const wind_field *f);
 
 #endif
