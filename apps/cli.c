@@ -192,12 +192,14 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
         .backend = window ? RENDER_BACKEND_WINDOW : o->backend,
         .width = o->width,
         .height = o->height,
+        .samples = window ? 0 : 4, /* stills always antialiased; windows as the GPU allows */
         .title = "sylva",
     };
     st = render_context_create(&cd, &s->ctx, err);
     if (st == SY_OK) {
-        sy_log(SY_LOG_INFO, "rendering with %s (%s)", render_backend_name(render_context_backend(s->ctx)),
-               render_context_renderer(s->ctx));
+        sy_log(SY_LOG_INFO, "rendering with %s (%s, %d sample%s)", render_backend_name(render_context_backend(s->ctx)),
+               render_context_renderer(s->ctx), render_context_samples(s->ctx),
+               render_context_samples(s->ctx) > 1 ? "s" : "");
         st = render_world_create(hf, &s->scene.chunks, &s->world, err);
     }
     if (st) cli_session_close(s);

@@ -30,6 +30,8 @@ int cmd_explore(int argc, char **argv, int first)
     explore_motion motion = {20.0f};
     render_frame_desc frame = {0};
     cli_sun(&cam, &frame);
+    /* A software rasteriser gets a coarser terrain to stay interactive. */
+    if (render_context_software(s.ctx)) frame.pixel_error = 4.0f;
     double last = sy_time_now(), title_t = last;
     long frames = 0, title_frames = 0;
     sy_status st = SY_OK;

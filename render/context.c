@@ -22,6 +22,19 @@ static void _destroy_backend(render_context *ctx)
 
 static void _release(render_context *ctx);
 
+static void _free_offscreen(render_context *ctx)
+{
+    if (ctx->backend != RENDER_BACKEND_AUTO && rgl.DeleteFramebuffers) {
+        GLuint fbos[2] = {ctx->fbo, ctx->resolve_fbo};
+        GLuint rbs[3] = {ctx->color_rb, ctx->depth_rb, ctx->resolve_rb};
+        if (ctx->fbo) rgl.DeleteFramebuffers(2, fbos);
+        if (ctx->color_rb) rgl.DeleteRenderbuffers(3, rbs);
+    }
+    ctx->fbo = ctx->resolve_fbo = ctx->color_rb = ctx->depth_rb = ctx->resolve_rb = 0;
+}
+
+/* Every backend draws into these; a window blits them to its own
+ * framebuffer at swap, so multisampling is chosen after we know the GPU. */
 static sy_status _make_offscreen(render_context *ctx, sy_error *err)
 {
     GLint max_samples = 1;
@@ -86,11 +99,11 @@ static sy_status _create_one(render_context *ctx, render_backend b, const render
     }
     const char *r = (const char *)rgl.GetString(GL_RENDERER);
     snprintf(ctx->renderer, sizeof ctx->renderer, "%s", r ? r : "unknown");
-    if (b != RENDER_BACKEND_WINDOW) {
-        st = _make_offscreen(ctx, err);
-        if (st) return st;
-    }
-    return SY_OK;
+    /* Multisampling costs a software rasteriser about three times the frame;
+     * by default it is kept for GPUs. */
+    if (ctx->samples == 0) ctx->samples = render_context_software(ctx) ? 1 : 4;
+    if (b == RENDER_BACKEND_WINDOW) _render_glfw_size(ctx, &ctx->width, &ctx->height);
+    return _make_offscreen(ctx, err);
 }
 
 sy_status render_context_create(const render_context_desc *desc, render_context **out, sy_error *err)
@@ -99,7 +112,6 @@ sy_status render_context_create(const render_context_desc *desc, render_context 
     render_context_desc d = desc ? *desc : (render_context_desc){0};
     if (!d.width) d.width = 1280;
     if (!d.height) d.height = 720;
-    if (!d.samples) d.samples = 4;
     if (d.width < 1 || d.height < 1 || d.width > 16384 || d.height > 16384)
         return sy_fail(err, SY_ERR_INPUT, "image size %dx%d: each side must be 1..16384", d.width, d.height);
     render_context *ctx = sy_calloc(1, sizeof *ctx);
@@ -130,13 +142,7 @@ sy_status render_context_create(const render_context_desc *desc, render_context 
 /* Frees the framebuffers (while the context is current) and the backend. */
 static void _release(render_context *ctx)
 {
-    if (ctx->backend != RENDER_BACKEND_AUTO && rgl.DeleteFramebuffers) {
-        GLuint fbos[2] = {ctx->fbo, ctx->resolve_fbo};
-        GLuint rbs[3] = {ctx->color_rb, ctx->depth_rb, ctx->resolve_rb};
-        if (ctx->fbo) rgl.DeleteFramebuffers(2, fbos);
-        if (ctx->color_rb) rgl.DeleteRenderbuffers(3, rbs);
-    }
-    ctx->fbo = ctx->resolve_fbo = ctx->color_rb = ctx->depth_rb = ctx->resolve_rb = 0;
+    _free_offscreen(ctx);
     _destroy_backend(ctx);
     ctx->backend = RENDER_BACKEND_AUTO;
 }
@@ -151,19 +157,48 @@ void render_context_destroy(render_context *ctx)
 render_backend render_context_backend(const render_context *ctx) { return ctx->backend; }
 const char *render_context_renderer(const render_context *ctx) { return ctx->renderer; }
 
+int render_context_software(const render_context *ctx)
+{
+    static const char *soft[] = {"llvmpipe", "softpipe", "swrast", "SwiftShader"};
+    for (size_t k = 0; k < sizeof soft / sizeof soft[0]; k++)
+        if (strstr(ctx->renderer, soft[k])) return 1;
+    return 0;
+}
+
+int render_context_samples(const render_context *ctx) { return ctx->samples; }
+
 void render_context_size(const render_context *ctx, int *width, int *height)
 {
-    if (ctx->backend == RENDER_BACKEND_WINDOW) {
-        _render_glfw_size(ctx, width, height);
-        return;
-    }
     *width = ctx->width;
     *height = ctx->height;
 }
 
 void render_context_begin_frame(render_context *ctx)
 {
+    if (ctx->backend == RENDER_BACKEND_WINDOW) {
+        /* Follow the window's size; a minimised window keeps the old one. */
+        int w, h;
+        _render_glfw_size(ctx, &w, &h);
+        if (w > 0 && h > 0 && (w != ctx->width || h != ctx->height)) {
+            _free_offscreen(ctx);
+            ctx->width = w;
+            ctx->height = h;
+            sy_error err = {0};
+            if (_make_offscreen(ctx, &err)) sy_log(SY_LOG_ERROR, "%s", err.msg);
+        }
+    }
     rgl.BindFramebuffer(GL_FRAMEBUFFER, ctx->fbo);
+}
+
+void render_window_swap(render_context *ctx)
+{
+    if (ctx->backend != RENDER_BACKEND_WINDOW) return;
+    rgl.BindFramebuffer(GL_READ_FRAMEBUFFER, ctx->fbo);
+    rgl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    rgl.BlitFramebuffer(0, 0, ctx->width, ctx->height, 0, 0, ctx->width, ctx->height, GL_COLOR_BUFFER_BIT,
+                        GL_NEAREST);
+    rgl.BindFramebuffer(GL_FRAMEBUFFER, ctx->fbo);
+    _render_glfw_swap(ctx);
 }
 
 sy_status render_context_read(render_context *ctx, sy_image *out, sy_error *err)
@@ -172,10 +207,7 @@ sy_status render_context_read(render_context *ctx, sy_image *out, sy_error *err)
     render_context_size(ctx, &w, &h);
     sy_status st = sy_image_alloc(out, w, h, 4, 8, err);
     if (st) return st;
-    if (ctx->backend == RENDER_BACKEND_WINDOW) {
-        rgl.BindFramebuffer(GL_READ_FRAMEBUFFER, 0);
-        rgl.ReadBuffer(GL_BACK);
-    } else if (ctx->resolve_fbo) {
+    if (ctx->resolve_fbo) {
         rgl.BindFramebuffer(GL_READ_FRAMEBUFFER, ctx->fbo);
         rgl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, ctx->resolve_fbo);
         rgl.BlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);

@@ -59,7 +59,8 @@ sy_status _render_glfw_create(render_context *ctx, const render_context_desc *de
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
     glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
     glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-    glfwWindowHint(GLFW_SAMPLES, ctx->samples > 1 ? ctx->samples : 0);
+    glfwWindowHint(GLFW_SAMPLES, 0); /* multisampling happens in the offscreen target */
+    glfwWindowHint(GLFW_DEPTH_BITS, 0);
     glfwWindowHint(GLFW_VISIBLE, desc->hidden ? GLFW_FALSE : GLFW_TRUE);
     GLFWwindow *win = glfwCreateWindow(ctx->width, ctx->height, desc->title ? desc->title : "sylva",
                                        NULL, NULL);
@@ -140,7 +141,7 @@ void render_window_poll(render_context *ctx, render_input *out)
     g->have_last = out->looking;
 }
 
-void render_window_swap(render_context *ctx)
+void _render_glfw_swap(render_context *ctx)
 {
     _glfw *g = ctx->impl;
     if (g) glfwSwapBuffers(g->win);

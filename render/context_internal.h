@@ -28,5 +28,6 @@ sy_status _render_glfw_create(render_context *ctx, const render_context_desc *de
 void _render_glfw_destroy(render_context *ctx);
 render_gl_proc _render_glfw_proc(const char *name);
 void _render_glfw_size(const render_context *ctx, int *w, int *h);
+void _render_glfw_swap(render_context *ctx);
 
 #endif

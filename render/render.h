@@ -32,7 +32,7 @@ typedef struct render_context_desc {
     render_backend backend;
     int width;          /* 0: 1280 */
     int height;         /* 0: 720 */
-    int samples;        /* multisampling; 0: 4, 1: off */
+    int samples;        /* multisampling; 0: 4 on a GPU, off on a software rasteriser; 1: off */
     const char *title;  /* window title */
     int hidden;         /* window: create it invisible (tests) */
 } render_context_desc;
@@ -46,7 +46,11 @@ render_backend render_context_backend(const render_context *ctx);
 const char *render_backend_name(render_backend b);
 /* GL_RENDERER of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)". */
 const char *render_context_renderer(const render_context *ctx);
-/* Drawable size in pixels (a window's framebuffer can change size). */
+/* Whether GL runs on a software rasteriser (llvmpipe and the like). */
+int render_context_software(const render_context *ctx);
+int render_context_samples(const render_context *ctx);
+/* Drawable size in pixels (a window follows its framebuffer's size at
+ * each render_context_begin_frame). */
 void render_context_size(const render_context *ctx, int *width, int *height);
 /* Makes the context's framebuffer the target of the next draw. */
 void render_context_begin_frame(render_context *ctx);
