@@ -81,20 +81,26 @@ sylva_module(wind
 # without errno and trapping math the group loops vectorise.
 target_compile_options(wind PRIVATE -fno-math-errno -fno-trapping-math)
 
+sylva_module(vegetation
+  SOURCES vegetation/mesh.c vegetation/texture.c vegetation/import.c vegetation/builtin.c
+          vegetation/lod.c vegetation/species.c vegetation/store.c vegetation/placement.c
+  LINKS core terrain
+  PRIVATE_LINKS meshoptimizer::meshoptimizer PkgConfig::ASSIMP PkgConfig::STB)
+
 sylva_module(scene
   SOURCES scene/scene.c ${CMAKE_BINARY_DIR}/generated/scene_default_ini.c
-  LINKS core terrain wind
+  LINKS core terrain vegetation wind
   PRIVATE_LINKS PkgConfig::INIH)
 
 sylva_module(render
   SOURCES render/gl.c render/context.c render/context_glfw.c
           render/context_egl.c render/context_osmesa.c render/shader.c
-          render/terrain_draw.c render/sky.c render/frame.c
-  LINKS core terrain
-  PRIVATE_LINKS glfw PkgConfig::EGL PkgConfig::OSMESA PkgConfig::CGLM)
+          render/terrain_draw.c render/sky.c render/frame.c render/plant_draw.c
+  LINKS core terrain vegetation
+  PRIVATE_LINKS glfw PkgConfig::EGL PkgConfig::OSMESA PkgConfig::CGLM PkgConfig::STB)
 
 add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c
-  apps/cmd_wind.c)
+  apps/cmd_wind.c apps/cmd_scatter.c)
 target_link_libraries(sylva PRIVATE scene render)
 target_compile_definitions(sylva PRIVATE SYLVA_VERSION="${PROJECT_VERSION}")
 
@@ -108,3 +114,5 @@ add_executable(bench_raycast bench/bench_raycast.c)
 target_link_libraries(bench_raycast PRIVATE terrain)
 add_executable(bench_wind bench/bench_wind.c)
 target_link_libraries(bench_wind PRIVATE wind)
+add_executable(bench_scatter bench/bench_scatter.c)
+target_link_libraries(bench_scatter PRIVATE vegetation)

@@ -17,7 +17,8 @@ static const _flag _flags[] = {
     {"--height", CLI_SIZE, 1},      {"--camera", CLI_CAMERA, 1},     {"--out", CLI_OUT, 1},
     {"--lod", CLI_LOD, 1},          {"--frames", CLI_FRAMES, 1},     {"--screenshot", CLI_SCREENSHOT, 1},
     {"--ticks", CLI_WIND, 1},       {"--csv", CLI_WIND, 1},          {"--at", CLI_WIND, 1},
-    {"--species", CLI_WIND, 1},
+    {"--species", CLI_SPECIES, 1},  {"--map", CLI_SCATTER, 1},       {"--instances", CLI_INSTANCES, 1},
+    {"--out", CLI_SCATTER, 1},
 };
 
 static sy_status _int_arg(const char *flag, const char *v, long lo, long hi, long *out, sy_error *err)
@@ -125,7 +126,7 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                 if (strlen(value) > 64) {
                     st = sy_fail(err, SY_ERR_INPUT, "--seed '%.20s...': must be an integer", value);
                 } else {
-                    snprintf(buf, sizeof buf, "terrain.seed=%s", value);
+                    snprintf(buf, sizeof buf, "scene.seed=%s", value);
                     st = scene_config_set(o->config, buf, "--seed", err);
                 }
             } else if (strcmp(name, "--backend") == 0) {
@@ -142,8 +143,25 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                 st = _camera_arg(value, &o->camera, err);
                 o->have_camera = 1;
             } else if (strcmp(name, "--out") == 0) {
-                st = _file_arg(name, value, "png", err);
+                char ext[8];
+                sy_path_ext(value, ext, sizeof ext);
+                /* scatter writes plants, the others pictures */
+                if (allowed & CLI_SCATTER) {
+                    if (strcmp(ext, "csv") != 0 && strcmp(ext, "svi") != 0)
+                        st = sy_fail(err, SY_ERR_INPUT, "--out '%s': must be a .csv or .svi file name", value);
+                } else {
+                    st = _file_arg(name, value, "png", err);
+                }
                 o->out = value;
+            } else if (strcmp(name, "--map") == 0) {
+                st = _file_arg(name, value, "png", err);
+                o->map = value;
+            } else if (strcmp(name, "--instances") == 0) {
+                char ext[8];
+                sy_path_ext(value, ext, sizeof ext);
+                if (strcmp(ext, "csv") != 0 && strcmp(ext, "svi") != 0)
+                    st = sy_fail(err, SY_ERR_INPUT, "--instances '%s': must be a .svi or .csv file", value);
+                o->instances = value;
             } else if (strcmp(name, "--lod") == 0) {
                 if (strcmp(value, "auto") == 0) o->full_lod = 0;
                 else if (strcmp(value, "full") == 0) o->full_lod = 1;

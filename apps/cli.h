@@ -14,7 +14,10 @@ enum {
     CLI_LOD = 1 << 5,      /* --lod */
     CLI_FRAMES = 1 << 6,   /* --frames */
     CLI_SCREENSHOT = 1 << 7, /* --screenshot */
-    CLI_WIND = 1 << 8        /* --ticks --csv --at --species */
+    CLI_WIND = 1 << 8,       /* --ticks --csv --at */
+    CLI_SPECIES = 1 << 9,    /* --species */
+    CLI_SCATTER = 1 << 10,   /* --out F.csv|F.svi --map */
+    CLI_INSTANCES = 1 << 11  /* --instances */
 };
 
 typedef struct cli_options {
@@ -33,6 +36,8 @@ typedef struct cli_options {
     int have_at;
     float at[2];
     const char *species;
+    const char *map;       /* scatter --map */
+    const char *instances; /* --instances F.svi|F.csv */
 } cli_options;
 
 /* Parses argv[first..argc) for `command`, accepting the flag groups in
@@ -59,6 +64,7 @@ void cli_sun(const render_camera *first_view, render_frame_desc *frame);
 int cmd_render(int argc, char **argv, int first);
 int cmd_explore(int argc, char **argv, int first);
 int cmd_wind(int argc, char **argv, int first);
+int cmd_scatter(int argc, char **argv, int first);
 
 /* Camera motion in the explorer, kept apart from the window for tests. */
 typedef struct explore_motion {

@@ -15,7 +15,7 @@ int cmd_wind(int argc, char **argv, int first)
 {
     sy_error err = {0};
     cli_options o;
-    if (cli_parse(argc, argv, first, "wind", CLI_SCENE | CLI_WIND, &o, &err)) return _fail(&err);
+    if (cli_parse(argc, argv, first, "wind", CLI_SCENE | CLI_WIND | CLI_SPECIES, &o, &err)) return _fail(&err);
     if (!o.ticks || !o.csv) {
         sy_fail(&err, SY_ERR_INPUT, "wind: needs --ticks N (1..10000000) and --csv F.csv");
         cli_free(&o);

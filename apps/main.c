@@ -17,6 +17,12 @@ static const char *_usage =
     "            [--out F.png] (default forest.png) [--width W --height H]\n"
     "            [--camera X,Y,Z,YAW,PITCH] [--lod auto|full]\n"
     "            [--backend egl|osmesa] (default: EGL when it works, else OSMesa)\n"
+    "            [--species NAME]: one plant (a species of the scene, or builtin:pine,\n"
+    "            builtin:broadleaf, builtin:shrub, builtin:grass) from four sides at\n"
+    "            LOD0 over LOD1, with its triangle counts (default out: species.png)\n"
+    "  scatter   place the scene's trees and shrubs, with timings per stage\n"
+    "            --out F.csv|F.svi and/or --map F.png [--width W] (map size)\n"
+    "            [--instances F.svi|F.csv] (load instead of placing: convert)\n"
     "  wind      the wind at one point, one CSV row per 1/60 s tick\n"
     "            --ticks N --csv F.csv [--at X,Z] (default: the centre)\n"
     "            [--species NAME] (whose pendulum; default: the first)\n"
@@ -27,7 +33,8 @@ static const char *_usage =
     "  --scene F.ini          scene file (default: the built-in data/default.ini)\n"
     "  --set section.key=V    override one scene setting, e.g. --set terrain.seed=7\n"
     "  --terrain PATH         same as --set terrain.source=PATH (.png .pgm .r16 .asc)\n"
-    "  --seed N               same as --set terrain.seed=N\n"
+    "  --seed N               same as --set scene.seed=N (placement; terrain and\n"
+    "                         wind follow it unless their own seed is set)\n"
     "\n"
     "With no command, sylva opens the explorer when a display is present and\n"
     "otherwise renders the default scene to forest.png.\n"
@@ -54,6 +61,7 @@ int main(int argc, char **argv)
     if (strcmp(cmd, "render") == 0) return cmd_render(argc, argv, 2);
     if (strcmp(cmd, "explore") == 0) return cmd_explore(argc, argv, 2);
     if (strcmp(cmd, "wind") == 0) return cmd_wind(argc, argv, 2);
-    fprintf(stderr, "sylva: unknown command '%s' (commands: explore, render, wind; see sylva --help)\n", cmd);
+    if (strcmp(cmd, "scatter") == 0) return cmd_scatter(argc, argv, 2);
+    fprintf(stderr, "sylva: unknown command '%s' (commands: explore, render, scatter, wind; see sylva --help)\n", cmd);
     return 2;
 }

@@ -68,7 +68,11 @@ static void _frame_state(const render_world *w, const render_camera *cam, const 
     glm_frustum_planes(vp, planes);
     memcpy(fs->planes, planes, sizeof fs->planes);
     memcpy(fs->eye, cam->eye, sizeof fs->eye);
+    render_frame_light(frame, extent, fs);
+}
 
+void render_frame_light(const render_frame_desc *frame, float extent, render_frame_state *fs)
+{
     float az = frame->sun_azimuth_deg, el = frame->sun_elevation_deg;
     if (az == 0.0f && el == 0.0f) az = 205.0f, el = 34.0f;
     vec3 sun;

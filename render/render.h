@@ -8,7 +8,7 @@
  * come back as top-down RGBA images.
  * What it does not: decide what to draw (LOD choice and culling logic stay
  * in terrain/ and vegetation/), or touch files.
- * Depends on: core, terrain; GLFW, EGL, OSMesa and cglm privately.
+ * Depends on: core, terrain, vegetation; GLFW, EGL, OSMesa and cglm privately.
  *
  * To draw into a game's own context, skip render_context_* and call
  * render_gl_load with the game's GetProcAddress, then render_world_*.
@@ -18,6 +18,7 @@
 
 #include "core/core.h"
 #include "terrain/terrain.h"
+#include "vegetation/vegetation.h"
 
 /* ---- contexts --------------------------------------------------------------- */
 
@@ -113,5 +114,23 @@ sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunk
 void render_world_destroy(render_world *w);
 void render_world_draw(render_world *w, const render_camera *cam, const render_frame_desc *frame,
                        render_stats *stats);
+
+/* ---- plants ------------------------------------------------------------------- */
+
+/* A species on the GPU: its meshes and mipmapped textures. Needs a current
+ * context; the species is referenced, not copied. */
+typedef struct render_plant render_plant;
+
+sy_status render_plant_create(const veg_species *sp, render_plant **out, sy_error *err);
+void render_plant_destroy(render_plant *p);
+
+typedef struct render_plant_stats {
+    size_t lod0_triangles, lod1_triangles;
+} render_plant_stats;
+
+/* The species sheet: the plant lit by the sun on a neutral ground, seen
+ * from four sides at LOD0 (top row) and at LOD1 (bottom row), with its
+ * triangle counts written on it. Fills frame->width x frame->height. */
+void render_plant_sheet(render_plant *p, const render_frame_desc *frame, render_plant_stats *stats);
 
 #endif

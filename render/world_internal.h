@@ -19,6 +19,10 @@ typedef struct render_frame_state {
     float planes[6][4]; /* frustum planes, inside where dot(p, (x,1)) >= 0 */
 } render_frame_state;
 
+/* Sun, sky and fog of a frame; the fog takes about a third of the light
+ * over `extent` metres. */
+void render_frame_light(const render_frame_desc *frame, float extent, render_frame_state *fs);
+
 typedef struct render_sky {
     GLuint program, vao;
 } render_sky;
@@ -37,5 +41,11 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
 void render_terrain_destroy(render_terrain *t);
 void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const render_frame_desc *frame,
                          float fov_y, render_stats *stats);
+
+/* A plant drawn once with a model matrix and a bend (axis x, axis z,
+ * angle, local wind speed). */
+void render_plant_draw(render_plant *p, const render_frame_state *fs, int variant, int lod, const float model[16],
+                       const float bend[4], float time_s, int linear_bend);
+extern const char *render_plant_bend_glsl;
 
 #endif

@@ -15,7 +15,7 @@
  * text with the place they came from, and turned into descriptors on
  * demand, so an error found late can still name its file and line. */
 
-typedef enum { _K_PATH, _K_SIZE, _K_HEIGHT, _K_U64, _K_INT, _K_FLOAT, _K_FLOAT_AUTO, _K_CHOICE } _key_kind;
+typedef enum { _K_PATH, _K_SIZE, _K_HEIGHT, _K_U64, _K_U64_AUTO, _K_INT, _K_FLOAT, _K_FLOAT_AUTO, _K_CHOICE } _key_kind;
 
 typedef struct {
     const char *section;
@@ -26,12 +26,15 @@ typedef struct {
 } _key_def;
 
 static const _key_def _keys[] = {
+    {"scene", "seed", _K_U64, 0, 0, NULL},
+    {"scene", "cell_m", _K_FLOAT, 8, 1024, NULL},
+    {"scene", "tile_m", _K_FLOAT, 8, 1024, NULL},
     {"terrain", "source", _K_PATH, 0, 0, NULL},
     {"terrain", "size_x_m", _K_SIZE, 0, 0, NULL},
     {"terrain", "size_z_m", _K_SIZE, 0, 0, NULL},
     {"terrain", "height_min_m", _K_HEIGHT, 0, 0, NULL},
     {"terrain", "height_max_m", _K_HEIGHT, 0, 0, NULL},
-    {"terrain", "seed", _K_U64, 0, 0, NULL},
+    {"terrain", "seed", _K_U64_AUTO, 0, 0, NULL},
     {"terrain", "resolution", _K_INT, TERRAIN_MIN_SIDE, TERRAIN_MAX_SIDE, NULL},
     {"terrain", "raw_width", _K_INT, 0, TERRAIN_MAX_SIDE, NULL},
     {"terrain", "raw_height", _K_INT, 0, TERRAIN_MAX_SIDE, NULL},
@@ -42,16 +45,42 @@ static const _key_def _keys[] = {
     {"wind", "volatility", _K_FLOAT, 50, 10000, NULL},
     {"wind", "dir_min_deg", _K_FLOAT, 0, 360, NULL},
     {"wind", "dir_max_deg", _K_FLOAT, 0, 360, NULL},
-    {"wind", "seed", _K_U64, 0, 0, NULL},
+    {"wind", "seed", _K_U64_AUTO, 0, 0, NULL},
     {"wind", "cell_m", _K_FLOAT, 1, 10000, NULL},
     {"wind", "front_speed_mps", _K_FLOAT_AUTO, 0.1, 1000, NULL},
     {"wind", "noise_scale_m", _K_FLOAT, 1, 1e6, NULL},
     {"wind", "noise_amount", _K_FLOAT, 0, 1, NULL},
     {"wind", "exposure", _K_FLOAT, 0, 1, NULL},
     {"wind", "pendulum", _K_CHOICE, 0, 0, "smooth|seed"},
+    {"species", "model", _K_PATH, 0, 0, NULL},
+    {"species", "texture.", _K_PATH, 0, 0, NULL}, /* texture.MATERIAL: any material name */
+    {"species", "seed", _K_U64, 0, 0, NULL},
+    {"species", "variants", _K_INT, 1, VEG_MAX_VARIANTS, NULL},
     {"species", "length", _K_FLOAT, 1, 100000, NULL},
     {"species", "damping", _K_FLOAT, 1e-6, 1, NULL},
     {"species", "upper_weight", _K_FLOAT, 0, 1, NULL},
+    {"species", "distance_weight", _K_FLOAT, 0, 1, NULL},
+    {"species", "flutter", _K_FLOAT, 0, 1, NULL},
+    {"species", "weight_channel", _K_CHOICE, 0, 0, "height|r|g|b|a"},
+    {"species", "lod1_ratio", _K_FLOAT, 0.01, 1, NULL},
+    {"species", "scale", _K_FLOAT, 1e-6, 1e6, NULL},
+    {"species", "up_axis", _K_CHOICE, 0, 0, "auto|y|z"},
+    {"species", "kind", _K_CHOICE, 0, 0, "auto|tree|shrub|ground_cover"},
+    {"species", "density_per_ha", _K_FLOAT, 1e-6, 1e6, NULL},
+    {"species", "min_spacing_m", _K_FLOAT, 0.01, 100, NULL},
+    {"species", "altitude_min_m", _K_HEIGHT, 0, 0, NULL},
+    {"species", "altitude_max_m", _K_HEIGHT, 0, 0, NULL},
+    {"species", "slope_min_deg", _K_FLOAT, 0, 90, NULL},
+    {"species", "slope_max_deg", _K_FLOAT, 0.01, 90, NULL},
+    {"species", "mask", _K_PATH, 0, 0, NULL},
+    {"species", "cluster", _K_FLOAT, 0, 1, NULL},
+    {"species", "cluster_scale_m", _K_FLOAT, 1, 1e5, NULL},
+    {"species", "scale_min", _K_FLOAT, 0.01, 100, NULL},
+    {"species", "scale_max", _K_FLOAT, 0.01, 100, NULL},
+    {"species", "yaw_min_deg", _K_FLOAT, -360, 720, NULL},
+    {"species", "yaw_max_deg", _K_FLOAT, -360, 720, NULL},
+    {"species", "align_to_normal", _K_FLOAT, 0, 1, NULL},
+    {"species", "on_obstacles", _K_INT, 0, 1, NULL},
 };
 #define _NKEYS (sizeof _keys / sizeof _keys[0])
 
@@ -75,8 +104,13 @@ static const char *_template(const char *section)
 static const _key_def *_key_def_of(const char *section, const char *key)
 {
     const char *t = _template(section);
-    for (size_t k = 0; k < _NKEYS; k++)
-        if (strcmp(_keys[k].section, t) == 0 && strcmp(_keys[k].key, key) == 0) return &_keys[k];
+    for (size_t k = 0; k < _NKEYS; k++) {
+        if (strcmp(_keys[k].section, t) != 0) continue;
+        size_t n = strlen(_keys[k].key);
+        /* A key ending in '.' names a family: "texture." takes texture.ANY. */
+        if (_keys[k].key[n - 1] == '.' ? strncmp(_keys[k].key, key, n) == 0 && key[n] : strcmp(_keys[k].key, key) == 0)
+            return &_keys[k];
+    }
     return NULL;
 }
 
@@ -95,7 +129,8 @@ static void _known_keys(const char *section, char *buf, size_t n)
     for (size_t k = 0; k < _NKEYS; k++)
         if (strcmp(_keys[k].section, t) == 0) {
             size_t len = strlen(buf);
-            snprintf(buf + len, n - len, "%s%s", len ? ", " : "", _keys[k].key);
+            snprintf(buf + len, n - len, "%s%s%s", len ? ", " : "", _keys[k].key,
+                     _keys[k].key[strlen(_keys[k].key) - 1] == '.' ? "NAME" : "");
         }
 }
 
@@ -144,14 +179,17 @@ static sy_status _check(const _key_def *d, const char *section, const char *valu
             return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be a number %g..%g%s", where, section, d->key,
                            value, d->lo, d->hi, d->kind == _K_FLOAT_AUTO ? " or auto" : "");
         break;
+    case _K_U64_AUTO:
+        if (strcmp(value, "auto") == 0) break;
+        /* fall through */
     case _K_U64: {
         char *end;
         errno = 0;
         unsigned long long u = strtoull(value, &end, 10);
         (void)u;
         if (value[0] == '-' || end == value || *end || errno == ERANGE)
-            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be an integer 0..18446744073709551615", where,
-                           section, d->key, value);
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be an integer 0..18446744073709551615%s", where,
+                           section, d->key, value, d->kind == _K_U64_AUTO ? " or auto" : "");
         break;
     }
     case _K_INT: {
@@ -201,7 +239,7 @@ static sy_status _assign(scene_config *cfg, const char *section, const char *key
                          const char *where, const char *base, sy_error *err)
 {
     if (!_section_known(section))
-        return sy_fail(err, SY_ERR_INPUT, "%s: unknown section [%s] (known: [terrain], [wind], [species.NAME])", where,
+        return sy_fail(err, SY_ERR_INPUT, "%s: unknown section [%s] (known: [scene], [terrain], [wind], [species.NAME])", where,
                        section);
     if (strncmp(section, "species.", 8) == 0) {
         const char *name = section + 8;
@@ -415,10 +453,15 @@ static double _num(const scene_config *cfg, const char *section, const char *key
     return v && strcmp(v, "auto") != 0 ? strtod(v, NULL) : 0.0;
 }
 
+/* A seed; "auto" (or unset) takes the scene's seed. */
 static uint64_t _u64(const scene_config *cfg, const char *section, const char *key)
 {
     const char *v = scene_config_get(cfg, section, key);
-    return v ? strtoull(v, NULL, 10) : 0;
+    if (!v || strcmp(v, "auto") == 0) {
+        const char *scene_seed = scene_config_get(cfg, "scene", "seed");
+        return scene_seed ? strtoull(scene_seed, NULL, 10) : 1;
+    }
+    return strtoull(v, NULL, 10);
 }
 
 const terrain_desc *scene_config_terrain(const scene_config *cfg)
@@ -471,11 +514,86 @@ int scene_config_species_index(const scene_config *cfg, const char *name)
 
 wind_pendulum_params scene_config_species_pendulum(const scene_config *cfg, int index)
 {
-    char section[80];
-    const char *name = scene_config_species_name(cfg, index);
-    snprintf(section, sizeof section, "species.%s", name ? name : "");
-    wind_pendulum_params p = {(float)_num(cfg, section, "length"), (float)_num(cfg, section, "damping")};
+    /* The species' own defaults (a pine sways slower than grass) come from
+     * vegetation/, so the wind of a species does not depend on building it. */
+    veg_species_desc d;
+    sy_error ignore = {0};
+    wind_pendulum_params p = {0};
+    if (scene_config_species_desc(cfg, index, &d, NULL, 0, &ignore) == SY_OK) {
+        veg_species_desc full = veg_species_desc_defaults(&d);
+        p = (wind_pendulum_params){full.length, full.damping};
+    }
     return wind_pendulum_params_defaults(&p);
+}
+
+/* FNV-1a, then mixed. */
+static uint64_t _hash_text(const char *t)
+{
+    uint64_t h = 1469598103934665603ull;
+    for (; *t; t++) h = (h ^ (unsigned char)*t) * 1099511628211ull;
+    return sy_hash64(h);
+}
+
+sy_status scene_config_species_desc(const scene_config *cfg, int index, veg_species_desc *out,
+                                    veg_texture_binding *bindings, int max_bindings, sy_error *err)
+{
+    const char *name = scene_config_species_name(cfg, index);
+    if (!name) return sy_fail(err, SY_ERR_INPUT, "species %d: no such species", index);
+    char section[80];
+    snprintf(section, sizeof section, "species.%s", name);
+    const char *wc = scene_config_get(cfg, section, "weight_channel");
+    const char *up = scene_config_get(cfg, section, "up_axis");
+    const char *seed = scene_config_get(cfg, section, "seed");
+    *out = (veg_species_desc){
+        .name = name,
+        .model = scene_config_get(cfg, section, "model"),
+        /* Without a seed of its own a species takes one from its name, so
+         * two species of one model still differ. */
+        .seed = seed ? strtoull(seed, NULL, 10) : _hash_text(name),
+        .variants = (int)_num(cfg, section, "variants"),
+        .upper_weight = (float)_num(cfg, section, "upper_weight"),
+        .distance_weight = (float)_num(cfg, section, "distance_weight"),
+        .flutter = (float)_num(cfg, section, "flutter"),
+        .weight_channel = wc && strcmp(wc, "height") != 0 ? wc : NULL,
+        .lod1_ratio = (float)_num(cfg, section, "lod1_ratio"),
+        .scale = (float)_num(cfg, section, "scale"),
+        .up_axis = up && strcmp(up, "y") == 0 ? 1 : up && strcmp(up, "z") == 0 ? 2 : 0,
+        .length = (float)_num(cfg, section, "length"),
+        .damping = (float)_num(cfg, section, "damping"),
+    };
+    if (!out->model) {
+        const char *where = "scene";
+        for (size_t k = 0; k < cfg->n && where[0] == 's'; k++)
+            if (strcmp(cfg->e[k].section, section) == 0) where = cfg->e[k].where;
+        return sy_fail(err, SY_ERR_INPUT, "%s: [%s] has no model (builtin:pine, builtin:broadleaf, builtin:shrub, "
+                       "builtin:grass or a model file)", where, section);
+    }
+    int nb = 0;
+    for (size_t k = 0; bindings && k < cfg->n; k++) {
+        const _entry *e = &cfg->e[k];
+        if (strcmp(e->section, section) != 0 || strncmp(e->key, "texture.", 8) != 0) continue;
+        if (nb == max_bindings) return sy_fail(err, SY_ERR_INPUT, "%s: [%s] binds more than %d textures", e->where, section, max_bindings);
+        bindings[nb++] = (veg_texture_binding){e->key + 8, e->value};
+    }
+    out->textures = bindings;
+    out->texture_count = nb;
+    return SY_OK;
+}
+
+sy_status scene_species_create(const scene_config *cfg, int index, veg_species **out, sy_error *err)
+{
+    *out = NULL;
+    veg_species_desc d;
+    veg_texture_binding bindings[32];
+    sy_status st = scene_config_species_desc(cfg, index, &d, bindings, 32, err);
+    if (st) return st;
+    char section[80];
+    snprintf(section, sizeof section, "species.%s", d.name);
+    sy_error local = {0};
+    st = veg_species_create(&d, out, &local);
+    /* Name the line that chose the model. */
+    if (st) return sy_fail(err, st, "%s: %s", scene_config_where(cfg, section, "model"), local.msg);
+    return SY_OK;
 }
 
 const wind_field_desc *scene_config_wind(const scene_config *cfg)
@@ -526,9 +644,60 @@ static sy_status _locate(const scene_config *cfg, const char *section, sy_status
     return sy_fail(err, st, "%s", local->msg);
 }
 
+static sy_status _rules(const scene_config *cfg, int index, scene *sc, sy_error *err)
+{
+    char section[80];
+    snprintf(section, sizeof section, "species.%s", scene_config_species_name(cfg, index));
+    const char *kind = scene_config_get(cfg, section, "kind");
+    veg_species *sp = sc->species[index];
+    if (kind && strcmp(kind, "tree") == 0) sp->kind = VEG_TREE;
+    if (kind && strcmp(kind, "shrub") == 0) sp->kind = VEG_SHRUB;
+    if (kind && strcmp(kind, "ground_cover") == 0) sp->kind = VEG_GROUND_COVER;
+    veg_rules r = {
+        .density_per_ha = (float)_num(cfg, section, "density_per_ha"),
+        .min_spacing_m = (float)_num(cfg, section, "min_spacing_m"),
+        .slope_min_deg = (float)_num(cfg, section, "slope_min_deg"),
+        .slope_max_deg = (float)_num(cfg, section, "slope_max_deg"),
+        .cluster = (float)_num(cfg, section, "cluster"),
+        .cluster_scale_m = (float)_num(cfg, section, "cluster_scale_m"),
+        .scale_min = (float)_num(cfg, section, "scale_min"),
+        .scale_max = (float)_num(cfg, section, "scale_max"),
+        .yaw_min_deg = (float)_num(cfg, section, "yaw_min_deg"),
+        .yaw_max_deg = (float)_num(cfg, section, "yaw_max_deg"),
+        .align_to_normal = (float)_num(cfg, section, "align_to_normal"),
+        .on_obstacles = (int)_num(cfg, section, "on_obstacles"),
+    };
+    /* An altitude range given on one side only is open on the other. */
+    const char *amin = scene_config_get(cfg, section, "altitude_min_m"), *amax = scene_config_get(cfg, section, "altitude_max_m");
+    if (amin || amax) {
+        r.altitude_min_m = amin ? (float)strtod(amin, NULL) : -1e9f;
+        r.altitude_max_m = amax ? (float)strtod(amax, NULL) : 1e9f;
+    }
+    const char *mask = scene_config_get(cfg, section, "mask");
+    if (mask) {
+        sy_error local = {0};
+        sy_status st = sy_image_load(mask, 1, &sc->masks[index], &local);
+        if (st) return sy_fail(err, st, "%s: %s.mask: %s", scene_config_where(cfg, section, "mask"), section, local.msg);
+        r.mask = &sc->masks[index];
+    }
+    sc->rules[index] = veg_rules_defaults(&r, sp->kind);
+    sy_error local = {0};
+    sy_status st = veg_rules_check(&sc->rules[index], sp->name, &local);
+    if (st) {
+        /* The message starts "species.NAME.KEY"; name the line of KEY. */
+        char key[64] = "";
+        sscanf(local.msg + strlen(section) + 1, "%63[a-z_]", key);
+        return sy_fail(err, st, "%s: %s", scene_config_where(cfg, section, key), local.msg);
+    }
+    return SY_OK;
+}
+
 sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
 {
     memset(out, 0, sizeof *out);
+    out->seed = _u64(cfg, "scene", "seed");
+    out->cell_m = (float)_num(cfg, "scene", "cell_m");
+    out->tile_m = (float)_num(cfg, "scene", "tile_m");
     const terrain_desc *td = scene_config_terrain(cfg);
     if (!(td->height_max_m > td->height_min_m))
         return sy_fail(err, SY_ERR_INPUT, "%s: terrain.height_max_m = %g must be above height_min_m = %g",
@@ -548,6 +717,20 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
         st = wind_field_create(&wd, &out->wind, &local);
         if (st) st = _locate(cfg, "wind", st, &local, err);
     }
+    int ns = scene_config_species_count(cfg);
+    if (st == SY_OK && ns > 0) {
+        out->species = sy_calloc((size_t)ns, sizeof *out->species);
+        out->rules = sy_calloc((size_t)ns, sizeof *out->rules);
+        out->masks = sy_calloc((size_t)ns, sizeof *out->masks);
+        if (!out->species || !out->rules || !out->masks) st = sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    }
+    for (int k = 0; k < ns && st == SY_OK; k++) {
+        st = scene_species_create(cfg, k, &out->species[k], err);
+        if (st == SY_OK) {
+            out->species_count = k + 1;
+            st = _rules(cfg, k, out, err);
+        }
+    }
     if (st) scene_free(out);
     return st;
 }
@@ -555,8 +738,85 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
 void scene_free(scene *s)
 {
     if (!s) return;
+    veg_store_destroy(s->store);
+    terrain_rt_destroy(s->rt);
+    for (int k = 0; k < s->species_count; k++) {
+        veg_species_destroy(s->species[k]);
+        if (s->masks) sy_image_free(&s->masks[k]);
+    }
+    sy_free(s->species);
+    sy_free(s->rules);
+    sy_free(s->masks);
     wind_field_destroy(s->wind);
     terrain_chunks_free(&s->chunks);
     terrain_free(&s->terrain);
     memset(s, 0, sizeof *s);
+}
+
+veg_place_desc scene_place_desc(const scene *s)
+{
+    return (veg_place_desc){
+        .terrain = &s->terrain,
+        .rt = s->rt,
+        .species = (const veg_species *const *)s->species,
+        .rules = s->rules,
+        .species_count = s->species_count,
+        .seed = s->seed,
+        .tile_m = s->tile_m,
+        .cell_m = s->cell_m,
+    };
+}
+
+sy_status scene_place(scene *s, int threads, veg_place_stats *stats, sy_error *err)
+{
+    if (s->species_count == 0) return sy_fail(err, SY_ERR_INPUT, "the scene has no [species.NAME] to place");
+    if (!s->rt) {
+        sy_status st = terrain_rt_create(&s->terrain, TERRAIN_RT_GRID, &s->rt, err);
+        if (st) return st;
+    }
+    veg_place_desc d = scene_place_desc(s);
+    d.threads = threads;
+    veg_store_destroy(s->store);
+    s->store = NULL;
+    return veg_place(&d, &s->store, stats, err);
+}
+
+uint64_t scene_fingerprint(const scene *s)
+{
+    const terrain_heightfield *hf = &s->terrain;
+    uint64_t h = 1469598103934665603ull;
+    const unsigned char *p = (const unsigned char *)hf->h;
+    size_t n = (size_t)hf->width * (size_t)hf->height * sizeof(float);
+    for (size_t k = 0; k < n; k++) h = (h ^ p[k]) * 1099511628211ull;
+    float dims[4] = {(float)hf->width, (float)hf->height, hf->size_x, hf->size_z};
+    p = (const unsigned char *)dims;
+    for (size_t k = 0; k < sizeof dims; k++) h = (h ^ p[k]) * 1099511628211ull;
+    for (int k = 0; k < s->species_count; k++)
+        for (const char *c = s->species[k]->name; *c; c++) h = (h ^ (unsigned char)*c) * 1099511628211ull;
+    return sy_hash64(h);
+}
+
+sy_status scene_load_instances(scene *s, const char *path, sy_error *err)
+{
+    if (s->species_count == 0) return sy_fail(err, SY_ERR_INPUT, "%s: the scene has no species to hold its plants", path);
+    veg_store_species table[64];
+    int n = s->species_count < 64 ? s->species_count : 64;
+    for (int k = 0; k < n; k++) {
+        snprintf(table[k].name, sizeof table[k].name, "%s", s->species[k]->name);
+        table[k].scale_min = s->rules[k].scale_min;
+        table[k].scale_max = s->rules[k].scale_max;
+    }
+    char ext[8];
+    sy_path_ext(path, ext, sizeof ext);
+    veg_store *store = NULL;
+    sy_status st;
+    float cell = s->cell_m > 0 ? s->cell_m : 64.0f;
+    if (strcmp(ext, "svi") == 0) st = veg_store_read_svi(path, scene_fingerprint(s), table, n, &store, err);
+    else if (strcmp(ext, "csv") == 0)
+        st = veg_store_read_csv(path, s->terrain.size_x, s->terrain.size_z, cell, table, n, &store, err);
+    else st = sy_fail(err, SY_ERR_INPUT, "%s: instances must be a .svi or .csv file", path);
+    if (st) return st;
+    veg_store_destroy(s->store);
+    s->store = store;
+    return SY_OK;
 }

@@ -1,11 +1,11 @@
-/* scene: one scene file in, a terrain, its wind (and later its vegetation) out.
+/* scene: one scene file in, a terrain, its wind and its plant species out.
  *
  * What it does: reads scene settings from INI text (a file, the built-in
  * default scene, or `section.key=value` overrides), checks every value
  * against its allowed range, remembers where each value came from so errors
  * name the file and line (or the flag), and builds the scene's objects.
  * What it does not: draw, or parse the command line.
- * Depends on: core, terrain, wind, inih.
+ * Depends on: core, terrain, vegetation, wind, inih.
  *
  * Relative paths in a scene file are relative to that file's folder; paths
  * given with --set are relative to the working directory.
@@ -15,6 +15,7 @@
 
 #include "core/core.h"
 #include "terrain/terrain.h"
+#include "vegetation/vegetation.h"
 #include "wind/wind.h"
 
 /* The built-in default scene, the same text as data/default.ini. */
@@ -52,14 +53,40 @@ int scene_config_species_count(const scene_config *cfg);
 const char *scene_config_species_name(const scene_config *cfg, int index);
 int scene_config_species_index(const scene_config *cfg, const char *name); /* -1: none */
 wind_pendulum_params scene_config_species_pendulum(const scene_config *cfg, int index);
+/* The species' descriptor; texture bindings are written to `bindings`
+ * (up to max_bindings; NULL: none collected). Strings stay valid while cfg
+ * is unchanged. */
+sy_status scene_config_species_desc(const scene_config *cfg, int index, veg_species_desc *out,
+                                    veg_texture_binding *bindings, int max_bindings, sy_error *err);
+
+/* Builds one species of the config; errors name the line of its model. */
+sy_status scene_species_create(const scene_config *cfg, int index, veg_species **out, sy_error *err);
 
 typedef struct scene {
     terrain_heightfield terrain;
     terrain_chunks chunks;
     wind_field *wind; /* one pendulum group per species per cell */
+    veg_species **species; /* in scene order */
+    veg_rules *rules;      /* one per species, defaults by kind filled */
+    sy_image *masks;       /* one per species (empty when it has none) */
+    int species_count;
+    uint64_t seed;         /* scene.seed */
+    float cell_m, tile_m;  /* scene.cell_m, scene.tile_m */
+    terrain_rt *rt;        /* made by scene_place */
+    veg_store *store;      /* stored plants: scene_place or scene_load_instances */
 } scene;
 
+/* Terrain, chunks, wind and species (with their rules and masks); plants
+ * are placed separately. */
 sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err);
 void scene_free(scene *s);
+/* Places the stored plants (trees, shrubs) into s->store. */
+sy_status scene_place(scene *s, int threads, veg_place_stats *stats, sy_error *err);
+/* The placement descriptor of the scene (ground cover is made from it). */
+veg_place_desc scene_place_desc(const scene *s);
+/* Loads stored plants from a .svi or .csv file instead of placing them. */
+sy_status scene_load_instances(scene *s, const char *path, sy_error *err);
+/* What a .svi file must match: the terrain and the species' names. */
+uint64_t scene_fingerprint(const scene *s);
 
 #endif

@@ -15,6 +15,8 @@ struct terrain_rt {
     float top;    /* ray origin height: above everything in the scene */
     float depth;  /* ray length */
     sy_error *err; /* where the device's error callback reports during setup */
+    float *obstacle_boxes; /* x0, z0, x1, z1 per obstacle mesh */
+    size_t obstacles;
 };
 
 static void _rt_error(void *user, enum RTCError code, const char *str)
@@ -145,6 +147,19 @@ sy_status terrain_rt_add_mesh(terrain_rt *rt, const float *xyz, size_t vertex_co
         rtcReleaseGeometry(g);
         return sy_fail(err, SY_ERR_RUNTIME, "Embree: out of memory for an obstacle mesh");
     }
+    float *boxes = sy_realloc(rt->obstacle_boxes, (rt->obstacles + 1) * 4 * sizeof(float));
+    if (!boxes) {
+        rtcReleaseGeometry(g);
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory for an obstacle mesh");
+    }
+    rt->obstacle_boxes = boxes;
+    float *box = boxes + 4 * rt->obstacles++;
+    box[0] = box[1] = INFINITY;
+    box[2] = box[3] = -INFINITY;
+    for (size_t k = 0; k < vertex_count; k++) {
+        box[0] = fminf(box[0], xyz[3 * k]), box[2] = fmaxf(box[2], xyz[3 * k]);
+        box[1] = fminf(box[1], xyz[3 * k + 2]), box[3] = fmaxf(box[3], xyz[3 * k + 2]);
+    }
     memcpy(v, xyz, vertex_count * 3 * sizeof(float));
     v[3 * vertex_count] = v[3 * vertex_count + 1] = v[3 * vertex_count + 2] = 0.0f;
     for (size_t k = 0; k < index_count; k++) idx[k] = indices[k];
@@ -163,9 +178,19 @@ void terrain_rt_commit(terrain_rt *rt)
     rt->depth = (rt->top - b.lower_y) + 2.0f;
 }
 
+int terrain_rt_obstacles_overlap(const terrain_rt *rt, float x0, float z0, float x1, float z1)
+{
+    for (size_t k = 0; k < rt->obstacles; k++) {
+        const float *b = rt->obstacle_boxes + 4 * k;
+        if (b[0] <= x1 && b[2] >= x0 && b[1] <= z1 && b[3] >= z0) return 1;
+    }
+    return 0;
+}
+
 void terrain_rt_destroy(terrain_rt *rt)
 {
     if (!rt) return;
+    sy_free(rt->obstacle_boxes);
     if (rt->scene) rtcReleaseScene(rt->scene);
     if (rt->device) rtcReleaseDevice(rt->device);
     sy_free(rt);

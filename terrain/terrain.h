@@ -107,6 +107,9 @@ sy_status terrain_rt_add_mesh(terrain_rt *rt, const float *xyz, size_t vertex_co
                               const uint32_t *indices, size_t index_count, uint32_t *out_id,
                               sy_error *err);
 void terrain_rt_commit(terrain_rt *rt);
+/* Whether any obstacle mesh's bounding box overlaps the rectangle
+ * [x0, x1] x [z0, z1] (elsewhere the heightfield alone is the surface). */
+int terrain_rt_obstacles_overlap(const terrain_rt *rt, float x0, float z0, float x1, float z1);
 void terrain_rt_destroy(terrain_rt *rt);
 
 /* Casts n rays straight down through the points xz[2k], xz[2k+1] from above

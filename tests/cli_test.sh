@@ -2,11 +2,12 @@
 # The sylva program as a user meets it: good runs, and every kind of bad
 # input answered by exit status 2, one line on stderr naming the culprit,
 # and no output file left behind.
-# usage: cli_test.sh SYLVA MAKE_INPUTS PNGINFO
+# usage: cli_test.sh SYLVA MAKE_INPUTS PNGINFO DATA_DIR
 set -u
 SYLVA=$1
 MAKE_INPUTS=$2
 PNGINFO=$3
+DATA=$4
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work" || exit 1
@@ -105,6 +106,18 @@ mkdir -p noargs
 (cd noargs && env -u DISPLAY -u WAYLAND_DISPLAY "$SYLVA" >/dev/null) || fail "sylva with no arguments"
 expect_png noargs/forest.png 1280 720
 
+# One plant's sheet: four sides at LOD0 over LOD1, with triangle counts.
+"$SYLVA" render --species pine --width 640 --height 360 --out pine.png >stdout.txt 2>stderr.txt ||
+    fail "render --species pine: $(cat stderr.txt)"
+grep -q 'pine, .* m tall.*LOD0 [0-9]* triangles, LOD1 [0-9]* triangles' stdout.txt || fail "species sheet: $(cat stdout.txt)"
+expect_png pine.png 640 360
+"$SYLVA" render --species builtin:grass --width 320 --height 180 --out grass.png >/dev/null || fail "render --species builtin:grass"
+checks=$((checks + 1))
+"$SYLVA" render --scene "$DATA/birch.ini" --species birch --width 320 --height 180 --out birch.png >stdout.txt \
+    2>stderr.txt || fail "render the birch: $(cat stderr.txt)"
+grep -q '9.5 m tall' stdout.txt || fail "birch height: $(cat stdout.txt)"
+checks=$((checks + 1))
+
 # The wind at a point, as CSV.
 "$SYLVA" wind --ticks 600 --csv w.csv --set terrain.resolution=129 >stdout.txt 2>stderr.txt || fail "wind: $(cat stderr.txt)"
 checks=$((checks + 1))
@@ -114,7 +127,7 @@ checks=$((checks + 1))
 checks=$((checks + 1))
 awk -F, 'NR > 1 && ($1 != NR - 1 || ($3 != "calm" && $3 != "rising" && $3 != "falling") || $4 < 1 || $4 > 12 ||
     ($5 * $5 + $6 * $6 - 1) ^ 2 > 1e-6 || $7 < 0) { bad++ } END { exit bad > 0 }' w.csv || fail "wind CSV values"
-printf '[species.pine]\nlength = 120\ndamping = 0.95\n[species.oak]\nlength = 40\n' >trees.ini
+printf '[species.pine]\nmodel = builtin:pine\nlength = 120\ndamping = 0.95\n[species.oak]\nmodel = builtin:broadleaf\nlength = 40\n' >trees.ini
 "$SYLVA" wind --scene trees.ini --species oak --ticks 3000 --csv seed.csv --at 100,200 --set wind.pendulum=seed \
     --set wind.volatility=50 --set terrain.resolution=129 >stdout.txt 2>stderr.txt || fail "wind seed: $(cat stderr.txt)"
 grep -q "seed pendulum, species oak" stdout.txt || fail "wind did not use the seed pendulum of oak: $(cat stdout.txt)"
@@ -153,6 +166,15 @@ expect_bad "--set: wind.speed_min = 20 is above speed_max = 12" \
 expect_bad "unknown key 'colour' in [species.pine]" render --set species.pine.colour=red --out out.png
 expect_bad "species.pine.length = '0'" render --set species.pine.length=0 --out out.png
 expect_bad "species name 'a b'" render --set "species.a b.length=3" --out out.png
+expect_bad "--species 'oak': not a species of the scene (pine, broadleaf, shrub, grass)" render --species oak --out out.png
+expect_bad "--set: species x: unknown model 'builtin:palm' (built-in: builtin:pine" \
+    render --set species.x.model=builtin:palm --species x --out out.png
+expect_bad "[species.y] has no model" render --set species.y.length=40 --species y --out out.png
+expect_bad "nope.obj" render --set species.z.model=nope.obj --species z --out out.png
+printf 'glTF\002\000\000\000garbage' >bad.glb
+expect_bad "bad.glb" render --set species.g.model=bad.glb --species g --out out.png
+expect_bad "Birch_Leafs" render --scene "$DATA/birch.ini" --set species.birch.texture.Birch_Leafs=x.png \
+    --species birch --out out.png
 
 # ---- bad scene values ------------------------------------------------------------
 expect_bad "--set: terrain.size_x_m = 'nan'" render --set terrain.size_x_m=nan --out out.png
@@ -160,7 +182,7 @@ expect_bad "terrain.size_z_m = '-5'" render --set terrain.size_z_m=-5 --out out.
 expect_bad "unknown key 'colour'" render --set terrain.colour=red --out out.png
 expect_bad "unknown section [sky]" render --set sky.colour=red --out out.png
 expect_bad "expected section.key=value" render --set nodot --out out.png
-expect_bad "--seed: terrain.seed = 'x'" render --seed x --out out.png
+expect_bad "--seed: scene.seed = 'x'" render --seed x --out out.png
 expect_bad "terrain.resolution = '1'" render --set terrain.resolution=1 --out out.png
 expect_bad "bad.ini:3: terrain.height_max_m = 'lots'" render --scene bad.ini --out out.png
 expect_bad "missing.ini: cannot open" render --scene missing.ini --out out.png

@@ -139,19 +139,33 @@ static int t_wind_and_species(void)
     CHECK(w->gust.speed_min == 1.0f && w->gust.speed_max == 12.0f && w->gust.volatility == 600.0f);
     CHECK(w->gust.dir_min_deg == 315.0f && w->gust.dir_max_deg == 45.0f && w->cell_m == 32.0f);
     CHECK(w->front_speed_mps == 0.0f && w->pendulum == WIND_PENDULUM_SMOOTH);
-    CHECK(scene_config_species_count(cfg) == 0 && w->species_count == 0);
+    /* The default scene's species, largest first; each sways as its kind. */
+    REQUIRE(scene_config_species_count(cfg) == 4 && w->species_count == 4);
+    const char *names[4] = {"pine", "broadleaf", "shrub", "grass"};
+    for (int k = 0; k < 4; k++) CHECK(strcmp(scene_config_species_name(cfg, k), names[k]) == 0);
+    CHECK(w->species[0].length > w->species[2].length && w->species[2].length > w->species[3].length);
     CHECK(scene_config_set(cfg, "wind.pendulum=seed", "--set", &e) == SY_OK);
     CHECK(scene_config_set(cfg, "wind.noise_amount=0", "--set", &e) == SY_OK);
     CHECK(scene_config_set(cfg, "species.pine.length=120", "--set", &e) == SY_OK);
     CHECK(scene_config_set(cfg, "species.oak.damping=0.9", "--set", &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "species.oak.model=builtin:broadleaf", "--set", &e) == SY_OK);
     CHECK(scene_config_set(cfg, "species.pine.damping=0.95", "--set", &e) == SY_OK);
     w = scene_config_wind(cfg);
     CHECK(w->pendulum == WIND_PENDULUM_SEED && w->noise_amount < 0.0f); /* 0 in a file: none */
-    REQUIRE(scene_config_species_count(cfg) == 2 && w->species_count == 2);
-    CHECK(strcmp(scene_config_species_name(cfg, 0), "pine") == 0 && strcmp(scene_config_species_name(cfg, 1), "oak") == 0);
-    CHECK(scene_config_species_index(cfg, "oak") == 1 && scene_config_species_index(cfg, "elm") == -1);
+    REQUIRE(scene_config_species_count(cfg) == 5 && w->species_count == 5);
+    CHECK(strcmp(scene_config_species_name(cfg, 4), "oak") == 0);
+    CHECK(scene_config_species_index(cfg, "oak") == 4 && scene_config_species_index(cfg, "elm") == -1);
     CHECK(w->species[0].length == 120.0f && w->species[0].damping == 0.95f);
-    CHECK(w->species[1].length == 300.0f && w->species[1].damping == 0.9f); /* defaults fill the rest */
+    CHECK(w->species[4].length == 300.0f && w->species[4].damping == 0.9f); /* the kind's default fills the rest */
+    veg_species_desc sd;
+    veg_texture_binding tb[4];
+    CHECK(scene_config_set(cfg, "species.oak.texture.Bark=bark.png", "--set", &e) == SY_OK);
+    REQUIRE(scene_config_species_desc(cfg, 4, &sd, tb, 4, &e) == SY_OK);
+    CHECK(strcmp(sd.model, "builtin:broadleaf") == 0 && sd.texture_count == 1);
+    CHECK(strcmp(tb[0].material, "Bark") == 0 && strcmp(tb[0].path, "bark.png") == 0);
+    uint64_t oak_seed = sd.seed;
+    REQUIRE(scene_config_species_desc(cfg, 0, &sd, NULL, 0, &e) == SY_OK);
+    CHECK(oak_seed != sd.seed); /* seeds from names: species of one model still differ */
     /* A scene file with species of its own drops the others. */
     const char *ini = "[species.birch]\nlength = 80\n[wind]\nspeed_max = 30\n";
     const char *path = test_path("birch.ini");

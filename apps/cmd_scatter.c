@@ -1,0 +1,163 @@
+#include "cli.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* sylva scatter: place the scene's plants, report each stage, write them
+ * as CSV or .svi, and draw a map of them. */
+
+static int _fail(const sy_error *err)
+{
+    fprintf(stderr, "sylva: %s\n", err->msg);
+    return (int)err->status;
+}
+
+/* Species colours on the map: one hue per species, darker for trees. */
+static void _species_color(const veg_species *sp, int index, unsigned char out[3])
+{
+    static const unsigned char palette[8][3] = {{10, 60, 55},   {90, 150, 20}, {200, 170, 40}, {30, 100, 150},
+                                                {150, 70, 30},  {110, 50, 140}, {220, 110, 30}, {40, 40, 150}};
+    (void)sp;
+    memcpy(out, palette[index % 8], 3);
+}
+
+/* Shaded terrain seen from above, every stored plant a dot of its crown's
+ * size in its species' colour. */
+static sy_status _map(const scene *sc, const char *path, int width, sy_error *err)
+{
+    const terrain_heightfield *hf = &sc->terrain;
+    int w = width, h = (int)lrintf((float)width * hf->size_z / hf->size_x);
+    h = h < 1 ? 1 : (h > 16384 ? 16384 : h);
+    sy_image img;
+    sy_status st = sy_image_alloc(&img, w, h, 3, 8, err);
+    if (st) return st;
+    unsigned char *px = img.pixels;
+    float mpp = hf->size_x / (float)w, relief = fmaxf(hf->h_max - hf->h_min, 1.0f);
+    const float light[3] = {-0.5f, 0.7f, -0.5f};
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            float wx = ((float)x + 0.5f) * mpp, wz = ((float)y + 0.5f) * hf->size_z / (float)h, n[3];
+            terrain_normal(hf, wx, wz, n);
+            float shade = 0.55f + 0.45f * fmaxf(0.0f, n[0] * light[0] + n[1] * light[1] + n[2] * light[2]);
+            float t = (terrain_height(hf, wx, wz) - hf->h_min) / relief;
+            float base[3] = {0.62f + 0.25f * t, 0.66f + 0.12f * t, 0.50f + 0.3f * t};
+            unsigned char *p = px + 3 * ((size_t)y * (size_t)w + (size_t)x);
+            for (int a = 0; a < 3; a++) p[a] = (unsigned char)fminf(255.0f, 255.0f * base[a] * shade);
+        }
+    const veg_store *s = sc->store;
+    /* Shrubs first, trees over them. */
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t k = 0; s && k < veg_store_count(s); k++) {
+            veg_instance v;
+            veg_store_get(s, k, &v);
+            const veg_species *sp = sc->species[v.species];
+            if ((sp->kind == VEG_TREE) != (pass == 1)) continue;
+            unsigned char col[3];
+            _species_color(sp, v.species, col);
+            float cx = v.pos[0] / mpp, cy = v.pos[2] / (hf->size_z / (float)h);
+            float r = fmaxf(0.6f, sp->crown_radius * v.scale / mpp * 0.8f);
+            int x0 = (int)floorf(cx - r - 1), x1 = (int)ceilf(cx + r + 1);
+            int y0 = (int)floorf(cy - r - 1), y1 = (int)ceilf(cy + r + 1);
+            for (int y = y0; y <= y1; y++)
+                for (int x = x0; x <= x1; x++) {
+                    if (x < 0 || y < 0 || x >= w || y >= h) continue;
+                    float d = sqrtf(((float)x + 0.5f - cx) * ((float)x + 0.5f - cx) + ((float)y + 0.5f - cy) * ((float)y + 0.5f - cy));
+                    float a = fminf(1.0f, fmaxf(0.0f, r - d + 0.5f)) * 0.9f;
+                    if (a <= 0.0f) continue;
+                    unsigned char *p = px + 3 * ((size_t)y * (size_t)w + (size_t)x);
+                    for (int c = 0; c < 3; c++) p[c] = (unsigned char)((float)p[c] * (1 - a) + (float)col[c] * a);
+                }
+        }
+    st = sy_image_write_png(path, &img, err);
+    sy_image_free(&img);
+    return st;
+}
+
+/* A path that cannot be written fails before minutes of work. */
+static sy_status _claim(const char *path, sy_error *err)
+{
+    sy_atomic_file af;
+    sy_status st = sy_atomic_open(&af, path, err);
+    if (st == SY_OK) sy_atomic_abort(&af);
+    return st;
+}
+
+int cmd_scatter(int argc, char **argv, int first)
+{
+    sy_error err = {0};
+    cli_options o;
+    if (cli_parse(argc, argv, first, "scatter", CLI_SCENE | CLI_SCATTER | CLI_INSTANCES | CLI_SIZE, &o, &err))
+        return _fail(&err);
+    if (!o.out && !o.map) {
+        sy_fail(&err, SY_ERR_INPUT, "scatter: needs --out F.csv|F.svi and/or --map F.png");
+        cli_free(&o);
+        return _fail(&err);
+    }
+    if ((o.out && _claim(o.out, &err)) || (o.map && _claim(o.map, &err))) {
+        cli_free(&o);
+        return _fail(&err);
+    }
+    double t0 = sy_time_now();
+    scene sc;
+    if (scene_build(o.config, &sc, &err)) {
+        cli_free(&o);
+        return _fail(&err);
+    }
+    double t1 = sy_time_now();
+    printf("scene: terrain %dx%d over %.0fx%.0f m, %d species (%.2f s)\n", sc.terrain.width, sc.terrain.height,
+           (double)sc.terrain.size_x, (double)sc.terrain.size_z, sc.species_count, t1 - t0);
+    sy_status st;
+    if (o.instances) {
+        st = scene_load_instances(&sc, o.instances, &err);
+        if (st == SY_OK) printf("loaded %zu plants from %s (%.2f s)\n", veg_store_count(sc.store), o.instances, sy_time_now() - t1);
+    } else {
+        veg_place_stats ps;
+        double tr = sy_time_now();
+        st = scene_place(&sc, 0, &ps, &err);
+        double rt_s = sy_time_now() - tr - (ps.t_candidates + ps.t_raycast + ps.t_rules + ps.t_spacing + ps.t_store);
+        if (st == SY_OK) {
+            printf("placement on %d cores: %zu candidates, %zu rays -> %zu plants\n", sy_cpu_count(), ps.candidates, ps.rays,
+                   ps.placed);
+            printf("  embree scene %.3f s, candidates %.3f s, raycasts %.3f s (%.1f Mrays/s), rules %.3f s, "
+                   "spacing %.3f s, store %.3f s; total %.3f s\n",
+                   rt_s, ps.t_candidates, ps.t_raycast, (double)ps.rays / (ps.t_raycast > 0 ? ps.t_raycast : 1e-9) / 1e6,
+                   ps.t_rules, ps.t_spacing, ps.t_store, sy_time_now() - tr);
+            for (int k = 0; k < sc.species_count; k++) {
+                const veg_species *sp = sc.species[k];
+                unsigned char col[3];
+                _species_color(sp, k, col);
+                double area_ha = (double)sc.terrain.size_x * sc.terrain.size_z / 10000.0;
+                if (sp->kind == VEG_GROUND_COVER)
+                    printf("  %-12s ground cover: made per cell around the camera (%.0f per ha)\n", sp->name,
+                           (double)sc.rules[k].density_per_ha);
+                else
+                    printf("  %-12s %9zu plants (%.1f per ha over the whole terrain, %.0f where the rules allow); "
+                           "map colour #%02x%02x%02x\n",
+                           sp->name, ps.placed_per_species[k], (double)ps.placed_per_species[k] / area_ha,
+                           (double)sc.rules[k].density_per_ha, col[0], col[1], col[2]);
+            }
+        }
+    }
+    if (st == SY_OK && veg_store_count(sc.store))
+        printf("store: %zu plants in %dx%d cells of %.0f m, %.1f bytes per plant (%.1f with the cell tables)\n",
+               veg_store_count(sc.store), veg_store_cells_x(sc.store), veg_store_cells_z(sc.store),
+               (double)veg_store_cell_size(sc.store), 16.0,
+               (double)veg_store_bytes(sc.store) / (double)veg_store_count(sc.store));
+    if (st == SY_OK && o.out) {
+        char ext[8];
+        sy_path_ext(o.out, ext, sizeof ext);
+        double tw = sy_time_now();
+        st = strcmp(ext, "svi") == 0 ? veg_store_write_svi(sc.store, scene_fingerprint(&sc), o.out, &err)
+                                     : veg_store_write_csv(sc.store, o.out, &err);
+        if (st == SY_OK) printf("wrote %s (%.2f s)\n", o.out, sy_time_now() - tw);
+    }
+    if (st == SY_OK && o.map) {
+        int width = o.width != 1280 ? o.width : 1024; /* --width sets the map's size */
+        st = _map(&sc, o.map, width, &err);
+        if (st == SY_OK) printf("wrote %s (%d px wide)\n", o.map, width);
+    }
+    scene_free(&sc);
+    cli_free(&o);
+    return st ? _fail(&err) : 0;
+}

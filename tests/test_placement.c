@@ -1,0 +1,365 @@
+#include "vegetation/vegetation.h"
+
+#include <stdlib.h>
+
+#include "test.h"
+#include "test_util.h"
+
+typedef struct {
+    terrain_heightfield hf;
+    terrain_rt *rt;
+    veg_species *sp[3]; /* tree, shrub, grass */
+    veg_rules rules[3];
+} world;
+
+static float hill(float x, float z) { return 60.0f * expf(-((x - 500) * (x - 500) + (z - 450) * (z - 450)) / 60000.0f); }
+static float flat(float x, float z) { (void)x, (void)z; return 10.0f; }
+
+static int make_world(world *w, float (*f)(float, float), float size, int res)
+{
+    memset(w, 0, sizeof *w);
+    float *h = malloc((size_t)res * (size_t)res * sizeof(float));
+    for (int j = 0; j < res; j++)
+        for (int i = 0; i < res; i++) h[j * res + i] = f((float)i * size / (float)(res - 1), (float)j * size / (float)(res - 1));
+    sy_error e = {0};
+    int ok = terrain_from_heights(res, res, size, size, h, &w->hf, &e) == SY_OK &&
+             terrain_rt_create(&w->hf, TERRAIN_RT_GRID, &w->rt, &e) == SY_OK;
+    free(h);
+    const char *models[3] = {"builtin:pine", "builtin:shrub", "builtin:grass"}, *names[3] = {"pine", "shrub", "grass"};
+    for (int k = 0; k < 3 && ok; k++) {
+        veg_species_desc d = {.name = names[k], .model = models[k], .seed = 1, .variants = 2};
+        ok = veg_species_create(&d, &w->sp[k], &e) == SY_OK;
+        w->rules[k] = veg_rules_defaults(NULL, w->sp[k]->kind);
+    }
+    if (!ok) fprintf(stderr, "%s\n", e.msg);
+    return ok;
+}
+
+static void free_world(world *w)
+{
+    for (int k = 0; k < 3; k++) veg_species_destroy(w->sp[k]);
+    terrain_rt_destroy(w->rt);
+    terrain_free(&w->hf);
+}
+
+static veg_place_desc desc_of(world *w, uint64_t seed, int threads, int species)
+{
+    return (veg_place_desc){&w->hf, w->rt, (const veg_species *const *)w->sp, w->rules, species, seed, 64, 64, threads};
+}
+
+/* Every pair of plants closer than need(i, j) within one store. */
+static size_t close_pairs(const veg_store *s, const veg_rules *rules, const veg_species *const *sp)
+{
+    size_t n = veg_store_count(s), bad = 0;
+    veg_instance *v = malloc((n ? n : 1) * sizeof *v);
+    for (size_t k = 0; k < n; k++) veg_store_get(s, k, &v[k]);
+    /* A coarse grid: a pair is checked only when in neighbouring buckets. */
+    float cell = 8.0f;
+    int gw = 256;
+    int *head = malloc((size_t)gw * (size_t)gw * sizeof(int)), *next = malloc((n ? n : 1) * sizeof(int));
+    for (int k = 0; k < gw * gw; k++) head[k] = -1;
+    for (size_t k = 0; k < n; k++) {
+        int c = ((int)(v[k].pos[2] / cell) % gw) * gw + (int)(v[k].pos[0] / cell) % gw;
+        next[k] = head[c];
+        head[c] = (int)k;
+    }
+    for (size_t k = 0; k < n; k++) {
+        int i = (int)(v[k].pos[0] / cell), j = (int)(v[k].pos[2] / cell);
+        for (int dj = -1; dj <= 1; dj++)
+            for (int di = -1; di <= 1; di++) {
+                int ci = i + di, cj = j + dj;
+                if (ci < 0 || cj < 0) continue;
+                for (int e = head[(cj % gw) * gw + ci % gw]; e >= 0; e = next[e]) {
+                    if ((size_t)e <= k) continue;
+                    float dx = v[e].pos[0] - v[k].pos[0], dz = v[e].pos[2] - v[k].pos[2];
+                    /* The later-placed (smaller) species keeps its own spacing. */
+                    int later = sp[v[e].species]->height <= sp[v[k].species]->height ? v[e].species : v[k].species;
+                    float need = rules[later].min_spacing_m - 2e-3f; /* stored positions are quantised to a millimetre */
+                    if (dx * dx + dz * dz < need * need) bad++;
+                }
+            }
+    }
+    free(v), free(head), free(next);
+    return bad;
+}
+
+static int t_rules_surface_spacing(void)
+{
+    world w;
+    REQUIRE(make_world(&w, hill, 1000, 257));
+    /* A mask: the east half only. */
+    sy_image mask;
+    sy_error e = {0};
+    REQUIRE(sy_image_alloc(&mask, 64, 64, 1, 8, &e) == SY_OK);
+    for (int k = 0; k < 64 * 64; k++) ((unsigned char *)mask.pixels)[k] = (k % 64) >= 32 ? 255 : 0;
+    w.rules[0].altitude_min_m = 5.0f;
+    w.rules[0].altitude_max_m = 45.0f;
+    w.rules[0].slope_max_deg = 12.0f;
+    w.rules[0].cluster = 0.7f;
+    w.rules[1].mask = &mask;
+    w.rules[1].slope_min_deg = 2.0f;
+    veg_place_desc d = desc_of(&w, 7, 0, 2);
+    veg_store *s;
+    veg_place_stats ps;
+    REQUIRE(veg_place(&d, &s, &ps, &e) == SY_OK);
+    size_t n = veg_store_count(s);
+    CHECK(n > 1000 && ps.placed == n && ps.placed_per_species[0] > 100 && ps.placed_per_species[1] > 100);
+    int off_surface = 0, bad_rule = 0;
+    double worst = 0;
+    for (size_t k = 0; k < n; k++) {
+        veg_instance v;
+        veg_store_get(s, k, &v);
+        double dy = fabs(v.pos[1] - terrain_height_tri(&w.hf, v.pos[0], v.pos[2]));
+        worst = dy > worst ? dy : worst;
+        off_surface += dy > 1e-2;
+        float slope = terrain_slope_deg(&w.hf, v.pos[0], v.pos[2]);
+        const veg_rules *r = &w.rules[v.species];
+        /* Quantised positions may sit a millimetre off: allow a hair on slope. */
+        bad_rule += v.pos[1] < r->altitude_min_m - 1e-2f || v.pos[1] > r->altitude_max_m + 1e-2f;
+        bad_rule += slope > r->slope_max_deg + 0.05f || slope < r->slope_min_deg - 0.05f;
+        if (v.species == 1) bad_rule += v.pos[0] < 500.0f - 16.0f; /* masked out west of the middle */
+        CHECK(v.scale >= r->scale_min - 2e-3f && v.scale <= r->scale_max + 2e-3f);
+    }
+    CHECK_MSG(off_surface == 0, "%d plants off the surface, worst %.4f m", off_surface, worst);
+    CHECK_MSG(bad_rule == 0, "%d rule breaks", bad_rule);
+    CHECK(close_pairs(s, w.rules, (const veg_species *const *)w.sp) == 0);
+    CHECK(veg_store_bytes(s) < n * 17 + 40000); /* 16 bytes a plant and the cell tables */
+    veg_store_destroy(s);
+    sy_image_free(&mask);
+    free_world(&w);
+    return 0;
+}
+
+static int t_density_on_flat_ground(void)
+{
+    world w;
+    REQUIRE(make_world(&w, flat, 1000, 65));
+    w.rules[0].density_per_ha = 150.0f;
+    w.rules[0].min_spacing_m = 3.0f;
+    veg_place_desc d = desc_of(&w, 3, 0, 1);
+    veg_store *s;
+    sy_error e = {0};
+    REQUIRE(veg_place(&d, &s, NULL, &e) == SY_OK);
+    double want = 150.0 * 100.0; /* 100 ha */
+    CHECK_MSG(fabs((double)veg_store_count(s) - want) <= 0.05 * want, "%zu plants, want %.0f", veg_store_count(s), want);
+    veg_store_destroy(s);
+    free_world(&w);
+    return 0;
+}
+
+static int t_deterministic(void)
+{
+    world w;
+    REQUIRE(make_world(&w, hill, 1000, 129));
+    sy_error e = {0};
+    veg_store *a, *b, *c;
+    veg_place_desc d1 = desc_of(&w, 11, 1, 2), d2 = desc_of(&w, 11, 2, 2), d3 = desc_of(&w, 12, 2, 2);
+    REQUIRE(veg_place(&d1, &a, NULL, &e) == SY_OK);
+    REQUIRE(veg_place(&d2, &b, NULL, &e) == SY_OK);
+    REQUIRE(veg_place(&d3, &c, NULL, &e) == SY_OK);
+    const char *pa = test_path("a.svi"), *pb = test_path("b.svi"), *pc = test_path("c.svi");
+    REQUIRE(veg_store_write_svi(a, 42, pa, &e) == SY_OK);
+    REQUIRE(veg_store_write_svi(b, 42, pb, &e) == SY_OK);
+    REQUIRE(veg_store_write_svi(c, 42, pc, &e) == SY_OK);
+    void *fa, *fb, *fc;
+    size_t na, nb, nc;
+    REQUIRE(sy_file_read(pa, &fa, &na, &e) == SY_OK && sy_file_read(pb, &fb, &nb, &e) == SY_OK &&
+            sy_file_read(pc, &fc, &nc, &e) == SY_OK);
+    CHECK(na == nb && memcmp(fa, fb, na) == 0); /* 1 and 2 threads: the same bytes */
+    CHECK(na != nc || memcmp(fa, fc, na) != 0); /* another seed: another forest */
+    sy_free(fa), sy_free(fb), sy_free(fc);
+    veg_store_destroy(a), veg_store_destroy(b), veg_store_destroy(c);
+    free_world(&w);
+    return 0;
+}
+
+static int t_obstacle_blocks_or_carries(void)
+{
+    world w;
+    REQUIRE(make_world(&w, flat, 600, 65));
+    /* A roof 20 m up over x, z in 200..400. */
+    float roof[12] = {200, 30, 200, 400, 30, 200, 200, 30, 400, 400, 30, 400};
+    uint32_t idx[6] = {0, 2, 1, 1, 2, 3}, id;
+    sy_error e = {0};
+    REQUIRE(terrain_rt_add_mesh(w.rt, roof, 4, idx, 6, &id, &e) == SY_OK);
+    terrain_rt_commit(w.rt);
+    for (int carry = 0; carry < 2; carry++) {
+        w.rules[1].on_obstacles = carry;
+        veg_place_desc d = desc_of(&w, 5, 0, 2);
+        veg_store *s;
+        REQUIRE(veg_place(&d, &s, NULL, &e) == SY_OK);
+        size_t under = 0, on_roof = 0, pines_on_roof = 0;
+        for (size_t k = 0; k < veg_store_count(s); k++) {
+            veg_instance v;
+            veg_store_get(s, k, &v);
+            int inside = v.pos[0] > 200 && v.pos[0] < 400 && v.pos[2] > 200 && v.pos[2] < 400;
+            under += inside && v.pos[1] < 20;
+            on_roof += inside && fabsf(v.pos[1] - 30) < 1e-2f;
+            pines_on_roof += inside && v.species == 0;
+        }
+        CHECK(under == 0);
+        CHECK(pines_on_roof == 0);          /* pines never ride on obstacles */
+        CHECK(carry ? on_roof > 100 : on_roof == 0); /* shrubs do when told to */
+        veg_store_destroy(s);
+    }
+    /* Ground cover under the roof: none (it blocks), around it: plenty. */
+    veg_place_desc d = desc_of(&w, 5, 0, 3);
+    veg_instance *buf = malloc(veg_ground_bound(&d, 2, 64) * sizeof *buf);
+    CHECK(veg_ground_cell(&d, 2, NULL, 64, 4, 4, buf, veg_ground_bound(&d, 2, 64)) == 0);
+    CHECK(veg_ground_cell(&d, 2, NULL, 64, 0, 0, buf, veg_ground_bound(&d, 2, 64)) > 1000);
+    free(buf);
+    free_world(&w);
+    return 0;
+}
+
+static int t_ground_cover(void)
+{
+    world w;
+    REQUIRE(make_world(&w, hill, 1000, 257));
+    sy_error e = {0};
+    veg_place_desc d = desc_of(&w, 9, 0, 3);
+    veg_store *trees;
+    REQUIRE(veg_place(&d, &trees, NULL, &e) == SY_OK);
+    size_t bound = veg_ground_bound(&d, 2, 64);
+    veg_instance *a = malloc(bound * sizeof *a), *b = malloc(bound * sizeof *b);
+    size_t total = 0, near_trunk = 0, too_close = 0, off = 0;
+    for (int cz = 6; cz < 9; cz++)
+        for (int cx = 6; cx < 9; cx++) {
+            size_t n = veg_ground_cell(&d, 2, trees, 64, cx, cz, a, bound);
+            size_t m = veg_ground_cell(&d, 2, trees, 64, cx, cz, b, bound);
+            CHECK(n == m && memcmp(a, b, n * sizeof *a) == 0); /* made again: identical */
+            total += n;
+            for (size_t k = 0; k < n; k++) {
+                off += fabsf(a[k].pos[1] - terrain_height_tri(&w.hf, a[k].pos[0], a[k].pos[2])) > 1e-3f;
+                off += a[k].pos[0] < (float)cx * 64 || a[k].pos[0] >= (float)(cx + 1) * 64;
+                for (size_t q = k + 1; q < n && q < k + 400; q++) {
+                    float dx = a[q].pos[0] - a[k].pos[0], dz = a[q].pos[2] - a[k].pos[2];
+                    too_close += dx * dx + dz * dz < w.rules[2].min_spacing_m * w.rules[2].min_spacing_m * 0.999f;
+                }
+            }
+            /* No clump inside a trunk. */
+            for (size_t t = 0; t < veg_store_count(trees); t++) {
+                veg_instance v;
+                veg_store_get(trees, t, &v);
+                if (v.pos[0] < (float)cx * 64 - 2 || v.pos[0] > (float)(cx + 1) * 64 + 2 || v.pos[2] < (float)cz * 64 - 2 ||
+                    v.pos[2] > (float)(cz + 1) * 64 + 2)
+                    continue;
+                float r = w.sp[v.species]->trunk_radius * v.scale;
+                for (size_t k = 0; k < n; k++) {
+                    float dx = a[k].pos[0] - v.pos[0], dz = a[k].pos[2] - v.pos[2];
+                    near_trunk += dx * dx + dz * dz < r * r;
+                }
+            }
+        }
+    CHECK(total > 9 * 64 * 64 * 3 * 0.5); /* dense: several clumps a square metre */
+    CHECK_MSG(near_trunk == 0 && too_close == 0 && off == 0, "%zu in trunks, %zu too close, %zu off", near_trunk, too_close,
+              off);
+    /* A different seed: different clumps. */
+    veg_place_desc d2 = desc_of(&w, 10, 0, 3);
+    size_t n1 = veg_ground_cell(&d, 2, NULL, 64, 1, 1, a, bound), n2 = veg_ground_cell(&d2, 2, NULL, 64, 1, 1, b, bound);
+    CHECK(n1 != n2 || memcmp(a, b, n1 * sizeof *a) != 0);
+    free(a), free(b);
+    veg_store_destroy(trees);
+    free_world(&w);
+    return 0;
+}
+
+static int t_files(void)
+{
+    world w;
+    REQUIRE(make_world(&w, hill, 1000, 129));
+    sy_error e = {0};
+    veg_place_desc d = desc_of(&w, 2, 0, 2);
+    veg_store *s;
+    REQUIRE(veg_place(&d, &s, NULL, &e) == SY_OK);
+    veg_store_species table[2];
+    for (int k = 0; k < 2; k++) {
+        snprintf(table[k].name, sizeof table[k].name, "%s", w.sp[k]->name);
+        table[k].scale_min = w.rules[k].scale_min, table[k].scale_max = w.rules[k].scale_max;
+    }
+    /* CSV -> svi -> CSV keeps every value to the stored precision. */
+    const char *c1 = test_path("one.csv"), *sv = test_path("two.svi"), *c2 = test_path("three.csv");
+    REQUIRE(veg_store_write_csv(s, c1, &e) == SY_OK);
+    veg_store *from_csv, *from_svi;
+    REQUIRE(veg_store_read_csv(c1, 1000, 1000, 64, table, 2, &from_csv, &e) == SY_OK);
+    REQUIRE(veg_store_write_svi(from_csv, 99, sv, &e) == SY_OK);
+    REQUIRE(veg_store_read_svi(sv, 99, table, 2, &from_svi, &e) == SY_OK);
+    REQUIRE(veg_store_write_csv(from_svi, c2, &e) == SY_OK);
+    REQUIRE(veg_store_count(from_svi) == veg_store_count(s));
+    int differ = 0;
+    for (size_t k = 0; k < veg_store_count(s); k++) {
+        veg_instance a, b;
+        veg_store_get(s, k, &a);
+        veg_store_get(from_svi, k, &b);
+        differ += a.species != b.species || fabsf(a.pos[0] - b.pos[0]) > 1e-3f || fabsf(a.pos[2] - b.pos[2]) > 1e-3f ||
+                  fabsf(a.pos[1] - b.pos[1]) > 1e-3f || fabsf(fmodf(a.yaw_deg - b.yaw_deg + 540.0f, 360.0f) - 180.0f) > 0.1f ||
+                  fabsf(a.scale - b.scale) > (a.species ? 0.4f : 0.4f) / 255.0f + 1e-5f;
+    }
+    CHECK_MSG(differ == 0, "%d plants changed in the round trip", differ);
+    for (size_t k = 0; k < veg_store_count(s) && differ; k++) {
+        veg_instance a, b;
+        veg_store_get(s, k, &a);
+        veg_store_get(from_svi, k, &b);
+        if (fabsf(a.pos[1] - b.pos[1]) > 1e-3f || fabsf(a.scale - b.scale) > 0.002f) {
+            fprintf(stderr, "first change: %zu sp %d/%d y %.5f/%.5f scale %.5f/%.5f x %.4f/%.4f\n", k, a.species, b.species,
+                    (double)a.pos[1], (double)b.pos[1], (double)a.scale, (double)b.scale, (double)a.pos[0], (double)b.pos[0]);
+            break;
+        }
+    }
+    /* The same species in another order: mapped by name. */
+    veg_store_species swapped[2] = {table[1], table[0]};
+    veg_store *mapped;
+    REQUIRE(veg_store_read_svi(sv, 99, swapped, 2, &mapped, &e) == SY_OK);
+    veg_instance m0, s0;
+    veg_store_get(mapped, 0, &m0);
+    veg_store_get(from_svi, 0, &s0);
+    CHECK(m0.species == 1 - s0.species);
+    veg_store_destroy(mapped);
+    /* Bad files: every one an input error naming the file. */
+    void *data;
+    size_t size;
+    REQUIRE(sy_file_read(sv, &data, &size, &e) == SY_OK);
+    int accepted = 0;
+    for (size_t len = 0; len < size; len += (len < 4096 ? 1 : 997)) {
+        sy_error le = {0};
+        veg_store *t;
+        sy_status st = veg_store_read_svi_memory(data, len, "cut.svi", 99, table, 2, &t, &le);
+        if (st == SY_OK) accepted++, veg_store_destroy(t);
+        else CHECK(st == SY_ERR_INPUT && strstr(le.msg, "cut.svi"));
+    }
+    CHECK(accepted == 0);
+    unsigned char *bytes = data;
+    for (size_t k = 0; k < size; k += k < 4096 ? 7 : 1999) {
+        bytes[k] ^= 0x21;
+        sy_error le = {0};
+        veg_store *t;
+        CHECK(veg_store_read_svi_memory(data, size, "bad.svi", 99, table, 2, &t, &le) == SY_ERR_INPUT);
+        bytes[k] ^= 0x21;
+    }
+    sy_error ve = {0}, fe = {0}, ne = {0};
+    veg_store *t;
+    bytes[8] = 7; /* version 7 */
+    CHECK(veg_store_read_svi_memory(data, size, "v.svi", 99, table, 2, &t, &ve) == SY_ERR_INPUT && strstr(ve.msg, "version"));
+    bytes[8] = 1;
+    CHECK(veg_store_read_svi_memory(data, size, "f.svi", 98, table, 2, &t, &fe) == SY_ERR_INPUT &&
+          strstr(fe.msg, "another scene"));
+    veg_store_species other[1] = {{"birch", 1, 1}};
+    CHECK(veg_store_read_svi_memory(data, size, "n.svi", 99, other, 1, &t, &ne) == SY_ERR_INPUT && strstr(ne.msg, "pine"));
+    sy_free(data);
+    const char *bad_csv[] = {"species,x,y,z,yaw_deg,scale\npine,1,2\n", "species,x,y,z,yaw_deg,scale\noak,1,2,3,4,1\n",
+                             "species,x,y,z,yaw_deg,scale\npine,1,2,3,4,nan\n", "x,y,z\n",
+                             "species,x,y,z,yaw_deg,scale\npine,5000,2,3,4,1\n"};
+    for (size_t k = 0; k < sizeof bad_csv / sizeof bad_csv[0]; k++) {
+        const char *p = test_path("bad.csv");
+        REQUIRE(test_write(p, bad_csv[k], strlen(bad_csv[k])));
+        sy_error ce = {0};
+        CHECK_MSG(veg_store_read_csv(p, 1000, 1000, 64, table, 2, &t, &ce) == SY_ERR_INPUT && strstr(ce.msg, "bad.csv:"),
+                  "case %zu: %s", k, ce.msg);
+    }
+    veg_store_destroy(from_csv), veg_store_destroy(from_svi), veg_store_destroy(s);
+    free_world(&w);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_rules_surface_spacing), TEST(t_density_on_flat_ground), TEST(t_deterministic),
+          TEST(t_obstacle_blocks_or_carries), TEST(t_ground_cover), TEST(t_files))

@@ -1,0 +1,798 @@
+/* Model import through assimp's C API: a file becomes one plant-space mesh
+ * (metres, y up, trunk base at the origin) with one submesh per material,
+ * and the materials with their textures. */
+#include "veg_internal.h"
+
+#include <assimp/cimport.h>
+#include <assimp/config.h>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assert.h>
+#include <ctype.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* More than this is no plant an instanced forest can afford, and far more
+ * than a uint32 index mesh with headroom for LOD copies should carry. */
+#define IMPORT_MAX_TRIANGLES 4000000u
+#define IMPORT_MAX_VERTICES (3u * IMPORT_MAX_TRIANGLES)
+
+/* Where the lowest share of vertices is averaged to find the trunk. */
+#define IMPORT_BASE_SHARE 0.05
+
+typedef struct _import_ctx {
+    const veg_species_desc *desc;
+    const char *path;                /* desc->model, for messages */
+    const struct aiScene *scene;
+    size_t *mat_tris;                /* triangles per assimp material */
+    int *dense;                      /* assimp material -> our index, -1 when unused */
+    int ndense;
+    veg_material *mats;
+    int channel;                     /* -1 none, else 0..3 of the vertex colour */
+} _import_ctx;
+
+/* ---- small helpers -------------------------------------------------------- */
+
+static int _import_has_ci(const char *hay, const char *needle)
+{
+    size_t n = strlen(needle);
+    for (const char *h = hay; *h; h++) {
+        size_t k = 0;
+        while (k < n && h[k] && tolower((unsigned char)h[k]) == tolower((unsigned char)needle[k])) k++;
+        if (k == n) return 1;
+    }
+    return 0;
+}
+
+/* Leaves and grass are cards whatever the file says about opacity. */
+static int _import_foliage_name(const char *name)
+{
+    static const char *const words[] = {"leaf", "leaves", "needle", "foliage", "grass"};
+    for (size_t k = 0; k < sizeof words / sizeof words[0]; k++)
+        if (_import_has_ci(name, words[k])) return 1;
+    return 0;
+}
+
+static const char *_import_base(const char *p)
+{
+    const char *s = strrchr(p, '/');
+    return s ? s + 1 : p;
+}
+
+/* An inner message usually starts with the file it is about; the outer one
+ * already names it, so do not say it twice. */
+static const char *_import_reason(const sy_error *e, const char *path)
+{
+    size_t n = strlen(path);
+    if (n && strncmp(e->msg, path, n) == 0 && e->msg[n] == ':' && e->msg[n + 1] == ' ') return e->msg + n + 2;
+    return e->msg;
+}
+
+/* A number from the scene's metadata (FBX keeps its global settings there),
+ * whatever numeric type the importer stored it as. */
+static int _import_meta_number(const struct aiScene *s, const char *key, double *out)
+{
+    const struct aiMetadata *m = s->mMetaData;
+    if (!m || !m->mKeys || !m->mValues) return 0;
+    for (unsigned k = 0; k < m->mNumProperties; k++) {
+        if (strcmp(m->mKeys[k].data, key) != 0 || !m->mValues[k].mData) continue;
+        const void *d = m->mValues[k].mData;
+        switch (m->mValues[k].mType) {
+        case AI_BOOL: *out = *(const char *)d ? 1.0 : 0.0; return 1;
+        case AI_INT32: *out = (double)*(const int32_t *)d; return 1;
+        case AI_UINT64: *out = (double)*(const uint64_t *)d; return 1;
+        case AI_FLOAT: *out = (double)*(const float *)d; return 1;
+        case AI_DOUBLE: *out = *(const double *)d; return 1;
+        default: return 0;
+        }
+    }
+    return 0;
+}
+
+static int _import_meta_string_has(const struct aiScene *s, const char *key, const char *word)
+{
+    const struct aiMetadata *m = s->mMetaData;
+    if (!m || !m->mKeys || !m->mValues) return 0;
+    for (unsigned k = 0; k < m->mNumProperties; k++)
+        if (strcmp(m->mKeys[k].data, key) == 0 && m->mValues[k].mType == AI_AISTRING && m->mValues[k].mData)
+            return _import_has_ci(((const struct aiString *)m->mValues[k].mData)->data, word);
+    return 0;
+}
+
+static void _import_mat_name(const struct aiMaterial *am, unsigned index, char *buf, size_t size)
+{
+    struct aiString s;
+    s.length = 0;
+    s.data[0] = '\0';
+    if (aiGetMaterialString(am, AI_MATKEY_NAME, &s) != aiReturn_SUCCESS || !s.data[0])
+        snprintf(buf, size, "material%u", index);
+    else
+        snprintf(buf, size, "%s", s.data);
+}
+
+/* ---- axes and units --------------------------------------------------------- */
+
+typedef struct _import_xform {
+    float m[3][3]; /* rotation times scale */
+    float rot[3][3];
+} _import_xform;
+
+/* Rotation taking the signed axis `up` (0 x, 1 y, 2 z) to +y, keeping handedness. */
+static void _import_up_rotation(int axis, int sign, float r[3][3])
+{
+    static const float rot[6][3][3] = {
+        {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}},   /* +y */
+        {{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}, /* -y */
+        {{1, 0, 0}, {0, 0, 1}, {0, -1, 0}},  /* +z: (x, z, -y) */
+        {{1, 0, 0}, {0, 0, -1}, {0, 1, 0}},  /* -z: (x, -z, y) */
+        {{0, -1, 0}, {1, 0, 0}, {0, 0, 1}},  /* +x: (-y, x, z) */
+        {{0, 1, 0}, {-1, 0, 0}, {0, 0, 1}},  /* -x: (y, -x, z) */
+    };
+    int k = axis == 2 ? 2 : axis == 0 ? 4 : 0;
+    if (sign < 0) k++;
+    memcpy(r, rot[k], sizeof rot[k]);
+}
+
+static void _import_mul3(const float a[3][3], const float b[3][3], float out[3][3])
+{
+    float t[3][3];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) t[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
+    memcpy(out, t, sizeof t);
+}
+
+/* From what assimp hands us to plant space. The up axis describes the
+ * file's own data: assimp's 3DS importer always turns the file's +z into
+ * +y itself, so for .3ds that turn is undone before the chosen one is
+ * applied (3DS is z up unless told otherwise, so by default nothing
+ * changes). Collada's declared axis is applied by assimp, unless an
+ * override asked it not to (see _import_load). */
+static void _import_axes(const _import_ctx *c, _import_xform *x)
+{
+    const struct aiScene *s = c->scene;
+    int is3ds = _import_meta_string_has(s, "SourceAsset_Format", "3DS");
+    int axis = 1, sign = 1;
+    double v;
+    if (c->desc->up_axis == 1) axis = 1;
+    else if (c->desc->up_axis == 2) axis = 2;
+    else if (_import_meta_number(s, "UpAxis", &v) && (v == 0.0 || v == 1.0 || v == 2.0)) {
+        axis = (int)v;
+        if (_import_meta_number(s, "UpAxisSign", &v) && v < 0.0) sign = -1;
+    } else if (is3ds) axis = 2;
+
+    float r[3][3];
+    _import_up_rotation(axis, sign, r);
+    if (is3ds) {
+        float undo[3][3];
+        _import_up_rotation(2, -1, undo); /* the inverse of assimp's +z -> +y */
+        _import_mul3(r, undo, r);
+    }
+    /* FBX: UnitScaleFactor is centimetres per unit. Others carry no unit
+     * assimp reports, and glTF is metres by definition. */
+    double metres = 1.0;
+    if (_import_meta_number(s, "UnitScaleFactor", &v) && isfinite(v) && v > 0.0) metres = v / 100.0;
+    double scale = metres * (c->desc->scale != 0.0f ? (double)c->desc->scale : 1.0);
+    memcpy(x->rot, r, sizeof r);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) x->m[i][j] = (float)((double)r[i][j] * scale);
+}
+
+static void _import_apply(const float m[3][3], const struct aiVector3D *v, float out[3])
+{
+    for (int i = 0; i < 3; i++) out[i] = m[i][0] * v->x + m[i][1] * v->y + m[i][2] * v->z;
+}
+
+/* ---- textures --------------------------------------------------------------- */
+
+/* The last binding for a material wins, so a scene can override an earlier one. */
+static const char *_import_binding(const veg_species_desc *d, const char *material)
+{
+    const char *found = NULL;
+    for (int k = 0; k < d->texture_count; k++)
+        if (d->textures[k].material && strcmp(d->textures[k].material, material) == 0) found = d->textures[k].path;
+    return found;
+}
+
+static sy_status _import_white(sy_image *img, sy_error *err)
+{
+    sy_status st = sy_image_alloc(img, 4, 4, 4, 8, err);
+    if (st == SY_OK) memset(img->pixels, 255, 4 * 4 * 4);
+    return st;
+}
+
+/* A texture inside the file: "*N" indexes aiScene.mTextures; FBX and
+ * others may instead name an embedded texture by its original file name. */
+static const struct aiTexture *_import_embedded(const struct aiScene *s, const char *ref, int *bad_index)
+{
+    *bad_index = 0;
+    if (ref[0] == '*') {
+        char *end;
+        long k = strtol(ref + 1, &end, 10);
+        if (end == ref + 1 || *end || k < 0 || (unsigned long)k >= s->mNumTextures || !s->mTextures ||
+            !s->mTextures[k]) {
+            *bad_index = 1;
+            return NULL;
+        }
+        return s->mTextures[k];
+    }
+    for (unsigned k = 0; s->mTextures && k < s->mNumTextures; k++) {
+        const struct aiTexture *t = s->mTextures[k];
+        if (!t || !t->mFilename.data[0]) continue;
+        if (strcmp(t->mFilename.data, ref) == 0 || strcmp(_import_base(t->mFilename.data), _import_base(ref)) == 0)
+            return t;
+    }
+    return NULL;
+}
+
+static sy_status _import_decode_embedded(const struct aiTexture *t, const char *label, sy_image *img, sy_error *err)
+{
+    if (!t->pcData || t->mWidth == 0) return sy_fail(err, SY_ERR_INPUT, "%s: empty embedded image", label);
+    if (t->mHeight == 0) /* compressed: mWidth is its size in bytes */
+        return sy_image_load_memory(t->pcData, t->mWidth, label, 4, img, err);
+    if (t->mWidth > 65536 || t->mHeight > 65536)
+        return sy_fail(err, SY_ERR_INPUT, "%s: embedded image of %ux%u is too large", label, t->mWidth, t->mHeight);
+    sy_status st = sy_image_alloc(img, (int)t->mWidth, (int)t->mHeight, 4, 8, err);
+    if (st) return st;
+    unsigned char *px = img->pixels;
+    size_t n = (size_t)t->mWidth * t->mHeight;
+    for (size_t k = 0; k < n; k++) { /* aiTexel is BGRA */
+        px[4 * k] = t->pcData[k].r;
+        px[4 * k + 1] = t->pcData[k].g;
+        px[4 * k + 2] = t->pcData[k].b;
+        px[4 * k + 3] = t->pcData[k].a;
+    }
+    return SY_OK;
+}
+
+/* 16-bit files keep 16 bits in sy_image; textures are 8-bit. */
+static void _import_to_8bit(sy_image *img)
+{
+    if (img->bits != 16) return;
+    const uint16_t *src = img->pixels;
+    unsigned char *dst = img->pixels;
+    size_t n = (size_t)img->width * (size_t)img->height * (size_t)img->channels;
+    for (size_t k = 0; k < n; k++) dst[k] = (unsigned char)((src[k] + 128u) / 257u);
+    img->bits = 8;
+}
+
+/* Loads a path from a material: relative to the model's folder, with
+ * Windows separators accepted; a path that does not exist there (an
+ * absolute path from the artist's machine) is tried by its file name
+ * beside the model. The message says where it looked. */
+static sy_status _import_load_file(const char *model, const char *ref, sy_image *img, sy_error *err)
+{
+    char *rel = sy_strdup(ref);
+    if (!rel) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    for (char *c = rel; *c; c++)
+        if (*c == '\\') *c = '/';
+    char *full = sy_path_join_dir(model, rel);
+    if (full && access(full, F_OK) != 0 && strchr(rel, '/')) {
+        char *beside = sy_path_join_dir(model, _import_base(rel));
+        if (beside && access(beside, F_OK) == 0) {
+            sy_free(full);
+            full = beside;
+        } else {
+            sy_free(beside);
+        }
+    }
+    sy_free(rel);
+    if (!full) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    sy_error e = {0};
+    sy_status st = sy_image_load(full, 4, img, &e);
+    if (st) {
+        if (strcmp(full, ref) == 0) sy_fail(err, st, "%s", _import_reason(&e, full));
+        else sy_fail(err, st, "%s (looked for %s)", _import_reason(&e, full), full);
+    }
+    sy_free(full);
+    return st;
+}
+
+/* The texture of one material and whether it is alpha-tested. */
+static sy_status _import_texture(const _import_ctx *c, const struct aiMaterial *am, const char *name,
+                                 veg_material *out, sy_error *err)
+{
+    sy_image img = {0};
+    sy_error e = {0};
+    sy_status st;
+    const char *bound = _import_binding(c->desc, name);
+    struct aiString tp;
+    tp.length = 0;
+    tp.data[0] = '\0';
+    const char *label = NULL;
+    if (bound) {
+        label = bound;
+        st = sy_image_load(bound, 4, &img, &e);
+    } else if ((aiGetMaterialTexture(am, aiTextureType_DIFFUSE, 0, &tp, NULL, NULL, NULL, NULL, NULL, NULL) ==
+                    aiReturn_SUCCESS && tp.data[0]) ||
+               (aiGetMaterialTexture(am, aiTextureType_BASE_COLOR, 0, &tp, NULL, NULL, NULL, NULL, NULL, NULL) ==
+                    aiReturn_SUCCESS && tp.data[0])) {
+        label = tp.data;
+        int bad_index;
+        const struct aiTexture *emb = _import_embedded(c->scene, tp.data, &bad_index);
+        if (bad_index) st = sy_fail(&e, SY_ERR_INPUT, "no such embedded texture in the file");
+        else if (emb) st = _import_decode_embedded(emb, tp.data, &img, &e);
+        else st = _import_load_file(c->path, tp.data, &img, &e);
+    } else {
+        st = _import_white(&img, &e);
+    }
+    if (st) {
+        if (label)
+            return sy_fail(err, e.status, "%s: material '%s': texture '%s': %s", c->path, name, label,
+                           _import_reason(&e, label));
+        return sy_fail(err, e.status, "%s: material '%s': %s", c->path, name, e.msg);
+    }
+    _import_to_8bit(&img);
+    size_t n = (size_t)img.width * (size_t)img.height;
+    const unsigned char *px = img.pixels;
+    for (size_t k = 0; k < n && !out->alpha_cutout; k++)
+        if (px[4 * k + 3] < 255) out->alpha_cutout = 1;
+    st = veg_texture_from_image(&img, out->alpha_cutout, &out->texture, &e);
+    sy_image_free(&img);
+    if (st) return sy_fail(err, e.status, "%s: material '%s': texture '%s': %s", c->path, name, label ? label : "(white)",
+                           e.msg);
+    return SY_OK;
+}
+
+/* ---- materials --------------------------------------------------------------- */
+
+static sy_status _import_material(const _import_ctx *c, const struct aiMaterial *am, unsigned index,
+                                  veg_material *out, sy_error *err)
+{
+    char full[1024];
+    _import_mat_name(am, index, full, sizeof full);
+    /* Truncated to fit, never in the middle of a UTF-8 character. */
+    size_t len = strlen(full);
+    if (len >= sizeof out->name) {
+        len = sizeof out->name - 1;
+        while (len > 0 && ((unsigned char)full[len] & 0xC0) == 0x80) len--;
+    }
+    memcpy(out->name, full, len);
+    out->name[len] = '\0';
+
+    struct aiColor4D col;
+    out->color[0] = out->color[1] = out->color[2] = 1.0f;
+    if (aiGetMaterialColor(am, AI_MATKEY_COLOR_DIFFUSE, &col) == aiReturn_SUCCESS ||
+        aiGetMaterialColor(am, AI_MATKEY_BASE_COLOR, &col) == aiReturn_SUCCESS) {
+        const float rgb[3] = {(float)col.r, (float)col.g, (float)col.b};
+        for (int k = 0; k < 3; k++) out->color[k] = isfinite(rgb[k]) ? fminf(fmaxf(rgb[k], 0.0f), 1.0f) : 1.0f;
+    }
+    int two = 0;
+    if (aiGetMaterialIntegerArray(am, AI_MATKEY_TWOSIDED, &two, NULL) == aiReturn_SUCCESS && two) out->two_sided = 1;
+    ai_real opacity = 1;
+    if (aiGetMaterialFloatArray(am, AI_MATKEY_OPACITY, &opacity, NULL) == aiReturn_SUCCESS && opacity < 1)
+        out->alpha_cutout = 1;
+    if (_import_foliage_name(full)) out->alpha_cutout = 1;
+
+    sy_status st = _import_texture(c, am, full, out, err);
+    if (st) return st;
+    /* Cards are seen from both sides; back-face culling would halve a crown. */
+    if (out->alpha_cutout) out->two_sided = 1;
+    out->foliage = out->alpha_cutout;
+    return SY_OK;
+}
+
+/* A binding for a material the model lacks is almost always a typo in a
+ * scene file; say which names the model does have. */
+static sy_status _import_check_bindings(const _import_ctx *c, sy_error *err)
+{
+    const struct aiScene *s = c->scene;
+    for (int k = 0; k < c->desc->texture_count; k++) {
+        const char *want = c->desc->textures[k].material;
+        if (!want) return sy_fail(err, SY_ERR_INPUT, "%s: texture binding %d names no material", c->path, k);
+        int found = 0;
+        char name[1024];
+        for (unsigned m = 0; m < s->mNumMaterials && !found; m++) {
+            _import_mat_name(s->mMaterials[m], m, name, sizeof name);
+            found = strcmp(name, want) == 0;
+        }
+        if (found) continue;
+        char list[320];
+        size_t len = 0;
+        list[0] = '\0';
+        for (unsigned m = 0; m < s->mNumMaterials; m++) {
+            if (c->dense[m] < 0) continue;
+            _import_mat_name(s->mMaterials[m], m, name, sizeof name);
+            int w = snprintf(list + len, sizeof list - len, "%s'%s'", len ? ", " : "", name);
+            if (w < 0 || (size_t)w >= sizeof list - len) { /* too many to list: end with an ellipsis */
+                memcpy(list + sizeof list - 4, "...", 4);
+                break;
+            }
+            len += (size_t)w;
+        }
+        return sy_fail(err, SY_ERR_INPUT, "%s: texture binding for material '%s', which the model does not have (its materials: %s)",
+                       c->path, want, list);
+    }
+    return SY_OK;
+}
+
+/* ---- geometry ------------------------------------------------------------------ */
+
+static int _import_cmp_float(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
+/* The trunk's base to the origin: the lowest vertex to y = 0 and the
+ * horizontal centre of the lowest 5% of vertices (the foot of the trunk,
+ * not the middle of a lopsided crown) to x = z = 0. Of those, only the ones
+ * in the bottom 5% of the height count: in a low-poly tree the trunk's
+ * foot is a single ring and the next-lowest vertices are already branches
+ * metres up (the Birch's 5% reach 3.8 m and would move the centre off the
+ * trunk). */
+static sy_status _import_place_base(veg_build *b, const char *path, sy_error *err)
+{
+    float *ys = sy_malloc(b->nv * sizeof *ys);
+    if (!ys) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path);
+    for (size_t k = 0; k < b->nv; k++) ys[k] = b->v[k].pos[1];
+    qsort(ys, b->nv, sizeof *ys, _import_cmp_float);
+    size_t take = (size_t)ceil(IMPORT_BASE_SHARE * (double)b->nv);
+    if (take < 1) take = 1;
+    float ymin = ys[0], cut = fminf(ys[take - 1], ymin + (float)IMPORT_BASE_SHARE * (ys[b->nv - 1] - ymin));
+    sy_free(ys);
+    float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (size_t k = 0; k < b->nv; k++) {
+        const float *p = b->v[k].pos;
+        if (p[1] > cut) continue;
+        lo[0] = fminf(lo[0], p[0]), hi[0] = fmaxf(hi[0], p[0]);
+        lo[1] = fminf(lo[1], p[2]), hi[1] = fmaxf(hi[1], p[2]);
+    }
+    float cx = 0.5f * (lo[0] + hi[0]), cz = 0.5f * (lo[1] + hi[1]);
+    for (size_t k = 0; k < b->nv; k++) {
+        b->v[k].pos[0] -= cx;
+        b->v[k].pos[1] -= ymin;
+        b->v[k].pos[2] -= cz;
+    }
+    return SY_OK;
+}
+
+static int _import_finite3(const float *v) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }
+
+static sy_status _import_mesh(const _import_ctx *c, const _import_xform *x, const struct aiMesh *me, veg_build *b,
+                              sy_error *err)
+{
+    uint32_t *remap = sy_malloc((size_t)me->mNumVertices * sizeof *remap);
+    if (!remap) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", c->path);
+    for (unsigned k = 0; k < me->mNumVertices; k++) remap[k] = UINT32_MAX;
+    int mat = c->dense[me->mMaterialIndex];
+    const struct aiVector3D *uv = me->mTextureCoords[0];
+    const struct aiColor4D *col = me->mColors[0];
+    sy_status st = SY_OK;
+    for (unsigned f = 0; f < me->mNumFaces && !st && !b->nomem; f++) {
+        const struct aiFace *face = &me->mFaces[f];
+        if (face->mNumIndices != 3 || !face->mIndices) continue;
+        uint32_t t[3];
+        for (int i = 0; i < 3 && !st; i++) {
+            unsigned vi = face->mIndices[i];
+            if (vi >= me->mNumVertices) {
+                st = sy_fail(err, SY_ERR_INPUT, "%s: corrupt mesh '%s': a triangle indexes vertex %u of %u", c->path,
+                             me->mName.data, vi, me->mNumVertices);
+                break;
+            }
+            if (remap[vi] == UINT32_MAX) {
+                veg_vertex v = {.weight = 1.0f, .ao = 1.0f};
+                _import_apply(x->m, &me->mVertices[vi], v.pos);
+                if (!_import_finite3(v.pos)) {
+                    st = sy_fail(err, SY_ERR_INPUT, "%s: mesh '%s': vertex %u is not a finite position", c->path,
+                                 me->mName.data, vi);
+                    break;
+                }
+                float n[3] = {0.0f, 1.0f, 0.0f};
+                if (me->mNormals) _import_apply(x->rot, &me->mNormals[vi], n);
+                float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+                if (!(len > 1e-20f) || !isfinite(len)) n[0] = 0.0f, n[1] = 1.0f, n[2] = 0.0f, len = 1.0f;
+                for (int a = 0; a < 3; a++) v.normal[a] = n[a] / len;
+                if (uv) {
+                    v.uv[0] = isfinite(uv[vi].x) ? (float)uv[vi].x : 0.0f;
+                    v.uv[1] = isfinite(uv[vi].y) ? (float)uv[vi].y : 0.0f;
+                }
+                if (c->channel >= 0) {
+                    const float ch[4] = {(float)col[vi].r, (float)col[vi].g, (float)col[vi].b, (float)col[vi].a};
+                    float w = ch[c->channel];
+                    v.weight = isfinite(w) ? fminf(fmaxf(w, 0.0f), 1.0f) : 1.0f;
+                    v.flutter = 0.0f;
+                }
+                remap[vi] = vb_vertex(b, &v);
+            }
+            t[i] = remap[vi];
+        }
+        if (!st) vb_tri(b, t[0], t[1], t[2], mat);
+    }
+    sy_free(remap);
+    return st;
+}
+
+/* ---- OBJ face indices ------------------------------------------------------------- */
+
+/* assimp 5.2's OBJ importer throws "vertex index out of range" after it has
+ * allocated the mesh it was filling, and leaks that mesh. Such files are
+ * caught here first, by reading the vertex and face statements the way
+ * assimp's parser does (which also gives the line): a vertex counts when
+ * it has 3, 4 or 6 numbers (assimp silently skips others, which shifts
+ * every later index), and a face index is read with atoi and stepped over
+ * by its digit count, as assimp does. */
+typedef struct _import_obj_scan {
+    const char *path;
+    size_t line;
+    long long nv;          /* vertices so far */
+    long long max;         /* largest positive vertex index */
+    size_t max_line;
+} _import_obj_scan;
+
+static int _import_obj_end(char c) { return c == '\n' || c == '\r' || c == '\0' || c == '\f'; }
+static int _import_obj_space(char c) { return c == ' ' || c == '\t' || c == '\v' || _import_obj_end(c); }
+
+static sy_status _import_obj_vertex(_import_obj_scan *o, const char *p, const char *end, sy_error *err)
+{
+    int numbers = 0;
+    for (;;) {
+        while (p < end && (*p == ' ' || *p == '\t')) p++;
+        if (p >= end || _import_obj_end(*p) || *p == '#') break;
+        numbers += (*p >= '0' && *p <= '9') || *p == '-' || *p == '+' || (end - p >= 3 && (!strncmp(p, "nan", 3) ||
+                                                                                         !strncmp(p, "inf", 3)));
+        while (p < end && !_import_obj_space(*p)) p++;
+    }
+    if (numbers != 3 && numbers != 4 && numbers != 6)
+        return sy_fail(err, SY_ERR_INPUT, "%s:%zu: a vertex needs 3 numbers (4 with w, 6 with a colour), not %d", o->path,
+                       o->line, numbers);
+    o->nv++;
+    return SY_OK;
+}
+
+static sy_status _import_obj_face(_import_obj_scan *o, const char *p, const char *end, sy_error *err)
+{
+    int part = 0;
+    while (p < end && !_import_obj_end(*p) && *p != '#') {
+        if (*p == '/') {
+            part++;
+            p++;
+            continue;
+        }
+        if (_import_obj_space(*p)) {
+            part = 0;
+            p++;
+            continue;
+        }
+        /* atoi, and a step of the value's digit count (plus its sign). */
+        const char *q = p;
+        int neg = 0;
+        if (q < end && (*q == '-' || *q == '+')) neg = *q++ == '-';
+        long long v = 0;
+        while (q < end && *q >= '0' && *q <= '9' && v <= INT32_MAX) v = v * 10 + (*q++ - '0');
+        if (v > INT32_MAX)
+            return sy_fail(err, SY_ERR_INPUT, "%s:%zu: a face index too large to be one", o->path, o->line);
+        if (v == 0) return SY_OK; /* assimp rejects the face itself */
+        if (part == 0) {
+            if (neg && v > o->nv)
+                return sy_fail(err, SY_ERR_INPUT, "%s:%zu: a face uses vertex -%lld, but only %lld vertices come before it",
+                               o->path, o->line, v, o->nv);
+            if (!neg && v > o->max) o->max = v, o->max_line = o->line;
+        }
+        int step = 1 + neg;
+        for (long long t = v; (t /= 10) != 0;) step++;
+        p += step;
+    }
+    return SY_OK;
+}
+
+/* One statement: "v", "f", "l" and "p" matter, the rest does not. */
+static sy_status _import_obj_statement(_import_obj_scan *o, const char *p, const char *end, sy_error *err)
+{
+    while (p < end && (*p == ' ' || *p == '\t')) p++;
+    if (end - p < 2 || (p[1] != ' ' && p[1] != '\t')) return SY_OK;
+    if (p[0] == 'v') return _import_obj_vertex(o, p + 2, end, err);
+    if (p[0] == 'f' || p[0] == 'l' || p[0] == 'p') return _import_obj_face(o, p + 2, end, err);
+    return SY_OK;
+}
+
+static sy_status _import_obj_check(const char *path, sy_error *err)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return SY_OK; /* assimp says why */
+    _import_obj_scan o = {.path = path, .line = 1};
+    size_t cap = 4096, len = 0, first_line = 1;
+    char *line = sy_malloc(cap);
+    sy_status st = line ? SY_OK : sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path);
+    char buf[1 << 16];
+    size_t n = 0, k = 0;
+    int eof = 0;
+    while (!st) {
+        if (k == n) {
+            n = eof ? 0 : fread(buf, 1, sizeof buf, f);
+            k = 0;
+            eof = n == 0;
+        }
+        int done = eof;
+        char c = done ? '\n' : buf[k++];
+        if (c == '\n') {
+            /* A backslash at the end joins the next line, as in assimp. */
+            size_t e = len;
+            if (e && line[e - 1] == '\r') e--;
+            if (!done && e && line[e - 1] == '\\') {
+                len = e - 1;
+                o.line++;
+                continue;
+            }
+            size_t at = o.line;
+            o.line = first_line;
+            st = _import_obj_statement(&o, line, line + len, err);
+            o.line = at + 1;
+            first_line = o.line;
+            len = 0;
+            if (done) break;
+            continue;
+        }
+        if (len + 1 >= cap) {
+            char *bigger = sy_realloc(line, 2 * cap);
+            if (!bigger) {
+                st = sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path);
+                break;
+            }
+            line = bigger;
+            cap *= 2;
+        }
+        line[len++] = c;
+    }
+    fclose(f);
+    sy_free(line);
+    if (!st && o.max > o.nv)
+        st = sy_fail(err, SY_ERR_INPUT, "%s:%zu: a face uses vertex %lld, but the file has %lld vertices", path,
+                     o.max_line, o.max, o.nv);
+    return st;
+}
+
+/* ---- the whole import ---------------------------------------------------------- */
+
+/* Triangles of a usable mesh (points and lines are not drawn). */
+static size_t _import_mesh_tris(const struct aiMesh *me)
+{
+    if (!me || !me->mFaces || !me->mVertices || !me->mNumVertices) return 0;
+    size_t n = 0;
+    for (unsigned f = 0; f < me->mNumFaces; f++) n += me->mFaces[f].mNumIndices == 3;
+    return n;
+}
+
+static sy_status _import_scene(_import_ctx *c, veg_mesh *out, sy_error *err)
+{
+    const struct aiScene *s = c->scene;
+    if (!s->mMeshes && s->mNumMeshes) return sy_fail(err, SY_ERR_INPUT, "%s: corrupt scene", c->path);
+    if (s->mNumMaterials == 0 || !s->mMaterials) return sy_fail(err, SY_ERR_INPUT, "%s: no triangles", c->path);
+    c->mat_tris = sy_calloc(s->mNumMaterials, sizeof *c->mat_tris);
+    c->dense = sy_malloc(s->mNumMaterials * sizeof *c->dense);
+    if (!c->mat_tris || !c->dense) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", c->path);
+
+    size_t tris = 0, verts = 0;
+    for (unsigned m = 0; m < s->mNumMeshes; m++) {
+        const struct aiMesh *me = s->mMeshes[m];
+        size_t n = _import_mesh_tris(me);
+        if (!n) continue;
+        if (me->mMaterialIndex >= s->mNumMaterials)
+            return sy_fail(err, SY_ERR_INPUT, "%s: corrupt mesh '%s': material %u of %u", c->path, me->mName.data,
+                           me->mMaterialIndex, s->mNumMaterials);
+        c->mat_tris[me->mMaterialIndex] += n;
+        tris += n;
+        verts += me->mNumVertices;
+    }
+    if (tris == 0) return sy_fail(err, SY_ERR_INPUT, "%s: no triangles", c->path);
+    if (tris > IMPORT_MAX_TRIANGLES)
+        return sy_fail(err, SY_ERR_INPUT, "%s: %zu triangles; a plant may have at most %u", c->path, tris,
+                       IMPORT_MAX_TRIANGLES);
+    if (verts > IMPORT_MAX_VERTICES)
+        return sy_fail(err, SY_ERR_INPUT, "%s: %zu vertices; a plant may have at most %u", c->path, verts,
+                       IMPORT_MAX_VERTICES);
+    c->ndense = 0;
+    for (unsigned m = 0; m < s->mNumMaterials; m++) c->dense[m] = c->mat_tris[m] ? c->ndense++ : -1;
+
+    sy_status st = _import_check_bindings(c, err);
+    if (st) return st;
+    if (c->channel >= 0)
+        for (unsigned m = 0; m < s->mNumMeshes; m++) {
+            const struct aiMesh *me = s->mMeshes[m];
+            if (!_import_mesh_tris(me) || me->mColors[0]) continue;
+            return sy_fail(err, SY_ERR_INPUT, "%s: weight_channel '%s' but mesh '%s' has no vertex colours", c->path,
+                           c->desc->weight_channel, me->mName.data);
+        }
+
+    c->mats = sy_calloc((size_t)c->ndense, sizeof *c->mats);
+    if (!c->mats) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", c->path);
+    for (unsigned m = 0; m < s->mNumMaterials; m++) {
+        if (c->dense[m] < 0) continue;
+        st = _import_material(c, s->mMaterials[m], m, &c->mats[c->dense[m]], err);
+        if (st) return st;
+    }
+
+    _import_xform x;
+    _import_axes(c, &x);
+    veg_build b = {0};
+    for (unsigned m = 0; m < s->mNumMeshes && !st; m++) {
+        const struct aiMesh *me = s->mMeshes[m];
+        if (!_import_mesh_tris(me)) continue;
+        st = _import_mesh(c, &x, me, &b, err);
+    }
+    if (!st && b.nomem) st = sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory building the mesh", c->path);
+    if (!st) st = _import_place_base(&b, c->path, err);
+    if (!st) st = vb_finish(&b, c->ndense, out, err);
+    vb_free(&b);
+    return st;
+}
+
+sy_status veg_import(const veg_species_desc *desc, veg_mesh *out, veg_material **materials, int *material_count,
+                     int *weights_set, sy_error *err)
+{
+    assert(desc && out && materials && material_count);
+    memset(out, 0, sizeof *out);
+    *materials = NULL;
+    *material_count = 0;
+    if (weights_set) *weights_set = 0;
+    const char *path = desc->model;
+    if (!path || !path[0]) return sy_fail(err, SY_ERR_INPUT, "model: no file given");
+    if (!isfinite(desc->scale) || desc->scale < 0.0f)
+        return sy_fail(err, SY_ERR_INPUT, "%s: scale %g must be positive (0 for 1)", path, (double)desc->scale);
+    if (desc->up_axis < 0 || desc->up_axis > 2)
+        return sy_fail(err, SY_ERR_INPUT, "%s: up_axis %d must be 0 (from the file), 1 (y) or 2 (z)", path,
+                       desc->up_axis);
+    if (desc->texture_count < 0 || (desc->texture_count > 0 && !desc->textures))
+        return sy_fail(err, SY_ERR_INPUT, "%s: bad texture binding list", path);
+    _import_ctx c = {.desc = desc, .path = path, .channel = -1};
+    const char *wc = desc->weight_channel;
+    if (wc && wc[0]) {
+        static const char chans[] = "rgba";
+        const char *p = wc[1] ? NULL : strchr(chans, tolower((unsigned char)wc[0]));
+        if (!p) return sy_fail(err, SY_ERR_INPUT, "%s: weight_channel '%s' must be r, g, b or a", path, wc);
+        c.channel = (int)(p - chans);
+    }
+
+    char ext[8];
+    if (strcmp(sy_path_ext(path, ext, sizeof ext), "obj") == 0) {
+        sy_status st = _import_obj_check(path, err);
+        if (st) return st;
+    }
+
+    struct aiPropertyStore *props = aiCreatePropertyStore();
+    if (!props) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path);
+    /* SortByPType splits meshes of mixed primitives; the points and lines it
+     * sorts out are skipped below rather than removed by assimp, so a model
+     * of lines only gets "no triangles" instead of assimp's "No meshes
+     * remaining". */
+    aiSetImportPropertyInteger(props, AI_CONFIG_PP_SBP_REMOVE, 0);
+    /* With an explicit up axis, Collada's data stays in the file's axes so
+     * the override means the same thing as for every other format. */
+    if (desc->up_axis) aiSetImportPropertyInteger(props, AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, 1);
+    aiSetImportPropertyInteger(props, AI_CONFIG_IMPORT_FBX_READ_ANIMATIONS, 0);
+    aiSetImportPropertyInteger(props, AI_CONFIG_IMPORT_FBX_READ_CAMERAS, 0);
+    aiSetImportPropertyInteger(props, AI_CONFIG_IMPORT_FBX_READ_LIGHTS, 0);
+    /* v = 0 is the top row of our images (assimp's native v = 0 is the bottom). */
+    const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
+                           aiProcess_PreTransformVertices | aiProcess_SortByPType | aiProcess_ValidateDataStructure |
+                           aiProcess_FlipUVs;
+    /* The C API catches what the importers throw and returns NULL. */
+    const struct aiScene *scene = aiImportFileExWithProperties(path, flags, NULL, props);
+    aiReleasePropertyStore(props);
+    if (!scene) {
+        const char *why = aiGetErrorString();
+        why = why && why[0] ? why : "unknown error";
+        /* A file with nothing drawable in it fails assimp's validation. */
+        if (strstr(why, "mNumMeshes is 0") || strstr(why, "No meshes remaining"))
+            return sy_fail(err, SY_ERR_INPUT, "%s: no triangles (assimp: %s)", path, why);
+        return sy_fail(err, SY_ERR_INPUT, "%s: cannot import the model: %s", path, why);
+    }
+    c.scene = scene;
+    sy_status st = _import_scene(&c, out, err);
+    aiReleaseImport(scene);
+    sy_free(c.mat_tris);
+    sy_free(c.dense);
+    if (st) {
+        for (int k = 0; c.mats && k < c.ndense; k++) veg_material_free(&c.mats[k]);
+        sy_free(c.mats);
+        veg_mesh_free(out);
+        return st;
+    }
+    *materials = c.mats;
+    *material_count = c.ndense;
+    if (weights_set) *weights_set = c.channel >= 0;
+    return SY_OK;
+}

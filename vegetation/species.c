@@ -1,0 +1,133 @@
+#include "veg_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+veg_species_desc veg_species_desc_defaults(const veg_species_desc *desc)
+{
+    veg_species_desc d = desc ? *desc : (veg_species_desc){0};
+    if (!d.name) d.name = "plant";
+    if (!d.model) d.model = "builtin:broadleaf";
+    veg_builtin_defaults(&d);
+    int builtin = strncmp(d.model, "builtin:", 8) == 0;
+    if (d.variants == 0) d.variants = builtin ? 4 : 1;
+    if (!builtin) d.variants = 1;
+    if (d.upper_weight == 0.0f) d.upper_weight = 0.90f;
+    if (d.lod1_ratio == 0.0f) d.lod1_ratio = 0.25f;
+    if (d.scale == 0.0f) d.scale = 1.0f;
+    if (d.length == 0.0f) d.length = 300.0f;
+    if (d.damping == 0.0f) d.damping = 0.985f;
+    if (d.flutter == 0.0f) d.flutter = 0.5f;
+    return d;
+}
+
+static sy_status _check(const veg_species_desc *d, sy_error *err)
+{
+#define _RANGE(field, lo, hi)                                                                                   \
+    if (!(d->field >= (lo) && d->field <= (hi)))                                                                \
+        return sy_fail(err, SY_ERR_INPUT, "species.%s." #field " = %g: must be %g..%g", d->name, (double)d->field, \
+                       (double)(lo), (double)(hi));
+    _RANGE(upper_weight, 0.0f, 1.0f)
+    _RANGE(distance_weight, 0.0f, 1.0f)
+    _RANGE(flutter, 0.0f, 1.0f)
+    _RANGE(lod1_ratio, 0.01f, 1.0f)
+    _RANGE(scale, 1e-6f, 1e6f)
+    _RANGE(length, 1.0f, 100000.0f)
+    _RANGE(damping, 1e-6f, 1.0f)
+#undef _RANGE
+    if (d->variants < 1 || d->variants > VEG_MAX_VARIANTS)
+        return sy_fail(err, SY_ERR_INPUT, "species.%s.variants = %d: must be 1..%d", d->name, d->variants,
+                       VEG_MAX_VARIANTS);
+    if (d->up_axis < 0 || d->up_axis > 2)
+        return sy_fail(err, SY_ERR_INPUT, "species.%s.up_axis: must be auto, y or z", d->name);
+    return SY_OK;
+}
+
+void veg_species_destroy(veg_species *s)
+{
+    if (!s) return;
+    for (int v = 0; v < VEG_MAX_VARIANTS; v++) {
+        veg_mesh_free(&s->lod[v][0]);
+        veg_mesh_free(&s->lod[v][1]);
+    }
+    for (int m = 0; m < s->material_count; m++) veg_material_free(&s->materials[m]);
+    sy_free(s->materials);
+    sy_free(s);
+}
+
+/* Flutter scaled by the species' setting; the seed rule's weights. */
+static void _finish_weights(veg_species *s, const veg_species_desc *d, int weights_set)
+{
+    for (int v = 0; v < s->variant_count; v++) {
+        veg_mesh *m = &s->lod[v][0];
+        if (!weights_set) veg_weights_by_height(m, d->upper_weight, d->distance_weight);
+        for (size_t k = 0; k < m->vertex_count; k++) m->vertices[k].flutter *= d->flutter;
+    }
+}
+
+/* An imported model tells nothing of its trunk: take the horizontal spread
+ * of its lowest few percent as the footprint. */
+static void _measure(veg_species *s, int measure_trunk)
+{
+    for (int a = 0; a < 3; a++) s->bounds_min[a] = INFINITY, s->bounds_max[a] = -INFINITY;
+    float reach = 0.0f, trunk = 0.0f;
+    for (int v = 0; v < s->variant_count; v++) {
+        float lo[3], hi[3];
+        const veg_mesh *m = &s->lod[v][0];
+        veg_mesh_bounds(m, lo, hi);
+        for (int a = 0; a < 3; a++) s->bounds_min[a] = fminf(s->bounds_min[a], lo[a]), s->bounds_max[a] = fmaxf(s->bounds_max[a], hi[a]);
+        for (size_t k = 0; k < m->vertex_count; k++) {
+            const float *p = m->vertices[k].pos;
+            float r = sqrtf(p[0] * p[0] + p[2] * p[2]);
+            reach = fmaxf(reach, r);
+            if (p[1] < lo[1] + 0.03f * (hi[1] - lo[1])) trunk = fmaxf(trunk, r);
+        }
+    }
+    s->height = s->bounds_max[1];
+    if (measure_trunk) {
+        s->crown_radius = reach;
+        s->trunk_radius = trunk;
+    }
+}
+
+sy_status veg_species_create(const veg_species_desc *desc, veg_species **out, sy_error *err)
+{
+    *out = NULL;
+    veg_species_desc d = veg_species_desc_defaults(desc);
+    sy_status st = _check(&d, err);
+    if (st) return st;
+    veg_species *s = sy_calloc(1, sizeof *s);
+    if (!s) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    snprintf(s->name, sizeof s->name, "%s", d.name);
+    s->upper_weight = d.upper_weight;
+    s->lod1_ratio = d.lod1_ratio;
+    s->length = d.length;
+    s->damping = d.damping;
+    s->impostor_elevations[0] = 0.0f;
+    s->impostor_elevations[1] = 40.0f;
+    int weights_set = 0, builtin = strncmp(d.model, "builtin:", 8) == 0;
+    if (builtin) {
+        if (d.texture_count)
+            st = sy_fail(err, SY_ERR_INPUT, "species.%s: texture.* keys apply to model files, not %s", d.name, d.model);
+        else
+            st = veg_builtin_create(&d, s, err);
+    } else {
+        s->kind = VEG_TREE;
+        s->variant_count = 1;
+        st = veg_import(&d, &s->lod[0][0], &s->materials, &s->material_count, &weights_set, err);
+    }
+    if (st) {
+        veg_species_destroy(s);
+        return st;
+    }
+    _finish_weights(s, &d, weights_set);
+    for (int v = 0; v < s->variant_count && st == SY_OK; v++)
+        st = veg_lod_reduce(&s->lod[v][0], s->materials, d.lod1_ratio, d.seed + (uint64_t)v, &s->lod[v][1], err);
+    if (st) {
+        veg_species_destroy(s);
+        return st;
+    }
+    _measure(s, !builtin);
+    *out = s;
+    return SY_OK;
+}

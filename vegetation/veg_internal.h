@@ -1,0 +1,47 @@
+/* Private to vegetation/: the mesh builder shared by the generators, the
+ * importer and the LOD code. */
+#ifndef SYLVA_VEG_INTERNAL_H
+#define SYLVA_VEG_INTERNAL_H
+
+#include "vegetation/vegetation.h"
+
+/* Triangles are collected with a material each; vb_finish sorts them into
+ * one submesh per material. A failed allocation sets `nomem` and later
+ * calls do nothing, so builders check once at the end. */
+typedef struct veg_build {
+    veg_vertex *v;
+    size_t nv, capv;
+    uint32_t *idx;  /* 3 per triangle */
+    int *tri_mat;   /* 1 per triangle */
+    size_t ntri, capt, capi;
+    int nomem;
+} veg_build;
+
+uint32_t vb_vertex(veg_build *b, const veg_vertex *v);
+void vb_tri(veg_build *b, uint32_t a, uint32_t c, uint32_t d, int material);
+sy_status vb_finish(veg_build *b, int material_count, veg_mesh *out, sy_error *err);
+void vb_free(veg_build *b);
+
+void veg_mesh_free(veg_mesh *m);
+sy_status veg_mesh_copy(const veg_mesh *src, veg_mesh *dst, sy_error *err);
+void veg_mesh_bounds(const veg_mesh *m, float lo[3], float hi[3]);
+void veg_material_free(veg_material *m);
+
+/* Imports a model file: pre-transformed to plant space (metres, y up,
+ * base at the origin), one submesh per material (merged by material), and
+ * the materials with their textures (from the material, else from a
+ * binding, else white). Sets *weights_set when weights came from a vertex
+ * colour channel (desc->weight_channel). */
+sy_status veg_import(const veg_species_desc *desc, veg_mesh *out, veg_material **materials, int *material_count,
+                     int *weights_set, sy_error *err);
+
+/* The built-in plants: their model-dependent defaults, and the plants. */
+void veg_builtin_defaults(veg_species_desc *desc);
+sy_status veg_builtin_create(const veg_species_desc *desc, veg_species *s, sy_error *err);
+
+/* LOD1 of a mesh: solid parts simplified with meshoptimizer, foliage cards
+ * thinned with area compensation. */
+sy_status veg_lod_reduce(const veg_mesh *lod0, const veg_material *materials, float ratio, uint64_t seed,
+                         veg_mesh *out, sy_error *err);
+
+#endif

@@ -1,0 +1,271 @@
+/* vegetation: what plant instances share — species.
+ *
+ * What it does: builds species from a descriptor: built-in procedural
+ * plants (builtin:pine, builtin:broadleaf, builtin:shrub, builtin:grass,
+ * seeded, with variants so a forest is not a field of clones) or a model
+ * imported through assimp (OBJ+MTL, glTF/GLB, FBX, 3DS, DirectX .x); their
+ * materials and textures (generated ones too, with mipmaps that keep alpha
+ * coverage); per-vertex blend weights for wind (the seed's height rule, a
+ * horizontal distance term, a fast flutter weight, or a vertex colour
+ * channel); and levels of detail (LOD1 reduced with meshoptimizer, leaf
+ * cards thinned with area compensation; the impostor's bounds and views).
+ * What it does not: draw (render/ uploads these arrays) or place plants.
+ * Depends on: core, terrain (placement), meshoptimizer, assimp. Pendulum
+ * parameters are plain numbers here; scene/ hands them to wind/.
+ *
+ * Plant space: metres, y up, the base of the trunk at the origin.
+ */
+#ifndef SYLVA_VEGETATION_H
+#define SYLVA_VEGETATION_H
+
+#include "core/core.h"
+#include "terrain/terrain.h"
+
+/* ---- meshes ------------------------------------------------------------- */
+
+typedef struct veg_vertex {
+    float pos[3];
+    float normal[3];
+    float uv[2];     /* v = 0 is the top row of the texture image */
+    float weight;    /* main blend weight: 1 unaffected by wind .. upper_weight */
+    float flutter;   /* 0..1: how much the fast branch and leaf flutter moves it */
+    float phase;     /* 0..1: flutter phase, constant along a branch */
+    float ao;        /* 0..1: ambient light reaching it (1 open, less inside a crown) */
+} veg_vertex;
+
+typedef struct veg_submesh {
+    uint32_t first_index;
+    uint32_t index_count;
+    int material;
+} veg_submesh;
+
+typedef struct veg_mesh {
+    veg_vertex *vertices;
+    size_t vertex_count;
+    uint32_t *indices;   /* triangles, counter-clockwise from the front */
+    size_t index_count;
+    veg_submesh *submeshes; /* one per material, in material order */
+    int submesh_count;
+} veg_mesh;
+
+size_t veg_mesh_triangles(const veg_mesh *m);
+
+/* ---- materials ------------------------------------------------------------ */
+
+/* An RGBA8 texture with its whole mip chain, level 0 first. */
+typedef struct veg_texture {
+    int width, height, levels;
+    unsigned char *pixels;  /* all levels, back to back */
+    size_t offset[16];      /* byte offset of each level */
+} veg_texture;
+
+typedef struct veg_material {
+    char name[64];
+    veg_texture texture;
+    float color[3];   /* multiplies the texture (an imported diffuse colour) */
+    int alpha_cutout; /* leaves, needles, grass: alpha-tested at 0.5 */
+    int two_sided;
+    int foliage;      /* made of cards: LOD1 thins them instead of simplifying */
+} veg_material;
+
+/* Builds the mip chain of an RGBA8 image. With alpha_cutout, each level's
+ * alpha is scaled so the share of texels passing the 0.5 test stays that of
+ * level 0: leaves do not melt away in the distance. */
+sy_status veg_texture_from_image(const sy_image *rgba, int alpha_cutout, veg_texture *out, sy_error *err);
+void veg_texture_free(veg_texture *t);
+/* Share of texels of a level with alpha >= 128. */
+float veg_texture_coverage(const veg_texture *t, int level);
+
+/* ---- species ---------------------------------------------------------------- */
+
+typedef enum veg_kind {
+    VEG_TREE = 0,
+    VEG_SHRUB = 1,
+    VEG_GROUND_COVER = 2 /* generated around the camera, never stored */
+} veg_kind;
+
+typedef struct veg_texture_binding {
+    const char *material; /* a material's name in the model */
+    const char *path;     /* an image file */
+} veg_texture_binding;
+
+typedef struct veg_species_desc {
+    const char *name;
+    const char *model;          /* "builtin:pine" ... or a model file path */
+    const veg_texture_binding *textures; /* for materials that name none, or to override */
+    int texture_count;
+    uint64_t seed;
+    int variants;               /* built-ins: 0 -> 4; models: always 1 */
+    float upper_weight;         /* blend weight at the top; 0 -> 0.90 */
+    float distance_weight;      /* 0..1: horizontal distance from the trunk adds wind; default 0 */
+    float flutter;              /* 0..1: strength of the fast second blend; 0 -> the kind's default */
+    const char *weight_channel; /* NULL or "": the height rule; "r" "g" "b" "a": vertex colours */
+    float lod1_ratio;           /* LOD1 triangles / LOD0; 0 -> 0.25 */
+    float scale;                /* models: multiplies the model's metres; 0 -> 1 */
+    int up_axis;                /* models: 0 from the file, 1 y up, 2 z up */
+    float length;               /* the seed pendulum's length; 0 -> the kind's default */
+    float damping;              /* its damping; 0 -> the kind's default */
+} veg_species_desc;
+
+#define VEG_MAX_VARIANTS 16
+#define VEG_IMPOSTOR_VIEWS 8 /* azimuths of the impostor's views, from the side */
+
+typedef struct veg_species {
+    char name[64];
+    veg_kind kind;
+    int variant_count;
+    veg_mesh lod[VEG_MAX_VARIANTS][2]; /* [variant][0: full, 1: reduced] */
+    veg_material *materials;
+    int material_count;
+    float bounds_min[3], bounds_max[3]; /* over every variant, plant space */
+    float height;        /* bounds_max[1] */
+    float crown_radius;  /* horizontal extent from the trunk axis */
+    float trunk_radius;  /* at the base: nothing else grows inside it */
+    float upper_weight;
+    float lod1_ratio;
+    float length, damping; /* pendulum parameters for the wind */
+    /* The impostor (LOD2, baked by the renderer) views the plant from
+     * VEG_IMPOSTOR_VIEWS azimuths at these elevations (degrees). */
+    float impostor_elevations[2];
+} veg_species;
+
+/* Zero fields filled with defaults (the one place they live). */
+veg_species_desc veg_species_desc_defaults(const veg_species_desc *d);
+sy_status veg_species_create(const veg_species_desc *desc, veg_species **out, sy_error *err);
+void veg_species_destroy(veg_species *s);
+/* Names of the built-in models, NULL-terminated. */
+const char *const *veg_builtin_names(void);
+
+/* ---- blend weights (exposed for custom meshes and tests) --------------------- */
+
+/* The seed's rule: 1.0 at the lowest vertex, upper_weight at the highest,
+ * lerped by height; distance_weight adds the horizontal distance from the
+ * trunk axis (farther: more wind). */
+void veg_weights_by_height(veg_mesh *m, float upper_weight, float distance_weight);
+
+/* ---- placement rules ------------------------------------------------------------- */
+
+typedef struct veg_rules {
+    float density_per_ha;   /* plants per hectare where every rule allows; 0: by kind */
+    float min_spacing_m;    /* no two closer (own species, and plants placed before); 0: by kind */
+    float altitude_min_m;   /* both 0: no altitude limit */
+    float altitude_max_m;
+    float slope_min_deg;    /* 0 .. slope_max_deg */
+    float slope_max_deg;    /* 0: by kind (trees 35, shrubs 40, grass 45) */
+    const sy_image *mask;   /* grey image over the whole terrain: 0..1 scales density; NULL: none */
+    float cluster;          /* 0..1: noise-modulated density, stands with clearings between */
+    float cluster_scale_m;  /* 0: 150 */
+    float scale_min;        /* uniform scale range; both 0: 0.8 .. 1.2 */
+    float scale_max;
+    float yaw_min_deg;      /* both 0: 0 .. 360 */
+    float yaw_max_deg;
+    float align_to_normal;  /* 0 upright .. 1 perpendicular to the ground */
+    int on_obstacles;       /* obstacle meshes carry this plant (1) or block it (0) */
+} veg_rules;
+
+/* Fills zero fields with the defaults for a kind; the one place they live. */
+veg_rules veg_rules_defaults(const veg_rules *r, veg_kind kind);
+sy_status veg_rules_check(const veg_rules *r, const char *species, sy_error *err);
+
+/* ---- the instance store --------------------------------------------------------- */
+
+/* Stored plants live in square cells; each is kept in 16 bytes: position
+ * quantised within its cell (about a millimetre; height within the
+ * cell's range), yaw, variant, scale within its species' range, species,
+ * colour variation, wind phase and the tilt toward the ground normal. */
+typedef struct veg_instance {
+    float pos[3];
+    float yaw_deg;
+    float scale;
+    float tilt[2];    /* x, z of the unit "up" the plant stands along */
+    int species;
+    int variant;
+    float color;      /* 0..1: a tint variation */
+    float phase;      /* 0..1: a wind phase offset */
+} veg_instance;
+
+typedef struct veg_store veg_store;
+
+typedef struct veg_store_species {
+    char name[64];
+    float scale_min, scale_max;
+} veg_store_species;
+
+/* An empty store over the terrain's extent, cells of cell_m metres. */
+sy_status veg_store_create(float size_x, float size_z, float cell_m, const veg_store_species *species,
+                           int species_count, veg_store **out, sy_error *err);
+void veg_store_destroy(veg_store *s);
+/* Adds instances (any order); they are sorted into cells by veg_store_finish. */
+sy_status veg_store_add(veg_store *s, const veg_instance *in, size_t n, sy_error *err);
+sy_status veg_store_finish(veg_store *s, sy_error *err);
+
+size_t veg_store_count(const veg_store *s);
+int veg_store_cells_x(const veg_store *s);
+int veg_store_cells_z(const veg_store *s);
+float veg_store_cell_size(const veg_store *s);
+/* Instances of a cell are a contiguous index range. */
+void veg_store_cell(const veg_store *s, int cx, int cz, size_t *first, size_t *count);
+/* The world-space box of a cell's plants' bases: min_y, max_y. */
+void veg_store_cell_heights(const veg_store *s, int cx, int cz, float *min_y, float *max_y);
+void veg_store_get(const veg_store *s, size_t index, veg_instance *out);
+int veg_store_species_count(const veg_store *s);
+const veg_store_species *veg_store_species_info(const veg_store *s, int index);
+size_t veg_store_bytes(const veg_store *s); /* memory held, all included */
+
+/* CSV: species,x,y,z,yaw_deg,scale with a header; values as stored. */
+sy_status veg_store_write_csv(const veg_store *s, const char *path, sy_error *err);
+/* Reads a CSV written by veg_store_write_csv (or by hand) into a new store;
+ * variant, colour and phase come from a hash of the position, tilt from
+ * upright. Species names are looked up in `species`. */
+sy_status veg_store_read_csv(const char *path, float size_x, float size_z, float cell_m,
+                             const veg_store_species *species, int species_count, veg_store **out, sy_error *err);
+
+/* The binary instance file (.svi): a versioned header, the species table by
+ * name, the cells and their packed instances, the scene's fingerprint and a
+ * checksum; written atomically. */
+sy_status veg_store_write_svi(const veg_store *s, uint64_t scene_fingerprint, const char *path, sy_error *err);
+/* Loads a .svi made for the scene with this fingerprint. A truncated,
+ * corrupted, other-version or other-scene file is an input error. Its
+ * species are mapped by name onto `species`; a name not there is an error. */
+sy_status veg_store_read_svi(const char *path, uint64_t scene_fingerprint, const veg_store_species *species,
+                             int species_count, veg_store **out, sy_error *err);
+sy_status veg_store_read_svi_memory(const void *data, size_t size, const char *name, uint64_t scene_fingerprint,
+                                    const veg_store_species *species, int species_count, veg_store **out,
+                                    sy_error *err);
+
+/* ---- placement ---------------------------------------------------------------- */
+
+typedef struct veg_place_desc {
+    const terrain_heightfield *terrain;
+    const terrain_rt *rt;             /* the terrain's Embree scene, obstacles included */
+    const veg_species *const *species; /* any order: bigger plants are placed first */
+    const veg_rules *rules;           /* one per species */
+    int species_count;
+    uint64_t seed;
+    float tile_m;                     /* candidate tiles; 0: 64 */
+    float cell_m;                     /* store cells; 0: 64 */
+    int threads;                      /* 0: all cores */
+} veg_place_desc;
+
+typedef struct veg_place_stats {
+    double t_candidates, t_raycast, t_rules, t_spacing, t_store; /* seconds per stage */
+    size_t candidates, rays, placed;
+    size_t placed_per_species[64];
+} veg_place_stats;
+
+/* Places every tree and shrub (ground cover is made per cell on demand)
+ * into a new store. The same seed gives byte-identical stores whatever the
+ * thread count. */
+sy_status veg_place(const veg_place_desc *desc, veg_store **out, veg_place_stats *stats, sy_error *err);
+
+/* Ground cover of one square cell (cell_m a side, index cx, cz) for the
+ * ground-cover species `s` of the descriptor: the same rules, trunks of
+ * `stored` avoided, made from (seed, species, cell) alone so a cell made
+ * again is identical. Heights come from the heightfield where no obstacle
+ * covers the cell, else from raycasts. Writes up to max instances and
+ * returns the count; veg_ground_bound gives a safe max. */
+size_t veg_ground_bound(const veg_place_desc *desc, int s, float cell_m);
+size_t veg_ground_cell(const veg_place_desc *desc, int s, const veg_store *stored, float cell_m, int cx, int cz,
+                       veg_instance *out, size_t max);
+
+#endif
