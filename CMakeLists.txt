@@ -83,7 +83,7 @@ target_compile_options(wind PRIVATE -fno-math-errno -fno-trapping-math)
 
 sylva_module(vegetation
   SOURCES vegetation/mesh.c vegetation/texture.c vegetation/import.c vegetation/builtin.c
-          vegetation/lod.c vegetation/species.c vegetation/store.c vegetation/placement.c
+          vegetation/lod.c vegetation/species.c vegetation/store.c vegetation/placement.c vegetation/select.c
   LINKS core terrain
   PRIVATE_LINKS meshoptimizer::meshoptimizer PkgConfig::ASSIMP PkgConfig::STB)
 
@@ -96,7 +96,8 @@ sylva_module(render
   SOURCES render/gl.c render/context.c render/context_glfw.c
           render/context_egl.c render/context_osmesa.c render/shader.c
           render/terrain_draw.c render/sky.c render/frame.c render/plant_draw.c
-  LINKS core terrain vegetation
+          render/forest_draw.c
+  LINKS core terrain vegetation wind
   PRIVATE_LINKS glfw PkgConfig::EGL PkgConfig::OSMESA PkgConfig::CGLM PkgConfig::STB)
 
 add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c

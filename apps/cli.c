@@ -18,7 +18,7 @@ static const _flag _flags[] = {
     {"--lod", CLI_LOD, 1},          {"--frames", CLI_FRAMES, 1},     {"--screenshot", CLI_SCREENSHOT, 1},
     {"--ticks", CLI_WIND, 1},       {"--csv", CLI_WIND, 1},          {"--at", CLI_WIND, 1},
     {"--species", CLI_SPECIES, 1},  {"--map", CLI_SCATTER, 1},       {"--instances", CLI_INSTANCES, 1},
-    {"--out", CLI_SCATTER, 1},
+    {"--out", CLI_SCATTER, 1},      {"--time", CLI_TIME, 1},
 };
 
 static sy_status _int_arg(const char *flag, const char *v, long lo, long hi, long *out, sy_error *err)
@@ -183,6 +183,12 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                 o->have_at = 1;
             } else if (strcmp(name, "--species") == 0) {
                 o->species = value;
+            } else if (strcmp(name, "--time") == 0) {
+                char *end;
+                double t = strtod(value, &end);
+                if (end == value || *end || !(t >= 0.0 && t <= 86400.0))
+                    st = sy_fail(err, SY_ERR_INPUT, "--time '%s': must be seconds, 0..86400", value);
+                o->time_s = (float)t;
             }
         }
     }
@@ -213,6 +219,28 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
         .samples = window ? 0 : 4, /* stills always antialiased; windows as the GPU allows */
         .title = "sylva",
     };
+    /* The plants: stored ones placed (or loaded), ground cover on demand. */
+    if (s->scene.species_count > 0) {
+        double tp = sy_time_now();
+        if (o->instances) {
+            st = scene_load_instances(&s->scene, o->instances, err);
+            if (st == SY_OK)
+                sy_log(SY_LOG_INFO, "loaded %zu plants from %s (%.2f s)", veg_store_count(s->scene.store), o->instances,
+                       sy_time_now() - tp);
+        } else {
+            veg_place_stats ps;
+            st = scene_place(&s->scene, 0, &ps, err);
+            if (st == SY_OK) sy_log(SY_LOG_INFO, "placed %zu plants (%.2f s)", ps.placed, sy_time_now() - tp);
+        }
+        if (st == SY_OK) {
+            veg_place_desc pd = scene_place_desc(&s->scene);
+            st = veg_ground_cache_create(&pd, s->scene.store, 32.0f, &s->ground, err);
+        }
+        if (st) {
+            cli_session_close(s);
+            return st;
+        }
+    }
     st = render_context_create(&cd, &s->ctx, err);
     if (st == SY_OK) {
         sy_log(SY_LOG_INFO, "rendering with %s (%s, %d sample%s)", render_backend_name(render_context_backend(s->ctx)),
@@ -220,14 +248,27 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
                render_context_samples(s->ctx) > 1 ? "s" : "");
         st = render_world_create(hf, &s->scene.chunks, &s->world, err);
     }
+    if (st == SY_OK && s->scene.species_count > 0) {
+        double tb = sy_time_now();
+        st = render_world_set_plants(s->world, (const veg_species *const *)s->scene.species, s->scene.species_count, err);
+        if (st == SY_OK) sy_log(SY_LOG_INFO, "plants on the GPU, impostors baked (%.2f s)", sy_time_now() - tb);
+    }
     if (st) cli_session_close(s);
     return st;
+}
+
+void cli_frame_plants(cli_session *s, render_frame_desc *frame)
+{
+    frame->plants = s->scene.store;
+    frame->ground = s->ground;
+    frame->wind = s->scene.wind;
 }
 
 void cli_session_close(cli_session *s)
 {
     render_world_destroy(s->world);
     render_context_destroy(s->ctx);
+    veg_ground_cache_destroy(s->ground);
     scene_free(&s->scene);
     memset(s, 0, sizeof *s);
 }

@@ -17,7 +17,8 @@ enum {
     CLI_WIND = 1 << 8,       /* --ticks --csv --at */
     CLI_SPECIES = 1 << 9,    /* --species */
     CLI_SCATTER = 1 << 10,   /* --out F.csv|F.svi --map */
-    CLI_INSTANCES = 1 << 11  /* --instances */
+    CLI_INSTANCES = 1 << 11, /* --instances */
+    CLI_TIME = 1 << 12       /* --time */
 };
 
 typedef struct cli_options {
@@ -38,6 +39,7 @@ typedef struct cli_options {
     const char *species;
     const char *map;       /* scatter --map */
     const char *instances; /* --instances F.svi|F.csv */
+    float time_s;          /* render --time: seconds of wind before the frame */
 } cli_options;
 
 /* Parses argv[first..argc) for `command`, accepting the flag groups in
@@ -51,7 +53,11 @@ typedef struct cli_session {
     scene scene;
     render_context *ctx;
     render_world *world;
+    veg_ground_cache *ground;
 } cli_session;
+
+/* The frame's plant inputs from a session. */
+void cli_frame_plants(cli_session *s, render_frame_desc *frame);
 
 sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_error *err);
 void cli_session_close(cli_session *s);

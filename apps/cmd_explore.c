@@ -7,7 +7,7 @@ int cmd_explore(int argc, char **argv, int first)
 {
     sy_error err = {0};
     cli_options o;
-    if (cli_parse(argc, argv, first, "explore", CLI_SCENE | CLI_SIZE | CLI_CAMERA | CLI_FRAMES | CLI_SCREENSHOT,
+    if (cli_parse(argc, argv, first, "explore", CLI_SCENE | CLI_SIZE | CLI_CAMERA | CLI_FRAMES | CLI_SCREENSHOT | CLI_INSTANCES,
                   &o, &err)) {
         fprintf(stderr, "sylva: %s\n", err.msg);
         return (int)err.status;
@@ -30,8 +30,14 @@ int cmd_explore(int argc, char **argv, int first)
     explore_motion motion = {20.0f};
     render_frame_desc frame = {0};
     cli_sun(&cam, &frame);
-    /* A software rasteriser gets a coarser terrain to stay interactive. */
-    if (render_context_software(s.ctx)) frame.pixel_error = 4.0f;
+    cli_frame_plants(&s, &frame);
+    /* A software rasteriser gets a coarser terrain and shorter plant LOD
+     * bands to stay interactive. */
+    if (render_context_software(s.ctx)) {
+        frame.pixel_error = 4.0f;
+        frame.lod_scale = 0.5f;
+    }
+    double start = sy_time_now();
     double last = sy_time_now(), title_t = last;
     long frames = 0, title_frames = 0;
     sy_status st = SY_OK;
@@ -43,6 +49,8 @@ int cmd_explore(int argc, char **argv, int first)
         float dt = (float)fmin(now - last, 0.25);
         last = now;
         if (in.toggle_wireframe & 1) frame.wireframe = !frame.wireframe;
+        if (s.scene.wind) wind_field_advance(s.scene.wind, dt);
+        frame.time_s = (float)(now - start);
         explore_camera_step(&cam, &in, dt, &motion, &s.scene.terrain);
         render_context_size(s.ctx, &frame.width, &frame.height);
         if (frame.width < 1 || frame.height < 1) continue; /* minimised */

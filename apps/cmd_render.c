@@ -1,5 +1,6 @@
 #include "cli.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -83,7 +84,8 @@ int cmd_render(int argc, char **argv, int first)
     sy_error err = {0};
     cli_options o;
     if (cli_parse(argc, argv, first, "render",
-                  CLI_SCENE | CLI_BACKEND | CLI_SIZE | CLI_CAMERA | CLI_OUT | CLI_LOD | CLI_SPECIES, &o, &err))
+                  CLI_SCENE | CLI_BACKEND | CLI_SIZE | CLI_CAMERA | CLI_OUT | CLI_LOD | CLI_SPECIES | CLI_INSTANCES | CLI_TIME,
+                  &o, &err))
         return _fail(&err);
     const char *out = o.out ? o.out : (o.species ? "species.png" : "forest.png");
     /* Claim the output first, so an unwritable path fails before any work;
@@ -103,6 +105,14 @@ int cmd_render(int argc, char **argv, int first)
     render_camera cam = cli_camera(&o, &s.scene);
     render_frame_desc frame = {.width = o.width, .height = o.height, .full_detail = o.full_lod};
     cli_sun(&cam, &frame);
+    cli_frame_plants(&s, &frame);
+    /* --time: the wind as it stands that many seconds in, run at its fixed tick. */
+    if (s.scene.wind) {
+        for (long t = 0; t < lrintf(o.time_s * WIND_TICK_HZ); t++) wind_field_tick(s.scene.wind);
+        frame.time_s = o.time_s;
+    }
+    /* --lod full: every plant at full detail. */
+    if (o.full_lod) frame.lod_scale = 1e6f;
     render_stats stats = {0};
     double t0 = sy_time_now();
     render_context_begin_frame(s.ctx);
@@ -110,9 +120,11 @@ int cmd_render(int argc, char **argv, int first)
     double t1 = sy_time_now();
     sy_status st = _write_frame(s.ctx, &af, out, &err);
     if (st == SY_OK)
-        printf("wrote %s (%dx%d; camera %.1f,%.1f,%.1f,%.1f,%.1f; %zu terrain triangles; %.0f ms)\n", out,
-               o.width, o.height, (double)cam.eye[0], (double)cam.eye[1], (double)cam.eye[2],
-               (double)cam.yaw_deg, (double)cam.pitch_deg, stats.terrain_triangles, (t1 - t0) * 1000.0);
+        printf("wrote %s (%dx%d; camera %.1f,%.1f,%.1f,%.1f,%.1f; %zu terrain triangles; plants %zu LOD0, %zu LOD1, "
+               "%zu impostors, %zu triangles; %.0f ms)\n",
+               out, o.width, o.height, (double)cam.eye[0], (double)cam.eye[1], (double)cam.eye[2], (double)cam.yaw_deg,
+               (double)cam.pitch_deg, stats.terrain_triangles, stats.plants[0], stats.plants[1], stats.plants[2],
+               stats.plant_triangles, (t1 - t0) * 1000.0);
     cli_session_close(&s);
     cli_free(&o);
     return st ? _fail(&err) : 0;

@@ -9,6 +9,7 @@ struct render_world {
     const terrain_heightfield *hf;
     render_sky sky;
     render_terrain *terrain;
+    render_forest *forest;
 };
 
 sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunks *chunks,
@@ -28,9 +29,18 @@ sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunk
     return SY_OK;
 }
 
+sy_status render_world_set_plants(render_world *w, const veg_species *const *species, int count, sy_error *err)
+{
+    render_forest_destroy(w->forest);
+    w->forest = NULL;
+    if (count <= 0) return SY_OK;
+    return render_forest_create(species, count, &w->forest, err);
+}
+
 void render_world_destroy(render_world *w)
 {
     if (!w) return;
+    render_forest_destroy(w->forest);
     render_sky_destroy(&w->sky);
     render_terrain_destroy(w->terrain);
     sy_free(w);
@@ -101,6 +111,9 @@ void render_world_draw(render_world *w, const render_camera *cam, const render_f
     rgl.Enable(GL_DEPTH_TEST);
     rgl.DepthFunc(GL_LESS);
     rgl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (stats) memset(stats, 0, sizeof *stats);
     render_sky_draw(&w->sky, &fs);
     render_terrain_draw(w->terrain, &fs, frame, fov_y, stats);
+    if (w->forest && (frame->plants || frame->ground))
+        render_forest_draw(w->forest, &fs, frame, render_terrain_light_texture(w->terrain), w->hf, stats);
 }

@@ -28,6 +28,7 @@
     X(PFNGLREADPIXELSPROC, ReadPixels)                                                \
     X(PFNGLREADBUFFERPROC, ReadBuffer)                                                \
     X(PFNGLDRAWBUFFERPROC, DrawBuffer)                                                \
+    X(PFNGLDRAWBUFFERSPROC, DrawBuffers)                                              \
     X(PFNGLGENTEXTURESPROC, GenTextures)                                              \
     X(PFNGLDELETETEXTURESPROC, DeleteTextures)                                        \
     X(PFNGLBINDTEXTUREPROC, BindTexture)                                              \

@@ -104,7 +104,7 @@ static const char *_text_vs =
     "void main() { gl_Position = vec4(a_pos.x / u_screen.x * 2.0 - 1.0, 1.0 - a_pos.y / u_screen.y * 2.0, 0.0, 1.0); }\n";
 static const char *_text_fs = "uniform vec4 u_color;\nout vec4 o_color;\nvoid main() { o_color = u_color; }\n";
 
-static void _upload_texture(GLuint tex, const veg_texture *t, int clamp)
+void render_upload_texture(GLuint tex, const veg_texture *t, int clamp)
 {
     rgl.BindTexture(GL_TEXTURE_2D, tex);
     rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -162,7 +162,7 @@ sy_status render_plant_create(const veg_species *sp, render_plant **out, sy_erro
         return err && err->status ? err->status : sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     }
     rgl.GenTextures(sp->material_count, p->textures);
-    for (int m = 0; m < sp->material_count; m++) _upload_texture(p->textures[m], &sp->materials[m].texture, sp->materials[m].foliage);
+    for (int m = 0; m < sp->material_count; m++) render_upload_texture(p->textures[m], &sp->materials[m].texture, sp->materials[m].foliage);
     for (int v = 0; v < sp->variant_count; v++)
         for (int l = 0; l < 2; l++) _upload_mesh(p, v, l);
     *out = p;
@@ -194,8 +194,6 @@ void render_plant_destroy(render_plant *p)
 void render_plant_draw(render_plant *p, const render_frame_state *fs, int variant, int lod, const float model[16],
                        const float bend[4], float time_s, int linear_bend)
 {
-    const veg_species *sp = p->sp;
-    const veg_mesh *m = &sp->lod[variant][lod];
     GLuint prog = p->program;
     rgl.UseProgram(prog);
     rgl.UniformMatrix4fv(render_uniform(prog, "u_view_proj"), 1, GL_FALSE, fs->view_proj);
@@ -210,18 +208,47 @@ void render_plant_draw(render_plant *p, const render_frame_state *fs, int varian
     render_sky_set_uniforms(prog, fs);
     rgl.ActiveTexture(GL_TEXTURE0);
     rgl.Disable(GL_CULL_FACE);
-    rgl.BindVertexArray(p->vao[variant][lod]);
+    render_plant_draw_raw(p, prog, variant, lod);
+}
+
+/* One submesh's material, then its triangles. */
+static void _submeshes(render_plant *p, GLuint prog, int variant, int lod, GLsizei instances)
+{
+    const veg_species *sp = p->sp;
+    const veg_mesh *m = &sp->lod[variant][lod];
+    GLint color = render_uniform(prog, "u_color"), cutout = render_uniform(prog, "u_cutout"),
+          foliage = render_uniform(prog, "u_foliage");
     for (int s = 0; s < m->submesh_count; s++) {
         const veg_submesh *sm = &m->submeshes[s];
         const veg_material *mat = &sp->materials[sm->material];
         rgl.BindTexture(GL_TEXTURE_2D, p->textures[sm->material]);
-        rgl.Uniform3fv(render_uniform(prog, "u_color"), 1, mat->color);
-        rgl.Uniform1i(render_uniform(prog, "u_cutout"), mat->alpha_cutout);
-        rgl.Uniform1i(render_uniform(prog, "u_foliage"), mat->foliage);
-        rgl.DrawElements(GL_TRIANGLES, (GLsizei)sm->index_count, GL_UNSIGNED_INT,
-                         (const void *)((size_t)sm->first_index * sizeof(uint32_t)));
+        rgl.Uniform3fv(color, 1, mat->color);
+        rgl.Uniform1i(cutout, mat->alpha_cutout);
+        rgl.Uniform1i(foliage, mat->foliage);
+        const void *offset = (const void *)((size_t)sm->first_index * sizeof(uint32_t));
+        if (instances) rgl.DrawElementsInstanced(GL_TRIANGLES, (GLsizei)sm->index_count, GL_UNSIGNED_INT, offset, instances);
+        else rgl.DrawElements(GL_TRIANGLES, (GLsizei)sm->index_count, GL_UNSIGNED_INT, offset);
     }
+}
+
+void render_plant_draw_raw(render_plant *p, GLuint program, int variant, int lod)
+{
+    rgl.ActiveTexture(GL_TEXTURE0);
+    rgl.BindVertexArray(p->vao[variant][lod]);
+    _submeshes(p, program, variant, lod, 0);
     rgl.BindVertexArray(0);
+}
+
+size_t render_plant_draw_instanced(render_plant *p, GLuint program, int variant, int lod, GLuint instance_vbo,
+                                   size_t first, size_t count, void (*attrib)(size_t first))
+{
+    rgl.ActiveTexture(GL_TEXTURE0);
+    rgl.BindVertexArray(p->vao[variant][lod]);
+    rgl.BindBuffer(GL_ARRAY_BUFFER, instance_vbo);
+    attrib(first);
+    _submeshes(p, program, variant, lod, (GLsizei)count);
+    rgl.BindVertexArray(0);
+    return veg_mesh_triangles(&p->sp->lod[variant][lod]) * count;
 }
 
 /* ---- the species sheet -------------------------------------------------------- */

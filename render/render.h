@@ -8,7 +8,7 @@
  * come back as top-down RGBA images.
  * What it does not: decide what to draw (LOD choice and culling logic stay
  * in terrain/ and vegetation/), or touch files.
- * Depends on: core, terrain, vegetation; GLFW, EGL, OSMesa and cglm privately.
+ * Depends on: core, terrain, vegetation, wind; GLFW, EGL, OSMesa and cglm privately.
  *
  * To draw into a game's own context, skip render_context_* and call
  * render_gl_load with the game's GetProcAddress, then render_world_*.
@@ -19,6 +19,7 @@
 #include "core/core.h"
 #include "terrain/terrain.h"
 #include "vegetation/vegetation.h"
+#include "wind/wind.h"
 
 /* ---- contexts --------------------------------------------------------------- */
 
@@ -98,11 +99,21 @@ typedef struct render_frame_desc {
     float pixel_error;   /* terrain LOD error bound; 0: 1.5 px */
     float sun_azimuth_deg;   /* compass bearing of the sun; 0 with elevation 0: defaults */
     float sun_elevation_deg;
+    /* Plants (after render_world_set_plants): */
+    const veg_store *plants;   /* stored trees and shrubs, or NULL */
+    veg_ground_cache *ground;  /* ground cover made around the eye, or NULL */
+    const wind_field *wind;    /* sway, or NULL for still plants */
+    float time_s;              /* drives leaf flutter */
+    float lod_scale;           /* multiplies every plant LOD distance; 0: 1 */
+    float max_distance;        /* plants beyond are not drawn; 0: no limit */
 } render_frame_desc;
 
 typedef struct render_stats {
     size_t terrain_triangles;
     int terrain_chunks_drawn;
+    size_t plants[3];          /* drawn at LOD0, LOD1, as impostors */
+    size_t plant_triangles;
+    size_t plant_draws;
 } render_stats;
 
 typedef struct render_world render_world;
@@ -112,6 +123,9 @@ typedef struct render_world render_world;
 sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunks *chunks,
                               render_world **out, sy_error *err);
 void render_world_destroy(render_world *w);
+/* The species the world draws (their order is the store's species index):
+ * uploads meshes and textures and bakes their impostors. */
+sy_status render_world_set_plants(render_world *w, const veg_species *const *species, int count, sy_error *err);
 void render_world_draw(render_world *w, const render_camera *cam, const render_frame_desc *frame,
                        render_stats *stats);
 

@@ -377,3 +377,5 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     if (frame->wireframe) rgl.PolygonMode(GL_FRONT_AND_BACK, GL_FILL);
     rgl.BindVertexArray(0);
 }
+
+GLuint render_terrain_light_texture(const render_terrain *t) { return t->light_tex; }

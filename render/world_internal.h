@@ -42,6 +42,23 @@ void render_terrain_destroy(render_terrain *t);
 void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const render_frame_desc *frame,
                          float fov_y, render_stats *stats);
 
+GLuint render_terrain_light_texture(const render_terrain *t);
+
+typedef struct render_forest render_forest;
+sy_status render_forest_create(const veg_species *const *species, int count, render_forest **out, sy_error *err);
+void render_forest_destroy(render_forest *f);
+void render_forest_draw(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame, GLuint light_tex,
+                        const terrain_heightfield *hf, render_stats *stats);
+
+/* Uploads a texture with its whole mip chain. */
+void render_upload_texture(GLuint tex, const veg_texture *t, int clamp);
+/* Draws a plant's submeshes with `program` bound (material uniforms set
+ * here), once, or instanced from `first` in the instance buffer (attrib
+ * points the instance attributes there); returns triangles drawn. */
+void render_plant_draw_raw(render_plant *p, GLuint program, int variant, int lod);
+size_t render_plant_draw_instanced(render_plant *p, GLuint program, int variant, int lod, GLuint instance_vbo,
+                                   size_t first, size_t count, void (*attrib)(size_t first));
+
 /* A plant drawn once with a model matrix and a bend (axis x, axis z,
  * angle, local wind speed). */
 void render_plant_draw(render_plant *p, const render_frame_state *fs, int variant, int lod, const float model[16],

@@ -29,6 +29,7 @@ static const _key_def _keys[] = {
     {"scene", "seed", _K_U64, 0, 0, NULL},
     {"scene", "cell_m", _K_FLOAT, 8, 1024, NULL},
     {"scene", "tile_m", _K_FLOAT, 8, 1024, NULL},
+    {"scene", "plants", _K_CHOICE, 0, 0, "on|off"},
     {"terrain", "source", _K_PATH, 0, 0, NULL},
     {"terrain", "size_x_m", _K_SIZE, 0, 0, NULL},
     {"terrain", "size_z_m", _K_SIZE, 0, 0, NULL},
@@ -717,7 +718,9 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
         st = wind_field_create(&wd, &out->wind, &local);
         if (st) st = _locate(cfg, "wind", st, &local, err);
     }
-    int ns = scene_config_species_count(cfg);
+    /* plants = off: the bare terrain, for terrain work and quick looks. */
+    const char *plants = scene_config_get(cfg, "scene", "plants");
+    int ns = plants && strcmp(plants, "off") == 0 ? 0 : scene_config_species_count(cfg);
     if (st == SY_OK && ns > 0) {
         out->species = sy_calloc((size_t)ns, sizeof *out->species);
         out->rules = sy_calloc((size_t)ns, sizeof *out->rules);

@@ -74,31 +74,31 @@ expect_png t.png 1280 720
 grep -q 'rendering with egl\|rendering with osmesa' stdout.txt || fail "render does not say which backend"
 [ -s stderr.txt ] && fail "render wrote to stderr: $(cat stderr.txt)"
 
-"$SYLVA" render --backend osmesa --width 320 --height 200 --out o.png >/dev/null || fail "render --backend osmesa"
+"$SYLVA" render --set scene.plants=off --backend osmesa --width 320 --height 200 --out o.png >/dev/null || fail "render --backend osmesa"
 expect_png o.png 320 200
-"$SYLVA" render --backend=egl --width=320 --height=200 --out=e.png --lod full >/dev/null || fail "render --backend egl"
+"$SYLVA" render --set scene.plants=off --backend=egl --width=320 --height=200 --out=e.png --lod full >/dev/null || fail "render --backend egl"
 expect_png e.png 320 200
 # A real DEM stretched to 20 km and 1500 m, by flags and by scene file.
-"$SYLVA" render --terrain dem16.png --set terrain.height_max_m=1500 --set terrain.size_x_m=20000 \
+"$SYLVA" render --set scene.plants=off --terrain dem16.png --set terrain.height_max_m=1500 --set terrain.size_x_m=20000 \
     --width 320 --height 180 --out dem.png >stdout.txt || fail "render dem16.png"
 grep -q '20000x15000 m' stdout.txt || fail "DEM size: $(cat stdout.txt)"
 expect_png dem.png 320 180 snowy
-"$SYLVA" render --scene dem.ini --width 320 --height 180 --out dem2.png >/dev/null || fail "render --scene dem.ini"
+"$SYLVA" render --set scene.plants=off --scene dem.ini --width 320 --height 180 --out dem2.png >/dev/null || fail "render --scene dem.ini"
 checks=$((checks + 1))
 cmp -s dem.png dem2.png || fail "scene file and flags give different pictures"
 for f in dem.pgm good.asc; do
-    "$SYLVA" render --terrain "$f" --width 160 --height 90 --out "$f.png" >/dev/null 2>stderr.txt ||
+    "$SYLVA" render --set scene.plants=off --terrain "$f" --width 160 --height 90 --out "$f.png" >/dev/null 2>stderr.txt ||
         fail "render --terrain $f: $(cat stderr.txt)"
     checks=$((checks + 1))
 done
-"$SYLVA" render --terrain dem.r16 --set terrain.raw_width=257 --width 160 --height 90 --out r16.png \
+"$SYLVA" render --set scene.plants=off --terrain dem.r16 --set terrain.raw_width=257 --width 160 --height 90 --out r16.png \
     >/dev/null 2>stderr.txt || fail "render --terrain dem.r16: $(cat stderr.txt)"
 checks=$((checks + 1))
 cmp -s r16.png dem.pgm.png || fail "the same DEM as .r16 and .pgm renders differently"
-"$SYLVA" render --terrain good.asc --width 160 --height 90 --out asc.png >stdout.txt
+"$SYLVA" render --set scene.plants=off --terrain good.asc --width 160 --height 90 --out asc.png >stdout.txt
 grep -q '100x75 m, heights 490.0..560.0 m' stdout.txt || fail "asc size and heights: $(cat stdout.txt)"
 checks=$((checks + 1))
-"$SYLVA" render --camera 1000,400,1500,0,-10 --width 160 --height 90 --out cam.png >stdout.txt ||
+"$SYLVA" render --set scene.plants=off --camera 1000,400,1500,0,-10 --width 160 --height 90 --out cam.png >stdout.txt ||
     fail "render --camera"
 grep -q 'camera 1000.0,400.0,1500.0,0.0,-10.0' stdout.txt || fail "camera not used: $(cat stdout.txt)"
 # With no command and no display, sylva renders the default scene to forest.png.
@@ -117,6 +117,41 @@ checks=$((checks + 1))
     2>stderr.txt || fail "render the birch: $(cat stderr.txt)"
 grep -q '9.5 m tall' stdout.txt || fail "birch height: $(cat stdout.txt)"
 checks=$((checks + 1))
+
+# Scatter: placement with timings, CSV and .svi files, a map; files load back.
+S="--set terrain.resolution=257"
+"$SYLVA" scatter $S --out s.csv --map m.png >stdout.txt 2>stderr.txt || fail "scatter: $(cat stderr.txt)"
+grep -q 'placement on [0-9]* cores' stdout.txt || fail "scatter reports no stages: $(cat stdout.txt)"
+grep -q 'bytes per plant' stdout.txt || fail "scatter reports no bytes per plant"
+checks=$((checks + 2))
+[ "$(head -1 s.csv)" = "species,x,y,z,yaw_deg,scale" ] || fail "scatter CSV header"
+checks=$((checks + 1))
+[ "$(wc -l <s.csv)" -gt 1000 ] || fail "scatter placed too few plants: $(wc -l <s.csv)"
+"$PNGINFO" m.png >/dev/null || fail "scatter map is not a PNG"
+"$SYLVA" scatter $S --out s.svi >/dev/null 2>stderr.txt || fail "scatter --out s.svi: $(cat stderr.txt)"
+"$SYLVA" scatter $S --instances s.csv --out back.svi >/dev/null 2>stderr.txt || fail "CSV to svi: $(cat stderr.txt)"
+"$SYLVA" scatter $S --instances back.svi --out back.csv >/dev/null 2>stderr.txt || fail "svi to CSV: $(cat stderr.txt)"
+checks=$((checks + 1))
+# CSV -> svi -> CSV: the same plants to the stored precision (a millimetre, 0.1 degree, 1/255 of the scale range).
+awk -F, 'NR == FNR { a[FNR] = $0; next }
+    { split(a[FNR], o, ","); if (o[1] != $1 || (o[2] - $2) ^ 2 > 1e-6 || (o[3] - $3) ^ 2 > 1e-6 || (o[4] - $4) ^ 2 > 1e-6 ||
+      ((o[5] - $5 + 540) % 360 - 180) ^ 2 > 0.01 || (o[6] - $6) ^ 2 > 1e-5) bad++ }
+    END { exit bad > 0 || FNR < 2 }' s.csv back.csv || fail "CSV -> svi -> CSV changed plants"
+"$SYLVA" render $S --instances s.svi --width 320 --height 180 --out inst.png >stdout.txt 2>stderr.txt ||
+    fail "render --instances: $(cat stderr.txt)"
+grep -q 'loaded [0-9]* plants from s.svi' stdout.txt || fail "render did not load the instances: $(cat stdout.txt)"
+expect_png inst.png 320 180
+head -c 1000 s.svi >cut.svi
+expect_bad "cut.svi: truncated or corrupted" render $S --instances cut.svi --out out.png
+expect_bad "s.svi: made for another scene" render --set terrain.resolution=129 --instances s.svi --out out.png
+expect_bad "--instances 'x.txt'" render --instances x.txt --out out.png
+expect_bad "needs --out F.csv|F.svi and/or --map F.png" scatter $S
+expect_bad "--out 'x.png': must be a .csv or .svi" scatter $S --out x.png
+expect_bad "species.pine.mask: " scatter $S --set species.pine.mask=nomask.png --out out.csv
+expect_bad "species.pine.density_per_ha = '0'" scatter $S --set species.pine.density_per_ha=0 --out out.csv
+expect_bad "species.pine.slope_min_deg = 50, slope_max_deg = 38" scatter $S --set species.pine.slope_min_deg=50 --out out.csv
+printf 'species,x,y,z,yaw_deg,scale\npine,1,2,3,4\n' >short.csv
+expect_bad "short.csv:2: column 6 is not a number" scatter $S --instances short.csv --out out.svi
 
 # The wind at a point, as CSV.
 "$SYLVA" wind --ticks 600 --csv w.csv --set terrain.resolution=129 >stdout.txt 2>stderr.txt || fail "wind: $(cat stderr.txt)"

@@ -268,4 +268,69 @@ size_t veg_ground_bound(const veg_place_desc *desc, int s, float cell_m);
 size_t veg_ground_cell(const veg_place_desc *desc, int s, const veg_store *stored, float cell_m, int cx, int cz,
                        veg_instance *out, size_t max);
 
+/* ---- choosing what to draw -------------------------------------------------------- */
+
+/* One plant as the renderer draws it: 48 bytes, uploaded as is. */
+typedef struct veg_draw {
+    float pos[3];
+    float scale;
+    float yaw;        /* radians */
+    float tilt[2];    /* x, z of the plant's up vector */
+    float color;
+    float phase;
+    float group;      /* wind group index (exact as a float below 2^24) */
+    float fade;       /* crossfade: > 0 dissolving into the next level, < 0 appearing from the previous */
+    float pad;
+} veg_draw;
+
+enum { VEG_LOD0 = 0, VEG_LOD1 = 1, VEG_IMPOSTOR = 2, VEG_LODS = 3 };
+
+typedef struct veg_view {
+    float eye[3];
+    float planes[6][4]; /* frustum: inside where a x + b y + c z + d >= 0 */
+    float lod_scale;    /* multiplies every LOD distance; 0: 1 */
+    float max_distance; /* nothing drawn beyond; 0: no limit */
+} veg_view;
+
+/* Where the levels change, in metres for a plant one metre tall: LOD0
+ * within `lod0_per_m` times its height, LOD1 within `lod1_per_m` times,
+ * impostors beyond; the last `fade_share` of each band crossfades. */
+typedef struct veg_lod_policy {
+    float lod0_per_m;  /* 0: 10 */
+    float lod1_per_m;  /* 0: 40 */
+    float fade_share;  /* 0: 0.15 */
+    float ground_m;    /* ground cover is drawn within this; 0: 70 */
+} veg_lod_policy;
+
+/* Draw lists: for every (species, variant, lod) a run of veg_draw, in one
+ * array. Reused from frame to frame (arrays grow as needed). */
+typedef struct veg_selection {
+    veg_draw *items;
+    size_t count, capacity;
+    size_t *first; /* [(species * VEG_MAX_VARIANTS + variant) * VEG_LODS + lod] */
+    size_t *n;
+    int species_count;
+    size_t culled_cells, visible_cells, considered;
+} veg_selection;
+
+void veg_selection_free(veg_selection *sel);
+void veg_lod_policy_defaults(veg_lod_policy *p);
+
+/* Culls the store's cells against the view, picks a level per plant from
+ * its distance and species height, and fills the draw lists; `group_of`
+ * (may be NULL) gives each plant its wind group. Ground cover made around
+ * the eye (ground, may be NULL) joins the lists too. */
+typedef size_t (*veg_group_fn)(float x, float z, int species, void *user);
+sy_status veg_select(const veg_store *store, const veg_species *const *species, int species_count,
+                     const veg_view *view, const veg_lod_policy *policy, const veg_instance *ground,
+                     size_t ground_count, veg_group_fn group_of, void *group_user, veg_selection *out, sy_error *err);
+
+/* Ground cover around a point, made cell by cell and kept while in reach. */
+typedef struct veg_ground_cache veg_ground_cache;
+sy_status veg_ground_cache_create(const veg_place_desc *desc, const veg_store *stored, float cell_m,
+                                  veg_ground_cache **out, sy_error *err);
+void veg_ground_cache_destroy(veg_ground_cache *c);
+/* The clumps of every ground-cover species within `radius` of (x, z). */
+const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float z, float radius, size_t *count);
+
 #endif

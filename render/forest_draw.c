@@ -1,0 +1,603 @@
+#include "world_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+#include <cglm/cglm.h>
+
+/* The forest: every frame the visible plants come from veg_select as runs
+ * of (species, variant, level); all of them go up in one instance buffer
+ * and each run is one instanced draw. LOD0 and LOD1 draw the species'
+ * meshes; beyond them an impostor (a quad showing the plant baked from 8
+ * sides at two elevations) stands in. Wind groups arrive as a float
+ * texture, one texel per group, read by every vertex shader. */
+
+#define _TILE 128
+#define _VIEWS VEG_IMPOSTOR_VIEWS
+
+typedef struct {
+    GLuint albedo, normal; /* atlases: views across, (variant, elevation) down */
+    float size;            /* world size of a tile: plants stand at its bottom centre */
+    int rows;
+} _impostor;
+
+struct render_forest {
+    const veg_species *const *species;
+    int count;
+    render_plant **plants;
+    _impostor *imp;
+    GLuint program, imp_program;
+    GLuint instance_vbo, group_tex, quad_vao;
+    size_t instance_cap;
+    int group_w, group_h;
+    veg_selection sel;
+    float *group_buf;
+    size_t group_buf_cap;
+};
+
+/* Instance attributes: 4 (pos, scale), 5 (yaw, tilt x, tilt z, colour),
+ * 6 (phase, group, fade, -). */
+static const char *_instance_glsl =
+    "layout(location = 4) in vec4 i_pos_scale;\n"
+    "layout(location = 5) in vec4 i_yaw_tilt_color;\n"
+    "layout(location = 6) in vec4 i_phase_group_fade;\n"
+    "uniform sampler2D u_groups;\n"
+    "uniform int u_groups_width;\n"
+    "uniform float u_time;\n"
+    "uniform sampler2D u_light;\n"
+    "uniform vec2 u_size;\n"
+    "vec4 wind_group() {\n"
+    "    int g = int(i_phase_group_fade.y + 0.5);\n"
+    "    vec4 w = texelFetch(u_groups, ivec2(g % u_groups_width, g / u_groups_width), 0);\n"
+    /* Each plant sways a little out of step with its group. */
+    "    w.z *= 0.85 + 0.3 * sin(u_time * 0.9 + i_phase_group_fade.x * 6.2832);\n"
+    "    return w;\n"
+    "}\n"
+    "vec3 place(vec3 p) {\n"
+    "    float c = cos(i_yaw_tilt_color.x), s = sin(i_yaw_tilt_color.x);\n"
+    "    p = vec3(c * p.x + s * p.z, p.y, -s * p.x + c * p.z);\n"
+    "    vec3 up = vec3(i_yaw_tilt_color.y, 0.0, i_yaw_tilt_color.z);\n"
+    "    up.y = sqrt(max(1.0 - dot(up.xz, up.xz), 0.0));\n"
+    "    vec3 k = cross(vec3(0.0, 1.0, 0.0), up);\n"
+    "    float sa = length(k);\n"
+    "    if (sa > 1e-4) p = rotate_axis(p, k / sa, asin(min(sa, 1.0)));\n"
+    "    return p;\n"
+    "}\n"
+    "float sun_shadow() {\n"
+    "    return textureLod(u_light, i_pos_scale.xz / u_size, 0.0).r;\n"
+    "}\n";
+
+static const char *_forest_vs =
+    "layout(location = 0) in vec3 a_pos;\n"
+    "layout(location = 1) in vec3 a_normal;\n"
+    "layout(location = 2) in vec2 a_uv;\n"
+    "layout(location = 3) in vec4 a_wind;\n"
+    "uniform mat4 u_view_proj;\n"
+    "out vec3 v_world;\n"
+    "out vec3 v_normal;\n"
+    "out vec2 v_uv;\n"
+    "out float v_ao;\n"
+    "out float v_shadow;\n"
+    "out float v_fade;\n"
+    "out float v_tint;\n"
+    "void main() {\n"
+    "    vec4 g = wind_group();\n"
+    "    vec3 axis = vec3(g.x, 0.0, g.y);\n"
+    "    float scale = i_pos_scale.w;\n"
+    "    vec3 p = place(a_pos * scale);\n"
+    "    vec3 n = place(a_normal);\n"
+    "    p = bend(p, a_wind.x, axis, g.z);\n"
+    "    n = bend(n, a_wind.x, axis, g.z);\n"
+    "    float gust = clamp(g.w / 12.0, 0.0, 1.5);\n"
+    "    p += n * a_wind.y * gust * 0.06 * scale * sin(u_time * 7.0 + (a_wind.z + i_phase_group_fade.x) * 6.2832 + a_pos.y);\n"
+    "    v_world = i_pos_scale.xyz + p;\n"
+    "    v_normal = n;\n"
+    "    v_uv = a_uv;\n"
+    "    v_ao = a_wind.w;\n"
+    "    v_shadow = sun_shadow();\n"
+    "    v_fade = i_phase_group_fade.z;\n"
+    "    v_tint = i_yaw_tilt_color.w;\n"
+    "    gl_Position = u_view_proj * vec4(v_world, 1.0);\n"
+    "}\n";
+
+/* Shared by meshes and impostors: dithered crossfade and the lighting. */
+static const char *_plant_shade_glsl =
+    "uniform vec3 u_eye;\n"
+    "uniform float u_fog_density;\n"
+    "float dither() {\n"
+    "    return fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));\n"
+    "}\n"
+    "void crossfade(float fade) {\n"
+    "    float keep = fade >= 0.0 ? 1.0 - fade : -fade;\n"
+    "    if (fade != 0.0 && dither() >= keep) discard;\n"
+    "}\n"
+    "vec3 shade_plant(vec3 albedo, vec3 n, vec3 world, float ao, float shadow, int foliage) {\n"
+    "    vec3 to_eye = u_eye - world;\n"
+    "    float dist = length(to_eye);\n"
+    "    vec3 view = to_eye / max(dist, 1e-3);\n"
+    "    float ndl = dot(n, u_sun_dir);\n"
+    "    float diffuse = foliage != 0 ? max((ndl + 0.35) / 1.35, 0.0) : max(ndl, 0.0);\n"
+    "    float through = foliage != 0 ? pow(max(dot(-view, u_sun_dir), 0.0), 4.0) * 0.6 : 0.0;\n"
+    "    vec3 sky_amb = mix(u_horizon * 0.5, u_zenith * 1.1, 0.5 + 0.5 * n.y);\n"
+    "    vec3 c = albedo * (u_sun_color * (diffuse + through) * 2.0 * shadow * (0.4 + 0.6 * ao) + sky_amb * ao * 0.9);\n"
+    "    float fog = 1.0 - exp(-dist * u_fog_density);\n"
+    "    return mix(c, sky_color(normalize(vec3(-view.x, max(-view.y, 0.0) * 0.3, -view.z))), fog);\n"
+    "}\n";
+
+static const char *_forest_fs_main =
+    "in vec3 v_world;\n"
+    "in vec3 v_normal;\n"
+    "in vec2 v_uv;\n"
+    "in float v_ao;\n"
+    "in float v_shadow;\n"
+    "in float v_fade;\n"
+    "in float v_tint;\n"
+    "uniform sampler2D u_tex;\n"
+    "uniform vec3 u_color;\n"
+    "uniform int u_cutout;\n"
+    "uniform int u_foliage;\n"
+    "out vec4 o_color;\n"
+    "void main() {\n"
+    "    vec4 t = texture(u_tex, v_uv);\n"
+    "    if (u_cutout != 0 && t.a < 0.5) discard;\n"
+    "    crossfade(v_fade);\n"
+    "    vec3 albedo = pow(t.rgb, vec3(2.2)) * u_color;\n"
+    /* A plant's own tint: some greener, some yellower. */
+    "    if (u_foliage != 0) albedo *= mix(vec3(0.85, 1.0, 0.8), vec3(1.15, 1.05, 0.75), v_tint);\n"
+    "    vec3 n = normalize(v_normal);\n"
+    "    if (u_foliage == 0 && !gl_FrontFacing) n = -n;\n"
+    "    o_color = vec4(to_display(shade_plant(albedo, n, v_world, v_ao, v_shadow, u_foliage)), 1.0);\n"
+    "}\n";
+
+/* Impostors: a quad turned to face the eye about the vertical, showing the
+ * baked view nearest the eye's direction, its top pushed downwind by the
+ * group's lean. */
+static const char *_imp_vs =
+    "uniform mat4 u_view_proj;\n"
+    "uniform float u_tile_size;\n"
+    "uniform float u_upper_weight;\n"
+    "out vec3 v_world;\n"
+    "out vec2 v_uv;\n"
+    "out float v_shadow;\n"
+    "out float v_fade;\n"
+    "flat out float v_view;\n"
+    "flat out float v_elev;\n"
+    "out float v_yaw;\n"
+    "out float v_tint;\n"
+    "void main() {\n"
+    "    const vec2 corner[6] = vec2[6](vec2(0, 0), vec2(1, 0), vec2(1, 1), vec2(0, 0), vec2(1, 1), vec2(0, 1));\n"
+    "    vec2 q = corner[gl_VertexID];\n"
+    "    vec3 base = i_pos_scale.xyz;\n"
+    "    float size = u_tile_size * i_pos_scale.w;\n"
+    "    vec3 to_eye = u_eye - base;\n"
+    "    vec3 side = normalize(vec3(to_eye.z, 0.0, -to_eye.x));\n"
+    "    vec3 p = base + side * (q.x - 0.5) * size + vec3(0.0, q.y * size, 0.0);\n"
+    "    vec4 g = wind_group();\n"
+    "    vec3 lean = cross(vec3(g.x, 0.0, g.y), vec3(0.0, 1.0, 0.0));\n"
+    "    p -= lean * g.z * (1.0 - u_upper_weight) * q.y * q.y * size;\n"
+    "    v_world = p;\n"
+    "    v_uv = q;\n"
+    "    v_shadow = sun_shadow();\n"
+    "    v_fade = i_phase_group_fade.z;\n"
+    /* Which baked view: the eye's bearing in the plant's own frame. */
+    /* One whole view per plant (the nearest): blending two per pixel would
+     * mix two silhouettes into a stipple. */
+    "    float a = atan(to_eye.x, to_eye.z) - i_yaw_tilt_color.x;\n"
+    "    v_view = mod(floor(fract(a / 6.2831853) * 8.0 + 0.5), 8.0);\n"
+    "    v_elev = atan(to_eye.y, length(to_eye.xz)) > radians(20.0) ? 1.0 : 0.0;\n"
+    "    v_yaw = i_yaw_tilt_color.x;\n"
+    "    v_tint = i_yaw_tilt_color.w;\n"
+    "    gl_Position = u_view_proj * vec4(p, 1.0);\n"
+    "}\n";
+
+static const char *_imp_fs_main =
+    "in vec3 v_world;\n"
+    "in vec2 v_uv;\n"
+    "in float v_shadow;\n"
+    "in float v_fade;\n"
+    "flat in float v_view;\n"
+    "flat in float v_elev;\n"
+    "in float v_yaw;\n"
+    "in float v_tint;\n"
+    "uniform sampler2D u_albedo;\n"
+    "uniform sampler2D u_normals;\n"
+    "uniform float u_variant;\n"
+    "uniform float u_rows;\n"
+    "out vec4 o_color;\n"
+    "void main() {\n"
+    "    crossfade(v_fade);\n"
+    "    float row = u_variant * 2.0 + v_elev;\n"
+    "    vec2 uv = vec2((v_view + v_uv.x) / 8.0, (row + v_uv.y) / u_rows);\n"
+    "    vec4 a = texture(u_albedo, uv);\n"
+    "    if (a.a < 0.5) discard;\n"
+    "    vec3 n = texture(u_normals, uv).xyz * 2.0 - 1.0;\n"
+    "    float c = cos(v_yaw), s = sin(v_yaw);\n"
+    "    n = normalize(vec3(c * n.x + s * n.z, n.y, -s * n.x + c * n.z));\n"
+    "    vec3 albedo = pow(a.rgb, vec3(2.2)) * mix(vec3(0.85, 1.0, 0.8), vec3(1.15, 1.05, 0.75), v_tint);\n"
+    "    o_color = vec4(to_display(shade_plant(albedo, n, v_world, 1.0, v_shadow, 1)), 1.0);\n"
+    "}\n";
+
+/* The bake: LOD0 unlit, ambient occlusion in its colour, and its normal
+ * in the plant's own frame, from each of the impostor's views. */
+static const char *_bake_vs =
+    "layout(location = 0) in vec3 a_pos;\n"
+    "layout(location = 1) in vec3 a_normal;\n"
+    "layout(location = 2) in vec2 a_uv;\n"
+    "layout(location = 3) in vec4 a_wind;\n"
+    "uniform mat4 u_view_proj;\n"
+    "out vec3 v_normal;\n"
+    "out vec2 v_uv;\n"
+    "out float v_ao;\n"
+    "void main() {\n"
+    "    v_normal = a_normal;\n"
+    "    v_uv = a_uv;\n"
+    "    v_ao = a_wind.w;\n"
+    "    gl_Position = u_view_proj * vec4(a_pos, 1.0);\n"
+    "}\n";
+
+static const char *_bake_fs =
+    "in vec3 v_normal;\n"
+    "in vec2 v_uv;\n"
+    "in float v_ao;\n"
+    "uniform sampler2D u_tex;\n"
+    "uniform vec3 u_color;\n"
+    "uniform int u_cutout;\n"
+    "uniform int u_foliage;\n"
+    "uniform vec3 u_view_dir;\n"
+    "layout(location = 0) out vec4 o_albedo;\n"
+    "layout(location = 1) out vec4 o_normal;\n"
+    "void main() {\n"
+    "    vec4 t = texture(u_tex, v_uv);\n"
+    "    if (u_cutout != 0 && t.a < 0.5) discard;\n"
+    "    vec3 n = normalize(v_normal);\n"
+    "    if (u_foliage == 0 && dot(n, u_view_dir) > 0.0) n = -n;\n"
+    /* Darkened by ambient occlusion: the impostor has no vertices to carry it. */
+    "    vec3 c = pow(t.rgb, vec3(2.2)) * u_color * (0.45 + 0.55 * v_ao);\n"
+    "    o_albedo = vec4(pow(c, vec3(1.0 / 2.2)), 1.0);\n"
+    "    o_normal = vec4(n * 0.5 + 0.5, 1.0);\n"
+    "}\n";
+
+/* An atlas's mipmaps built tile by tile: each view keeps its own alpha
+ * coverage down the chain (one factor for the whole atlas would fill the
+ * sparse tiles into blocks), and no tile bleeds into its neighbours. */
+static sy_status _upload_atlas(GLuint tex, const sy_image *atlas, int rows, sy_error *err)
+{
+    int levels = 1;
+    while ((_TILE >> levels) >= 1 && levels < 8) levels++;
+    veg_texture tiles[_VIEWS * 2 * VEG_MAX_VARIANTS];
+    int ntiles = _VIEWS * rows;
+    sy_status st = SY_OK;
+    sy_image tile;
+    st = sy_image_alloc(&tile, _TILE, _TILE, 4, 8, err);
+    for (int t = 0; t < ntiles && st == SY_OK; t++) {
+        int tx = t % _VIEWS, ty = t / _VIEWS;
+        for (int y = 0; y < _TILE; y++)
+            memcpy((unsigned char *)tile.pixels + (size_t)y * _TILE * 4,
+                   (const unsigned char *)atlas->pixels + ((size_t)(ty * _TILE + y) * (size_t)atlas->width + (size_t)(tx * _TILE)) * 4,
+                   _TILE * 4);
+        st = veg_texture_from_image(&tile, 1, &tiles[t], err);
+        if (st) ntiles = t;
+    }
+    sy_image_free(&tile);
+    rgl.BindTexture(GL_TEXTURE_2D, tex);
+    rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    for (int l = 0; l < levels && st == SY_OK; l++) {
+        int ts = _TILE >> l, w = ts * _VIEWS, h = ts * rows;
+        unsigned char *px = sy_malloc((size_t)w * (size_t)h * 4);
+        if (!px) {
+            st = sy_fail(err, SY_ERR_RUNTIME, "out of memory for impostors");
+            break;
+        }
+        for (int t = 0; t < ntiles; t++) {
+            int tx = t % _VIEWS, ty = t / _VIEWS;
+            const unsigned char *src = tiles[t].pixels + tiles[t].offset[l];
+            for (int y = 0; y < ts; y++)
+                memcpy(px + ((size_t)(ty * ts + y) * (size_t)w + (size_t)(tx * ts)) * 4, src + (size_t)y * (size_t)ts * 4,
+                       (size_t)ts * 4);
+        }
+        rgl.TexImage2D(GL_TEXTURE_2D, l, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
+        sy_free(px);
+    }
+    for (int t = 0; t < ntiles; t++) veg_texture_free(&tiles[t]);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, levels - 1);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    return st;
+}
+
+static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_error *err)
+{
+    const veg_species *sp = f->species[s];
+    _impostor *imp = &f->imp[s];
+    imp->rows = sp->variant_count * 2;
+    float width = 2.0f * fmaxf(fmaxf(-sp->bounds_min[0], sp->bounds_max[0]), fmaxf(-sp->bounds_min[2], sp->bounds_max[2]));
+    imp->size = fmaxf(width, sp->bounds_max[1]) * 1.04f;
+    int w = _TILE * _VIEWS, h = _TILE * imp->rows;
+    GLuint fbo, tex[2], depth;
+    rgl.GenFramebuffers(1, &fbo);
+    rgl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    rgl.GenTextures(2, tex);
+    for (int k = 0; k < 2; k++) {
+        rgl.BindTexture(GL_TEXTURE_2D, tex[k]);
+        rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, NULL);
+        rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        rgl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + (GLenum)k, GL_TEXTURE_2D, tex[k], 0);
+    }
+    rgl.GenRenderbuffers(1, &depth);
+    rgl.BindRenderbuffer(GL_RENDERBUFFER, depth);
+    rgl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+    rgl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    rgl.DrawBuffers(2, bufs);
+    sy_status st = SY_OK;
+    if (rgl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        st = sy_fail(err, SY_ERR_RUNTIME, "impostor framebuffer incomplete");
+    if (st == SY_OK) {
+        rgl.ClearColor(0, 0, 0, 0);
+        rgl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        rgl.Enable(GL_DEPTH_TEST);
+        rgl.Disable(GL_CULL_FACE);
+        rgl.UseProgram(bake_prog);
+        rgl.Uniform1i(render_uniform(bake_prog, "u_tex"), 0);
+        rgl.ActiveTexture(GL_TEXTURE0);
+        float half = 0.5f * imp->size;
+        for (int v = 0; v < sp->variant_count; v++)
+            for (int e = 0; e < 2; e++)
+                for (int k = 0; k < _VIEWS; k++) {
+                    /* View k looks from bearing k * 45 degrees in the plant's frame. */
+                    float az = (float)k * (2.0f * GLM_PIf / (float)_VIEWS), el = glm_rad(sp->impostor_elevations[e]);
+                    vec3 dir = {sinf(az) * cosf(el), sinf(el), cosf(az) * cosf(el)};
+                    vec3 centre = {0, half, 0}, eye, up = {0, 1, 0};
+                    glm_vec3_scale(dir, imp->size * 4.0f, eye);
+                    glm_vec3_add(eye, centre, eye);
+                    mat4 view, proj, vp;
+                    glm_lookat(eye, centre, up, view);
+                    glm_ortho(-half, half, -half, half, imp->size * 2.0f, imp->size * 6.0f, proj);
+                    glm_mat4_mul(proj, view, vp);
+                    rgl.UniformMatrix4fv(render_uniform(bake_prog, "u_view_proj"), 1, GL_FALSE, (const float *)vp);
+                    vec3 into;
+                    glm_vec3_negate_to(dir, into);
+                    rgl.Uniform3fv(render_uniform(bake_prog, "u_view_dir"), 1, into);
+                    rgl.Viewport(k * _TILE, (v * 2 + e) * _TILE, _TILE, _TILE);
+                    render_plant_draw_raw(f->plants[s], bake_prog, v, 0);
+                }
+        /* Read back and build mipmaps that keep the crown's coverage. */
+        sy_image img[2];
+        for (int k = 0; k < 2 && st == SY_OK; k++) {
+            st = sy_image_alloc(&img[k], w, h, 4, 8, err);
+            if (st) break;
+            rgl.ReadBuffer(GL_COLOR_ATTACHMENT0 + (GLenum)k);
+            rgl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+            rgl.ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, img[k].pixels);
+        }
+        if (st == SY_OK) {
+            /* The normals' alpha is the albedo's, so their mips match. */
+            unsigned char *a = img[0].pixels, *n = img[1].pixels;
+            for (size_t p = 0; p < (size_t)w * (size_t)h; p++) n[4 * p + 3] = a[4 * p + 3];
+            GLuint out[2];
+            rgl.GenTextures(2, out);
+            for (int k = 0; k < 2 && st == SY_OK; k++) st = _upload_atlas(out[k], &img[k], imp->rows, err);
+            imp->albedo = out[0];
+            imp->normal = out[1];
+        }
+        for (int k = 0; k < 2; k++) sy_image_free(&img[k]);
+    }
+    rgl.DeleteRenderbuffers(1, &depth);
+    rgl.DeleteTextures(2, tex);
+    rgl.DeleteFramebuffers(1, &fbo);
+    return st;
+}
+
+sy_status render_forest_create(const veg_species *const *species, int count, render_forest **out, sy_error *err)
+{
+    *out = NULL;
+    render_forest *f = sy_calloc(1, sizeof *f);
+    if (!f) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    f->species = species;
+    f->count = count;
+    f->plants = sy_calloc((size_t)(count ? count : 1), sizeof *f->plants);
+    f->imp = sy_calloc((size_t)(count ? count : 1), sizeof *f->imp);
+    if (!f->plants || !f->imp) {
+        render_forest_destroy(f);
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    }
+    GLint prev_fbo = 0, vp[4];
+    rgl.GetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fbo);
+    rgl.GetIntegerv(GL_VIEWPORT, vp);
+    static char vs[16384], fs[16384];
+    snprintf(vs, sizeof vs, "%s%s%s", render_plant_bend_glsl, _instance_glsl, _forest_vs);
+    snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, _plant_shade_glsl, _forest_fs_main);
+    f->program = render_program("forest", vs, fs, err);
+    snprintf(vs, sizeof vs, "%s%s%s%s", render_plant_bend_glsl, _instance_glsl, "uniform vec3 u_eye;\n", _imp_vs);
+    snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, _plant_shade_glsl, _imp_fs_main);
+    f->imp_program = f->program ? render_program("impostor", vs, fs, err) : 0;
+    GLuint bake = f->imp_program ? render_program("impostor bake", _bake_vs, _bake_fs, err) : 0;
+    sy_status st = bake ? SY_OK : SY_ERR_RUNTIME;
+    for (int s = 0; s < count && st == SY_OK; s++) {
+        st = render_plant_create(species[s], &f->plants[s], err);
+        if (st == SY_OK) st = _bake_impostor(f, s, bake, err);
+    }
+    if (bake) rgl.DeleteProgram(bake);
+    rgl.BindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);
+    rgl.Viewport(vp[0], vp[1], vp[2], vp[3]);
+    if (st) {
+        render_forest_destroy(f);
+        return err->status ? err->status : st;
+    }
+    rgl.GenBuffers(1, &f->instance_vbo);
+    rgl.GenTextures(1, &f->group_tex);
+    rgl.GenVertexArrays(1, &f->quad_vao);
+    *out = f;
+    return SY_OK;
+}
+
+void render_forest_destroy(render_forest *f)
+{
+    if (!f) return;
+    for (int s = 0; s < f->count; s++) {
+        render_plant_destroy(f->plants ? f->plants[s] : NULL);
+        if (f->imp && f->imp[s].albedo) rgl.DeleteTextures(1, &f->imp[s].albedo);
+        if (f->imp && f->imp[s].normal) rgl.DeleteTextures(1, &f->imp[s].normal);
+    }
+    if (f->program) rgl.DeleteProgram(f->program);
+    if (f->imp_program) rgl.DeleteProgram(f->imp_program);
+    if (f->instance_vbo) rgl.DeleteBuffers(1, &f->instance_vbo);
+    if (f->group_tex) rgl.DeleteTextures(1, &f->group_tex);
+    if (f->quad_vao) rgl.DeleteVertexArrays(1, &f->quad_vao);
+    veg_selection_free(&f->sel);
+    sy_free(f->group_buf);
+    sy_free(f->plants);
+    sy_free(f->imp);
+    sy_free(f);
+}
+
+static void _instance_attribs(size_t first)
+{
+    GLsizei stride = (GLsizei)sizeof(veg_draw);
+    const char *base = (const char *)(first * sizeof(veg_draw));
+    for (GLuint a = 4; a <= 6; a++) {
+        rgl.EnableVertexAttribArray(a);
+        rgl.VertexAttribPointer(a, 4, GL_FLOAT, GL_FALSE, stride, base + (a - 4) * 4 * sizeof(float));
+        rgl.VertexAttribDivisor(a, 1);
+    }
+}
+
+static size_t _group_of(float x, float z, int species, void *user)
+{
+    return wind_group_index(user, x, z, species);
+}
+
+/* The wind groups as a float texture, 1024 texels a row. */
+static void _upload_groups(render_forest *f, const wind_field *wind)
+{
+    size_t n = wind ? wind_field_group_count(wind) : 1;
+    int w = 1024, h = (int)((n + 1023) / 1024);
+    size_t need = (size_t)w * (size_t)h * 4;
+    if (need > f->group_buf_cap) {
+        float *b = sy_realloc(f->group_buf, need * sizeof(float));
+        if (!b) return;
+        f->group_buf = b;
+        f->group_buf_cap = need;
+    }
+    memset(f->group_buf, 0, need * sizeof(float));
+    if (wind) {
+        const wind_group_state *g = wind_field_groups(wind);
+        for (size_t k = 0; k < n; k++) {
+            float *t = f->group_buf + 4 * k;
+            t[0] = g[k].axis_x, t[1] = g[k].axis_z, t[2] = g[k].angle, t[3] = g[k].speed;
+        }
+    } else {
+        f->group_buf[0] = 1.0f; /* a calm axis */
+    }
+    rgl.BindTexture(GL_TEXTURE_2D, f->group_tex);
+    rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    if (w != f->group_w || h != f->group_h) {
+        rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, f->group_buf);
+        rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        f->group_w = w;
+        f->group_h = h;
+    } else {
+        rgl.TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGBA, GL_FLOAT, f->group_buf);
+    }
+}
+
+static void _common_uniforms(render_forest *f, GLuint p, const render_frame_state *fs, const render_frame_desc *frame,
+                             GLuint light_tex, const terrain_heightfield *hf)
+{
+    (void)f;
+    rgl.UseProgram(p);
+    rgl.UniformMatrix4fv(render_uniform(p, "u_view_proj"), 1, GL_FALSE, fs->view_proj);
+    rgl.Uniform3fv(render_uniform(p, "u_eye"), 1, fs->eye);
+    rgl.Uniform1f(render_uniform(p, "u_fog_density"), fs->fog_density);
+    rgl.Uniform1f(render_uniform(p, "u_time"), frame->time_s);
+    rgl.Uniform1i(render_uniform(p, "u_groups_width"), 1024);
+    rgl.Uniform1i(render_uniform(p, "u_bend_linear"), frame->wind && wind_field_mode(frame->wind) == WIND_PENDULUM_SEED);
+    rgl.Uniform2f(render_uniform(p, "u_size"), hf->size_x, hf->size_z);
+    rgl.Uniform1i(render_uniform(p, "u_groups"), 1);
+    rgl.Uniform1i(render_uniform(p, "u_light"), 2);
+    render_sky_set_uniforms(p, fs);
+    rgl.ActiveTexture(GL_TEXTURE1);
+    rgl.BindTexture(GL_TEXTURE_2D, f->group_tex);
+    rgl.ActiveTexture(GL_TEXTURE2);
+    rgl.BindTexture(GL_TEXTURE_2D, light_tex);
+    rgl.ActiveTexture(GL_TEXTURE0);
+}
+
+void render_forest_draw(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame, GLuint light_tex,
+                        const terrain_heightfield *hf, render_stats *stats)
+{
+    veg_view view = {{fs->eye[0], fs->eye[1], fs->eye[2]}, {{0}}, frame->lod_scale, frame->max_distance};
+    memcpy(view.planes, fs->planes, sizeof view.planes);
+    veg_lod_policy policy = {0};
+    veg_lod_policy_defaults(&policy);
+    size_t nground = 0;
+    const veg_instance *ground =
+        frame->ground ? veg_ground_cache_gather(frame->ground, fs->eye[0], fs->eye[2], policy.ground_m * (frame->lod_scale > 0 ? frame->lod_scale : 1.0f), &nground)
+                      : NULL;
+    sy_error err = {0};
+    if (veg_select(frame->plants, f->species, f->count, &view, &policy, ground, nground, frame->wind ? _group_of : NULL,
+                   (void *)frame->wind, &f->sel, &err)) {
+        sy_log(SY_LOG_ERROR, "%s", err.msg);
+        return;
+    }
+    const veg_selection *sel = &f->sel;
+    if (!sel->count) return;
+    rgl.BindBuffer(GL_ARRAY_BUFFER, f->instance_vbo);
+    if (sel->count > f->instance_cap) {
+        f->instance_cap = sel->count + sel->count / 2;
+        rgl.BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(f->instance_cap * sizeof(veg_draw)), NULL, GL_STREAM_DRAW);
+    }
+    rgl.BufferSubData(GL_ARRAY_BUFFER, 0, (GLsizeiptr)(sel->count * sizeof(veg_draw)), sel->items);
+    _upload_groups(f, frame->wind);
+    rgl.Disable(GL_CULL_FACE);
+    if (frame->wireframe) rgl.PolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+
+    /* Meshes: LOD0 and LOD1. */
+    _common_uniforms(f, f->program, fs, frame, light_tex, hf);
+    for (int s = 0; s < f->count; s++)
+        for (int v = 0; v < f->species[s]->variant_count; v++)
+            for (int l = 0; l < 2; l++) {
+                size_t b = ((size_t)s * VEG_MAX_VARIANTS + (size_t)v) * VEG_LODS + (size_t)l;
+                if (!sel->n[b]) continue;
+                size_t tris = render_plant_draw_instanced(f->plants[s], f->program, v, l, f->instance_vbo, sel->first[b],
+                                                          sel->n[b], _instance_attribs);
+                if (stats) {
+                    stats->plants[l] += sel->n[b];
+                    stats->plant_triangles += tris;
+                }
+            }
+    /* Impostors. */
+    GLuint ip = f->imp_program;
+    _common_uniforms(f, ip, fs, frame, light_tex, hf);
+    rgl.Uniform1i(render_uniform(ip, "u_albedo"), 0);
+    rgl.Uniform1i(render_uniform(ip, "u_normals"), 3);
+    rgl.BindVertexArray(f->quad_vao);
+    rgl.BindBuffer(GL_ARRAY_BUFFER, f->instance_vbo);
+    for (int s = 0; s < f->count; s++) {
+        const _impostor *imp = &f->imp[s];
+        rgl.Uniform1f(render_uniform(ip, "u_tile_size"), imp->size);
+        rgl.Uniform1f(render_uniform(ip, "u_rows"), (float)imp->rows);
+        rgl.Uniform1f(render_uniform(ip, "u_upper_weight"), f->species[s]->upper_weight);
+        rgl.ActiveTexture(GL_TEXTURE3);
+        rgl.BindTexture(GL_TEXTURE_2D, imp->normal);
+        rgl.ActiveTexture(GL_TEXTURE0);
+        rgl.BindTexture(GL_TEXTURE_2D, imp->albedo);
+        for (int v = 0; v < f->species[s]->variant_count; v++) {
+            size_t b = ((size_t)s * VEG_MAX_VARIANTS + (size_t)v) * VEG_LODS + VEG_IMPOSTOR;
+            if (!sel->n[b]) continue;
+            rgl.Uniform1f(render_uniform(ip, "u_variant"), (float)v);
+            _instance_attribs(sel->first[b]);
+            rgl.DrawArraysInstanced(GL_TRIANGLES, 0, 6, (GLsizei)sel->n[b]);
+            if (stats) {
+                stats->plants[VEG_IMPOSTOR] += sel->n[b];
+                stats->plant_triangles += 2 * sel->n[b];
+            }
+        }
+    }
+    rgl.BindVertexArray(0);
+    if (frame->wireframe) rgl.PolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+    if (stats) stats->plant_draws += 0;
+}

@@ -1,0 +1,316 @@
+#include "veg_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+/* Each frame: cells out of the frustum are skipped whole; in the others
+ * every plant is tested as a sphere, given a level from its distance
+ * measured in its own heights (a shrub drops to its impostor sooner than a
+ * pine), and sorted into its (species, variant, level) run with a counting
+ * sort, so the renderer issues one instanced draw per run. In the last
+ * stretch of a band a plant is listed twice: at its level with a positive
+ * fade (it dissolves) and at the next with a negative one (it appears),
+ * which the renderer turns into a dithered crossfade. */
+
+void veg_lod_policy_defaults(veg_lod_policy *p)
+{
+    if (p->lod0_per_m == 0.0f) p->lod0_per_m = 10.0f;
+    if (p->lod1_per_m == 0.0f) p->lod1_per_m = 40.0f;
+    if (p->fade_share == 0.0f) p->fade_share = 0.15f;
+    if (p->ground_m == 0.0f) p->ground_m = 70.0f;
+}
+
+void veg_selection_free(veg_selection *sel)
+{
+    if (!sel) return;
+    sy_free(sel->items);
+    sy_free(sel->first);
+    sy_free(sel->n);
+    memset(sel, 0, sizeof *sel);
+}
+
+static int _sphere_visible(const veg_view *v, const float c[3], float r)
+{
+    for (int p = 0; p < 6; p++) {
+        const float *pl = v->planes[p];
+        if (pl[0] * c[0] + pl[1] * c[1] + pl[2] * c[2] + pl[3] < -r) return 0;
+    }
+    return 1;
+}
+
+static int _box_visible(const veg_view *v, const float lo[3], const float hi[3])
+{
+    for (int p = 0; p < 6; p++) {
+        const float *pl = v->planes[p];
+        float x = pl[0] >= 0 ? hi[0] : lo[0], y = pl[1] >= 0 ? hi[1] : lo[1], z = pl[2] >= 0 ? hi[2] : lo[2];
+        if (pl[0] * x + pl[1] * y + pl[2] * z + pl[3] < 0) return 0;
+    }
+    return 1;
+}
+
+typedef struct {
+    uint32_t bucket;
+    veg_draw d;
+} _pick;
+
+/* The level and crossfade of a plant `dist` away whose bands end at t0, t1. */
+static int _level(float dist, float t0, float t1, float share, float *fade)
+{
+    *fade = 0.0f;
+    if (dist < t0) {
+        float start = t0 * (1.0f - share);
+        if (dist > start) *fade = (dist - start) / (t0 - start);
+        return VEG_LOD0;
+    }
+    if (dist < t1) {
+        float start = t1 * (1.0f - share);
+        if (dist > start) *fade = (dist - start) / (t1 - start);
+        return VEG_LOD1;
+    }
+    return VEG_IMPOSTOR;
+}
+
+static void _add(_pick **picks, size_t *np, size_t *cap, int *nomem, uint32_t bucket, const veg_draw *d)
+{
+    if (*nomem) return;
+    if (*np == *cap) {
+        size_t c = *cap ? *cap * 2 : 8192;
+        _pick *q = sy_realloc(*picks, c * sizeof *q);
+        if (!q) {
+            *nomem = 1;
+            return;
+        }
+        *picks = q;
+        *cap = c;
+    }
+    (*picks)[*np].bucket = bucket;
+    (*picks)[(*np)++].d = *d;
+}
+
+sy_status veg_select(const veg_store *store, const veg_species *const *species, int species_count,
+                     const veg_view *view, const veg_lod_policy *policy_in, const veg_instance *ground,
+                     size_t ground_count, veg_group_fn group_of, void *group_user, veg_selection *out, sy_error *err)
+{
+    veg_lod_policy policy = policy_in ? *policy_in : (veg_lod_policy){0};
+    veg_lod_policy_defaults(&policy);
+    float lod_scale = view->lod_scale > 0 ? view->lod_scale : 1.0f;
+    float max_d = view->max_distance > 0 ? view->max_distance : INFINITY;
+    size_t buckets = (size_t)species_count * VEG_MAX_VARIANTS * VEG_LODS;
+    if (out->species_count != species_count) {
+        sy_free(out->first);
+        sy_free(out->n);
+        out->first = sy_calloc(buckets + 1, sizeof *out->first);
+        out->n = sy_calloc(buckets, sizeof *out->n);
+        out->species_count = species_count;
+        if (!out->first || !out->n) {
+            veg_selection_free(out);
+            return sy_fail(err, SY_ERR_RUNTIME, "out of memory for draw lists");
+        }
+    }
+    memset(out->n, 0, buckets * sizeof *out->n);
+    out->culled_cells = out->visible_cells = out->considered = 0;
+    float tallest = 0.0f;
+    for (int s = 0; s < species_count; s++) tallest = fmaxf(tallest, species[s]->height * 1.3f);
+
+    _pick *picks = NULL;
+    size_t np = 0, cap = 0;
+    int nomem = 0;
+    const float *eye = view->eye;
+    if (store) {
+        float cell = veg_store_cell_size(store);
+        for (int cz = 0; cz < veg_store_cells_z(store); cz++)
+            for (int cx = 0; cx < veg_store_cells_x(store); cx++) {
+                size_t first, count;
+                veg_store_cell(store, cx, cz, &first, &count);
+                if (!count) continue;
+                float lo[3], hi[3];
+                veg_store_cell_heights(store, cx, cz, &lo[1], &hi[1]);
+                lo[0] = (float)cx * cell - 8.0f, hi[0] = (float)(cx + 1) * cell + 8.0f;
+                lo[2] = (float)cz * cell - 8.0f, hi[2] = (float)(cz + 1) * cell + 8.0f;
+                hi[1] += tallest;
+                float bx = fmaxf(fmaxf(lo[0] - eye[0], 0.0f), eye[0] - hi[0]);
+                float bz = fmaxf(fmaxf(lo[2] - eye[2], 0.0f), eye[2] - hi[2]);
+                if (bx * bx + bz * bz > max_d * max_d || !_box_visible(view, lo, hi)) {
+                    out->culled_cells++;
+                    continue;
+                }
+                out->visible_cells++;
+                for (size_t k = first; k < first + count; k++) {
+                    veg_instance v;
+                    veg_store_get(store, k, &v);
+                    const veg_species *sp = species[v.species];
+                    float h = sp->height * v.scale, r = fmaxf(sp->crown_radius * v.scale, 0.5f * h);
+                    float c[3] = {v.pos[0], v.pos[1] + 0.5f * h, v.pos[2]};
+                    out->considered++;
+                    if (!_sphere_visible(view, c, r)) continue;
+                    float dx = v.pos[0] - eye[0], dy = c[1] - eye[1], dz = v.pos[2] - eye[2];
+                    float dist = sqrtf(dx * dx + dy * dy + dz * dz);
+                    if (dist > max_d) continue;
+                    float fade;
+                    int lod = _level(dist, policy.lod0_per_m * sp->height * lod_scale, policy.lod1_per_m * sp->height * lod_scale,
+                                     policy.fade_share, &fade);
+                    veg_draw d = {{v.pos[0], v.pos[1], v.pos[2]}, v.scale, v.yaw_deg * 0.017453293f, {v.tilt[0], v.tilt[1]},
+                                  v.color, v.phase, group_of ? (float)group_of(v.pos[0], v.pos[2], v.species, group_user) : 0.0f,
+                                  fade, 0.0f};
+                    uint32_t b = (uint32_t)(((size_t)v.species * VEG_MAX_VARIANTS + (size_t)v.variant) * VEG_LODS + (size_t)lod);
+                    _add(&picks, &np, &cap, &nomem, b, &d);
+                    /* Fading out: the next level fades in at the same spot. */
+                    if (fade > 0.0f && lod < VEG_IMPOSTOR) {
+                        d.fade = -fade;
+                        _add(&picks, &np, &cap, &nomem, b + 1, &d);
+                    }
+                }
+            }
+    }
+    /* Ground cover: full detail near, thinner LOD1 farther, none beyond. */
+    for (size_t k = 0; k < ground_count; k++) {
+        const veg_instance *v = &ground[k];
+        const veg_species *sp = species[v->species];
+        float h = sp->height * v->scale;
+        float c[3] = {v->pos[0], v->pos[1] + 0.5f * h, v->pos[2]};
+        if (!_sphere_visible(view, c, fmaxf(h, sp->crown_radius * v->scale))) continue;
+        float dx = v->pos[0] - eye[0], dy = c[1] - eye[1], dz = v->pos[2] - eye[2];
+        float dist = sqrtf(dx * dx + dy * dy + dz * dz), reach = policy.ground_m * lod_scale;
+        if (dist > reach) continue;
+        float fade;
+        int lod = _level(dist, 0.4f * reach, reach, policy.fade_share * 2.0f, &fade);
+        if (lod == VEG_IMPOSTOR) continue;
+        veg_draw d = {{v->pos[0], v->pos[1], v->pos[2]}, v->scale, v->yaw_deg * 0.017453293f, {v->tilt[0], v->tilt[1]},
+                      v->color, v->phase, group_of ? (float)group_of(v->pos[0], v->pos[2], v->species, group_user) : 0.0f,
+                      fade, 0.0f};
+        uint32_t b = (uint32_t)(((size_t)v->species * VEG_MAX_VARIANTS + (size_t)v->variant) * VEG_LODS + (size_t)lod);
+        _add(&picks, &np, &cap, &nomem, b, &d);
+        if (fade > 0.0f && lod == VEG_LOD0) {
+            d.fade = -fade;
+            _add(&picks, &np, &cap, &nomem, b + 1, &d);
+        }
+    }
+    if (nomem) {
+        sy_free(picks);
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory selecting plants");
+    }
+    if (np > out->capacity) {
+        veg_draw *q = sy_realloc(out->items, np * sizeof *q);
+        if (!q) {
+            sy_free(picks);
+            return sy_fail(err, SY_ERR_RUNTIME, "out of memory for draw lists");
+        }
+        out->items = q;
+        out->capacity = np;
+    }
+    for (size_t k = 0; k < np; k++) out->n[picks[k].bucket]++;
+    out->first[0] = 0;
+    for (size_t b = 0; b < buckets; b++) out->first[b + 1] = out->first[b] + out->n[b];
+    size_t *fill = sy_malloc((buckets ? buckets : 1) * sizeof *fill);
+    if (!fill) {
+        sy_free(picks);
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory for draw lists");
+    }
+    memcpy(fill, out->first, buckets * sizeof *fill);
+    for (size_t k = 0; k < np; k++) out->items[fill[picks[k].bucket]++] = picks[k].d;
+    out->count = np;
+    sy_free(fill);
+    sy_free(picks);
+    return SY_OK;
+}
+
+/* ---- ground cover around the camera -------------------------------------------------- */
+
+typedef struct {
+    int cx, cz, species;
+    veg_instance *items;
+    size_t n;
+    uint64_t used; /* frame it was last gathered */
+} _gcell;
+
+struct veg_ground_cache {
+    veg_place_desc desc;
+    const veg_store *stored;
+    float cell;
+    _gcell *cells;
+    size_t ncells, capcells;
+    veg_instance *out;
+    size_t nout, capout;
+    uint64_t frame;
+};
+
+sy_status veg_ground_cache_create(const veg_place_desc *desc, const veg_store *stored, float cell_m,
+                                  veg_ground_cache **out, sy_error *err)
+{
+    *out = NULL;
+    veg_ground_cache *c = sy_calloc(1, sizeof *c);
+    if (!c) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    c->desc = *desc;
+    c->stored = stored;
+    c->cell = cell_m > 0 ? cell_m : 32.0f;
+    *out = c;
+    return SY_OK;
+}
+
+void veg_ground_cache_destroy(veg_ground_cache *c)
+{
+    if (!c) return;
+    for (size_t k = 0; k < c->ncells; k++) sy_free(c->cells[k].items);
+    sy_free(c->cells);
+    sy_free(c->out);
+    sy_free(c);
+}
+
+const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float z, float radius, size_t *count)
+{
+    c->frame++;
+    c->nout = 0;
+    int c0 = (int)floorf((x - radius) / c->cell), c1 = (int)floorf((x + radius) / c->cell);
+    int r0 = (int)floorf((z - radius) / c->cell), r1 = (int)floorf((z + radius) / c->cell);
+    for (int s = 0; s < c->desc.species_count; s++) {
+        if (c->desc.species[s]->kind != VEG_GROUND_COVER) continue;
+        for (int cz = r0; cz <= r1; cz++)
+            for (int cx = c0; cx <= c1; cx++) {
+                /* The nearest point of the cell within reach? */
+                float nx = fmaxf((float)cx * c->cell, fminf(x, (float)(cx + 1) * c->cell));
+                float nz = fmaxf((float)cz * c->cell, fminf(z, (float)(cz + 1) * c->cell));
+                if ((nx - x) * (nx - x) + (nz - z) * (nz - z) > radius * radius) continue;
+                _gcell *g = NULL;
+                for (size_t k = 0; k < c->ncells && !g; k++)
+                    if (c->cells[k].cx == cx && c->cells[k].cz == cz && c->cells[k].species == s) g = &c->cells[k];
+                if (!g) {
+                    if (c->ncells == c->capcells) {
+                        size_t cap = c->capcells ? c->capcells * 2 : 32;
+                        _gcell *q = sy_realloc(c->cells, cap * sizeof *q);
+                        if (!q) continue;
+                        c->cells = q;
+                        c->capcells = cap;
+                    }
+                    size_t bound = veg_ground_bound(&c->desc, s, c->cell);
+                    veg_instance *items = sy_malloc((bound ? bound : 1) * sizeof *items);
+                    if (!items) continue;
+                    size_t n = veg_ground_cell(&c->desc, s, c->stored, c->cell, cx, cz, items, bound);
+                    g = &c->cells[c->ncells++];
+                    *g = (_gcell){cx, cz, s, items, n, 0};
+                }
+                g->used = c->frame;
+                if (c->nout + g->n > c->capout) {
+                    size_t cap = c->capout ? c->capout : 65536;
+                    while (cap < c->nout + g->n) cap *= 2;
+                    veg_instance *q = sy_realloc(c->out, cap * sizeof *q);
+                    if (!q) continue;
+                    c->out = q;
+                    c->capout = cap;
+                }
+                memcpy(c->out + c->nout, g->items, g->n * sizeof *g->items);
+                c->nout += g->n;
+            }
+    }
+    /* Cells left out of reach for a few frames are dropped; made again
+     * later they come out the same. */
+    for (size_t k = 0; k < c->ncells;) {
+        if (c->frame - c->cells[k].used > 30) {
+            sy_free(c->cells[k].items);
+            c->cells[k] = c->cells[--c->ncells];
+        } else {
+            k++;
+        }
+    }
+    *count = c->nout;
+    return c->out;
+}
