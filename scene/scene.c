@@ -81,7 +81,7 @@ static const _key_def _keys[] = {
     {"species", "yaw_min_deg", _K_FLOAT, -360, 720, NULL},
     {"species", "yaw_max_deg", _K_FLOAT, -360, 720, NULL},
     {"species", "align_to_normal", _K_FLOAT, 0, 1, NULL},
-    {"species", "on_obstacles", _K_INT, 0, 1, NULL},
+    {"species", "on_obstacles", _K_CHOICE, 0, 0, "yes|no"},
 };
 #define _NKEYS (sizeof _keys / sizeof _keys[0])
 
@@ -666,8 +666,10 @@ static sy_status _rules(const scene_config *cfg, int index, scene *sc, sy_error 
         .yaw_min_deg = (float)_num(cfg, section, "yaw_min_deg"),
         .yaw_max_deg = (float)_num(cfg, section, "yaw_max_deg"),
         .align_to_normal = (float)_num(cfg, section, "align_to_normal"),
-        .on_obstacles = (int)_num(cfg, section, "on_obstacles"),
+        .on_obstacles = 0, /* set below */
     };
+    const char *obst = scene_config_get(cfg, section, "on_obstacles");
+    r.on_obstacles = obst && strcmp(obst, "no") == 0 ? -1 : 1;
     /* An altitude range given on one side only is open on the other. */
     const char *amin = scene_config_get(cfg, section, "altitude_min_m"), *amax = scene_config_get(cfg, section, "altitude_max_m");
     if (amin || amax) {

@@ -15,7 +15,7 @@ struct terrain_rt {
     float top;    /* ray origin height: above everything in the scene */
     float depth;  /* ray length */
     sy_error *err; /* where the device's error callback reports during setup */
-    float *obstacle_boxes; /* x0, z0, x1, z1 per obstacle mesh */
+    float *obstacle_boxes; /* x0, z0, x1, z1, flags per obstacle mesh */
     size_t obstacles;
 };
 
@@ -126,9 +126,11 @@ sy_status terrain_rt_create(const terrain_heightfield *hf, terrain_rt_geometry g
 }
 
 sy_status terrain_rt_add_mesh(terrain_rt *rt, const float *xyz, size_t vertex_count,
-                              const uint32_t *indices, size_t index_count, uint32_t *out_id,
+                              const uint32_t *indices, size_t index_count, int flags, uint32_t *out_id,
                               sy_error *err)
 {
+    if (flags != TERRAIN_OBSTACLE_BLOCKS && flags != TERRAIN_OBSTACLE_CARRIES)
+        return sy_fail(err, SY_ERR_INPUT, "obstacle mesh: unknown flags %d", flags);
     if (vertex_count == 0 || index_count == 0 || index_count % 3)
         return sy_fail(err, SY_ERR_INPUT, "obstacle mesh: %zu vertices, %zu indices: not a triangle mesh",
                        vertex_count, index_count);
@@ -147,13 +149,14 @@ sy_status terrain_rt_add_mesh(terrain_rt *rt, const float *xyz, size_t vertex_co
         rtcReleaseGeometry(g);
         return sy_fail(err, SY_ERR_RUNTIME, "Embree: out of memory for an obstacle mesh");
     }
-    float *boxes = sy_realloc(rt->obstacle_boxes, (rt->obstacles + 1) * 4 * sizeof(float));
+    float *boxes = sy_realloc(rt->obstacle_boxes, (rt->obstacles + 1) * 5 * sizeof(float));
     if (!boxes) {
         rtcReleaseGeometry(g);
         return sy_fail(err, SY_ERR_RUNTIME, "out of memory for an obstacle mesh");
     }
     rt->obstacle_boxes = boxes;
-    float *box = boxes + 4 * rt->obstacles++;
+    float *box = boxes + 5 * rt->obstacles++;
+    box[4] = (float)flags;
     box[0] = box[1] = INFINITY;
     box[2] = box[3] = -INFINITY;
     for (size_t k = 0; k < vertex_count; k++) {
@@ -181,10 +184,17 @@ void terrain_rt_commit(terrain_rt *rt)
 int terrain_rt_obstacles_overlap(const terrain_rt *rt, float x0, float z0, float x1, float z1)
 {
     for (size_t k = 0; k < rt->obstacles; k++) {
-        const float *b = rt->obstacle_boxes + 4 * k;
+        const float *b = rt->obstacle_boxes + 5 * k;
         if (b[0] <= x1 && b[2] >= x0 && b[1] <= z1 && b[3] >= z0) return 1;
     }
     return 0;
+}
+
+int terrain_rt_geometry_flags(const terrain_rt *rt, uint32_t geom)
+{
+    /* Obstacles are attached after the ground, in order: id k+1 is box k. */
+    if (geom == TERRAIN_GEOM_GROUND || geom == TERRAIN_GEOM_NONE || geom > rt->obstacles) return TERRAIN_OBSTACLE_CARRIES;
+    return (int)rt->obstacle_boxes[5 * (geom - 1) + 4];
 }
 
 void terrain_rt_destroy(terrain_rt *rt)

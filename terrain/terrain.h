@@ -101,11 +101,18 @@ typedef enum terrain_rt_geometry {
 
 sy_status terrain_rt_create(const terrain_heightfield *hf, terrain_rt_geometry geometry,
                             terrain_rt **out, sy_error *err);
+/* What an obstacle does to plants that land on it. */
+enum { TERRAIN_OBSTACLE_BLOCKS = 0, TERRAIN_OBSTACLE_CARRIES = 1 };
+
 /* Adds a triangle mesh (obstacles: rocks, buildings) and returns its
- * geometry id through out_id; takes effect at the next terrain_rt_commit. */
+ * geometry id through out_id; takes effect at the next terrain_rt_commit.
+ * `flags`: TERRAIN_OBSTACLE_BLOCKS (nothing grows on or under it) or
+ * TERRAIN_OBSTACLE_CARRIES (plants may grow on it). */
 sy_status terrain_rt_add_mesh(terrain_rt *rt, const float *xyz, size_t vertex_count,
-                              const uint32_t *indices, size_t index_count, uint32_t *out_id,
+                              const uint32_t *indices, size_t index_count, int flags, uint32_t *out_id,
                               sy_error *err);
+/* The flags a geometry was added with (the ground: CARRIES). */
+int terrain_rt_geometry_flags(const terrain_rt *rt, uint32_t geom);
 void terrain_rt_commit(terrain_rt *rt);
 /* Whether any obstacle mesh's bounding box overlaps the rectangle
  * [x0, x1] x [z0, z1] (elsewhere the heightfield alone is the surface). */

@@ -30,3 +30,5 @@ sylva_test(test_apps SOURCES test_apps.c ${CMAKE_SOURCE_DIR}/apps/explore_camera
 sylva_test(test_wind SOURCES test_wind.c LINKS wind LABELS logic)
 sylva_test(test_vegetation SOURCES test_vegetation.c LINKS vegetation LABELS logic)
 sylva_test(test_placement SOURCES test_placement.c LINKS vegetation LABELS logic)
+sylva_test(test_import SOURCES test_import.c LINKS vegetation PkgConfig::ASSIMP LABELS logic)
+target_compile_definitions(test_import PRIVATE SYLVA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -177,29 +177,36 @@ static int t_obstacle_blocks_or_carries(void)
 {
     world w;
     REQUIRE(make_world(&w, flat, 600, 65));
-    /* A roof 20 m up over x, z in 200..400. */
+    /* A roof 20 m up over x, z in 200..400 that blocks plants, and a
+     * terrace over 450..550 that carries them. */
     float roof[12] = {200, 30, 200, 400, 30, 200, 200, 30, 400, 400, 30, 400};
-    uint32_t idx[6] = {0, 2, 1, 1, 2, 3}, id;
+    float terrace[12] = {450, 25, 450, 550, 25, 450, 450, 25, 550, 550, 25, 550};
+    uint32_t idx[6] = {0, 2, 1, 1, 2, 3}, id, id2;
     sy_error e = {0};
-    REQUIRE(terrain_rt_add_mesh(w.rt, roof, 4, idx, 6, &id, &e) == SY_OK);
+    REQUIRE(terrain_rt_add_mesh(w.rt, roof, 4, idx, 6, TERRAIN_OBSTACLE_BLOCKS, &id, &e) == SY_OK);
+    REQUIRE(terrain_rt_add_mesh(w.rt, terrace, 4, idx, 6, TERRAIN_OBSTACLE_CARRIES, &id2, &e) == SY_OK);
     terrain_rt_commit(w.rt);
     for (int carry = 0; carry < 2; carry++) {
-        w.rules[1].on_obstacles = carry;
+        w.rules[1].on_obstacles = carry ? 1 : -1;
+        w.rules[0].on_obstacles = -1;
         veg_place_desc d = desc_of(&w, 5, 0, 2);
         veg_store *s;
         REQUIRE(veg_place(&d, &s, NULL, &e) == SY_OK);
-        size_t under = 0, on_roof = 0, pines_on_roof = 0;
+        size_t under = 0, on_roof = 0, on_terrace = 0, pines_up = 0;
         for (size_t k = 0; k < veg_store_count(s); k++) {
             veg_instance v;
             veg_store_get(s, k, &v);
             int inside = v.pos[0] > 200 && v.pos[0] < 400 && v.pos[2] > 200 && v.pos[2] < 400;
-            under += inside && v.pos[1] < 20;
+            int terr = v.pos[0] > 450 && v.pos[0] < 550 && v.pos[2] > 450 && v.pos[2] < 550;
+            under += (inside && v.pos[1] < 20) || (terr && v.pos[1] < 20);
             on_roof += inside && fabsf(v.pos[1] - 30) < 1e-2f;
-            pines_on_roof += inside && v.species == 0;
+            on_terrace += terr && fabsf(v.pos[1] - 25) < 1e-2f;
+            pines_up += (inside || terr) && v.species == 0;
         }
-        CHECK(under == 0);
-        CHECK(pines_on_roof == 0);          /* pines never ride on obstacles */
-        CHECK(carry ? on_roof > 100 : on_roof == 0); /* shrubs do when told to */
+        CHECK(under == 0);    /* nothing grows under either */
+        CHECK(on_roof == 0);  /* the roof blocks */
+        CHECK(pines_up == 0); /* pines refuse obstacles */
+        CHECK(carry ? on_terrace > 20 : on_terrace == 0); /* the terrace carries shrubs that take it */
         veg_store_destroy(s);
     }
     /* Ground cover under the roof: none (it blocks), around it: plenty. */

@@ -416,7 +416,7 @@ static int t_raycast_obstacle(void)
     /* A flat roof 40 m up over x, z in [20, 40]. */
     float roof[12] = {20, 40, 20, 40, 40, 20, 40, 40, 40, 20, 40, 40};
     uint32_t idx[6] = {0, 2, 1, 1, 2, 3}, id = 0;
-    REQUIRE(terrain_rt_add_mesh(rt, roof, 4, idx, 6, &id, &e) == SY_OK);
+    REQUIRE(terrain_rt_add_mesh(rt, roof, 4, idx, 6, TERRAIN_OBSTACLE_BLOCKS, &id, &e) == SY_OK);
     terrain_rt_commit(rt);
     CHECK(id != TERRAIN_GEOM_GROUND && id != TERRAIN_GEOM_NONE);
     float xz[4] = {30, 30, 60, 60}, y[2], n[6];
@@ -428,7 +428,9 @@ static int t_raycast_obstacle(void)
     CHECK_NEAR(y[1], plane(60, 60), 1e-3);
     uint32_t bad_idx[3] = {0, 1, 9};
     sy_error be = {0};
-    CHECK(terrain_rt_add_mesh(rt, roof, 4, bad_idx, 3, &id, &be) == SY_ERR_INPUT);
+    CHECK(terrain_rt_add_mesh(rt, roof, 4, bad_idx, 3, TERRAIN_OBSTACLE_BLOCKS, &id, &be) == SY_ERR_INPUT);
+    CHECK(terrain_rt_geometry_flags(rt, id) == TERRAIN_OBSTACLE_BLOCKS);
+    CHECK(terrain_rt_geometry_flags(rt, TERRAIN_GEOM_GROUND) == TERRAIN_OBSTACLE_CARRIES);
     terrain_rt_destroy(rt);
     terrain_free(&hf);
     return 0;

@@ -16,8 +16,8 @@
 #include <string.h>
 #include <unistd.h>
 
-/* More than this is no plant an instanced forest can afford, and far more
- * than a uint32 index mesh with headroom for LOD copies should carry. */
+/* More than this is no plant an instanced forest can afford; refusing it
+ * early beats running out of memory in the LOD and upload steps. */
 #define IMPORT_MAX_TRIANGLES 4000000u
 #define IMPORT_MAX_VERTICES (3u * IMPORT_MAX_TRIANGLES)
 
@@ -150,11 +150,11 @@ static void _import_mul3(const float a[3][3], const float b[3][3], float out[3][
  * +y itself, so for .3ds that turn is undone before the chosen one is
  * applied (3DS is z up unless told otherwise, so by default nothing
  * changes). Collada's declared axis is applied by assimp, unless an
- * override asked it not to (see _import_load). */
+ * override asked it not to (see veg_import). */
 static void _import_axes(const _import_ctx *c, _import_xform *x)
 {
     const struct aiScene *s = c->scene;
-    int is3ds = _import_meta_string_has(s, "SourceAsset_Format", "3DS");
+    int is3ds = _import_meta_string_has(s, "SourceAsset_Format", "Discreet 3DS");
     int axis = 1, sign = 1;
     double v;
     if (c->desc->up_axis == 1) axis = 1;

@@ -97,11 +97,14 @@ static float _cluster_at(const veg_rules *r, int seed8, float x, float z)
 
 /* Whether a surface point suits a plant; u is the candidate's own uniform
  * number, which thins it by mask and clusters. */
-static int _rules_pass(const veg_rules *r, const terrain_heightfield *hf, int seed8, float x, float y, float z,
-                       const float n[3], uint32_t geom, float u)
+static int _rules_pass(const veg_rules *r, const terrain_heightfield *hf, const terrain_rt *rt, int seed8, float x,
+                       float y, float z, const float n[3], uint32_t geom, float u)
 {
     if (geom == TERRAIN_GEOM_NONE || !isfinite(y)) return 0;
-    if (geom != TERRAIN_GEOM_GROUND && !r->on_obstacles) return 0;
+    /* On an obstacle only if it carries plants and the species takes them. */
+    if (geom != TERRAIN_GEOM_GROUND &&
+        (r->on_obstacles < 0 || !rt || terrain_rt_geometry_flags(rt, geom) != TERRAIN_OBSTACLE_CARRIES))
+        return 0;
     if (y < r->altitude_min_m || y > r->altitude_max_m) return 0;
     float slope = acosf(fminf(fmaxf(n[1], -1.0f), 1.0f)) * (180.0f / 3.14159265f);
     if (slope < r->slope_min_deg || slope > r->slope_max_deg) return 0;
@@ -194,8 +197,8 @@ static void _rules(size_t begin, size_t end, int thread, void *user)
             float *n = j->n + 3 * c;
             /* On the ground the smooth normal, not the triangle's, judges slope. */
             if (j->geom[c] == TERRAIN_GEOM_GROUND) terrain_normal(j->d->terrain, j->xz[2 * c], j->xz[2 * c + 1], n);
-            j->pass[c] = (unsigned char)_rules_pass(r, j->d->terrain, seed8, j->xz[2 * c], j->y[c], j->xz[2 * c + 1], n,
-                                                    j->geom[c], j->u[c]);
+            j->pass[c] = (unsigned char)_rules_pass(r, j->d->terrain, j->d->rt, seed8, j->xz[2 * c], j->y[c],
+                                                    j->xz[2 * c + 1], n, j->geom[c], j->u[c]);
         }
     }
 }
@@ -517,7 +520,7 @@ size_t veg_ground_cell(const veg_place_desc *d, int s, const veg_store *stored, 
                 y = terrain_height_tri(hf, x, z);
                 terrain_normal(hf, x, z, nrm);
             }
-            if (!_rules_pass(r, hf, seed8, x, y, z, nrm, geom, keep)) continue;
+            if (!_rules_pass(r, hf, d->rt, seed8, x, y, z, nrm, geom, keep)) continue;
             int ta = (int)((x - x0) / tb), tz = (int)((z - z0) / tb);
             int slot = (tz < TB ? tz : TB - 1) * TB + (ta < TB ? ta : TB - 1), clear = 1;
             for (int k = bucket_first[slot]; k < bucket_first[slot + 1] && clear; k++) {

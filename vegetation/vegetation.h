@@ -160,7 +160,7 @@ typedef struct veg_rules {
     float yaw_min_deg;      /* both 0: 0 .. 360 */
     float yaw_max_deg;
     float align_to_normal;  /* 0 upright .. 1 perpendicular to the ground */
-    int on_obstacles;       /* obstacle meshes carry this plant (1) or block it (0) */
+    int on_obstacles;       /* 0 (default) or 1: grows on obstacles that carry plants; -1: never */
 } veg_rules;
 
 /* Fills zero fields with the defaults for a kind; the one place they live. */
