@@ -18,7 +18,8 @@ static const _flag _flags[] = {
     {"--lod", CLI_LOD, 1},          {"--frames", CLI_FRAMES, 1},     {"--screenshot", CLI_SCREENSHOT, 1},
     {"--ticks", CLI_WIND, 1},       {"--csv", CLI_WIND, 1},          {"--at", CLI_WIND, 1},
     {"--species", CLI_SPECIES, 1},  {"--map", CLI_SCATTER, 1},       {"--instances", CLI_INSTANCES, 1},
-    {"--out", CLI_SCATTER, 1},      {"--time", CLI_TIME, 1},
+    {"--out", CLI_SCATTER, 1},      {"--time", CLI_TIME, 1},         {"--mode", CLI_BENCH, 1},
+    {"--json", CLI_BENCH, 1},       {"--frames", CLI_BENCH, 1},
 };
 
 static sy_status _int_arg(const char *flag, const char *v, long lo, long hi, long *out, sy_error *err)
@@ -183,6 +184,14 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                 o->have_at = 1;
             } else if (strcmp(name, "--species") == 0) {
                 o->species = value;
+            } else if (strcmp(name, "--mode") == 0) {
+                if (strcmp(value, "sylva") == 0) o->bench_mode = RENDER_PLANTS_SYLVA;
+                else if (strcmp(value, "instanced") == 0) o->bench_mode = RENDER_PLANTS_INSTANCED;
+                else if (strcmp(value, "naive") == 0) o->bench_mode = RENDER_PLANTS_NAIVE;
+                else st = sy_fail(err, SY_ERR_INPUT, "--mode '%s': must be sylva, instanced or naive", value);
+            } else if (strcmp(name, "--json") == 0) {
+                st = _file_arg(name, value, "json", err);
+                o->json = value;
             } else if (strcmp(name, "--time") == 0) {
                 char *end;
                 double t = strtod(value, &end);
@@ -216,7 +225,8 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
         .backend = window ? RENDER_BACKEND_WINDOW : o->backend,
         .width = o->width,
         .height = o->height,
-        .samples = window ? 0 : 4, /* stills always antialiased; windows as the GPU allows */
+        /* Stills are always antialiased; windows and benchmarks as the GPU allows. */
+        .samples = window || strcmp(o->command, "bench") == 0 ? 0 : 4,
         .title = "sylva",
     };
     /* The plants: stored ones placed (or loaded), ground cover on demand. */

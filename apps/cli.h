@@ -18,7 +18,8 @@ enum {
     CLI_SPECIES = 1 << 9,    /* --species */
     CLI_SCATTER = 1 << 10,   /* --out F.csv|F.svi --map */
     CLI_INSTANCES = 1 << 11, /* --instances */
-    CLI_TIME = 1 << 12       /* --time */
+    CLI_TIME = 1 << 12,      /* --time */
+    CLI_BENCH = 1 << 13      /* --mode --json --frames */
 };
 
 typedef struct cli_options {
@@ -40,6 +41,8 @@ typedef struct cli_options {
     const char *map;       /* scatter --map */
     const char *instances; /* --instances F.svi|F.csv */
     float time_s;          /* render --time: seconds of wind before the frame */
+    int bench_mode;        /* RENDER_PLANTS_* */
+    const char *json;      /* bench --json */
 } cli_options;
 
 /* Parses argv[first..argc) for `command`, accepting the flag groups in
@@ -71,6 +74,7 @@ int cmd_render(int argc, char **argv, int first);
 int cmd_explore(int argc, char **argv, int first);
 int cmd_wind(int argc, char **argv, int first);
 int cmd_scatter(int argc, char **argv, int first);
+int cmd_bench(int argc, char **argv, int first);
 
 /* Camera motion in the explorer, kept apart from the window for tests. */
 typedef struct explore_motion {

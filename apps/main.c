@@ -13,13 +13,19 @@ static const char *_usage =
     "            right mouse drag looks, F2 wireframe, Esc quits\n"
     "            [--width W --height H] [--camera X,Y,Z,YAW,PITCH]\n"
     "            [--frames N] [--screenshot F.png]   (stop after N frames)\n"
+    "            [--instances F.svi|F.csv]\n"
     "  render    draw the scene headless into a PNG\n"
     "            [--out F.png] (default forest.png) [--width W --height H]\n"
-    "            [--camera X,Y,Z,YAW,PITCH] [--lod auto|full]\n"
+    "            [--camera X,Y,Z,YAW,PITCH] [--lod auto|full] [--time SECONDS]\n"
+    "            [--instances F.svi|F.csv] (plants from a file instead of placing them)\n"
     "            [--backend egl|osmesa] (default: EGL when it works, else OSMesa)\n"
     "            [--species NAME]: one plant (a species of the scene, or builtin:pine,\n"
     "            builtin:broadleaf, builtin:shrub, builtin:grass) from four sides at\n"
     "            LOD0 over LOD1, with its triangle counts (default out: species.png)\n"
+    "  bench     fly a fixed circle over the scene headless and time every frame\n"
+    "            [--frames N] (120) [--width W --height H] [--json F.json]\n"
+    "            [--mode sylva|instanced|naive] (culled LOD and impostors | every plant\n"
+    "            at LOD0 instanced | one draw call per plant) [--instances F]\n"
     "  scatter   place the scene's trees and shrubs, with timings per stage\n"
     "            --out F.csv|F.svi and/or --map F.png [--width W] (map size)\n"
     "            [--instances F.svi|F.csv] (load instead of placing: convert)\n"
@@ -62,6 +68,8 @@ int main(int argc, char **argv)
     if (strcmp(cmd, "explore") == 0) return cmd_explore(argc, argv, 2);
     if (strcmp(cmd, "wind") == 0) return cmd_wind(argc, argv, 2);
     if (strcmp(cmd, "scatter") == 0) return cmd_scatter(argc, argv, 2);
-    fprintf(stderr, "sylva: unknown command '%s' (commands: explore, render, scatter, wind; see sylva --help)\n", cmd);
+    if (strcmp(cmd, "bench") == 0) return cmd_bench(argc, argv, 2);
+    fprintf(stderr, "sylva: unknown command '%s' (commands: bench, explore, render, scatter, wind; see sylva --help)\n",
+            cmd);
     return 2;
 }

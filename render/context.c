@@ -237,3 +237,9 @@ sy_status render_context_read(render_context *ctx, sy_image *out, sy_error *err)
     }
     return SY_OK;
 }
+
+void render_context_finish(render_context *ctx)
+{
+    (void)ctx;
+    rgl.Finish();
+}

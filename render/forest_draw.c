@@ -531,6 +531,14 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
 {
     veg_view view = {{fs->eye[0], fs->eye[1], fs->eye[2]}, {{0}}, frame->lod_scale, frame->max_distance};
     memcpy(view.planes, fs->planes, sizeof view.planes);
+    int brute = frame->plant_mode != RENDER_PLANTS_SYLVA;
+    if (brute) {
+        /* The baselines: no culling, every plant at full detail. */
+        for (int p = 0; p < 6; p++) view.planes[p][0] = view.planes[p][1] = view.planes[p][2] = 0.0f, view.planes[p][3] = 1.0f;
+        view.lod_scale = 1e9f;
+        view.max_distance = 0.0f;
+    }
+    double t_select = sy_time_now();
     veg_lod_policy policy = {0};
     veg_lod_policy_defaults(&policy);
     size_t nground = 0;
@@ -544,6 +552,7 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
         return;
     }
     const veg_selection *sel = &f->sel;
+    if (stats) stats->select_ms = (sy_time_now() - t_select) * 1e3;
     if (!sel->count) return;
     rgl.BindBuffer(GL_ARRAY_BUFFER, f->instance_vbo);
     if (sel->count > f->instance_cap) {
@@ -562,11 +571,21 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
             for (int l = 0; l < 2; l++) {
                 size_t b = ((size_t)s * VEG_MAX_VARIANTS + (size_t)v) * VEG_LODS + (size_t)l;
                 if (!sel->n[b]) continue;
-                size_t tris = render_plant_draw_instanced(f->plants[s], f->program, v, l, f->instance_vbo, sel->first[b],
-                                                          sel->n[b], _instance_attribs);
+                size_t tris = 0, draws = 0;
+                if (frame->plant_mode == RENDER_PLANTS_NAIVE) {
+                    for (size_t k = 0; k < sel->n[b]; k++)
+                        tris += render_plant_draw_instanced(f->plants[s], f->program, v, l, f->instance_vbo,
+                                                            sel->first[b] + k, 1, _instance_attribs);
+                    draws = sel->n[b] * (size_t)f->species[s]->lod[v][l].submesh_count;
+                } else {
+                    tris = render_plant_draw_instanced(f->plants[s], f->program, v, l, f->instance_vbo, sel->first[b],
+                                                       sel->n[b], _instance_attribs);
+                    draws = (size_t)f->species[s]->lod[v][l].submesh_count;
+                }
                 if (stats) {
                     stats->plants[l] += sel->n[b];
                     stats->plant_triangles += tris;
+                    stats->plant_draws += draws;
                 }
             }
     /* Impostors. */
@@ -594,10 +613,10 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
             if (stats) {
                 stats->plants[VEG_IMPOSTOR] += sel->n[b];
                 stats->plant_triangles += 2 * sel->n[b];
+                stats->plant_draws++;
             }
         }
     }
     rgl.BindVertexArray(0);
     if (frame->wireframe) rgl.PolygonMode(GL_FRONT_AND_BACK, GL_FILL);
-    if (stats) stats->plant_draws += 0;
 }

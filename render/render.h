@@ -56,6 +56,8 @@ int render_context_samples(const render_context *ctx);
 void render_context_size(const render_context *ctx, int *width, int *height);
 /* Makes the context's framebuffer the target of the next draw. */
 void render_context_begin_frame(render_context *ctx);
+/* Waits until the GPU has finished everything issued (for timings). */
+void render_context_finish(render_context *ctx);
 /* Reads the last frame as 8-bit RGBA, top row first. */
 sy_status render_context_read(render_context *ctx, sy_image *out, sy_error *err);
 
@@ -92,6 +94,13 @@ typedef struct render_camera {
     float fov_y_deg;  /* 0: 50 */
 } render_camera;
 
+/* How plants are drawn (bench compares them): */
+enum {
+    RENDER_PLANTS_SYLVA = 0,     /* culled, LOD0/LOD1/impostor, one instanced draw per run */
+    RENDER_PLANTS_INSTANCED = 1, /* every plant at LOD0, one instanced draw per species and variant */
+    RENDER_PLANTS_NAIVE = 2      /* every plant at LOD0, one draw call per plant */
+};
+
 typedef struct render_frame_desc {
     int width, height;   /* viewport in pixels */
     int wireframe;
@@ -106,6 +115,7 @@ typedef struct render_frame_desc {
     float time_s;              /* drives leaf flutter */
     float lod_scale;           /* multiplies every plant LOD distance; 0: 1 */
     float max_distance;        /* plants beyond are not drawn; 0: no limit */
+    int plant_mode;            /* RENDER_PLANTS_* */
 } render_frame_desc;
 
 typedef struct render_stats {
@@ -113,7 +123,8 @@ typedef struct render_stats {
     int terrain_chunks_drawn;
     size_t plants[3];          /* drawn at LOD0, LOD1, as impostors */
     size_t plant_triangles;
-    size_t plant_draws;
+    size_t plant_draws;        /* draw calls for plants */
+    double select_ms;          /* CPU time choosing what to draw */
 } render_stats;
 
 typedef struct render_world render_world;

@@ -153,6 +153,24 @@ expect_bad "species.pine.slope_min_deg = 50, slope_max_deg = 38" scatter $S --se
 printf 'species,x,y,z,yaw_deg,scale\npine,1,2,3,4\n' >short.csv
 expect_bad "short.csv:2: column 6 is not a number" scatter $S --instances short.csv --out out.svi
 
+# Bench: a few frames of each mode, figures in JSON.
+for m in sylva instanced naive; do
+    "$SYLVA" bench $S --set scene.cell_m=32 --frames 2 --width 160 --height 90 --mode $m --json "b_$m.json" \
+        >stdout.txt 2>stderr.txt || fail "bench --mode $m: $(cat stderr.txt)"
+    grep -q "\"mode\": \"$m\"" "b_$m.json" && grep -q '"fps": [0-9]' "b_$m.json" || fail "bench $m JSON: $(cat "b_$m.json")"
+    checks=$((checks + 1))
+done
+grep -q '"plants_impostor": 0.0' b_sylva.json && fail "bench sylva drew no impostors"
+grep -q '"plants_impostor": 0.0' b_instanced.json || fail "bench instanced drew impostors"
+checks=$((checks + 2))
+"$SYLVA" bench $S --instances s.svi --frames 1 --width 64 --height 36 >stdout.txt 2>stderr.txt ||
+    fail "bench --instances: $(cat stderr.txt)"
+grep -q 'loaded [0-9]* plants from s.svi' stdout.txt || fail "bench did not load the instances"
+checks=$((checks + 1))
+expect_bad "--mode 'fast': must be sylva, instanced or naive" bench --mode fast
+expect_bad "--json 'b.txt'" bench --json b.txt
+expect_bad "--frames '0'" bench --frames 0
+
 # The wind at a point, as CSV.
 "$SYLVA" wind --ticks 600 --csv w.csv --set terrain.resolution=129 >stdout.txt 2>stderr.txt || fail "wind: $(cat stderr.txt)"
 checks=$((checks + 1))
