@@ -100,29 +100,6 @@ static const char *_forest_vs =
     "    gl_Position = u_view_proj * vec4(v_world, 1.0);\n"
     "}\n";
 
-/* Shared by meshes and impostors: dithered crossfade and the lighting. */
-static const char *_plant_shade_glsl =
-    "uniform vec3 u_eye;\n"
-    "uniform float u_fog_density;\n"
-    "float dither() {\n"
-    "    return fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));\n"
-    "}\n"
-    "void crossfade(float fade) {\n"
-    "    float keep = fade >= 0.0 ? 1.0 - fade : -fade;\n"
-    "    if (fade != 0.0 && dither() >= keep) discard;\n"
-    "}\n"
-    "vec3 shade_plant(vec3 albedo, vec3 n, vec3 world, float ao, float shadow, int foliage) {\n"
-    "    vec3 to_eye = u_eye - world;\n"
-    "    float dist = length(to_eye);\n"
-    "    vec3 view = to_eye / max(dist, 1e-3);\n"
-    "    float ndl = dot(n, u_sun_dir);\n"
-    "    float diffuse = foliage != 0 ? max((ndl + 0.35) / 1.35, 0.0) : max(ndl, 0.0);\n"
-    "    float through = foliage != 0 ? pow(max(dot(-view, u_sun_dir), 0.0), 4.0) * 0.6 : 0.0;\n"
-    "    vec3 sky_amb = mix(u_horizon * 0.5, u_zenith * 1.1, 0.5 + 0.5 * n.y);\n"
-    "    vec3 c = albedo * (u_sun_color * (diffuse + through) * 2.0 * shadow * (0.4 + 0.6 * ao) + sky_amb * ao * 0.9);\n"
-    "    float fog = 1.0 - exp(-dist * u_fog_density);\n"
-    "    return mix(c, sky_color(normalize(vec3(-view.x, max(-view.y, 0.0) * 0.3, -view.z))), fog);\n"
-    "}\n";
 
 static const char *_forest_fs_main =
     "in vec3 v_world;\n"
@@ -408,10 +385,10 @@ sy_status render_forest_create(const veg_species *const *species, int count, ren
     rgl.GetIntegerv(GL_VIEWPORT, vp);
     static char vs[16384], fs[16384];
     snprintf(vs, sizeof vs, "%s%s%s", render_plant_bend_glsl, _instance_glsl, _forest_vs);
-    snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, _plant_shade_glsl, _forest_fs_main);
+    snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, render_plant_shade_glsl, _forest_fs_main);
     f->program = render_program("forest", vs, fs, err);
     snprintf(vs, sizeof vs, "%s%s%s%s", render_plant_bend_glsl, _instance_glsl, "uniform vec3 u_eye;\n", _imp_vs);
-    snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, _plant_shade_glsl, _imp_fs_main);
+    snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, render_plant_shade_glsl, _imp_fs_main);
     f->imp_program = f->program ? render_program("impostor", vs, fs, err) : 0;
     GLuint bake = f->imp_program ? render_program("impostor bake", _bake_vs, _bake_fs, err) : 0;
     sy_status st = bake ? SY_OK : SY_ERR_RUNTIME;

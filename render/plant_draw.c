@@ -63,6 +63,31 @@ static const char *_plant_vs =
     "    gl_Position = u_view_proj * w;\n"
     "}\n";
 
+/* Shared by every plant program: the dithered crossfade and the light. */
+const char *render_plant_shade_glsl =
+    "uniform vec3 u_eye;\n"
+    "uniform float u_fog_density;\n"
+    "float dither() {\n"
+    "    return fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));\n"
+    "}\n"
+    "void crossfade(float fade) {\n"
+    "    float keep = fade >= 0.0 ? 1.0 - fade : -fade;\n"
+    "    if (fade != 0.0 && dither() >= keep) discard;\n"
+    "}\n"
+    /* Foliage wraps light around (a crown is soft) and lets some sun through. */
+    "vec3 shade_plant(vec3 albedo, vec3 n, vec3 world, float ao, float shadow, int foliage) {\n"
+    "    vec3 to_eye = u_eye - world;\n"
+    "    float dist = length(to_eye);\n"
+    "    vec3 view = to_eye / max(dist, 1e-3);\n"
+    "    float ndl = dot(n, u_sun_dir);\n"
+    "    float diffuse = foliage != 0 ? max((ndl + 0.35) / 1.35, 0.0) : max(ndl, 0.0);\n"
+    "    float through = foliage != 0 ? pow(max(dot(-view, u_sun_dir), 0.0), 4.0) * 0.6 : 0.0;\n"
+    "    vec3 sky_amb = mix(u_horizon * 0.5, u_zenith * 1.1, 0.5 + 0.5 * n.y);\n"
+    "    vec3 c = albedo * (u_sun_color * (diffuse + through) * 2.0 * shadow * (0.4 + 0.6 * ao) + sky_amb * ao * 0.9);\n"
+    "    float fog = 1.0 - exp(-dist * u_fog_density);\n"
+    "    return mix(c, sky_color(normalize(vec3(-view.x, max(-view.y, 0.0) * 0.3, -view.z))), fog);\n"
+    "}\n";
+
 static const char *_plant_fs_main =
     "in vec3 v_world;\n"
     "in vec3 v_normal;\n"
@@ -72,30 +97,16 @@ static const char *_plant_fs_main =
     "uniform vec3 u_color;\n"
     "uniform int u_cutout;\n"
     "uniform int u_foliage;\n"
-    "uniform vec3 u_eye;\n"
-    "uniform float u_fog_density;\n"
     "uniform float u_sun_shadow;\n"
     "out vec4 o_color;\n"
     "void main() {\n"
     "    vec4 t = texture(u_tex, v_uv);\n"
     "    if (u_cutout != 0 && t.a < 0.5) discard;\n"
-    "    vec3 albedo = pow(t.rgb, vec3(2.2)) * u_color;\n"
     "    vec3 n = normalize(v_normal);\n"
-    "    vec3 to_eye = u_eye - v_world;\n"
-    "    float dist = length(to_eye);\n"
-    "    vec3 view = to_eye / max(dist, 1e-3);\n"
     /* Bark faces flip to face the viewer; foliage keeps its crown normal. */
     "    if (u_foliage == 0 && !gl_FrontFacing) n = -n;\n"
-    "    float ndl = dot(n, u_sun_dir);\n"
-    "    float diffuse = u_foliage != 0 ? max((ndl + 0.35) / 1.35, 0.0) : max(ndl, 0.0);\n"
-    "    float through = u_foliage != 0 ? pow(max(dot(-view, u_sun_dir), 0.0), 4.0) * 0.6 : 0.0;\n"
-    "    vec3 sky_amb = mix(u_horizon * 0.5, u_zenith * 1.1, 0.5 + 0.5 * n.y);\n"
-    "    vec3 c = albedo * (u_sun_color * (diffuse + through) * 2.0 * u_sun_shadow * (0.4 + 0.6 * v_ao)\n"
-    "                       + sky_amb * v_ao * 0.9);\n"
-    "    float fog = 1.0 - exp(-dist * u_fog_density);\n"
-    "    vec3 dir = -view;\n"
-    "    c = mix(c, sky_color(normalize(vec3(dir.x, max(dir.y, 0.0) * 0.3, dir.z))), fog);\n"
-    "    o_color = vec4(to_display(c), 1.0);\n"
+    "    vec3 albedo = pow(t.rgb, vec3(2.2)) * u_color;\n"
+    "    o_color = vec4(to_display(shade_plant(albedo, n, v_world, v_ao, u_sun_shadow, u_foliage)), 1.0);\n"
     "}\n";
 
 static const char *_text_vs =
@@ -122,6 +133,20 @@ void render_upload_texture(GLuint tex, const veg_texture *t, int clamp)
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, wrap);
 }
 
+/* veg_vertex as attributes 0-3 of the bound vertex array and buffer. */
+static void _vertex_attribs(void)
+{
+    GLsizei stride = (GLsizei)sizeof(veg_vertex);
+    rgl.EnableVertexAttribArray(0);
+    rgl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, pos));
+    rgl.EnableVertexAttribArray(1);
+    rgl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, normal));
+    rgl.EnableVertexAttribArray(2);
+    rgl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, uv));
+    rgl.EnableVertexAttribArray(3);
+    rgl.VertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, weight));
+}
+
 static void _upload_mesh(render_plant *p, int v, int l)
 {
     const veg_mesh *m = &p->sp->lod[v][l];
@@ -133,15 +158,7 @@ static void _upload_mesh(render_plant *p, int v, int l)
     rgl.BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(m->vertex_count * sizeof(veg_vertex)), m->vertices, GL_STATIC_DRAW);
     rgl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, p->ibo[v][l]);
     rgl.BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(m->index_count * sizeof(uint32_t)), m->indices, GL_STATIC_DRAW);
-    GLsizei stride = (GLsizei)sizeof(veg_vertex);
-    rgl.EnableVertexAttribArray(0);
-    rgl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, pos));
-    rgl.EnableVertexAttribArray(1);
-    rgl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, normal));
-    rgl.EnableVertexAttribArray(2);
-    rgl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, uv));
-    rgl.EnableVertexAttribArray(3);
-    rgl.VertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, weight));
+    _vertex_attribs();
     rgl.BindVertexArray(0);
 }
 
@@ -153,7 +170,7 @@ sy_status render_plant_create(const veg_species *sp, render_plant **out, sy_erro
     p->sp = sp;
     char vs[8192], fs[16384];
     snprintf(vs, sizeof vs, "%s%s", render_plant_bend_glsl, _plant_vs);
-    snprintf(fs, sizeof fs, "%s%s", render_sky_glsl, _plant_fs_main);
+    snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, render_plant_shade_glsl, _plant_fs_main);
     p->program = render_program("plant", vs, fs, err);
     p->text_program = p->program ? render_program("text", _text_vs, _text_fs, err) : 0;
     p->textures = sy_calloc((size_t)(sp->material_count ? sp->material_count : 1), sizeof(GLuint));
@@ -312,15 +329,7 @@ static void _ground(render_plant *p, const render_frame_state *fs, float radius)
         rgl.BindVertexArray(p->ground_vao);
         rgl.BindBuffer(GL_ARRAY_BUFFER, p->ground_vbo);
         rgl.BufferData(GL_ARRAY_BUFFER, sizeof q, q, GL_STATIC_DRAW);
-        GLsizei stride = (GLsizei)sizeof(veg_vertex);
-        rgl.EnableVertexAttribArray(0);
-        rgl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, pos));
-        rgl.EnableVertexAttribArray(1);
-        rgl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, normal));
-        rgl.EnableVertexAttribArray(2);
-        rgl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, uv));
-        rgl.EnableVertexAttribArray(3);
-        rgl.VertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, weight));
+        _vertex_attribs();
         const unsigned char grey[4] = {150, 146, 132, 255};
         rgl.GenTextures(1, &p->ground_tex);
         rgl.BindTexture(GL_TEXTURE_2D, p->ground_tex);

@@ -64,5 +64,6 @@ size_t render_plant_draw_instanced(render_plant *p, GLuint program, int variant,
 void render_plant_draw(render_plant *p, const render_frame_state *fs, int variant, int lod, const float model[16],
                        const float bend[4], float time_s, int linear_bend);
 extern const char *render_plant_bend_glsl;
+extern const char *render_plant_shade_glsl;
 
 #endif
