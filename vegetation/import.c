@@ -529,12 +529,12 @@ static int _import_obj_space(char c) { return c == ' ' || c == '\t' || c == '\v'
 static sy_status _import_obj_vertex(_import_obj_scan *o, const char *p, const char *end, sy_error *err)
 {
     int numbers = 0;
-    for (;;) {
+    for (;;) { /* numbers are split by blanks and tabs only, as assimp splits them */
         while (p < end && (*p == ' ' || *p == '\t')) p++;
         if (p >= end || _import_obj_end(*p) || *p == '#') break;
         numbers += (*p >= '0' && *p <= '9') || *p == '-' || *p == '+' || (end - p >= 3 && (!strncmp(p, "nan", 3) ||
                                                                                          !strncmp(p, "inf", 3)));
-        while (p < end && !_import_obj_space(*p)) p++;
+        while (p < end && *p != ' ' && *p != '\t' && !_import_obj_end(*p)) p++;
     }
     if (numbers != 3 && numbers != 4 && numbers != 6)
         return sy_fail(err, SY_ERR_INPUT, "%s:%zu: a vertex needs 3 numbers (4 with w, 6 with a colour), not %d", o->path,
@@ -546,7 +546,7 @@ static sy_status _import_obj_vertex(_import_obj_scan *o, const char *p, const ch
 static sy_status _import_obj_face(_import_obj_scan *o, const char *p, const char *end, sy_error *err)
 {
     int part = 0;
-    while (p < end && !_import_obj_end(*p) && *p != '#') {
+    while (p < end && !_import_obj_end(*p)) { /* assimp 5.2 reads a '#' here as a bad index */
         if (*p == '/') {
             part++;
             p++;
