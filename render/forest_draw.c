@@ -29,7 +29,7 @@ struct render_forest {
     GLuint program, imp_program;
     GLuint instance_vbo, group_tex, quad_vao;
     size_t instance_cap;
-    int group_w, group_h;
+    int group_w, group_h, groups_too_many;
     veg_selection sel;
     float *group_buf;
     size_t group_buf_cap;
@@ -151,7 +151,7 @@ static const char *_imp_vs =
     "    vec3 p = base + side * (q.x - 0.5) * size + vec3(0.0, q.y * size, 0.0);\n"
     "    vec4 g = wind_group();\n"
     "    vec3 lean = cross(vec3(g.x, 0.0, g.y), vec3(0.0, 1.0, 0.0));\n"
-    "    p -= lean * g.z * (1.0 - u_upper_weight) * q.y * q.y * size;\n"
+    "    p += lean * g.z * (1.0 - u_upper_weight) * q.y * q.y * size;\n"
     "    v_world = p;\n"
     "    v_uv = q;\n"
     "    v_shadow = sun_shadow();\n"
@@ -246,6 +246,7 @@ static sy_status _upload_atlas(GLuint tex, const sy_image *atlas, int rows, sy_e
     sy_status st = SY_OK;
     sy_image tile;
     st = sy_image_alloc(&tile, _TILE, _TILE, 4, 8, err);
+    if (st) return st;
     for (int t = 0; t < ntiles && st == SY_OK; t++) {
         int tx = t % _VIEWS, ty = t / _VIEWS;
         for (int y = 0; y < _TILE; y++)
@@ -342,6 +343,7 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_er
                 }
         /* Read back and build mipmaps that keep the crown's coverage. */
         sy_image img[2];
+        memset(img, 0, sizeof img);
         for (int k = 0; k < 2 && st == SY_OK; k++) {
             st = sy_image_alloc(&img[k], w, h, 4, 8, err);
             if (st) break;
@@ -446,11 +448,24 @@ static size_t _group_of(float x, float z, int species, void *user)
     return wind_group_index(user, x, z, species);
 }
 
-/* The wind groups as a float texture, 1024 texels a row. */
+/* The wind groups as a float texture, 1024 texels a row, or as wide as the
+ * driver allows when that makes too many rows. */
 static void _upload_groups(render_forest *f, const wind_field *wind)
 {
+    GLint max = 0;
+    rgl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max);
+    max = max < 1024 ? 1024 : max;
     size_t n = wind ? wind_field_group_count(wind) : 1;
-    int w = 1024, h = (int)((n + 1023) / 1024);
+    int w = n > (size_t)1024 * (size_t)max ? max : 1024;
+    size_t rows = (n + (size_t)w - 1) / (size_t)w;
+    if (rows > (size_t)max) {
+        if (!f->groups_too_many)
+            sy_log(SY_LOG_ERROR, "wind: %zu groups do not fit a %dx%d texture; plants are drawn still (raise wind.cell_m)",
+                   n, max, max);
+        f->groups_too_many = 1;
+        wind = NULL, n = 1, w = 1024, rows = 1;
+    }
+    int h = (int)rows;
     size_t need = (size_t)w * (size_t)h * 4;
     if (need > f->group_buf_cap) {
         float *b = sy_realloc(f->group_buf, need * sizeof(float));
@@ -490,7 +505,7 @@ static void _common_uniforms(render_forest *f, GLuint p, const render_frame_stat
     rgl.Uniform3fv(render_uniform(p, "u_eye"), 1, fs->eye);
     rgl.Uniform1f(render_uniform(p, "u_fog_density"), fs->fog_density);
     rgl.Uniform1f(render_uniform(p, "u_time"), frame->time_s);
-    rgl.Uniform1i(render_uniform(p, "u_groups_width"), 1024);
+    rgl.Uniform1i(render_uniform(p, "u_groups_width"), f->group_w > 0 ? f->group_w : 1024);
     rgl.Uniform1i(render_uniform(p, "u_bend_linear"), frame->wind && wind_field_mode(frame->wind) == WIND_PENDULUM_SEED);
     rgl.Uniform2f(render_uniform(p, "u_size"), hf->size_x, hf->size_z);
     rgl.Uniform1i(render_uniform(p, "u_groups"), 1);

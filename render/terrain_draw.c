@@ -284,7 +284,10 @@ static void _rebuild(render_terrain *t)
             size_t k = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
             if (!_reserve((void **)&t->xyz, &t->xyz_cap, 3 * (nv + vb), sizeof(float)) ||
                 !_reserve((void **)&t->idx, &t->idx_cap, ni + ib, sizeof(uint32_t))) {
+                /* Nothing drawn rather than tables that point past the old buffers. */
                 sy_log(SY_LOG_ERROR, "out of memory building terrain meshes");
+                for (size_t j = 0; j < t->nchunks; j++) t->count[j] = 0;
+                memcpy(t->built_lod, t->lod, t->nchunks * sizeof(int));
                 return;
             }
             int nb[4] = {_lod_at(t, cx - 1, cz), _lod_at(t, cx + 1, cz), _lod_at(t, cx, cz - 1),

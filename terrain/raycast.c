@@ -27,10 +27,25 @@ static void _rt_error(void *user, enum RTCError code, const char *str)
 }
 
 /* Embree asks every thread that traces rays to flush denormals to zero. */
-static void _rt_thread_modes(void)
+/* Embree wants flush-to-zero and denormals-are-zero while it traces; the
+ * caller's own mode comes back afterwards. */
+static unsigned _rt_modes_enter(void)
 {
 #if defined(__SSE__)
-    _mm_setcsr(_mm_getcsr() | 0x8040u); /* flush-to-zero and denormals-are-zero */
+    unsigned old = _mm_getcsr();
+    _mm_setcsr(old | 0x8040u);
+    return old;
+#else
+    return 0;
+#endif
+}
+
+static void _rt_modes_leave(unsigned old)
+{
+#if defined(__SSE__)
+    _mm_setcsr(old);
+#else
+    (void)old;
 #endif
 }
 
@@ -239,7 +254,7 @@ static void _rt_batch_run(size_t begin, size_t end, int thread, void *user)
     (void)thread;
     _rt_batch *b = user;
     const terrain_rt *rt = b->rt;
-    _rt_thread_modes();
+    unsigned modes = _rt_modes_enter();
     struct RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     struct RTCRayHit rh;
@@ -257,6 +272,7 @@ static void _rt_batch_run(size_t begin, size_t end, int thread, void *user)
         _rt_store(rt, k, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.geomID, b->out_y, b->out_n,
                   b->out_geom);
     }
+    _rt_modes_leave(modes);
 }
 
 void terrain_raycast_down(const terrain_rt *rt, size_t n, const float *xz, float *out_y,

@@ -219,6 +219,14 @@ static int t_obstacle_blocks_or_carries(void)
     return 0;
 }
 
+static int by_position(const void *a, const void *b)
+{
+    const veg_instance *p = a, *q = b;
+    if (p->pos[2] != q->pos[2]) return p->pos[2] < q->pos[2] ? -1 : 1;
+    if (p->pos[0] != q->pos[0]) return p->pos[0] < q->pos[0] ? -1 : 1;
+    return 0;
+}
+
 static int t_ground_cover(void)
 {
     world w;
@@ -261,6 +269,22 @@ static int t_ground_cover(void)
     CHECK(total > 9 * 64 * 64 * 3 * 0.5); /* dense: several clumps a square metre */
     CHECK_MSG(near_trunk == 0 && too_close == 0 && off == 0, "%zu in trunks, %zu too close, %zu off", near_trunk, too_close,
               off);
+    /* Cells fit together: one 128 m cell holds exactly the clumps of the
+     * sixteen 32 m cells on it (edges at many offsets from the strata),
+     * none lost or doubled along their edges. */
+    size_t big_bound = veg_ground_bound(&d, 2, 128), small_bound = veg_ground_bound(&d, 2, 32);
+    veg_instance *big = malloc(big_bound * sizeof *big), *quad = malloc(16 * small_bound * sizeof *quad);
+    size_t nbig = veg_ground_cell(&d, 2, trees, 128, 3, 3, big, big_bound), nquad = 0;
+    for (int cz = 12; cz < 16; cz++)
+        for (int cx = 12; cx < 16; cx++) nquad += veg_ground_cell(&d, 2, trees, 32, cx, cz, quad + nquad, small_bound);
+    qsort(big, nbig, sizeof *big, by_position);
+    qsort(quad, nquad, sizeof *quad, by_position);
+    size_t same = 0;
+    for (size_t k = 0; k < nbig && k < nquad; k++)
+        same += big[k].pos[0] == quad[k].pos[0] && big[k].pos[2] == quad[k].pos[2];
+    CHECK_MSG(nbig == nquad && same == nbig && nbig > 10000, "%zu clumps in one cell, %zu in sixteen, %zu alike", nbig,
+              nquad, same);
+    free(big), free(quad);
     /* A different seed: different clumps. */
     veg_place_desc d2 = desc_of(&w, 10, 0, 3);
     size_t n1 = veg_ground_cell(&d, 2, NULL, 64, 1, 1, a, bound), n2 = veg_ground_cell(&d2, 2, NULL, 64, 1, 1, b, bound);
@@ -269,6 +293,14 @@ static int t_ground_cover(void)
     veg_store_destroy(trees);
     free_world(&w);
     return 0;
+}
+
+/* The file's checksum: FNV-1a, 64 bits, over everything before it. */
+static uint64_t svi_checksum(const unsigned char *p, size_t n)
+{
+    uint64_t h = 1469598103934665603ull;
+    for (size_t k = 0; k < n; k++) h = (h ^ p[k]) * 1099511628211ull;
+    return h;
 }
 
 static int t_files(void)
@@ -352,6 +384,48 @@ static int t_files(void)
           strstr(fe.msg, "another scene"));
     veg_store_species other[1] = {{"birch", 1, 1}};
     CHECK(veg_store_read_svi_memory(data, size, "n.svi", 99, other, 1, &t, &ne) == SY_ERR_INPUT && strstr(ne.msg, "pine"));
+    /* Under a good checksum, still: sizes, heights and scales are checked
+     * before anything is made from them. */
+    struct {
+        size_t at;
+        float value;
+        const char *why;
+    } forged[] = {{24, NAN, "inconsistent header"},   {24, -1000.0f, "inconsistent header"},
+                  {32, 1e30f, "inconsistent header"}, {32, 0.5f, "inconsistent header"},
+                  {0, NAN, "height range"},           {0, 1e30f, "height range"},
+                  {1, NAN, "scale range"}};
+    size_t cells_at = 52; /* the header, then the species table */
+    for (int k = 0; k < 2; k++) cells_at += 1 + strlen(table[k].name) + 8;
+    for (size_t k = 0; k < sizeof forged / sizeof forged[0]; k++) {
+        unsigned char *copy = malloc(size);
+        memcpy(copy, data, size);
+        size_t at = forged[k].at ? forged[k].at : cells_at + 4; /* 0: the first cell's base height */
+        if (forged[k].at == 1) at = 52 + 1 + strlen(table[0].name); /* the first species' scale_min */
+        memcpy(copy + at, &forged[k].value, 4);
+        uint64_t sum = svi_checksum(copy, size - 8);
+        for (int b = 0; b < 8; b++) copy[size - 8 + (size_t)b] = (unsigned char)(sum >> (8 * b));
+        sy_error le = {0};
+        CHECK_MSG(veg_store_read_svi_memory(copy, size, "forged.svi", 99, table, 2, &t, &le) == SY_ERR_INPUT &&
+                      strstr(le.msg, forged[k].why),
+                  "forged case %zu: %s", k, le.msg);
+        free(copy);
+    }
+    /* A header claiming many cells over a short body. */
+    {
+        unsigned char *copy = malloc(size);
+        memcpy(copy, data, size);
+        float cell = 1.0f, side = 8000.0f;
+        uint32_t cells = 8000;
+        memcpy(copy + 16, &cells, 4), memcpy(copy + 20, &cells, 4);
+        memcpy(copy + 24, &side, 4), memcpy(copy + 28, &side, 4), memcpy(copy + 32, &cell, 4);
+        uint64_t sum = svi_checksum(copy, size - 8);
+        for (int b = 0; b < 8; b++) copy[size - 8 + (size_t)b] = (unsigned char)(sum >> (8 * b));
+        sy_error le = {0};
+        CHECK_MSG(veg_store_read_svi_memory(copy, size, "big.svi", 99, table, 2, &t, &le) == SY_ERR_INPUT &&
+                      strstr(le.msg, "do not add up"),
+                  "%s", le.msg);
+        free(copy);
+    }
     sy_free(data);
     const char *bad_csv[] = {"species,x,y,z,yaw_deg,scale\npine,1,2\n", "species,x,y,z,yaw_deg,scale\noak,1,2,3,4,1\n",
                              "species,x,y,z,yaw_deg,scale\npine,1,2,3,4,nan\n", "x,y,z\n",
@@ -368,5 +442,70 @@ static int t_files(void)
     return 0;
 }
 
+/* Selection: culling by the view, levels by distance, variants folded
+ * onto the shapes a species has, bad calls refused. */
+static int t_select(void)
+{
+    world w;
+    REQUIRE(make_world(&w, flat, 1000, 65));
+    sy_error e = {0};
+    veg_store_species table[2] = {{"pine", 1, 1}, {"shrub", 1, 1}};
+    veg_store *s;
+    REQUIRE(veg_store_create(1000, 1000, 64, table, 2, &s, &e) == SY_OK);
+    /* A row of pines east from the eye, all four stored variants. */
+    for (int k = 1; k < 100; k++) {
+        veg_instance v = {{(float)k * 10.0f, 10.0f, 500.0f}, 0.0f, 1.0f, {0, 0}, 0, k % 4, 0.5f, 0.5f};
+        REQUIRE(veg_store_add(s, &v, 1, &e) == SY_OK);
+    }
+    veg_instance bad = {{5000.0f, 10.0f, 500.0f}, 0.0f, 1.0f, {0, 0}, 0, 0, 0.5f, 0.5f};
+    CHECK(veg_store_add(s, &bad, 1, &e) == SY_ERR_INPUT); /* off the terrain */
+    bad.pos[0] = 10.0f, bad.color = NAN;
+    CHECK(veg_store_add(s, &bad, 1, &e) == SY_ERR_INPUT);
+    REQUIRE(veg_store_finish(s, &e) == SY_OK);
+    veg_view view = {{0.0f, 12.0f, 500.0f}, {{0}}, 1.0f, 0.0f};
+    for (int p = 0; p < 6; p++) view.planes[p][3] = 1.0f; /* everything inside */
+    view.planes[0][0] = 1.0f, view.planes[0][3] = -300.0f; /* but x >= 300 */
+    veg_selection sel = {0};
+    const veg_species *const *sp = (const veg_species *const *)w.sp;
+    REQUIRE(veg_select(s, sp, 2, &view, NULL, NULL, 0, NULL, NULL, &sel, &e) == SY_OK);
+    float reach = fmaxf(w.sp[0]->crown_radius, 0.5f * w.sp[0]->height), h = w.sp[0]->height;
+    int seen[100] = {0}, wrong_variant = 0, wrong_level = 0;
+    for (size_t b = 0; b < (size_t)2 * VEG_MAX_VARIANTS * VEG_LODS; b++)
+        for (size_t k = sel.first[b]; k < sel.first[b] + sel.n[b]; k++) {
+            const veg_draw *d = &sel.items[k];
+            int lod = (int)(b % VEG_LODS), variant = (int)(b / VEG_LODS % VEG_MAX_VARIANTS);
+            wrong_variant += variant >= w.sp[0]->variant_count;
+            float dist = sqrtf(d->pos[0] * d->pos[0] + (0.5f * h - 2.0f) * (0.5f * h - 2.0f));
+            int want = dist < 10.0f * h ? VEG_LOD0 : dist < 40.0f * h ? VEG_LOD1 : VEG_IMPOSTOR;
+            if (d->fade >= 0.0f) { /* a plant's own level; < 0: the next one fading in */
+                seen[(int)lrintf(d->pos[0] / 10.0f)]++;
+                wrong_level += lod != want;
+            }
+        }
+    int culled_wrong = 0, missing = 0;
+    for (int k = 1; k < 100; k++) {
+        float x = (float)k * 10.0f;
+        if (x + reach < 300.0f) culled_wrong += seen[k] != 0;
+        else if (x >= 300.0f) missing += seen[k] != 1;
+    }
+    CHECK_MSG(culled_wrong == 0 && missing == 0 && wrong_variant == 0 && wrong_level == 0,
+              "%d drawn behind the plane, %d missing, %d in a variant the species lacks, %d at the wrong level",
+              culled_wrong, missing, wrong_variant, wrong_level);
+    /* Nothing beyond the far limit. */
+    view.max_distance = 600.0f;
+    REQUIRE(veg_select(s, sp, 2, &view, NULL, NULL, 0, NULL, NULL, &sel, &e) == SY_OK);
+    size_t far = 0;
+    for (size_t k = 0; k < sel.count; k++) far += sel.items[k].pos[0] > 610.0f;
+    CHECK(sel.count > 0 && far == 0);
+    /* Bad calls: no species, a ground plant of a species that is not there. */
+    CHECK(veg_select(s, sp, 0, &view, NULL, NULL, 0, NULL, NULL, &sel, &e) == SY_ERR_INPUT);
+    veg_instance stray = {{400.0f, 10.0f, 500.0f}, 0.0f, 1.0f, {0, 0}, 7, 0, 0.5f, 0.5f};
+    CHECK(veg_select(s, sp, 2, &view, NULL, &stray, 1, NULL, NULL, &sel, &e) == SY_ERR_INPUT);
+    veg_selection_free(&sel);
+    veg_store_destroy(s);
+    free_world(&w);
+    return 0;
+}
+
 TEST_MAIN(TEST(t_rules_surface_spacing), TEST(t_density_on_flat_ground), TEST(t_deterministic),
-          TEST(t_obstacle_blocks_or_carries), TEST(t_ground_cover), TEST(t_files))
+          TEST(t_obstacle_blocks_or_carries), TEST(t_ground_cover), TEST(t_files), TEST(t_select))

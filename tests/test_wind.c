@@ -353,6 +353,14 @@ static int t_field_groups_and_frame_rate(void)
     CHECK(wind_field_group_count(a) == 20 * 14 * 3);
     CHECK(wind_group_index(a, 75, 25, 2) == (size_t)(0 * 20 + 1) * 3 + 2);
     CHECK(wind_group_index(a, -50, 5000, 0) == (size_t)(13 * 20 + 0) * 3);
+    /* Far off or NaN: an edge cell, never a wrapped index. */
+    CHECK(wind_group_index(a, 1e30f, 1e30f, 1) == (size_t)(13 * 20 + 19) * 3 + 1);
+    CHECK(wind_group_index(a, -1e30f, NAN, 0) == 0);
+    /* At most 2^24 groups, so an index travels exactly as a float. */
+    wind_field *huge;
+    wind_field_desc dh = d;
+    dh.size_x_m = dh.size_z_m = 4096, dh.cell_m = 1; /* 16.8M cells, 3 species */
+    CHECK(wind_field_create(&dh, &huge, &e) == SY_ERR_INPUT && strstr(e.msg, "cell_m"));
     /* Frame rate does not matter: ragged frames reach the same state. */
     sy_rng r;
     sy_rng_init(&r, 1, 1);

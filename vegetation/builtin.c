@@ -171,11 +171,13 @@ static sy_status _bark(veg_material *m, const float base[3], const float dark[3]
 {
     _canvas c;
     if (!_canvas_new(&c, 256, 256, 0, 0, 0, 1)) return sy_fail(err, SY_ERR_RUNTIME, "out of memory for a texture");
+    int rows = (int)lrintf(8.0f * plates); /* whole plates up the texture, so it tiles */
+    rows = rows < 1 ? 1 : rows;
     for (int y = 0; y < 256; y++)
         for (int x = 0; x < 256; x++) {
             float fx = (float)x / 256.0f, fy = (float)y / 256.0f;
             float ridge = _tnoise(fx * 24, fy * 3, 24, 3, seed) * 0.6f + _tnoise(fx * 48, fy * 6, 48, 6, seed + 1) * 0.4f;
-            float plate = _tnoise(fx * 8, fy * 8 * plates, 8, (int)(8 * plates), seed + 2);
+            float plate = _tnoise(fx * 8, fy * (float)rows, 8, rows, seed + 2);
             float grain = _tnoise(fx * 128, fy * 32, 128, 32, seed + 3);
             float crack = fminf(1.0f, fmaxf(0.0f, (0.36f - ridge) * 7.0f));
             float t = 0.55f + 0.3f * plate + 0.25f * grain;
@@ -670,9 +672,9 @@ sy_status veg_builtin_create(const veg_species_desc *desc, veg_species *s, sy_er
         return sy_fail(err, SY_ERR_INPUT, "species %s: unknown model '%s' (built-in: %s)", desc->name, desc->model, known);
     }
     s->kind = b->kind;
-    s->material_count = 2;
     s->materials = sy_calloc(2, sizeof *s->materials);
     if (!s->materials) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    s->material_count = 2;
     snprintf(s->materials[0].name, sizeof s->materials[0].name, "bark");
     snprintf(s->materials[1].name, sizeof s->materials[1].name, "foliage");
     uint32_t tseed = (uint32_t)sy_hash64(desc->seed);

@@ -283,6 +283,9 @@ sy_status veg_place(const veg_place_desc *d, veg_store **out, veg_place_stats *s
         if (st) return st;
     }
     float tile = d->tile_m > 0 ? d->tile_m : 64.0f, cell = d->cell_m > 0 ? d->cell_m : 64.0f;
+    if (!(tile >= 1.0f && tile <= 10000.0f) || (double)ceilf(hf->size_x / tile) * ceilf(hf->size_z / tile) > 64e6)
+        return sy_fail(err, SY_ERR_INPUT, "placement: tiles of %g m over %gx%g m are not usable", (double)tile,
+                       (double)hf->size_x, (double)hf->size_z);
     veg_store_species table[64];
     for (int s = 0; s < d->species_count; s++) {
         snprintf(table[s].name, sizeof table[s].name, "%s", d->species[s]->name);
@@ -328,15 +331,15 @@ sy_status veg_place(const veg_place_desc *d, veg_store **out, veg_place_stats *s
         _tile_rect(&j, (int)(k % tiles), &x0, &z0, &x1, &z1);
         double want = d->rules[s].density_per_ha * (double)((x1 - x0) * (z1 - z0)) / 10000.0;
         double whole = floor(want);
-        j.count[k] = (uint32_t)whole + ((double)sy_rng_u32(&r) / 4294967296.0 < want - whole ? 1u : 0u);
-        j.pool[k] = j.count[k] ? j.count[k] * 2 + 8 : 0;
-        j.first[k] = total;
-        total += j.pool[k];
-        if (total > (size_t)400e6) {
+        if ((double)total + 2.0 * want + 10.0 > 400e6) {
             st = sy_fail(err, SY_ERR_INPUT, "species.%s: %.0f plants per hectare over %.0fx%.0f m is too many to place",
                          d->species[s]->name, (double)d->rules[s].density_per_ha, (double)hf->size_x, (double)hf->size_z);
             goto done;
         }
+        j.count[k] = (uint32_t)whole + ((double)sy_rng_u32(&r) / 4294967296.0 < want - whole ? 1u : 0u);
+        j.pool[k] = j.count[k] ? j.count[k] * 2 + 8 : 0;
+        j.first[k] = total;
+        total += j.pool[k];
     }
     j.first[jobs] = total;
     j.xz = sy_malloc((total ? total : 1) * 2 * sizeof(float));
@@ -433,7 +436,7 @@ static float _pitch(const veg_rules *r) { return sqrtf(10000.0f / r->density_per
 size_t veg_ground_bound(const veg_place_desc *d, int s, float cell_m)
 {
     veg_rules r = d->rules[s];
-    int n = (int)ceilf(cell_m / _pitch(&r)) + 1;
+    int n = (int)ceilf(cell_m / _pitch(&r)) + 2; /* strata that reach into the cell, and rounding */
     return (size_t)n * (size_t)n;
 }
 
@@ -449,9 +452,11 @@ size_t veg_ground_cell(const veg_place_desc *d, int s, const veg_store *stored, 
     float pitch = _pitch(r);
     /* Jitter within a stratum: as free as the spacing allows. */
     float jitter = fmaxf(0.0f, 1.0f - r->min_spacing_m / pitch);
-    /* Strata are laid on a world grid so neighbouring cells fit together. */
-    int i0 = (int)ceilf(x0 / pitch - 0.5f), i1 = (int)ceilf(x1 / pitch - 0.5f);
-    int j0 = (int)ceilf(z0 / pitch - 0.5f), j1 = (int)ceilf(z1 / pitch - 0.5f);
+    /* Strata are laid on a world grid so neighbouring cells fit together;
+     * a stratum's jittered clump can fall on either side of a cell edge, so
+     * the strata one beyond each edge are drawn too and kept only inside. */
+    int i0 = (int)floorf(x0 / pitch) - 1, i1 = (int)ceilf(x1 / pitch) + 1;
+    int j0 = (int)floorf(z0 / pitch) - 1, j1 = (int)ceilf(z1 / pitch) + 1;
     int seed8 = (int)(_stream(d->seed, s) & 255u);
     int obstacles = d->rt && terrain_rt_obstacles_overlap(d->rt, x0, z0, x1, z1);
     /* Trunks near this cell, bucketed in a local grid (counting sort). */

@@ -87,10 +87,25 @@ static void _add(_pick **picks, size_t *np, size_t *cap, int *nomem, uint32_t bu
     (*picks)[(*np)++].d = *d;
 }
 
+/* The draw list of a plant. Stored variants come from the 16 the store
+ * keeps; a species with fewer shapes folds them onto its own. */
+static uint32_t _bucket(const veg_species *sp, int species, int variant, int lod)
+{
+    int nv = sp->variant_count < 1 ? 1 : (sp->variant_count > VEG_MAX_VARIANTS ? VEG_MAX_VARIANTS : sp->variant_count);
+    return (uint32_t)(((size_t)species * VEG_MAX_VARIANTS + (size_t)(variant % nv)) * VEG_LODS + (size_t)lod);
+}
+
 sy_status veg_select(const veg_store *store, const veg_species *const *species, int species_count,
                      const veg_view *view, const veg_lod_policy *policy_in, const veg_instance *ground,
                      size_t ground_count, veg_group_fn group_of, void *group_user, veg_selection *out, sy_error *err)
 {
+    if (species_count < 1 || (store && veg_store_species_count(store) > species_count))
+        return sy_fail(err, SY_ERR_INPUT, "plant selection: %d species for a store of %d", species_count,
+                       store ? veg_store_species_count(store) : 0);
+    for (size_t k = 0; k < ground_count; k++)
+        if (ground[k].species < 0 || ground[k].species >= species_count)
+            return sy_fail(err, SY_ERR_INPUT, "plant selection: ground plant %zu has species %d of %d", k,
+                           ground[k].species, species_count);
     veg_lod_policy policy = policy_in ? *policy_in : (veg_lod_policy){0};
     veg_lod_policy_defaults(&policy);
     float lod_scale = view->lod_scale > 0 ? view->lod_scale : 1.0f;
@@ -109,8 +124,14 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
     }
     memset(out->n, 0, buckets * sizeof *out->n);
     out->culled_cells = out->visible_cells = out->considered = 0;
-    float tallest = 0.0f;
-    for (int s = 0; s < species_count; s++) tallest = fmaxf(tallest, species[s]->height * 1.3f);
+    /* A cell's box grows by its largest plant: crowns reach past the cell's
+     * edges and tops rise above its highest root. */
+    float tallest = 0.0f, margin = 0.0f;
+    for (int s = 0; store && s < veg_store_species_count(store); s++) {
+        float big = fmaxf(veg_store_species_info(store, s)->scale_max, 1.0f);
+        tallest = fmaxf(tallest, species[s]->height * big);
+        margin = fmaxf(margin, fmaxf(species[s]->crown_radius, 0.5f * species[s]->height) * big);
+    }
 
     _pick *picks = NULL;
     size_t np = 0, cap = 0;
@@ -125,9 +146,9 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
                 if (!count) continue;
                 float lo[3], hi[3];
                 veg_store_cell_heights(store, cx, cz, &lo[1], &hi[1]);
-                lo[0] = (float)cx * cell - 8.0f, hi[0] = (float)(cx + 1) * cell + 8.0f;
-                lo[2] = (float)cz * cell - 8.0f, hi[2] = (float)(cz + 1) * cell + 8.0f;
-                hi[1] += tallest;
+                lo[0] = (float)cx * cell - margin, hi[0] = (float)(cx + 1) * cell + margin;
+                lo[2] = (float)cz * cell - margin, hi[2] = (float)(cz + 1) * cell + margin;
+                lo[1] -= margin, hi[1] += tallest;
                 float bx = fmaxf(fmaxf(lo[0] - eye[0], 0.0f), eye[0] - hi[0]);
                 float bz = fmaxf(fmaxf(lo[2] - eye[2], 0.0f), eye[2] - hi[2]);
                 if (bx * bx + bz * bz > max_d * max_d || !_box_visible(view, lo, hi)) {
@@ -152,7 +173,7 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
                     veg_draw d = {{v.pos[0], v.pos[1], v.pos[2]}, v.scale, v.yaw_deg * 0.017453293f, {v.tilt[0], v.tilt[1]},
                                   v.color, v.phase, group_of ? (float)group_of(v.pos[0], v.pos[2], v.species, group_user) : 0.0f,
                                   fade, 0.0f};
-                    uint32_t b = (uint32_t)(((size_t)v.species * VEG_MAX_VARIANTS + (size_t)v.variant) * VEG_LODS + (size_t)lod);
+                    uint32_t b = _bucket(sp, v.species, v.variant, lod);
                     _add(&picks, &np, &cap, &nomem, b, &d);
                     /* Fading out: the next level fades in at the same spot. */
                     if (fade > 0.0f && lod < VEG_IMPOSTOR) {
@@ -178,7 +199,7 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
         veg_draw d = {{v->pos[0], v->pos[1], v->pos[2]}, v->scale, v->yaw_deg * 0.017453293f, {v->tilt[0], v->tilt[1]},
                       v->color, v->phase, group_of ? (float)group_of(v->pos[0], v->pos[2], v->species, group_user) : 0.0f,
                       fade, 0.0f};
-        uint32_t b = (uint32_t)(((size_t)v->species * VEG_MAX_VARIANTS + (size_t)v->variant) * VEG_LODS + (size_t)lod);
+        uint32_t b = _bucket(sp, v->species, v->variant, lod);
         _add(&picks, &np, &cap, &nomem, b, &d);
         if (fade > 0.0f && lod == VEG_LOD0) {
             d.fade = -fade;
@@ -256,12 +277,19 @@ void veg_ground_cache_destroy(veg_ground_cache *c)
     sy_free(c);
 }
 
+static int _cell_of(float v, float cell, float last) { return (int)fminf(fmaxf(floorf(v / cell), 0.0f), last); }
+
 const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float z, float radius, size_t *count)
 {
     c->frame++;
     c->nout = 0;
-    int c0 = (int)floorf((x - radius) / c->cell), c1 = (int)floorf((x + radius) / c->cell);
-    int r0 = (int)floorf((z - radius) / c->cell), r1 = (int)floorf((z + radius) / c->cell);
+    *count = 0;
+    if (!(isfinite(x) && isfinite(z) && radius >= 0.0f && isfinite(radius))) return c->out;
+    /* Only the cells of the terrain, whatever the eye and the reach. */
+    const terrain_heightfield *hf = c->desc.terrain;
+    float last_x = ceilf(hf->size_x / c->cell) - 1.0f, last_z = ceilf(hf->size_z / c->cell) - 1.0f;
+    int c0 = _cell_of(x - radius, c->cell, last_x), c1 = _cell_of(x + radius, c->cell, last_x);
+    int r0 = _cell_of(z - radius, c->cell, last_z), r1 = _cell_of(z + radius, c->cell, last_z);
     for (int s = 0; s < c->desc.species_count; s++) {
         if (c->desc.species[s]->kind != VEG_GROUND_COVER) continue;
         for (int cz = r0; cz <= r1; cz++)

@@ -90,9 +90,12 @@ sy_status veg_store_add(veg_store *s, const veg_instance *in, size_t n, sy_error
     }
     for (size_t k = 0; k < n; k++) {
         const veg_instance *v = &in[k];
+        /* Within the terrain (a metre of slack for plants on its edge) and
+         * a sane height, so quantisation steps stay finite. */
         if (v->species < 0 || v->species >= s->species_count || v->variant < 0 || v->variant > 15 ||
-            !isfinite(v->pos[0]) || !isfinite(v->pos[1]) || !isfinite(v->pos[2]) || !isfinite(v->yaw_deg) ||
-            !isfinite(v->scale))
+            !(v->pos[0] >= -1.0f && v->pos[0] <= s->size_x + 1.0f) || !(v->pos[2] >= -1.0f && v->pos[2] <= s->size_z + 1.0f) ||
+            !(fabsf(v->pos[1]) <= 1e6f) || !isfinite(v->yaw_deg) || !isfinite(v->scale) || !isfinite(v->color) ||
+            !isfinite(v->phase) || !isfinite(v->tilt[0]) || !isfinite(v->tilt[1]))
             return sy_fail(err, SY_ERR_INPUT, "instance %zu: species %d, variant %d or a value out of range",
                            s->nstaged + k, v->species, v->variant);
     }
@@ -169,7 +172,7 @@ sy_status veg_store_finish(veg_store *s, sy_error *err)
         veg_instance *all = sy_malloc(total * sizeof *all);
         if (!all) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
         for (size_t k = 0; k < s->count; k++) veg_store_get(s, k, &all[k]);
-        memcpy(all + s->count, s->staged, n * sizeof *all);
+        if (n) memcpy(all + s->count, s->staged, n * sizeof *all);
         sy_free(s->staged);
         s->staged = all;
         s->nstaged = s->capstaged = total;
@@ -522,8 +525,11 @@ sy_status veg_store_read_svi_memory(const void *data, size_t size, const char *n
     if (r.short_read) return sy_fail(err, SY_ERR_INPUT, "%s: truncated header", name);
     if (fp != scene_fingerprint)
         return sy_fail(err, SY_ERR_INPUT, "%s: made for another scene (terrain or species differ); scatter again", name);
-    if (nsp < 1 || nsp > 255 || !(cell >= 1.0f) || cx != (uint32_t)ceil((double)sx / cell) ||
-        cz != (uint32_t)ceil((double)sz / cell) || count > (r.n - r.at) / 16)
+    /* Sizes are checked before they are used, even under a good checksum:
+     * the file may come from anywhere. */
+    if (nsp < 1 || nsp > 255 || !(cell >= 1.0f && cell <= 10000.0f) || !(sx > 0 && sx <= 1e7f) ||
+        !(sz > 0 && sz <= 1e7f) || cx != (uint32_t)ceil((double)sx / cell) || cz != (uint32_t)ceil((double)sz / cell) ||
+        count > (r.n - r.at) / 16)
         return sy_fail(err, SY_ERR_INPUT, "%s: inconsistent header", name);
     veg_store_species table[255];
     int map[255];
@@ -533,6 +539,9 @@ sy_status veg_store_read_svi_memory(const void *data, size_t size, const char *n
         table[k].scale_min = _getf(&r);
         table[k].scale_max = _getf(&r);
         if (r.short_read || !str || *len > 63) return sy_fail(err, SY_ERR_INPUT, "%s: truncated species table", name);
+        if (!(isfinite(table[k].scale_min) && isfinite(table[k].scale_max) && table[k].scale_min > 0 &&
+              table[k].scale_min <= table[k].scale_max))
+            return sy_fail(err, SY_ERR_INPUT, "%s: species %u has a bad scale range", name, k);
         memcpy(table[k].name, str, *len);
         table[k].name[*len] = '\0';
         map[k] = -1;
@@ -541,6 +550,9 @@ sy_status veg_store_read_svi_memory(const void *data, size_t size, const char *n
         if (map[k] < 0)
             return sy_fail(err, SY_ERR_INPUT, "%s: species '%s' is not in the scene", name, table[k].name);
     }
+    size_t nc = (size_t)cx * (size_t)cz;
+    if ((uint64_t)(r.n - r.at) != (uint64_t)nc * 12u + count * 16u)
+        return sy_fail(err, SY_ERR_INPUT, "%s: cells and instances do not add up", name);
     veg_store *s;
     /* The store keeps the file's scale ranges, under the scene's indices. */
     veg_store_species mapped[255];
@@ -551,14 +563,19 @@ sy_status veg_store_read_svi_memory(const void *data, size_t size, const char *n
     }
     sy_status st = veg_store_create(sx, sz, cell, mapped, species_count, &s, err);
     if (st) return st;
-    size_t nc = (size_t)cx * (size_t)cz;
     uint64_t total = 0;
+    int bad_heights = 0;
     for (size_t c = 0; c < nc && !r.short_read; c++) {
         uint32_t n = _get32(&r);
         s->base[c] = _getf(&r);
         s->step[c] = _getf(&r);
+        bad_heights |= !(fabsf(s->base[c]) <= 1e6f && s->step[c] >= 0.0f && s->step[c] * 65535.0f <= 2e6f);
         total += n;
         s->first[c + 1] = (uint32_t)(total > UINT32_MAX ? UINT32_MAX : total);
+    }
+    if (bad_heights) {
+        veg_store_destroy(s);
+        return sy_fail(err, SY_ERR_INPUT, "%s: a cell's height range is not usable", name);
     }
     if (r.short_read || total != count || r.n - r.at != count * 16) {
         veg_store_destroy(s);

@@ -142,7 +142,8 @@ sy_status wind_field_create(const wind_field_desc *desc, wind_field **out, sy_er
         return sy_fail(err, SY_ERR_INPUT, "wind field: heights grid %dx%d too small", d.heights_w, d.heights_h);
     double cells = ceil((double)d.size_x_m / d.cell_m) * ceil((double)d.size_z_m / d.cell_m);
     int species = d.species_count > 0 ? d.species_count : 1;
-    if (cells * species > 64.0 * 1024 * 1024 || species > 1024)
+    /* At most 2^24 groups: an index then travels exactly as a float. */
+    if (cells * species > 16.0 * 1024 * 1024 || species > 1024)
         return sy_fail(err, SY_ERR_INPUT, "wind.cell_m = %g: %.0f cells x %d species is too many groups",
                        (double)d.cell_m, cells, species);
 
@@ -346,9 +347,10 @@ wind_pendulum_mode wind_field_mode(const wind_field *f) { return f->mode; }
 
 static size_t _cell_of(const wind_field *f, float x, float z)
 {
-    int i = (int)floorf(x / f->cell_w), j = (int)floorf(z / f->cell_h);
-    i = i < 0 ? 0 : (i >= f->cells_x ? f->cells_x - 1 : i);
-    j = j < 0 ? 0 : (j >= f->cells_z ? f->cells_z - 1 : j);
+    /* Clamped as floats first: far-off or NaN positions land on an edge cell. */
+    float fi = floorf(x / f->cell_w), fj = floorf(z / f->cell_h);
+    int i = fi > 0.0f ? (int)fminf(fi, (float)(f->cells_x - 1)) : 0;
+    int j = fj > 0.0f ? (int)fminf(fj, (float)(f->cells_z - 1)) : 0;
     return (size_t)j * (size_t)f->cells_x + (size_t)i;
 }
 

@@ -114,7 +114,7 @@ typedef struct wind_field_desc {
     const float *heights;  /* NULL: flat ground */
     int heights_w, heights_h;
     float size_x_m, size_z_m; /* 0: 1024 */
-    /* One pendulum group per species per cell: */
+    /* One pendulum group per species per cell, at most 2^24 groups: */
     const wind_pendulum_params *species;
     int species_count;     /* 0: one default species */
 } wind_field_desc;
