@@ -87,6 +87,12 @@ int cmd_render(int argc, char **argv, int first)
                   CLI_SCENE | CLI_BACKEND | CLI_SIZE | CLI_CAMERA | CLI_OUT | CLI_LOD | CLI_SPECIES | CLI_INSTANCES | CLI_TIME,
                   &o, &err))
         return _fail(&err);
+    if (o.species && (o.instances || o.have_camera)) {
+        sy_fail(&err, SY_ERR_INPUT, "%s: a --species sheet draws one plant from fixed views",
+                o.instances ? "--instances" : "--camera");
+        cli_free(&o);
+        return _fail(&err);
+    }
     const char *out = o.out ? o.out : (o.species ? "species.png" : "forest.png");
     /* Claim the output first, so an unwritable path fails before any work;
      * the picture only takes the name once it is complete. */

@@ -41,6 +41,10 @@ sy_status sy_atomic_open(sy_atomic_file *af, const char *path, sy_error *err)
 {
     af->fp = NULL;
     af->tmp_path = NULL;
+    af->path = NULL;
+    struct stat st;
+    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
+        return sy_fail(err, SY_ERR_INPUT, "%s: is a directory, not a file name", path);
     af->path = sy_strdup(path);
     size_t n = strlen(path) + 16;
     af->tmp_path = sy_malloc(n);

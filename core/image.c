@@ -52,6 +52,11 @@ sy_status sy_image_load_memory(const void *data, size_t size, const char *name,
         return sy_fail(err, SY_ERR_INPUT, "%s: not a readable image (%s)", name,
                        stbi_failure_reason());
     int is16 = stbi_is_16_bit_from_memory(buf, len);
+    /* stb counts decoded bytes in an int: stay well inside it. */
+    int most = comp > want_channels ? comp : want_channels;
+    if ((double)w * (double)h * (double)most * (is16 ? 2.0 : 1.0) > 1073741824.0)
+        return sy_fail(err, SY_ERR_INPUT, "%s: a %dx%d image of %d %d-bit channels is too large (over 1 GiB decoded)",
+                       name, w, h, comp, is16 ? 16 : 8);
     void *px = is16 ? (void *)stbi_load_16_from_memory(buf, len, &w, &h, &comp, want_channels)
                     : (void *)stbi_load_from_memory(buf, len, &w, &h, &comp, want_channels);
     if (!px)

@@ -87,11 +87,13 @@ static const _key_def _keys[] = {
 
 typedef struct {
     char *section, *key, *value, *where;
+    unsigned gen; /* the load or --set that gave the value */
 } _entry;
 
 struct scene_config {
     _entry *e;
     size_t n, cap;
+    unsigned gen;
     terrain_desc terrain; /* caches of the text, rebuilt on demand */
     wind_field_desc wind;
     wind_pendulum_params *pendulums;
@@ -147,14 +149,14 @@ static int _parse_double(const char *text, double *out)
 
 /* Checks a value against its key's rules; on success *canon holds the text
  * to store (a resolved path for paths). */
-static sy_status _check(const _key_def *d, const char *section, const char *value, const char *where,
-                        const char *base, char **canon, sy_error *err)
+static sy_status _check(const _key_def *d, const char *section, const char *key, const char *value,
+                        const char *where, const char *base, char **canon, sy_error *err)
 {
     double v;
     *canon = NULL;
     switch (d->kind) {
     case _K_PATH:
-        if (!value[0]) return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s is empty", where, section, d->key);
+        if (!value[0]) return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s is empty", where, section, key);
         if (base && strcmp(value, "procedural") != 0 && strncmp(value, "builtin:", 8) != 0) {
             *canon = sy_path_join_dir(base, value);
             if (!*canon) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
@@ -163,21 +165,21 @@ static sy_status _check(const _key_def *d, const char *section, const char *valu
         break;
     case _K_SIZE:
         if (strcmp(value, "auto") == 0) break;
-        if (!_parse_double(value, &v) || !(v > 0.0) || v > 1e7)
-            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be a size in metres, 0 < size <= 1e7, or auto",
-                           where, section, d->key, value);
+        if (!_parse_double(value, &v) || !(v >= 1.0) || v > 1e7)
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be a size in metres, 1..1e7, or auto",
+                           where, section, key, value);
         break;
     case _K_HEIGHT:
         if (!_parse_double(value, &v) || fabs(v) > 1e6)
             return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be a height in metres within +-1e6", where,
-                           section, d->key, value);
+                           section, key, value);
         break;
     case _K_FLOAT_AUTO:
         if (strcmp(value, "auto") == 0) break;
         /* fall through */
     case _K_FLOAT:
         if (!_parse_double(value, &v) || v < d->lo || v > d->hi)
-            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be a number %g..%g%s", where, section, d->key,
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be a number %g..%g%s", where, section, key,
                            value, d->lo, d->hi, d->kind == _K_FLOAT_AUTO ? " or auto" : "");
         break;
     case _K_U64_AUTO:
@@ -190,7 +192,7 @@ static sy_status _check(const _key_def *d, const char *section, const char *valu
         (void)u;
         if (value[0] == '-' || end == value || *end || errno == ERANGE)
             return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be an integer 0..18446744073709551615%s", where,
-                           section, d->key, value, d->kind == _K_U64_AUTO ? " or auto" : "");
+                           section, key, value, d->kind == _K_U64_AUTO ? " or auto" : "");
         break;
     }
     case _K_INT: {
@@ -198,7 +200,7 @@ static sy_status _check(const _key_def *d, const char *section, const char *valu
         errno = 0;
         long n = strtol(value, &end, 10);
         if (end == value || *end || errno == ERANGE || (double)n < d->lo || (double)n > d->hi)
-            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be an integer %g..%g", where, section, d->key,
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be an integer %g..%g", where, section, key,
                            value, d->lo, d->hi);
         break;
     }
@@ -212,7 +214,7 @@ static sy_status _check(const _key_def *d, const char *section, const char *valu
             c += len + (bar ? 1 : 0);
         }
         if (!ok)
-            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be one of %s", where, section, d->key, value,
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be one of %s", where, section, key, value,
                            d->choices);
         break;
     }
@@ -239,6 +241,9 @@ static void _entry_free(_entry *e)
 static sy_status _assign(scene_config *cfg, const char *section, const char *key, const char *value,
                          const char *where, const char *base, sy_error *err)
 {
+    const _entry *before = _find(cfg, section, key);
+    if (before && before->gen == cfg->gen)
+        return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s is set twice (first at %s)", where, section, key, before->where);
     if (!_section_known(section))
         return sy_fail(err, SY_ERR_INPUT, "%s: unknown section [%s] (known: [scene], [terrain], [wind], [species.NAME])", where,
                        section);
@@ -257,7 +262,7 @@ static sy_status _assign(scene_config *cfg, const char *section, const char *key
         return sy_fail(err, SY_ERR_INPUT, "%s: unknown key '%s' in [%s] (known: %s)", where, key, section, known);
     }
     char *canon;
-    sy_status st = _check(d, section, value, where, base, &canon, err);
+    sy_status st = _check(d, section, key, value, where, base, &canon, err);
     if (st) return st;
     char *w = sy_strdup(where);
     _entry *e = _find(cfg, section, key);
@@ -289,6 +294,7 @@ static sy_status _assign(scene_config *cfg, const char *section, const char *key
     }
     e->value = canon;
     e->where = w;
+    e->gen = cfg->gen;
     return SY_OK;
 }
 
@@ -300,8 +306,44 @@ typedef struct {
     const char *p, *end;
     int line;
     int too_long;
+    int bad_header; /* the line of a section header that is wrong */
+    const char *why; /* what is wrong; NULL: given twice */
+    char sections[64][72]; /* headers seen, to refuse one given twice */
+    int section_line[64];
+    int nsections;
+    char dup_name[72];
+    int dup_first;
     sy_error *err;
 } _ini_state;
+
+/* A "[name]" line: nothing but a comment may follow, and each section
+ * comes once, so a repeated or misspelt header is not silently merged. */
+static void _ini_header(_ini_state *s, const char *line, size_t len)
+{
+    const char *p = line, *end = line + len;
+    while (p < end && (*p == ' ' || *p == '\t')) p++;
+    if (p == end || *p != '[') return;
+    const char *close = memchr(p, ']', (size_t)(end - p));
+    if (!close) return; /* inih reports it */
+    for (const char *q = close + 1; q < end && *q != ';' && *q != '#'; q++)
+        if (!isspace((unsigned char)*q)) {
+            s->bad_header = s->line, s->why = "text after the section's ']'";
+            return;
+        }
+    size_t n = (size_t)(close - p - 1);
+    if (n >= sizeof s->sections[0]) return; /* the name check reports it */
+    for (int k = 0; k < s->nsections; k++)
+        if (strlen(s->sections[k]) == n && memcmp(s->sections[k], p + 1, n) == 0) {
+            s->bad_header = s->line, s->why = NULL, s->dup_first = s->section_line[k];
+            memcpy(s->dup_name, s->sections[k], n + 1);
+            return;
+        }
+    if (s->nsections < 63) {
+        memcpy(s->sections[s->nsections], p + 1, n);
+        s->sections[s->nsections][n] = '\0';
+        s->section_line[s->nsections++] = s->line;
+    }
+}
 
 static char *_ini_reader(char *str, int num, void *stream)
 {
@@ -317,7 +359,8 @@ static char *_ini_reader(char *str, int num, void *stream)
     memcpy(str, s->p, len);
     str[len] = '\0';
     s->p = nl ? nl + 1 : s->end;
-    return str;
+    _ini_header(s, str, len);
+    return s->bad_header ? NULL : str;
 }
 
 static int _ini_handler(void *user, const char *section, const char *key, const char *value)
@@ -329,6 +372,21 @@ static int _ini_handler(void *user, const char *section, const char *key, const 
     return _assign(s->cfg, section, key, value, where, s->name, s->err) == SY_OK;
 }
 
+static sy_status _ini_result(const _ini_state *s, int line, int max_line, sy_error *err)
+{
+    if (s->err->status) return sy_fail(err, s->err->status, "%s", s->err->msg);
+    if (s->bad_header && s->why) return sy_fail(err, SY_ERR_INPUT, "%s:%d: %s", s->name, s->bad_header, s->why);
+    if (s->bad_header)
+        return sy_fail(err, SY_ERR_INPUT, "%s:%d: section [%s] again (first at line %d); give each section once",
+                       s->name, s->bad_header, s->dup_name, s->dup_first);
+    if (s->too_long)
+        return sy_fail(err, SY_ERR_INPUT, "%s:%d: line longer than %d characters", s->name, s->line, max_line);
+    if (line > 0)
+        return sy_fail(err, SY_ERR_INPUT, "%s:%d: not a '[section]' or 'key = value' line", s->name, line);
+    if (line < 0) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory while parsing", s->name);
+    return SY_OK;
+}
+
 sy_status scene_config_load_text(scene_config *cfg, const char *text, const char *name, sy_error *err)
 {
     enum { MAX_LINE = 4096 };
@@ -337,15 +395,14 @@ sy_status scene_config_load_text(scene_config *cfg, const char *text, const char
     ini_stop_on_first_error = true;
     ini_allow_multiline = false;
     sy_error local = {0};
-    _ini_state s = {cfg, name, text, text + strlen(text), 0, 0, &local};
-    int line = ini_parse_stream(_ini_reader, &s, _ini_handler, &s);
-    if (local.status) return sy_fail(err, local.status, "%s", local.msg);
-    if (s.too_long)
-        return sy_fail(err, SY_ERR_INPUT, "%s:%d: line longer than %d characters", name, s.line, MAX_LINE);
-    if (line > 0)
-        return sy_fail(err, SY_ERR_INPUT, "%s:%d: not a '[section]' or 'key = value' line", name, line);
-    if (line < 0) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory while parsing", name);
-    return SY_OK;
+    _ini_state *s = sy_calloc(1, sizeof *s);
+    if (!s) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    *s = (_ini_state){.cfg = cfg, .name = name, .p = text, .end = text + strlen(text), .err = &local};
+    cfg->gen++; /* keys given twice in this text are refused */
+    int line = ini_parse_stream(_ini_reader, s, _ini_handler, s);
+    sy_status st = _ini_result(s, line, MAX_LINE, err);
+    sy_free(s);
+    return st;
 }
 
 static void _clear(scene_config *cfg)
@@ -433,6 +490,7 @@ sy_status scene_config_set(scene_config *cfg, const char *assignment, const char
     section[slen] = '\0';
     memcpy(key, dot + 1, klen);
     key[klen] = '\0';
+    cfg->gen++; /* a later --set overrides an earlier one */
     return _assign(cfg, section, key, eq + 1, where, NULL, err);
 }
 
@@ -708,6 +766,8 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
                        (double)td->height_min_m);
     sy_error local = {0};
     sy_status st = terrain_load(td, &out->terrain, &local);
+    if (st && strncmp(local.msg, "terrain.", 8) != 0 && td->source && strcmp(td->source, "procedural") != 0)
+        return sy_fail(err, st, "%s: terrain.source: %s", scene_config_where(cfg, "terrain", "source"), local.msg);
     if (st) return _locate(cfg, "terrain", st, &local, err);
     st = terrain_chunks_create(&out->terrain, 0, &out->chunks, err);
     if (st == SY_OK) {
@@ -723,6 +783,15 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
     /* plants = off: the bare terrain, for terrain work and quick looks. */
     const char *plants = scene_config_get(cfg, "scene", "plants");
     int ns = plants && strcmp(plants, "off") == 0 ? 0 : scene_config_species_count(cfg);
+    if (st == SY_OK && ns > SCENE_MAX_SPECIES) {
+        char section[80];
+        snprintf(section, sizeof section, "species.%s", scene_config_species_name(cfg, SCENE_MAX_SPECIES));
+        const char *where = "scene";
+        for (size_t k = 0; k < cfg->n && strcmp(where, "scene") == 0; k++)
+            if (strcmp(cfg->e[k].section, section) == 0) where = cfg->e[k].where;
+        st = sy_fail(err, SY_ERR_INPUT, "%s: [%s] is species %d; a scene holds at most %d", where, section,
+                     SCENE_MAX_SPECIES + 1, SCENE_MAX_SPECIES);
+    }
     if (st == SY_OK && ns > 0) {
         out->species = sy_calloc((size_t)ns, sizeof *out->species);
         out->rules = sy_calloc((size_t)ns, sizeof *out->rules);
@@ -821,6 +890,19 @@ sy_status scene_load_instances(scene *s, const char *path, sy_error *err)
         st = veg_store_read_csv(path, s->terrain.size_x, s->terrain.size_z, cell, table, n, &store, err);
     else st = sy_fail(err, SY_ERR_INPUT, "%s: instances must be a .svi or .csv file", path);
     if (st) return st;
+    /* Ground cover is made around the camera, never stored. */
+    size_t ground[64] = {0};
+    for (size_t k = 0; k < veg_store_count(store); k++) {
+        veg_instance v;
+        veg_store_get(store, k, &v);
+        ground[v.species] += s->species[v.species]->kind == VEG_GROUND_COVER;
+    }
+    for (int k = 0; k < n; k++)
+        if (ground[k]) {
+            veg_store_destroy(store);
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s is ground cover, made around the camera and never stored, yet the "
+                           "file holds %zu of it", path, s->species[k]->name, ground[k]);
+        }
     veg_store_destroy(s->store);
     s->store = store;
     return SY_OK;

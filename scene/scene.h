@@ -62,6 +62,9 @@ sy_status scene_config_species_desc(const scene_config *cfg, int index, veg_spec
 /* Builds one species of the config; errors name the line of its model. */
 sy_status scene_species_create(const scene_config *cfg, int index, veg_species **out, sy_error *err);
 
+/* The most [species.NAME] sections a scene may hold: placement's limit. */
+#define SCENE_MAX_SPECIES 64
+
 typedef struct scene {
     terrain_heightfield terrain;
     terrain_chunks chunks;

@@ -152,6 +152,23 @@ expect_bad "species.pine.density_per_ha = '0'" scatter $S --set species.pine.den
 expect_bad "species.pine.slope_min_deg = 50, slope_max_deg = 38" scatter $S --set species.pine.slope_min_deg=50 --out out.csv
 printf 'species,x,y,z,yaw_deg,scale\npine,1,2,3,4\n' >short.csv
 expect_bad "short.csv:2: column 6 is not a number" scatter $S --instances short.csv --out out.svi
+printf 'species,x,y,z,yaw_deg,scale\npine,1,2,3,4,1,9\n' >long.csv
+expect_bad "long.csv:2: more than the six columns" scatter $S --instances long.csv --out out.svi
+printf 'species,x,y,z,yaw_deg,scale\ngrass,1,2,3,4,1\n' >grass.csv
+expect_bad "grass.csv: grass is ground cover" scatter $S --instances grass.csv --out out.svi
+# Scene files: a key or a section given twice, text after a header.
+printf '[terrain]\nresolution = 65\nresolution = 129\n' >twice.ini
+expect_bad "twice.ini:3: terrain.resolution is set twice (first at twice.ini:2)" scatter --scene twice.ini --out out.csv
+printf '[terrain]\nresolution = 65\n[wind]\n[terrain]\n' >again.ini
+expect_bad "again.ini:4: section [terrain] again (first at line 1)" scatter --scene again.ini --out out.csv
+printf '[terrain] x\nresolution = 65\n' >junk.ini
+expect_bad "junk.ini:1: text after the section's ']'" scatter --scene junk.ini --out out.csv
+# A model in the wrong units, an output that is a directory.
+printf 'v 0 0 0\nv 50000 0 0\nv 0 90000 0\nf 1 2 3\n' >huge.obj
+expect_bad "species.x: the model stands 9e+04 m tall" scatter $S --set species.x.model=huge.obj --out out.csv
+mkdir -p dir.png
+expect_bad "dir.png: is a directory" render $S --out dir.png
+rmdir dir.png
 
 # Bench: a few frames of each mode, figures in JSON.
 for m in sylva instanced naive; do

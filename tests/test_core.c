@@ -163,6 +163,13 @@ static int t_png_truncated_every_length(void)
         c[k] = keep;
     }
     sy_free(data);
+    /* A header asking for more than stb can count (16384^2, 16-bit RGBA)
+     * is refused before decoding. */
+    unsigned char big[] = {0x89, 'P', 'N', 'G', 13, 10, 26, 10, 0, 0, 0, 13, 'I', 'H', 'D', 'R', 0, 0, 0x40, 0,
+                           0, 0, 0x40, 0, 16, 6, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 4, 'I', 'D', 'A', 'T', 0x78, 0x9c, 0, 0};
+    sy_error be = {0};
+    sy_image t;
+    CHECK(sy_image_load_memory(big, sizeof big, "big.png", 0, &t, &be) == SY_ERR_INPUT && strstr(be.msg, "too large"));
     return 0;
 }
 
@@ -188,6 +195,8 @@ static int t_atomic_write(void)
     CHECK(sy_file_read(test_path("missing.bin"), &d, &n, &bad) == SY_ERR_INPUT);
     sy_error_clear(&bad);
     CHECK(sy_file_read(test_dir(), &d, &n, &bad) == SY_ERR_INPUT);
+    sy_error_clear(&bad);
+    CHECK(sy_file_write_atomic(test_dir(), "x", 1, &bad) == SY_ERR_INPUT && strstr(bad.msg, "directory"));
     CHECK(test_dir_count() == files_before + 1); /* atomic.bin and no temporaries */
     remove(p);
     return 0;

@@ -429,7 +429,9 @@ static int t_files(void)
     sy_free(data);
     const char *bad_csv[] = {"species,x,y,z,yaw_deg,scale\npine,1,2\n", "species,x,y,z,yaw_deg,scale\noak,1,2,3,4,1\n",
                              "species,x,y,z,yaw_deg,scale\npine,1,2,3,4,nan\n", "x,y,z\n",
-                             "species,x,y,z,yaw_deg,scale\npine,5000,2,3,4,1\n"};
+                             "species,x,y,z,yaw_deg,scale\npine,5000,2,3,4,1\n",
+                             "species,x,y,z,yaw_deg,scale\npine,1,2,3,4,1,7\n", "species,x,y,z,yaw_deg,scale\npine,1,2,3,4,1,\n",
+                             "species,x,y,z,yaw_deg,scale\npine,1,2,3,1e300,1\n"};
     for (size_t k = 0; k < sizeof bad_csv / sizeof bad_csv[0]; k++) {
         const char *p = test_path("bad.csv");
         REQUIRE(test_write(p, bad_csv[k], strlen(bad_csv[k])));

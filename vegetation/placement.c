@@ -219,11 +219,11 @@ static int _grid_free(const _grid *g, float x, float z, float spacing, float tru
 {
     int i = (int)(x / g->cell), k = (int)(z / g->cell);
     float reach = fmaxf(spacing, trunk + g->max_trunk);
-    int span = (int)ceilf(reach / g->cell);
-    for (int dz = -span; dz <= span; dz++)
-        for (int dx = -span; dx <= span; dx++) {
-            int ci = i + dx, ck = k + dz;
-            if (ci < 0 || ck < 0 || ci >= g->w || ck >= g->h) continue;
+    int span = (int)fminf(ceilf(reach / g->cell), (float)(g->w > g->h ? g->w : g->h));
+    int i0 = i - span < 0 ? 0 : i - span, i1 = i + span >= g->w ? g->w - 1 : i + span;
+    int k0 = k - span < 0 ? 0 : k - span, k1 = k + span >= g->h ? g->h - 1 : k + span;
+    for (int ck = k0; ck <= k1; ck++)
+        for (int ci = i0; ci <= i1; ci++) {
             for (int32_t e = g->head[(size_t)ck * (size_t)g->w + (size_t)ci]; e >= 0; e = g->next[e]) {
                 float ex = g->pos[2 * e] - x, ez = g->pos[2 * e + 1] - z;
                 float need = fmaxf(spacing, g->trunk[e] + trunk);
@@ -281,6 +281,11 @@ sy_status veg_place(const veg_place_desc *d, veg_store **out, veg_place_stats *s
     for (int s = 0; s < d->species_count; s++) {
         sy_status st = veg_rules_check(&d->rules[s], d->species[s]->name, err);
         if (st) return st;
+        const veg_species *sp = d->species[s];
+        float tallest = sp->height * d->rules[s].scale_max;
+        if (!(tallest <= 500.0f && sp->crown_radius * d->rules[s].scale_max <= 500.0f))
+            return sy_fail(err, SY_ERR_INPUT, "species.%s.scale_max = %g: plants up to %.4g m tall, at most 500", sp->name,
+                           (double)d->rules[s].scale_max, (double)tallest);
     }
     float tile = d->tile_m > 0 ? d->tile_m : 64.0f, cell = d->cell_m > 0 ? d->cell_m : 64.0f;
     if (!(tile >= 1.0f && tile <= 10000.0f) || (double)ceilf(hf->size_x / tile) * ceilf(hf->size_z / tile) > 64e6)

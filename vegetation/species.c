@@ -128,6 +128,15 @@ sy_status veg_species_create(const veg_species_desc *desc, veg_species **out, sy
         return st;
     }
     _measure(s, !builtin);
+    /* A plant, not a landscape: catches models in the wrong units. */
+    if (!(s->height >= 0.01f && s->height <= 500.0f && s->crown_radius <= 500.0f && s->bounds_min[1] >= -500.0f)) {
+        st = sy_fail(err, SY_ERR_INPUT,
+                     "species.%s: the model stands %.3g m tall and reaches %.3g m from its trunk; a plant must be "
+                     "0.01..500 m (set species.%s.scale)",
+                     d.name, (double)s->height, (double)s->crown_radius, d.name);
+        veg_species_destroy(s);
+        return st;
+    }
     *out = s;
     return SY_OK;
 }

@@ -337,6 +337,14 @@ sy_status veg_store_read_csv(const char *path, float size_x, float size_z, float
             if (!_num(&q, &f[k]))
                 st = sy_fail(err, SY_ERR_INPUT, "%s:%d: column %d is not a number", path, line, k + 2);
         if (st) break;
+        if (q[-1] == ',' || (q < end && *q != '\n' && *q != '\r')) {
+            st = sy_fail(err, SY_ERR_INPUT, "%s:%d: more than the six columns species,x,y,z,yaw_deg,scale", path, line);
+            break;
+        }
+        if (fabs(f[3]) > 1e6) {
+            st = sy_fail(err, SY_ERR_INPUT, "%s:%d: yaw_deg %g is outside -1e6..1e6", path, line, f[3]);
+            break;
+        }
         if (f[0] < 0 || f[2] < 0 || f[0] > size_x || f[2] > size_z || fabs(f[1]) > 1e6) {
             st = sy_fail(err, SY_ERR_INPUT, "%s:%d: position %g,%g,%g is outside the terrain", path, line, f[0], f[1], f[2]);
             break;
