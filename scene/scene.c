@@ -308,8 +308,8 @@ typedef struct {
     int too_long;
     int bad_header; /* the line of a section header that is wrong */
     const char *why; /* what is wrong; NULL: given twice */
-    char sections[64][72]; /* headers seen, to refuse one given twice */
-    int section_line[64];
+    char sections[80][72]; /* headers seen, to refuse one given twice */
+    int section_line[80];
     int nsections;
     char dup_name[72];
     int dup_first;
@@ -338,7 +338,7 @@ static void _ini_header(_ini_state *s, const char *line, size_t len)
             memcpy(s->dup_name, s->sections[k], n + 1);
             return;
         }
-    if (s->nsections < 63) {
+    if (s->nsections < 80) {
         memcpy(s->sections[s->nsections], p + 1, n);
         s->sections[s->nsections][n] = '\0';
         s->section_line[s->nsections++] = s->line;
