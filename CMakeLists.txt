@@ -56,7 +56,7 @@ endfunction()
 
 sylva_module(core
   SOURCES core/error.c core/log.c core/rng.c core/alloc.c core/image.c
-          core/file.c core/thread.c
+          core/file.c core/thread.c core/frustum.c
   LINKS ${MATH_LIBRARY} Threads::Threads
   PRIVATE_LINKS PkgConfig::STB)
 

@@ -27,6 +27,22 @@ int sy_size_mul(size_t n, size_t size, size_t *out)
     return 1;
 }
 
+int sy_grow(void **p, size_t *cap, size_t need, size_t elem)
+{
+    if (need <= *cap) return 1;
+    size_t c = *cap ? *cap : 64, bytes;
+    while (c < need) {
+        if (c > SIZE_MAX / 2) return 0;
+        c *= 2;
+    }
+    if (!sy_size_mul(c, elem, &bytes)) return 0;
+    void *q = sy_realloc(*p, bytes);
+    if (!q) return 0;
+    *p = q;
+    *cap = c;
+    return 1;
+}
+
 void *sy_calloc(size_t n, size_t size)
 {
     size_t total;

@@ -96,6 +96,10 @@ void *sy_realloc(void *ptr, size_t size);
 void sy_free(void *ptr);
 /* n * size without overflow: returns 0 and leaves *out alone on overflow. */
 int sy_size_mul(size_t n, size_t size, size_t *out);
+/* A growing array: makes *p hold at least `need` elements of `elem` bytes,
+ * doubling its capacity *cap. Returns 0, leaving *p and *cap as they were,
+ * when memory runs out or the size overflows. */
+int sy_grow(void **p, size_t *cap, size_t need, size_t elem);
 char *sy_strdup(const char *s);
 
 /* ---- images ------------------------------------------------------------- */
@@ -143,6 +147,12 @@ void sy_atomic_abort(sy_atomic_file *af);
 const char *sy_path_ext(const char *path, char *buf, size_t bufsize);
 /* Directory part of path joined with rel (rel returned as is when absolute). */
 char *sy_path_join_dir(const char *path_in_dir, const char *rel);
+
+/* ---- culling -------------------------------------------------------------- */
+
+/* Whether an axis-aligned box reaches the inside of six planes (inside where
+ * a x + b y + c z + d >= 0): 0 when it lies wholly outside any one. */
+int sy_box_in_planes(const float planes[6][4], const float lo[3], const float hi[3]);
 
 /* ---- time and threads ---------------------------------------------------- */
 

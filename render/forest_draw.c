@@ -109,16 +109,10 @@ static const char *_forest_fs_main =
     "in float v_shadow;\n"
     "in float v_fade;\n"
     "in float v_tint;\n"
-    "uniform sampler2D u_tex;\n"
-    "uniform vec3 u_color;\n"
-    "uniform int u_cutout;\n"
-    "uniform int u_foliage;\n"
     "out vec4 o_color;\n"
     "void main() {\n"
-    "    vec4 t = texture(u_tex, v_uv);\n"
-    "    if (u_cutout != 0 && t.a < 0.5) discard;\n"
+    "    vec3 albedo = plant_albedo(v_uv);\n"
     "    crossfade(v_fade);\n"
-    "    vec3 albedo = pow(t.rgb, vec3(2.2)) * u_color;\n"
     /* A plant's own tint: some greener, some yellower. */
     "    if (u_foliage != 0) albedo *= mix(vec3(0.85, 1.0, 0.8), vec3(1.15, 1.05, 0.75), v_tint);\n"
     "    vec3 n = normalize(v_normal);\n"
@@ -216,20 +210,14 @@ static const char *_bake_fs =
     "in vec3 v_normal;\n"
     "in vec2 v_uv;\n"
     "in float v_ao;\n"
-    "uniform sampler2D u_tex;\n"
-    "uniform vec3 u_color;\n"
-    "uniform int u_cutout;\n"
-    "uniform int u_foliage;\n"
     "uniform vec3 u_view_dir;\n"
     "layout(location = 0) out vec4 o_albedo;\n"
     "layout(location = 1) out vec4 o_normal;\n"
     "void main() {\n"
-    "    vec4 t = texture(u_tex, v_uv);\n"
-    "    if (u_cutout != 0 && t.a < 0.5) discard;\n"
+    /* Darkened by ambient occlusion: the impostor has no vertices to carry it. */
+    "    vec3 c = plant_albedo(v_uv) * (0.45 + 0.55 * v_ao);\n"
     "    vec3 n = normalize(v_normal);\n"
     "    if (u_foliage == 0 && dot(n, u_view_dir) > 0.0) n = -n;\n"
-    /* Darkened by ambient occlusion: the impostor has no vertices to carry it. */
-    "    vec3 c = pow(t.rgb, vec3(2.2)) * u_color * (0.45 + 0.55 * v_ao);\n"
     "    o_albedo = vec4(pow(c, vec3(1.0 / 2.2)), 1.0);\n"
     "    o_normal = vec4(n * 0.5 + 0.5, 1.0);\n"
     "}\n";
@@ -387,12 +375,14 @@ sy_status render_forest_create(const veg_species *const *species, int count, ren
     rgl.GetIntegerv(GL_VIEWPORT, vp);
     static char vs[16384], fs[16384];
     snprintf(vs, sizeof vs, "%s%s%s", render_plant_bend_glsl, _instance_glsl, _forest_vs);
-    snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, render_plant_shade_glsl, _forest_fs_main);
+    snprintf(fs, sizeof fs, "%s%s%s%s", render_sky_glsl, render_plant_shade_glsl, render_plant_material_glsl,
+             _forest_fs_main);
     f->program = render_program("forest", vs, fs, err);
     snprintf(vs, sizeof vs, "%s%s%s%s", render_plant_bend_glsl, _instance_glsl, "uniform vec3 u_eye;\n", _imp_vs);
     snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, render_plant_shade_glsl, _imp_fs_main);
     f->imp_program = f->program ? render_program("impostor", vs, fs, err) : 0;
-    GLuint bake = f->imp_program ? render_program("impostor bake", _bake_vs, _bake_fs, err) : 0;
+    snprintf(fs, sizeof fs, "%s%s", render_plant_material_glsl, _bake_fs);
+    GLuint bake = f->imp_program ? render_program("impostor bake", _bake_vs, fs, err) : 0;
     sy_status st = bake ? SY_OK : SY_ERR_RUNTIME;
     for (int s = 0; s < count && st == SY_OK; s++) {
         st = render_plant_create(species[s], &f->plants[s], err);

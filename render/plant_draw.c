@@ -88,24 +88,31 @@ const char *render_plant_shade_glsl =
     "    return mix(c, sky_color(normalize(vec3(-view.x, max(-view.y, 0.0) * 0.3, -view.z))), fog);\n"
     "}\n";
 
+/* A submesh's material in every plant program: the texture's linear
+ * colour times the material's, alpha-tested cut-outs discarded. */
+const char *render_plant_material_glsl =
+    "uniform sampler2D u_tex;\n"
+    "uniform vec3 u_color;\n"
+    "uniform int u_cutout;\n"
+    "uniform int u_foliage;\n"
+    "vec3 plant_albedo(vec2 uv) {\n"
+    "    vec4 t = texture(u_tex, uv);\n"
+    "    if (u_cutout != 0 && t.a < 0.5) discard;\n"
+    "    return pow(t.rgb, vec3(2.2)) * u_color;\n"
+    "}\n";
+
 static const char *_plant_fs_main =
     "in vec3 v_world;\n"
     "in vec3 v_normal;\n"
     "in vec2 v_uv;\n"
     "in float v_ao;\n"
-    "uniform sampler2D u_tex;\n"
-    "uniform vec3 u_color;\n"
-    "uniform int u_cutout;\n"
-    "uniform int u_foliage;\n"
     "uniform float u_sun_shadow;\n"
     "out vec4 o_color;\n"
     "void main() {\n"
-    "    vec4 t = texture(u_tex, v_uv);\n"
-    "    if (u_cutout != 0 && t.a < 0.5) discard;\n"
+    "    vec3 albedo = plant_albedo(v_uv);\n"
     "    vec3 n = normalize(v_normal);\n"
     /* Bark faces flip to face the viewer; foliage keeps its crown normal. */
     "    if (u_foliage == 0 && !gl_FrontFacing) n = -n;\n"
-    "    vec3 albedo = pow(t.rgb, vec3(2.2)) * u_color;\n"
     "    o_color = vec4(to_display(shade_plant(albedo, n, v_world, v_ao, u_sun_shadow, u_foliage)), 1.0);\n"
     "}\n";
 
@@ -170,7 +177,8 @@ sy_status render_plant_create(const veg_species *sp, render_plant **out, sy_erro
     p->sp = sp;
     char vs[8192], fs[16384];
     snprintf(vs, sizeof vs, "%s%s", render_plant_bend_glsl, _plant_vs);
-    snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, render_plant_shade_glsl, _plant_fs_main);
+    snprintf(fs, sizeof fs, "%s%s%s%s", render_sky_glsl, render_plant_shade_glsl, render_plant_material_glsl,
+             _plant_fs_main);
     p->program = render_program("plant", vs, fs, err);
     p->text_program = p->program ? render_program("text", _text_vs, _text_fs, err) : 0;
     p->textures = sy_calloc((size_t)(sp->material_count ? sp->material_count : 1), sizeof(GLuint));

@@ -252,18 +252,6 @@ void render_terrain_destroy(render_terrain *t)
     sy_free(t);
 }
 
-static int _reserve(void **p, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap) return 1;
-    size_t c = *cap ? *cap : 65536;
-    while (c < need) c *= 2;
-    void *q = sy_realloc(*p, c * elem);
-    if (!q) return 0;
-    *p = q;
-    *cap = c;
-    return 1;
-}
-
 static int _lod_at(const render_terrain *t, int cx, int cz)
 {
     const terrain_chunks *c = t->chunks;
@@ -282,8 +270,8 @@ static void _rebuild(render_terrain *t)
     for (int cz = 0; cz < c->chunks_z; cz++)
         for (int cx = 0; cx < c->chunks_x; cx++) {
             size_t k = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
-            if (!_reserve((void **)&t->xyz, &t->xyz_cap, 3 * (nv + vb), sizeof(float)) ||
-                !_reserve((void **)&t->idx, &t->idx_cap, ni + ib, sizeof(uint32_t))) {
+            if (!sy_grow((void **)&t->xyz, &t->xyz_cap, 3 * (nv + vb), sizeof(float)) ||
+                !sy_grow((void **)&t->idx, &t->idx_cap, ni + ib, sizeof(uint32_t))) {
                 /* Nothing drawn rather than tables that point past the old buffers. */
                 sy_log(SY_LOG_ERROR, "out of memory building terrain meshes");
                 for (size_t j = 0; j < t->nchunks; j++) t->count[j] = 0;
@@ -305,16 +293,6 @@ static void _rebuild(render_terrain *t)
     rgl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, t->ibo);
     rgl.BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(ni * sizeof(uint32_t)), t->idx, GL_DYNAMIC_DRAW);
     memcpy(t->built_lod, t->lod, t->nchunks * sizeof(int));
-}
-
-static int _box_visible(const render_frame_state *fs, const float lo[3], const float hi[3])
-{
-    for (int p = 0; p < 6; p++) {
-        const float *pl = fs->planes[p];
-        float x = pl[0] >= 0 ? hi[0] : lo[0], y = pl[1] >= 0 ? hi[1] : lo[1], z = pl[2] >= 0 ? hi[2] : lo[2];
-        if (pl[0] * x + pl[1] * y + pl[2] * z + pl[3] < 0) return 0;
-    }
-    return 1;
 }
 
 void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const render_frame_desc *frame,
@@ -342,7 +320,7 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
             j1 = j1 < hf->height - 1 ? j1 : hf->height - 1;
             float lo[3] = {(float)(cx * c->chunk_quads) * dx, c->bounds[2 * k], (float)(cz * c->chunk_quads) * dz};
             float hi[3] = {(float)i1 * dx, c->bounds[2 * k + 1], (float)j1 * dz};
-            if (!_box_visible(fs, lo, hi) || t->count[k] == 0) continue;
+            if (!sy_box_in_planes((const float(*)[4])fs->planes, lo, hi) || t->count[k] == 0) continue;
             t->draw_count[draws] = t->count[k];
             t->draw_offset[draws] = (const void *)(t->first[k] * sizeof(uint32_t));
             t->draw_base[draws] = t->base[k];

@@ -266,12 +266,7 @@ static sy_status _assign(scene_config *cfg, const char *section, const char *key
     if (st) return st;
     char *w = sy_strdup(where);
     _entry *e = _find(cfg, section, key);
-    if (!e && cfg->n == cfg->cap) {
-        size_t cap = cfg->cap ? cfg->cap * 2 : 32;
-        _entry *ne = sy_realloc(cfg->e, cap * sizeof *ne);
-        if (ne) cfg->e = ne, cfg->cap = cap;
-    }
-    if (!w || (!e && cfg->n == cfg->cap)) {
+    if (!w || (!e && !sy_grow((void **)&cfg->e, &cfg->cap, cfg->n + 1, sizeof *cfg->e))) {
         sy_free(canon);
         sy_free(w);
         return sy_fail(err, SY_ERR_RUNTIME, "out of memory");

@@ -3,21 +3,9 @@
 #include <math.h>
 #include <string.h>
 
-static int _grow(void **p, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap) return 1;
-    size_t c = *cap ? *cap : 256;
-    while (c < need) c *= 2;
-    void *q = sy_realloc(*p, c * elem);
-    if (!q) return 0;
-    *p = q;
-    *cap = c;
-    return 1;
-}
-
 uint32_t vb_vertex(veg_build *b, const veg_vertex *v)
 {
-    if (b->nomem || !_grow((void **)&b->v, &b->capv, b->nv + 1, sizeof *b->v) || b->nv >= UINT32_MAX) {
+    if (b->nomem || !sy_grow((void **)&b->v, &b->capv, b->nv + 1, sizeof *b->v) || b->nv >= UINT32_MAX) {
         b->nomem = 1;
         return 0;
     }
@@ -27,8 +15,8 @@ uint32_t vb_vertex(veg_build *b, const veg_vertex *v)
 
 void vb_tri(veg_build *b, uint32_t a, uint32_t c, uint32_t d, int material)
 {
-    if (b->nomem || !_grow((void **)&b->tri_mat, &b->capt, b->ntri + 1, sizeof *b->tri_mat) ||
-        !_grow((void **)&b->idx, &b->capi, 3 * (b->ntri + 1), sizeof *b->idx)) {
+    if (b->nomem || !sy_grow((void **)&b->tri_mat, &b->capt, b->ntri + 1, sizeof *b->tri_mat) ||
+        !sy_grow((void **)&b->idx, &b->capi, 3 * (b->ntri + 1), sizeof *b->idx)) {
         b->nomem = 1;
         return;
     }

@@ -38,16 +38,6 @@ static int _sphere_visible(const veg_view *v, const float c[3], float r)
     return 1;
 }
 
-static int _box_visible(const veg_view *v, const float lo[3], const float hi[3])
-{
-    for (int p = 0; p < 6; p++) {
-        const float *pl = v->planes[p];
-        float x = pl[0] >= 0 ? hi[0] : lo[0], y = pl[1] >= 0 ? hi[1] : lo[1], z = pl[2] >= 0 ? hi[2] : lo[2];
-        if (pl[0] * x + pl[1] * y + pl[2] * z + pl[3] < 0) return 0;
-    }
-    return 1;
-}
-
 typedef struct {
     uint32_t bucket;
     veg_draw d;
@@ -73,15 +63,9 @@ static int _level(float dist, float t0, float t1, float share, float *fade)
 static void _add(_pick **picks, size_t *np, size_t *cap, int *nomem, uint32_t bucket, const veg_draw *d)
 {
     if (*nomem) return;
-    if (*np == *cap) {
-        size_t c = *cap ? *cap * 2 : 8192;
-        _pick *q = sy_realloc(*picks, c * sizeof *q);
-        if (!q) {
-            *nomem = 1;
-            return;
-        }
-        *picks = q;
-        *cap = c;
+    if (!sy_grow((void **)picks, cap, *np + 1, sizeof **picks)) {
+        *nomem = 1;
+        return;
     }
     (*picks)[*np].bucket = bucket;
     (*picks)[(*np)++].d = *d;
@@ -151,7 +135,7 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
                 lo[1] -= margin, hi[1] += tallest;
                 float bx = fmaxf(fmaxf(lo[0] - eye[0], 0.0f), eye[0] - hi[0]);
                 float bz = fmaxf(fmaxf(lo[2] - eye[2], 0.0f), eye[2] - hi[2]);
-                if (bx * bx + bz * bz > max_d * max_d || !_box_visible(view, lo, hi)) {
+                if (bx * bx + bz * bz > max_d * max_d || !sy_box_in_planes((const float(*)[4])view->planes, lo, hi)) {
                     out->culled_cells++;
                     continue;
                 }
@@ -302,13 +286,7 @@ const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float 
                 for (size_t k = 0; k < c->ncells && !g; k++)
                     if (c->cells[k].cx == cx && c->cells[k].cz == cz && c->cells[k].species == s) g = &c->cells[k];
                 if (!g) {
-                    if (c->ncells == c->capcells) {
-                        size_t cap = c->capcells ? c->capcells * 2 : 32;
-                        _gcell *q = sy_realloc(c->cells, cap * sizeof *q);
-                        if (!q) continue;
-                        c->cells = q;
-                        c->capcells = cap;
-                    }
+                    if (!sy_grow((void **)&c->cells, &c->capcells, c->ncells + 1, sizeof *c->cells)) continue;
                     size_t bound = veg_ground_bound(&c->desc, s, c->cell);
                     veg_instance *items = sy_malloc((bound ? bound : 1) * sizeof *items);
                     if (!items) continue;
@@ -317,14 +295,7 @@ const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float 
                     *g = (_gcell){cx, cz, s, items, n, 0};
                 }
                 g->used = c->frame;
-                if (c->nout + g->n > c->capout) {
-                    size_t cap = c->capout ? c->capout : 65536;
-                    while (cap < c->nout + g->n) cap *= 2;
-                    veg_instance *q = sy_realloc(c->out, cap * sizeof *q);
-                    if (!q) continue;
-                    c->out = q;
-                    c->capout = cap;
-                }
+                if (!sy_grow((void **)&c->out, &c->capout, c->nout + g->n, sizeof *c->out)) continue;
                 memcpy(c->out + c->nout, g->items, g->n * sizeof *g->items);
                 c->nout += g->n;
             }

@@ -80,14 +80,8 @@ void veg_store_destroy(veg_store *s)
 
 sy_status veg_store_add(veg_store *s, const veg_instance *in, size_t n, sy_error *err)
 {
-    if (s->nstaged + n > s->capstaged) {
-        size_t cap = s->capstaged ? s->capstaged : 4096;
-        while (cap < s->nstaged + n) cap *= 2;
-        veg_instance *p = sy_realloc(s->staged, cap * sizeof *p);
-        if (!p) return sy_fail(err, SY_ERR_RUNTIME, "out of memory for %zu instances", s->nstaged + n);
-        s->staged = p;
-        s->capstaged = cap;
-    }
+    if (!sy_grow((void **)&s->staged, &s->capstaged, s->nstaged + n, sizeof *s->staged))
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory for %zu instances", s->nstaged + n);
     for (size_t k = 0; k < n; k++) {
         const veg_instance *v = &in[k];
         /* Within the terrain (a metre of slack for plants on its edge) and
@@ -400,16 +394,9 @@ typedef struct {
 static void _put(_buf *b, const void *data, size_t n)
 {
     if (b->nomem) return;
-    if (b->n + n > b->cap) {
-        size_t cap = b->cap ? b->cap : 4096;
-        while (cap < b->n + n) cap *= 2;
-        unsigned char *q = sy_realloc(b->p, cap);
-        if (!q) {
-            b->nomem = 1;
-            return;
-        }
-        b->p = q;
-        b->cap = cap;
+    if (!sy_grow((void **)&b->p, &b->cap, b->n + n, 1)) {
+        b->nomem = 1;
+        return;
     }
     memcpy(b->p + b->n, data, n);
     b->n += n;
