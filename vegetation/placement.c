@@ -490,7 +490,7 @@ size_t veg_ground_cell(const veg_place_desc *d, int s, const veg_store *stored, 
                     veg_store_cell(stored, a, b, &first, &count);
                     for (size_t k = first; k < first + count; k++) {
                         veg_instance v;
-                        veg_store_get(stored, k, &v);
+                        veg_store_get_at(stored, (size_t)b * (size_t)veg_store_cells_x(stored) + (size_t)a, k, &v);
                         float rad = d->species[v.species]->trunk_radius * v.scale + 0.1f;
                         /* Every bucket the trunk's circle touches. */
                         int p0 = (int)floorf((v.pos[0] - rad - x0) / tb), p1 = (int)floorf((v.pos[0] + rad - x0) / tb);

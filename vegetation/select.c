@@ -142,7 +142,7 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
                 out->visible_cells++;
                 for (size_t k = first; k < first + count; k++) {
                     veg_instance v;
-                    veg_store_get(store, k, &v);
+                    veg_store_get_at(store, (size_t)cz * (size_t)veg_store_cells_x(store) + (size_t)cx, k, &v);
                     const veg_species *sp = species[v.species];
                     float h = sp->height * v.scale, r = fmaxf(sp->crown_radius * v.scale, 0.5f * h);
                     float c[3] = {v.pos[0], v.pos[1] + 0.5f * h, v.pos[2]};

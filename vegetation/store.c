@@ -165,7 +165,8 @@ sy_status veg_store_finish(veg_store *s, sy_error *err)
         size_t total = s->count + n;
         veg_instance *all = sy_malloc(total * sizeof *all);
         if (!all) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
-        for (size_t k = 0; k < s->count; k++) veg_store_get(s, k, &all[k]);
+        for (size_t c = 0; c < nc; c++)
+            for (size_t k = s->first[c]; k < s->first[c + 1]; k++) veg_store_get_at(s, c, k, &all[k]);
         if (n) memcpy(all + s->count, s->staged, n * sizeof *all);
         sy_free(s->staged);
         s->staged = all;
@@ -242,6 +243,11 @@ void veg_store_get(const veg_store *s, size_t index, veg_instance *out)
         if (s->first[mid] <= index) lo = mid;
         else hi = mid;
     }
+    veg_store_get_at(s, lo, index, out);
+}
+
+void veg_store_get_at(const veg_store *s, size_t lo, size_t index, veg_instance *out)
+{
     const _packed *p = &s->inst[index];
     int ci = (int)(lo % (size_t)s->cells_x), cj = (int)(lo / (size_t)s->cells_x);
     const veg_store_species *sp = &s->species[p->species];
@@ -266,12 +272,14 @@ sy_status veg_store_write_csv(const veg_store *s, const char *path, sy_error *er
     sy_status st = sy_atomic_open(&af, path, err);
     if (st) return st;
     fputs("species,x,y,z,yaw_deg,scale\n", af.fp);
-    for (size_t k = 0; k < s->count; k++) {
-        veg_instance v;
-        veg_store_get(s, k, &v);
-        fprintf(af.fp, "%s,%.4f,%.4f,%.4f,%.3f,%.5f\n", s->species[v.species].name, (double)v.pos[0], (double)v.pos[1],
-                (double)v.pos[2], (double)v.yaw_deg, (double)v.scale);
-    }
+    size_t nc = (size_t)s->cells_x * (size_t)s->cells_z;
+    for (size_t c = 0; c < nc; c++)
+        for (size_t k = s->first[c]; k < s->first[c + 1]; k++) {
+            veg_instance v;
+            veg_store_get_at(s, c, k, &v);
+            fprintf(af.fp, "%s,%.4f,%.4f,%.4f,%.3f,%.5f\n", s->species[v.species].name, (double)v.pos[0],
+                    (double)v.pos[1], (double)v.pos[2], (double)v.yaw_deg, (double)v.scale);
+        }
     return sy_atomic_commit(&af, err);
 }
 

@@ -27,6 +27,10 @@ sy_status veg_mesh_copy(const veg_mesh *src, veg_mesh *dst, sy_error *err);
 void veg_mesh_bounds(const veg_mesh *m, float lo[3], float hi[3]);
 void veg_material_free(veg_material *m);
 
+/* A stored plant when its cell (cz * cells_x + cx) is known: what
+ * veg_store_get finds by a binary search first. */
+void veg_store_get_at(const veg_store *s, size_t cell, size_t index, veg_instance *out);
+
 /* Imports a model file: pre-transformed to plant space (metres, y up,
  * base at the origin), one submesh per material (merged by material), and
  * the materials with their textures (from the material, else from a
