@@ -24,6 +24,7 @@ void veg_selection_free(veg_selection *sel)
 {
     if (!sel) return;
     sy_free(sel->items);
+    sy_free(sel->picks);
     sy_free(sel->first);
     sy_free(sel->n);
     memset(sel, 0, sizeof *sel);
@@ -117,8 +118,9 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
         margin = fmaxf(margin, fmaxf(species[s]->crown_radius, 0.5f * species[s]->height) * big);
     }
 
-    _pick *picks = NULL;
-    size_t np = 0, cap = 0;
+    /* The picks array is kept from frame to frame in the selection. */
+    _pick *picks = out->picks;
+    size_t np = 0, cap = out->picks_cap;
     int nomem = 0;
     const float *eye = view->eye;
     if (store) {
@@ -190,32 +192,21 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
             _add(&picks, &np, &cap, &nomem, b + 1, &d);
         }
     }
-    if (nomem) {
-        sy_free(picks);
-        return sy_fail(err, SY_ERR_RUNTIME, "out of memory selecting plants");
-    }
-    if (np > out->capacity) {
-        veg_draw *q = sy_realloc(out->items, np * sizeof *q);
-        if (!q) {
-            sy_free(picks);
-            return sy_fail(err, SY_ERR_RUNTIME, "out of memory for draw lists");
-        }
-        out->items = q;
-        out->capacity = np;
-    }
+    out->picks = picks;
+    out->picks_cap = cap;
+    if (nomem) return sy_fail(err, SY_ERR_RUNTIME, "out of memory selecting plants");
+    if (!sy_grow((void **)&out->items, &out->capacity, np, sizeof *out->items))
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory for draw lists");
+    /* A counting sort into the runs: count, prefix sums, then place, with
+     * n counting up again as each run fills. */
     for (size_t k = 0; k < np; k++) out->n[picks[k].bucket]++;
     out->first[0] = 0;
-    for (size_t b = 0; b < buckets; b++) out->first[b + 1] = out->first[b] + out->n[b];
-    size_t *fill = sy_malloc((buckets ? buckets : 1) * sizeof *fill);
-    if (!fill) {
-        sy_free(picks);
-        return sy_fail(err, SY_ERR_RUNTIME, "out of memory for draw lists");
+    for (size_t b = 0; b < buckets; b++) out->first[b + 1] = out->first[b] + out->n[b], out->n[b] = 0;
+    for (size_t k = 0; k < np; k++) {
+        size_t b = picks[k].bucket;
+        out->items[out->first[b] + out->n[b]++] = picks[k].d;
     }
-    memcpy(fill, out->first, buckets * sizeof *fill);
-    for (size_t k = 0; k < np; k++) out->items[fill[picks[k].bucket]++] = picks[k].d;
     out->count = np;
-    sy_free(fill);
-    sy_free(picks);
     return SY_OK;
 }
 

@@ -311,6 +311,8 @@ typedef struct veg_selection {
     size_t *n;
     int species_count;
     size_t culled_cells, visible_cells, considered;
+    void *picks; /* scratch kept between calls */
+    size_t picks_cap;
 } veg_selection;
 
 void veg_selection_free(veg_selection *sel);
