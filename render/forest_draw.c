@@ -31,8 +31,9 @@ struct render_forest {
     size_t instance_cap;
     int group_w, group_h, groups_too_many;
     veg_selection sel;
-    float *group_buf;
-    size_t group_buf_cap;
+    float *group_row; /* the last, partial row of the wind groups */
+    size_t group_row_cap;
+    int max_texture;  /* GL_MAX_TEXTURE_SIZE */
 };
 
 /* Instance attributes: 4 (pos, scale), 5 (yaw, tilt x, tilt z, colour),
@@ -370,7 +371,9 @@ sy_status render_forest_create(const veg_species *const *species, int count, ren
         render_forest_destroy(f);
         return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     }
-    GLint prev_fbo = 0, vp[4];
+    GLint prev_fbo = 0, vp[4], max_texture = 0;
+    rgl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_texture);
+    f->max_texture = max_texture < 1024 ? 1024 : max_texture;
     rgl.GetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fbo);
     rgl.GetIntegerv(GL_VIEWPORT, vp);
     static char vs[16384], fs[16384];
@@ -416,7 +419,7 @@ void render_forest_destroy(render_forest *f)
     if (f->group_tex) rgl.DeleteTextures(1, &f->group_tex);
     if (f->quad_vao) rgl.DeleteVertexArrays(1, &f->quad_vao);
     veg_selection_free(&f->sel);
-    sy_free(f->group_buf);
+    sy_free(f->group_row);
     sy_free(f->plants);
     sy_free(f->imp);
     sy_free(f);
@@ -439,12 +442,14 @@ static size_t _group_of(float x, float z, int species, void *user)
 }
 
 /* The wind groups as a float texture, 1024 texels a row, or as wide as the
- * driver allows when that makes too many rows. */
+ * driver allows when that makes too many rows. A group's 16 bytes are
+ * already one RGBA32F texel, so whole rows go up straight from the wind
+ * field; only the last, partial row passes through a buffer. */
+_Static_assert(sizeof(wind_group_state) == 4 * sizeof(float), "a wind group is one RGBA32F texel");
+
 static void _upload_groups(render_forest *f, const wind_field *wind)
 {
-    GLint max = 0;
-    rgl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max);
-    max = max < 1024 ? 1024 : max;
+    int max = f->max_texture;
     size_t n = wind ? wind_field_group_count(wind) : 1;
     int w = n > (size_t)1024 * (size_t)max ? max : 1024;
     size_t rows = (n + (size_t)w - 1) / (size_t)w;
@@ -456,33 +461,24 @@ static void _upload_groups(render_forest *f, const wind_field *wind)
         wind = NULL, n = 1, w = 1024, rows = 1;
     }
     int h = (int)rows;
-    size_t need = (size_t)w * (size_t)h * 4;
-    if (need > f->group_buf_cap) {
-        float *b = sy_realloc(f->group_buf, need * sizeof(float));
-        if (!b) return;
-        f->group_buf = b;
-        f->group_buf_cap = need;
-    }
-    memset(f->group_buf, 0, need * sizeof(float));
-    if (wind) {
-        const wind_group_state *g = wind_field_groups(wind);
-        for (size_t k = 0; k < n; k++) {
-            float *t = f->group_buf + 4 * k;
-            t[0] = g[k].axis_x, t[1] = g[k].axis_z, t[2] = g[k].angle, t[3] = g[k].speed;
-        }
-    } else {
-        f->group_buf[0] = 1.0f; /* a calm axis */
-    }
+    if (!sy_grow((void **)&f->group_row, &f->group_row_cap, (size_t)w * 4, sizeof(float))) return;
     rgl.BindTexture(GL_TEXTURE_2D, f->group_tex);
     rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
     if (w != f->group_w || h != f->group_h) {
-        rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, f->group_buf);
+        rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, NULL);
         rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         f->group_w = w;
         f->group_h = h;
-    } else {
-        rgl.TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGBA, GL_FLOAT, f->group_buf);
+    }
+    const float *g = wind ? (const float *)wind_field_groups(wind) : NULL;
+    size_t full = n / (size_t)w, rest = n % (size_t)w;
+    if (full) rgl.TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, (GLsizei)full, GL_RGBA, GL_FLOAT, g);
+    if (rest || !g) {
+        memset(f->group_row, 0, (size_t)w * 4 * sizeof(float));
+        if (g) memcpy(f->group_row, g + full * (size_t)w * 4, rest * 4 * sizeof(float));
+        else f->group_row[0] = 1.0f; /* no wind: one calm group, its axis along x */
+        rgl.TexSubImage2D(GL_TEXTURE_2D, 0, 0, (GLint)full, w, 1, GL_RGBA, GL_FLOAT, f->group_row);
     }
 }
 
