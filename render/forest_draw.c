@@ -69,10 +69,6 @@ static const char *_instance_glsl =
     "}\n";
 
 static const char *_forest_vs =
-    "layout(location = 0) in vec3 a_pos;\n"
-    "layout(location = 1) in vec3 a_normal;\n"
-    "layout(location = 2) in vec2 a_uv;\n"
-    "layout(location = 3) in vec4 a_wind;\n"
     "uniform mat4 u_view_proj;\n"
     "out vec3 v_world;\n"
     "out vec3 v_normal;\n"
@@ -192,10 +188,6 @@ static const char *_imp_fs_main =
 /* The bake: LOD0 unlit, ambient occlusion in its colour, and its normal
  * in the plant's own frame, from each of the impostor's views. */
 static const char *_bake_vs =
-    "layout(location = 0) in vec3 a_pos;\n"
-    "layout(location = 1) in vec3 a_normal;\n"
-    "layout(location = 2) in vec2 a_uv;\n"
-    "layout(location = 3) in vec4 a_wind;\n"
     "uniform mat4 u_view_proj;\n"
     "out vec3 v_normal;\n"
     "out vec2 v_uv;\n"
@@ -377,15 +369,16 @@ sy_status render_forest_create(const veg_species *const *species, int count, ren
     rgl.GetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fbo);
     rgl.GetIntegerv(GL_VIEWPORT, vp);
     static char vs[16384], fs[16384];
-    snprintf(vs, sizeof vs, "%s%s%s", render_plant_bend_glsl, _instance_glsl, _forest_vs);
+    snprintf(vs, sizeof vs, "%s%s%s%s", render_plant_vertex_glsl, render_plant_bend_glsl, _instance_glsl, _forest_vs);
     snprintf(fs, sizeof fs, "%s%s%s%s", render_sky_glsl, render_plant_shade_glsl, render_plant_material_glsl,
              _forest_fs_main);
     f->program = render_program("forest", vs, fs, err);
     snprintf(vs, sizeof vs, "%s%s%s%s", render_plant_bend_glsl, _instance_glsl, "uniform vec3 u_eye;\n", _imp_vs);
     snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, render_plant_shade_glsl, _imp_fs_main);
     f->imp_program = f->program ? render_program("impostor", vs, fs, err) : 0;
+    snprintf(vs, sizeof vs, "%s%s", render_plant_vertex_glsl, _bake_vs);
     snprintf(fs, sizeof fs, "%s%s", render_plant_material_glsl, _bake_fs);
-    GLuint bake = f->imp_program ? render_program("impostor bake", _bake_vs, fs, err) : 0;
+    GLuint bake = f->imp_program ? render_program("impostor bake", vs, fs, err) : 0;
     sy_status st = bake ? SY_OK : SY_ERR_RUNTIME;
     for (int s = 0; s < count && st == SY_OK; s++) {
         st = render_plant_create(species[s], &f->plants[s], err);

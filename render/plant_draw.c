@@ -36,11 +36,15 @@ const char *render_plant_bend_glsl =
     "    return rotate_axis(p, axis, (1.0 - weight) * angle);\n"
     "}\n";
 
-static const char *_plant_vs =
+/* The plant vertex (veg_vertex) as every plant program reads it; the
+ * attribute locations are the ones render_plant binds. */
+const char *render_plant_vertex_glsl =
     "layout(location = 0) in vec3 a_pos;\n"
     "layout(location = 1) in vec3 a_normal;\n"
     "layout(location = 2) in vec2 a_uv;\n"
-    "layout(location = 3) in vec4 a_wind;\n" /* weight, flutter, phase, ao */
+    "layout(location = 3) in vec4 a_wind;\n"; /* weight, flutter, phase, ao */
+
+static const char *_plant_vs =
     "uniform mat4 u_view_proj;\n"
     "uniform mat4 u_model;\n"
     "uniform vec4 u_bend;\n" /* axis x, axis z, angle, local wind speed */
@@ -176,7 +180,7 @@ sy_status render_plant_create(const veg_species *sp, render_plant **out, sy_erro
     if (!p) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     p->sp = sp;
     char vs[8192], fs[16384];
-    snprintf(vs, sizeof vs, "%s%s", render_plant_bend_glsl, _plant_vs);
+    snprintf(vs, sizeof vs, "%s%s%s", render_plant_vertex_glsl, render_plant_bend_glsl, _plant_vs);
     snprintf(fs, sizeof fs, "%s%s%s%s", render_sky_glsl, render_plant_shade_glsl, render_plant_material_glsl,
              _plant_fs_main);
     p->program = render_program("plant", vs, fs, err);

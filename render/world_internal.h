@@ -66,5 +66,6 @@ void render_plant_draw(render_plant *p, const render_frame_state *fs, int varian
 extern const char *render_plant_bend_glsl;
 extern const char *render_plant_shade_glsl;
 extern const char *render_plant_material_glsl;
+extern const char *render_plant_vertex_glsl;
 
 #endif
