@@ -87,10 +87,6 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
     if (species_count < 1 || (store && veg_store_species_count(store) > species_count))
         return sy_fail(err, SY_ERR_INPUT, "plant selection: %d species for a store of %d", species_count,
                        store ? veg_store_species_count(store) : 0);
-    for (size_t k = 0; k < ground_count; k++)
-        if (ground[k].species < 0 || ground[k].species >= species_count)
-            return sy_fail(err, SY_ERR_INPUT, "plant selection: ground plant %zu has species %d of %d", k,
-                           ground[k].species, species_count);
     veg_lod_policy policy = policy_in ? *policy_in : (veg_lod_policy){0};
     veg_lod_policy_defaults(&policy);
     float lod_scale = view->lod_scale > 0 ? view->lod_scale : 1.0f;
@@ -172,6 +168,11 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
     /* Ground cover: full detail near, thinner LOD1 farther, none beyond. */
     for (size_t k = 0; k < ground_count; k++) {
         const veg_instance *v = &ground[k];
+        if (v->species < 0 || v->species >= species_count) {
+            out->picks = picks, out->picks_cap = cap, out->count = 0;
+            return sy_fail(err, SY_ERR_INPUT, "plant selection: ground plant %zu has species %d of %d", k, v->species,
+                           species_count);
+        }
         const veg_species *sp = species[v->species];
         float h = sp->height * v->scale;
         float c[3] = {v->pos[0], v->pos[1] + 0.5f * h, v->pos[2]};
