@@ -117,8 +117,6 @@ int cmd_render(int argc, char **argv, int first)
         for (long t = 0; t < lrintf(o.time_s * WIND_TICK_HZ); t++) wind_field_tick(s.scene.wind);
         frame.time_s = o.time_s;
     }
-    /* --lod full: every plant at full detail. */
-    if (o.full_lod) frame.lod_scale = 1e6f;
     render_stats stats = {0};
     double t0 = sy_time_now();
     render_context_begin_frame(s.ctx);

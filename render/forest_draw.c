@@ -17,8 +17,11 @@
 
 typedef struct {
     GLuint albedo, normal; /* atlases: views across, (variant, elevation) down */
-    float size;            /* world size of a tile: plants stand at its bottom centre */
+    float width, height;   /* world size of a tile, fitted to the plant, not square */
+    float bottom;          /* the tile's lower edge, above the plant's base */
+    int tile_w, tile_h;    /* texels */
     int rows;
+    float mean_rgb[3];     /* linear albedo over the covered texels (the canopy's colour) */
 } _impostor;
 
 struct render_forest {
@@ -117,72 +120,94 @@ static const char *_forest_fs_main =
     "    o_color = vec4(to_display(shade_plant(albedo, n, v_world, v_ao, v_shadow, u_foliage)), 1.0);\n"
     "}\n";
 
-/* Impostors: a quad turned to face the eye about the vertical, showing the
- * baked view nearest the eye's direction, its top pushed downwind by the
- * group's lean. */
+/* Impostors: a quad turned to face the eye about the vertical, fitted to
+ * the plant, its top pushed downwind by the group's lean, showing the
+ * plant blended from the two baked azimuths nearest the eye's bearing, so
+ * circling a plant turns it smoothly instead of snapping from view to
+ * view. Between the two baked elevations each plant takes the upper one
+ * past its own threshold, so a rising eye turns the wood over gradually.
+ * Impostors are the forest's most numerous fragments: everything that is
+ * the same across the quad (fog, light through the crown, sun shadow,
+ * tint) is worked out per vertex. */
 static const char *_imp_vs =
     "uniform mat4 u_view_proj;\n"
-    "uniform float u_tile_size;\n"
+    "uniform vec3 u_tile;\n" /* width, height, bottom above the base */
     "uniform float u_upper_weight;\n"
-    "out vec3 v_world;\n"
+    "uniform vec2 u_elevations;\n" /* of the two baked rows, radians */
+    "uniform float u_variant;\n"
+    "uniform float u_rows;\n"
     "out vec2 v_uv;\n"
-    "out float v_shadow;\n"
     "out float v_fade;\n"
-    "flat out float v_view;\n"
-    "flat out float v_elev;\n"
-    "out float v_yaw;\n"
-    "out float v_tint;\n"
+    "flat out vec4 v_views;\n" /* u of the first azimuth, of the next, their blend, the row's v */
+    "flat out vec2 v_yaw;\n"   /* cos, sin */
+    "flat out vec3 v_tint;\n"
+    "out vec3 v_sun;\n"        /* sun light reaching the crown */
+    "out float v_through;\n"
+    "out vec4 v_fog;\n"        /* fog colour, amount */
     "void main() {\n"
-    "    const vec2 corner[6] = vec2[6](vec2(0, 0), vec2(1, 0), vec2(1, 1), vec2(0, 0), vec2(1, 1), vec2(0, 1));\n"
-    "    vec2 q = corner[gl_VertexID];\n"
+    "    vec2 q = vec2(float(gl_VertexID & 1), float(gl_VertexID >> 1));\n" /* a strip of 4 */
     "    vec3 base = i_pos_scale.xyz;\n"
-    "    float size = u_tile_size * i_pos_scale.w;\n"
+    "    vec3 tile = u_tile * i_pos_scale.w;\n"
     "    vec3 to_eye = u_eye - base;\n"
     "    vec3 side = normalize(vec3(to_eye.z, 0.0, -to_eye.x));\n"
-    "    vec3 p = base + side * (q.x - 0.5) * size + vec3(0.0, q.y * size, 0.0);\n"
+    "    float y = tile.z + q.y * tile.y;\n"
+    "    vec3 p = base + side * (q.x - 0.5) * tile.x + vec3(0.0, y, 0.0);\n"
     "    vec4 g = wind_group();\n"
     "    vec3 lean = cross(vec3(g.x, 0.0, g.y), vec3(0.0, 1.0, 0.0));\n"
-    "    p += lean * g.z * (1.0 - u_upper_weight) * q.y * q.y * size;\n"
-    "    v_world = p;\n"
+    "    float up = max(y, 0.0) / max(tile.y + tile.z, 1e-3);\n"
+    "    p += lean * g.z * (1.0 - u_upper_weight) * up * up * (tile.y + tile.z);\n"
     "    v_uv = q;\n"
-    "    v_shadow = sun_shadow();\n"
     "    v_fade = i_phase_group_fade.z;\n"
-    /* Which baked view: the eye's bearing in the plant's own frame. */
-    /* One whole view per plant (the nearest): blending two per pixel would
-     * mix two silhouettes into a stipple. */
-    "    float a = atan(to_eye.x, to_eye.z) - i_yaw_tilt_color.x;\n"
-    "    v_view = mod(floor(fract(a / 6.2831853) * 8.0 + 0.5), 8.0);\n"
-    "    v_elev = atan(to_eye.y, length(to_eye.xz)) > radians(20.0) ? 1.0 : 0.0;\n"
-    "    v_yaw = i_yaw_tilt_color.x;\n"
-    "    v_tint = i_yaw_tilt_color.w;\n"
+    /* The eye's bearing in the plant's own frame, in views. */
+    "    float a = fract((atan(to_eye.x, to_eye.z) - i_yaw_tilt_color.x) / 6.2831853) * 8.0;\n"
+    "    float elev = atan(to_eye.y, length(to_eye.xz));\n"
+    "    float e = clamp((elev - u_elevations.x) / (u_elevations.y - u_elevations.x), 0.0, 1.0);\n"
+    "    float row = u_variant * 2.0 + (e > i_phase_group_fade.x ? 1.0 : 0.0);\n"
+    "    float v0 = floor(a);\n"
+    "    v_views = vec4(v0 / 8.0, mod(v0 + 1.0, 8.0) / 8.0, fract(a), row / u_rows);\n"
+    "    v_yaw = vec2(cos(i_yaw_tilt_color.x), sin(i_yaw_tilt_color.x));\n"
+    "    v_tint = mix(vec3(0.85, 1.0, 0.8), vec3(1.15, 1.05, 0.75), i_yaw_tilt_color.w);\n"
+    "    vec3 to = u_eye - p;\n"
+    "    float dist = length(to);\n"
+    "    vec3 view = to / max(dist, 1e-3);\n"
+    "    v_sun = u_sun_color * 2.0 * sun_shadow();\n"
+    "    v_through = pow(max(dot(-view, u_sun_dir), 0.0), 4.0) * 0.6;\n"
+    "    v_fog = vec4(sky_color(normalize(vec3(-view.x, max(-view.y, 0.0) * 0.3, -view.z))), 1.0 - exp(-dist * u_fog_density));\n"
     "    gl_Position = u_view_proj * vec4(p, 1.0);\n"
     "}\n";
 
+/* Coverage blends first and the alpha test cuts the blended silhouette,
+ * so one view's outline morphs into the next's; the colour is the covered
+ * taps' weighted mean, the normal the nearer view's. */
 static const char *_imp_fs_main =
-    "in vec3 v_world;\n"
     "in vec2 v_uv;\n"
-    "in float v_shadow;\n"
     "in float v_fade;\n"
-    "flat in float v_view;\n"
-    "flat in float v_elev;\n"
-    "in float v_yaw;\n"
-    "in float v_tint;\n"
+    "flat in vec4 v_views;\n"
+    "flat in vec2 v_yaw;\n"
+    "flat in vec3 v_tint;\n"
+    "in vec3 v_sun;\n"
+    "in float v_through;\n"
+    "in vec4 v_fog;\n"
     "uniform sampler2D u_albedo;\n"
     "uniform sampler2D u_normals;\n"
-    "uniform float u_variant;\n"
     "uniform float u_rows;\n"
+    "uniform vec3 u_eye;\n"
     "out vec4 o_color;\n"
     "void main() {\n"
     "    crossfade(v_fade);\n"
-    "    float row = u_variant * 2.0 + v_elev;\n"
-    "    vec2 uv = vec2((v_view + v_uv.x) / 8.0, (row + v_uv.y) / u_rows);\n"
-    "    vec4 a = texture(u_albedo, uv);\n"
-    "    if (a.a < 0.5) discard;\n"
-    "    vec3 n = texture(u_normals, uv).xyz * 2.0 - 1.0;\n"
-    "    float c = cos(v_yaw), s = sin(v_yaw);\n"
-    "    n = normalize(vec3(c * n.x + s * n.z, n.y, -s * n.x + c * n.z));\n"
-    "    vec3 albedo = pow(a.rgb, vec3(2.2)) * mix(vec3(0.85, 1.0, 0.8), vec3(1.15, 1.05, 0.75), v_tint);\n"
-    "    o_color = vec4(to_display(shade_plant(albedo, n, v_world, 1.0, v_shadow, 1)), 1.0);\n"
+    "    vec2 tile = vec2(v_uv.x / 8.0, v_uv.y / u_rows);\n"
+    "    vec2 uv0 = vec2(v_views.x, v_views.w) + tile, uv1 = vec2(v_views.y, v_views.w) + tile;\n"
+    "    vec4 t0 = texture(u_albedo, uv0), t1 = texture(u_albedo, uv1);\n"
+    "    float c0 = (1.0 - v_views.z) * t0.a, c1 = v_views.z * t1.a, cover = c0 + c1;\n"
+    "    if (cover < 0.5) discard;\n"
+    "    vec3 rgb = (t0.rgb * c0 + t1.rgb * c1) / cover;\n"
+    "    vec3 n = texture(u_normals, v_views.z < 0.5 ? uv0 : uv1).xyz * 2.0 - 1.0;\n"
+    "    n = normalize(vec3(v_yaw.x * n.x + v_yaw.y * n.z, n.y, -v_yaw.y * n.x + v_yaw.x * n.z));\n"
+    "    vec3 albedo = pow(rgb, vec3(2.2)) * v_tint;\n"
+    "    float diffuse = max((dot(n, u_sun_dir) + 0.35) / 1.35, 0.0);\n"
+    "    vec3 sky_amb = mix(u_horizon * 0.5, u_zenith * 1.1, 0.5 + 0.5 * n.y);\n"
+    "    vec3 c = albedo * (v_sun * (diffuse + v_through) + sky_amb * 0.9);\n"
+    "    o_color = vec4(to_display(mix(c, v_fog.rgb, v_fog.w)), 1.0);\n"
     "}\n";
 
 /* The bake: LOD0 unlit, ambient occlusion in its colour, and its normal
@@ -218,22 +243,22 @@ static const char *_bake_fs =
 /* An atlas's mipmaps built tile by tile: each view keeps its own alpha
  * coverage down the chain (one factor for the whole atlas would fill the
  * sparse tiles into blocks), and no tile bleeds into its neighbours. */
-static sy_status _upload_atlas(GLuint tex, const sy_image *atlas, int rows, sy_error *err)
+static sy_status _upload_atlas(GLuint tex, const sy_image *atlas, int tw, int th, int rows, sy_error *err)
 {
     int levels = 1;
-    while ((_TILE >> levels) >= 1 && levels < 8) levels++;
+    while ((tw >> levels) >= 1 && (th >> levels) >= 1 && levels < 8) levels++;
     veg_texture tiles[_VIEWS * 2 * VEG_MAX_VARIANTS];
     int ntiles = _VIEWS * rows;
     sy_status st = SY_OK;
     sy_image tile;
-    st = sy_image_alloc(&tile, _TILE, _TILE, 4, 8, err);
+    st = sy_image_alloc(&tile, tw, th, 4, 8, err);
     if (st) return st;
     for (int t = 0; t < ntiles && st == SY_OK; t++) {
         int tx = t % _VIEWS, ty = t / _VIEWS;
-        for (int y = 0; y < _TILE; y++)
-            memcpy((unsigned char *)tile.pixels + (size_t)y * _TILE * 4,
-                   (const unsigned char *)atlas->pixels + ((size_t)(ty * _TILE + y) * (size_t)atlas->width + (size_t)(tx * _TILE)) * 4,
-                   _TILE * 4);
+        for (int y = 0; y < th; y++)
+            memcpy((unsigned char *)tile.pixels + (size_t)y * (size_t)tw * 4,
+                   (const unsigned char *)atlas->pixels + ((size_t)(ty * th + y) * (size_t)atlas->width + (size_t)(tx * tw)) * 4,
+                   (size_t)tw * 4);
         st = veg_texture_from_image(&tile, 1, &tiles[t], err);
         if (st) ntiles = t;
     }
@@ -241,7 +266,7 @@ static sy_status _upload_atlas(GLuint tex, const sy_image *atlas, int rows, sy_e
     rgl.BindTexture(GL_TEXTURE_2D, tex);
     rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
     for (int l = 0; l < levels && st == SY_OK; l++) {
-        int ts = _TILE >> l, w = ts * _VIEWS, h = ts * rows;
+        int lw = tw >> l, lh = th >> l, w = lw * _VIEWS, h = lh * rows;
         unsigned char *px = sy_malloc((size_t)w * (size_t)h * 4);
         if (!px) {
             st = sy_fail(err, SY_ERR_RUNTIME, "out of memory for impostors");
@@ -250,16 +275,18 @@ static sy_status _upload_atlas(GLuint tex, const sy_image *atlas, int rows, sy_e
         for (int t = 0; t < ntiles; t++) {
             int tx = t % _VIEWS, ty = t / _VIEWS;
             const unsigned char *src = tiles[t].pixels + tiles[t].offset[l];
-            for (int y = 0; y < ts; y++)
-                memcpy(px + ((size_t)(ty * ts + y) * (size_t)w + (size_t)(tx * ts)) * 4, src + (size_t)y * (size_t)ts * 4,
-                       (size_t)ts * 4);
+            for (int y = 0; y < lh; y++)
+                memcpy(px + ((size_t)(ty * lh + y) * (size_t)w + (size_t)(tx * lw)) * 4, src + (size_t)y * (size_t)lw * 4,
+                       (size_t)lw * 4);
         }
         rgl.TexImage2D(GL_TEXTURE_2D, l, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
         sy_free(px);
     }
     for (int t = 0; t < ntiles; t++) veg_texture_free(&tiles[t]);
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, levels - 1);
-    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    /* Nearest mip: half the texel reads of trilinear, and these are small
+     * on screen; the coverage-keeping chain hides the level steps. */
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
@@ -271,9 +298,21 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_er
     const veg_species *sp = f->species[s];
     _impostor *imp = &f->imp[s];
     imp->rows = sp->variant_count * 2;
-    float width = 2.0f * fmaxf(fmaxf(-sp->bounds_min[0], sp->bounds_max[0]), fmaxf(-sp->bounds_min[2], sp->bounds_max[2]));
-    imp->size = fmaxf(width, sp->bounds_max[1]) * 1.04f;
-    int w = _TILE * _VIEWS, h = _TILE * imp->rows;
+    /* The tile fits the plant seen from any bearing (its crown radius) and
+     * from the upper elevation (a crown seen from above reaches higher and
+     * lower than its height): a narrow pine gets a narrow quad, and fewer
+     * empty fragments are shaded. Texels follow the same shape. */
+    float r = fmaxf(fmaxf(fmaxf(-sp->bounds_min[0], sp->bounds_max[0]), fmaxf(-sp->bounds_min[2], sp->bounds_max[2])),
+                    sp->crown_radius);
+    float top_el = glm_rad(fmaxf(fabsf(sp->impostor_elevations[0]), fabsf(sp->impostor_elevations[1])));
+    float tall = sp->bounds_max[1] - fminf(sp->bounds_min[1], 0.0f);
+    imp->width = 2.0f * r * 1.04f;
+    imp->height = fmaxf(tall, tall * cosf(top_el) + 2.0f * r * sinf(top_el)) * 1.04f;
+    imp->bottom = 0.5f * (sp->bounds_max[1] + fminf(sp->bounds_min[1], 0.0f)) - 0.5f * imp->height;
+    imp->tile_h = _TILE;
+    imp->tile_w = _TILE;
+    while (imp->tile_w > 16 && (float)(imp->tile_w / 2) >= (float)_TILE * imp->width / imp->height) imp->tile_w /= 2;
+    int w = imp->tile_w * _VIEWS, h = imp->tile_h * imp->rows;
     GLuint fbo, tex[2], depth;
     rgl.GenFramebuffers(1, &fbo);
     rgl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
@@ -301,25 +340,25 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_er
         rgl.UseProgram(bake_prog);
         rgl.Uniform1i(render_uniform(bake_prog, "u_tex"), 0);
         rgl.ActiveTexture(GL_TEXTURE0);
-        float half = 0.5f * imp->size;
+        float half_w = 0.5f * imp->width, half_h = 0.5f * imp->height, reach = fmaxf(imp->width, imp->height);
         for (int v = 0; v < sp->variant_count; v++)
             for (int e = 0; e < 2; e++)
                 for (int k = 0; k < _VIEWS; k++) {
                     /* View k looks from bearing k * 45 degrees in the plant's frame. */
                     float az = (float)k * (2.0f * GLM_PIf / (float)_VIEWS), el = glm_rad(sp->impostor_elevations[e]);
                     vec3 dir = {sinf(az) * cosf(el), sinf(el), cosf(az) * cosf(el)};
-                    vec3 centre = {0, half, 0}, eye, up = {0, 1, 0};
-                    glm_vec3_scale(dir, imp->size * 4.0f, eye);
+                    vec3 centre = {0, imp->bottom + half_h, 0}, eye, up = {0, 1, 0};
+                    glm_vec3_scale(dir, reach * 4.0f, eye);
                     glm_vec3_add(eye, centre, eye);
                     mat4 view, proj, vp;
                     glm_lookat(eye, centre, up, view);
-                    glm_ortho(-half, half, -half, half, imp->size * 2.0f, imp->size * 6.0f, proj);
+                    glm_ortho(-half_w, half_w, -half_h, half_h, reach * 2.0f, reach * 6.0f, proj);
                     glm_mat4_mul(proj, view, vp);
                     rgl.UniformMatrix4fv(render_uniform(bake_prog, "u_view_proj"), 1, GL_FALSE, (const float *)vp);
                     vec3 into;
                     glm_vec3_negate_to(dir, into);
                     rgl.Uniform3fv(render_uniform(bake_prog, "u_view_dir"), 1, into);
-                    rgl.Viewport(k * _TILE, (v * 2 + e) * _TILE, _TILE, _TILE);
+                    rgl.Viewport(k * imp->tile_w, (v * 2 + e) * imp->tile_h, imp->tile_w, imp->tile_h);
                     render_plant_draw_raw(f->plants[s], bake_prog, v, 0);
                 }
         /* Read back and build mipmaps that keep the crown's coverage. */
@@ -335,10 +374,17 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_er
         if (st == SY_OK) {
             /* The normals' alpha is the albedo's, so their mips match. */
             unsigned char *a = img[0].pixels, *n = img[1].pixels;
-            for (size_t p = 0; p < (size_t)w * (size_t)h; p++) n[4 * p + 3] = a[4 * p + 3];
+            double sum[3] = {0, 0, 0}, covered = 0;
+            for (size_t p = 0; p < (size_t)w * (size_t)h; p++) {
+                n[4 * p + 3] = a[4 * p + 3];
+                if (a[4 * p + 3] < 128) continue;
+                for (int c = 0; c < 3; c++) sum[c] += pow(a[4 * p + (size_t)c] / 255.0, 2.2);
+                covered++;
+            }
+            for (int c = 0; c < 3; c++) imp->mean_rgb[c] = covered > 0 ? (float)(sum[c] / covered) : 0.1f;
             GLuint out[2];
             rgl.GenTextures(2, out);
-            for (int k = 0; k < 2 && st == SY_OK; k++) st = _upload_atlas(out[k], &img[k], imp->rows, err);
+            for (int k = 0; k < 2 && st == SY_OK; k++) st = _upload_atlas(out[k], &img[k], imp->tile_w, imp->tile_h, imp->rows, err);
             imp->albedo = out[0];
             imp->normal = out[1];
         }
@@ -370,11 +416,12 @@ sy_status render_forest_create(const veg_species *const *species, int count, ren
     rgl.GetIntegerv(GL_VIEWPORT, vp);
     static char vs[16384], fs[16384];
     snprintf(vs, sizeof vs, "%s%s%s%s", render_plant_vertex_glsl, render_plant_bend_glsl, _instance_glsl, _forest_vs);
-    snprintf(fs, sizeof fs, "%s%s%s%s", render_sky_glsl, render_plant_shade_glsl, render_plant_material_glsl,
-             _forest_fs_main);
+    snprintf(fs, sizeof fs, "%s%s%s%s%s", render_sky_glsl, render_plant_crossfade_glsl, render_plant_shade_glsl,
+             render_plant_material_glsl, _forest_fs_main);
     f->program = render_program("forest", vs, fs, err);
-    snprintf(vs, sizeof vs, "%s%s%s%s", render_plant_bend_glsl, _instance_glsl, "uniform vec3 u_eye;\n", _imp_vs);
-    snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, render_plant_shade_glsl, _imp_fs_main);
+    snprintf(vs, sizeof vs, "%s%s%s%s%s", render_sky_glsl, render_plant_bend_glsl, _instance_glsl,
+             "uniform vec3 u_eye;\nuniform float u_fog_density;\n", _imp_vs);
+    snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, render_plant_crossfade_glsl, _imp_fs_main);
     f->imp_program = f->program ? render_program("impostor", vs, fs, err) : 0;
     snprintf(vs, sizeof vs, "%s%s", render_plant_vertex_glsl, _bake_vs);
     snprintf(fs, sizeof fs, "%s%s", render_plant_material_glsl, _bake_fs);
@@ -500,18 +547,22 @@ static void _common_uniforms(render_forest *f, GLuint p, const render_frame_stat
 void render_forest_draw(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame, GLuint light_tex,
                         const terrain_heightfield *hf, render_stats *stats)
 {
-    veg_view view = {{fs->eye[0], fs->eye[1], fs->eye[2]}, {{0}}, frame->lod_scale, frame->max_distance};
+    veg_view view = {.eye = {fs->eye[0], fs->eye[1], fs->eye[2]},
+                     .lod_scale = frame->lod_scale,
+                     .max_distance = frame->max_distance,
+                     .px_per_m = fs->px_per_m};
     memcpy(view.planes, fs->planes, sizeof view.planes);
     int brute = frame->plant_mode != RENDER_PLANTS_SYLVA;
+    veg_lod_policy policy = {0};
+    /* The reference (--lod full) and the baselines: every plant at LOD0,
+     * ground cover as far as usual; the baselines cull nothing either. */
+    policy.all_lod0 = brute || frame->full_detail;
+    veg_lod_policy_defaults(&policy);
     if (brute) {
-        /* The baselines: no culling, every plant at full detail. */
         for (int p = 0; p < 6; p++) view.planes[p][0] = view.planes[p][1] = view.planes[p][2] = 0.0f, view.planes[p][3] = 1.0f;
-        view.lod_scale = 1e9f;
         view.max_distance = 0.0f;
     }
     double t_select = sy_time_now();
-    veg_lod_policy policy = {0};
-    veg_lod_policy_defaults(&policy);
     size_t nground = 0;
     const veg_instance *ground =
         frame->ground ? veg_ground_cache_gather(frame->ground, fs->eye[0], fs->eye[2], policy.ground_m * (frame->lod_scale > 0 ? frame->lod_scale : 1.0f), &nground)
@@ -568,9 +619,11 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
     rgl.BindBuffer(GL_ARRAY_BUFFER, f->instance_vbo);
     for (int s = 0; s < f->count; s++) {
         const _impostor *imp = &f->imp[s];
-        rgl.Uniform1f(render_uniform(ip, "u_tile_size"), imp->size);
+        rgl.Uniform3f(render_uniform(ip, "u_tile"), imp->width, imp->height, imp->bottom);
         rgl.Uniform1f(render_uniform(ip, "u_rows"), (float)imp->rows);
         rgl.Uniform1f(render_uniform(ip, "u_upper_weight"), f->species[s]->upper_weight);
+        rgl.Uniform2f(render_uniform(ip, "u_elevations"), glm_rad(f->species[s]->impostor_elevations[0]),
+                      glm_rad(f->species[s]->impostor_elevations[1]));
         rgl.ActiveTexture(GL_TEXTURE3);
         rgl.BindTexture(GL_TEXTURE_2D, imp->normal);
         rgl.ActiveTexture(GL_TEXTURE0);
@@ -580,7 +633,7 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
             if (!sel->n[b]) continue;
             rgl.Uniform1f(render_uniform(ip, "u_variant"), (float)v);
             _instance_attribs(sel->first[b]);
-            rgl.DrawArraysInstanced(GL_TRIANGLES, 0, 6, (GLsizei)sel->n[b]);
+            rgl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, (GLsizei)sel->n[b]);
             if (stats) {
                 stats->plants[VEG_IMPOSTOR] += sel->n[b];
                 stats->plant_triangles += 2 * sel->n[b];

@@ -78,6 +78,7 @@ static void _frame_state(const render_world *w, const render_camera *cam, const 
     glm_frustum_planes(vp, planes);
     memcpy(fs->planes, planes, sizeof fs->planes);
     memcpy(fs->eye, cam->eye, sizeof fs->eye);
+    fs->px_per_m = (float)frame->height / (2.0f * tanf(0.5f * fov_y));
     render_frame_light(frame, extent, fs);
 }
 

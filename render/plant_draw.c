@@ -67,17 +67,18 @@ static const char *_plant_vs =
     "    gl_Position = u_view_proj * w;\n"
     "}\n";
 
-/* Shared by every plant program: the dithered crossfade and the light. */
-const char *render_plant_shade_glsl =
-    "uniform vec3 u_eye;\n"
-    "uniform float u_fog_density;\n"
+/* Shared by every plant program: the dithered crossfade, and the light. */
+const char *render_plant_crossfade_glsl =
     "float dither() {\n"
     "    return fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));\n"
     "}\n"
     "void crossfade(float fade) {\n"
     "    float keep = fade >= 0.0 ? 1.0 - fade : -fade;\n"
     "    if (fade != 0.0 && dither() >= keep) discard;\n"
-    "}\n"
+    "}\n";
+const char *render_plant_shade_glsl =
+    "uniform vec3 u_eye;\n"
+    "uniform float u_fog_density;\n"
     /* Foliage wraps light around (a crown is soft) and lets some sun through. */
     "vec3 shade_plant(vec3 albedo, vec3 n, vec3 world, float ao, float shadow, int foliage) {\n"
     "    vec3 to_eye = u_eye - world;\n"

@@ -104,7 +104,7 @@ enum {
 typedef struct render_frame_desc {
     int width, height;   /* viewport in pixels */
     int wireframe;
-    int full_detail;     /* every terrain chunk at full resolution */
+    int full_detail;     /* every terrain chunk at full resolution, every plant at LOD0 */
     float pixel_error;   /* terrain LOD error bound; 0: 1.5 px */
     float sun_azimuth_deg;   /* compass bearing of the sun; 0 with elevation 0: defaults */
     float sun_elevation_deg;

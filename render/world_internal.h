@@ -17,6 +17,7 @@ typedef struct render_frame_state {
     float sky_horizon[3];
     float fog_density;  /* per metre */
     float planes[6][4]; /* frustum planes, inside where dot(p, (x,1)) >= 0 */
+    float px_per_m;     /* pixels a metre covers a metre away: height / (2 tan(fov_y / 2)) */
 } render_frame_state;
 
 /* Sun, sky and fog of a frame; the fog takes about a third of the light
@@ -64,6 +65,7 @@ size_t render_plant_draw_instanced(render_plant *p, GLuint program, int variant,
 void render_plant_draw(render_plant *p, const render_frame_state *fs, int variant, int lod, const float model[16],
                        const float bend[4], float time_s, int linear_bend);
 extern const char *render_plant_bend_glsl;
+extern const char *render_plant_crossfade_glsl;
 extern const char *render_plant_shade_glsl;
 extern const char *render_plant_material_glsl;
 extern const char *render_plant_vertex_glsl;

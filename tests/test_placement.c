@@ -464,7 +464,7 @@ static int t_select(void)
     bad.pos[0] = 10.0f, bad.color = NAN;
     CHECK(veg_store_add(s, &bad, 1, &e) == SY_ERR_INPUT);
     REQUIRE(veg_store_finish(s, &e) == SY_OK);
-    veg_view view = {{0.0f, 12.0f, 500.0f}, {{0}}, 1.0f, 0.0f};
+    veg_view view = {.eye = {0.0f, 12.0f, 500.0f}, .lod_scale = 1.0f};
     for (int p = 0; p < 6; p++) view.planes[p][3] = 1.0f; /* everything inside */
     view.planes[0][0] = 1.0f, view.planes[0][3] = -300.0f; /* but x >= 300 */
     veg_selection sel = {0};
@@ -478,7 +478,9 @@ static int t_select(void)
             int lod = (int)(b % VEG_LODS), variant = (int)(b / VEG_LODS % VEG_MAX_VARIANTS);
             wrong_variant += variant >= w.sp[0]->variant_count;
             float dist = sqrtf(d->pos[0] * d->pos[0] + (0.5f * h - 2.0f) * (0.5f * h - 2.0f));
-            int want = dist < 10.0f * h ? VEG_LOD0 : dist < 40.0f * h ? VEG_LOD1 : VEG_IMPOSTOR;
+            /* Heights on screen: 772 px for a metre at a metre by default. */
+            float px = 772.0f * h / dist;
+            int want = px > 250.0f ? VEG_LOD0 : px > 110.0f ? VEG_LOD1 : VEG_IMPOSTOR;
             if (d->fade >= 0.0f) { /* a plant's own level; < 0: the next one fading in */
                 seen[(int)lrintf(d->pos[0] / 10.0f)]++;
                 wrong_level += lod != want;

@@ -3,19 +3,25 @@
 #include <math.h>
 #include <string.h>
 
-/* Each frame: cells out of the frustum are skipped whole; in the others
- * every plant is tested as a sphere, given a level from its distance
- * measured in its own heights (a shrub drops to its impostor sooner than a
- * pine), and sorted into its (species, variant, level) run with a counting
- * sort, so the renderer issues one instanced draw per run. In the last
- * stretch of a band a plant is listed twice: at its level with a positive
- * fade (it dissolves) and at the next with a negative one (it appears),
- * which the renderer turns into a dithered crossfade. */
+/* Each frame: cells out of the frustum or past the canopy distance are
+ * skipped whole; a cell that lies whole inside the frustum and whose
+ * plants, whatever their size, all fall inside one band is taken at that
+ * level without testing each plant; in the others every plant is tested
+ * as a sphere and given a level from its height on screen in pixels, so a
+ * shrub drops to its impostor sooner than a pine and a larger viewport or
+ * a narrower field of view moves every switch outward. Picks are sorted
+ * into (species, variant, level) runs with a counting sort, so the
+ * renderer issues one instanced draw per run. In the last stretch of a
+ * band a plant is listed twice: at its level with a positive fade (it
+ * dissolves) and at the next with a negative one (it appears), which the
+ * renderer turns into a dithered crossfade; in the canopy band the
+ * impostor dissolves into the ground's canopy layer. */
 
 void veg_lod_policy_defaults(veg_lod_policy *p)
 {
-    if (p->lod0_per_m == 0.0f) p->lod0_per_m = 10.0f;
-    if (p->lod1_per_m == 0.0f) p->lod1_per_m = 40.0f;
+    if (p->lod0_px == 0.0f) p->lod0_px = 250.0f;
+    if (p->lod1_px == 0.0f) p->lod1_px = 110.0f;
+    if (p->canopy_px == 0.0f) p->canopy_px = 8.0f;
     if (p->fade_share == 0.0f) p->fade_share = 0.15f;
     if (p->ground_m == 0.0f) p->ground_m = 70.0f;
 }
@@ -25,6 +31,7 @@ void veg_selection_free(veg_selection *sel)
     if (!sel) return;
     sy_free(sel->items);
     sy_free(sel->picks);
+    sy_free(sel->order);
     sy_free(sel->first);
     sy_free(sel->n);
     memset(sel, 0, sizeof *sel);
@@ -39,10 +46,29 @@ static int _sphere_visible(const veg_view *v, const float c[3], float r)
     return 1;
 }
 
+/* Whether the box lies whole on the inner side of every plane. */
+static int _box_inside(const veg_view *v, const float lo[3], const float hi[3])
+{
+    for (int p = 0; p < 6; p++) {
+        const float *pl = v->planes[p];
+        /* The corner nearest against the plane's normal. */
+        float x = pl[0] >= 0 ? lo[0] : hi[0], y = pl[1] >= 0 ? lo[1] : hi[1], z = pl[2] >= 0 ? lo[2] : hi[2];
+        if (pl[0] * x + pl[1] * y + pl[2] * z + pl[3] < 0) return 0;
+    }
+    return 1;
+}
+
 typedef struct {
     uint32_t bucket;
     veg_draw d;
 } _pick;
+
+/* Metres per metre of plant height at which a plant is `px` pixels tall. */
+static float _reach(const veg_view *v, float px)
+{
+    float f = v->px_per_m > 0 ? v->px_per_m : 772.0f, s = v->lod_scale > 0 ? v->lod_scale : 1.0f;
+    return f * s / px;
+}
 
 /* The level and crossfade of a plant `dist` away whose bands end at t0, t1. */
 static int _level(float dist, float t0, float t1, float share, float *fade)
@@ -59,6 +85,20 @@ static int _level(float dist, float t0, float t1, float share, float *fade)
         return VEG_LOD1;
     }
     return VEG_IMPOSTOR;
+}
+
+int veg_lod_level(const veg_lod_policy *policy, const veg_view *view, float height, float dist, float *fade)
+{
+    return _level(dist, height * _reach(view, policy->lod0_px), height * _reach(view, policy->lod1_px),
+                  policy->fade_share, fade);
+}
+
+void veg_canopy_band(const veg_lod_policy *policy, const veg_view *view, float tallest, float *start, float *end)
+{
+    *start = *end = INFINITY;
+    if (policy->canopy_px <= 0.0f || !(tallest > 0.0f)) return;
+    *end = tallest * _reach(view, policy->canopy_px);
+    *start = *end * (1.0f - policy->fade_share);
 }
 
 static void _add(_pick **picks, size_t *np, size_t *cap, int *nomem, uint32_t bucket, const veg_draw *d)
@@ -80,6 +120,23 @@ static uint32_t _bucket(const veg_species *sp, int species, int variant, int lod
     return (uint32_t)(((size_t)species * VEG_MAX_VARIANTS + (size_t)(variant % nv)) * VEG_LODS + (size_t)lod);
 }
 
+/* The one level every plant of a cell takes, or -1 when they may differ or
+ * fade: sizes on screen from the shortest plant at the far corner to the
+ * tallest at the near one, kept 1% clear of every switch so rounding can
+ * not put a plant on the other side. */
+static int _cell_level(const veg_lod_policy *p, const veg_view *v, float h_lo, float h_hi, float d_min, float d_max,
+                       float canopy_start)
+{
+    if (d_min <= 0.0f || d_max >= 0.99f * canopy_start) return -1;
+    float share = 1.0f - p->fade_share;
+    float near0 = h_lo * _reach(v, p->lod0_px) * share, far0 = h_hi * _reach(v, p->lod0_px);
+    float near1 = h_lo * _reach(v, p->lod1_px) * share, far1 = h_hi * _reach(v, p->lod1_px);
+    if (d_max < 0.99f * near0) return VEG_LOD0;
+    if (d_min > 1.01f * far0 && d_max < 0.99f * near1) return VEG_LOD1;
+    if (d_min > 1.01f * far1) return VEG_IMPOSTOR;
+    return -1;
+}
+
 sy_status veg_select(const veg_store *store, const veg_species *const *species, int species_count,
                      const veg_view *view, const veg_lod_policy *policy_in, const veg_instance *ground,
                      size_t ground_count, veg_group_fn group_of, void *group_user, veg_selection *out, sy_error *err)
@@ -88,6 +145,7 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
         return sy_fail(err, SY_ERR_INPUT, "plant selection: %d species for a store of %d", species_count,
                        store ? veg_store_species_count(store) : 0);
     veg_lod_policy policy = policy_in ? *policy_in : (veg_lod_policy){0};
+    if (policy.all_lod0) policy.lod0_px = 1e-30f, policy.canopy_px = -1.0f;
     veg_lod_policy_defaults(&policy);
     float lod_scale = view->lod_scale > 0 ? view->lod_scale : 1.0f;
     float max_d = view->max_distance > 0 ? view->max_distance : INFINITY;
@@ -104,15 +162,21 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
         }
     }
     memset(out->n, 0, buckets * sizeof *out->n);
-    out->culled_cells = out->visible_cells = out->considered = 0;
+    out->culled_cells = out->visible_cells = out->considered = out->whole_cells = 0;
     /* A cell's box grows by its largest plant: crowns reach past the cell's
      * edges and tops rise above its highest root. */
-    float tallest = 0.0f, margin = 0.0f;
+    float tallest = 0.0f, margin = 0.0f, h_lo = INFINITY;
     for (int s = 0; store && s < veg_store_species_count(store); s++) {
-        float big = fmaxf(veg_store_species_info(store, s)->scale_max, 1.0f);
+        const veg_store_species *info = veg_store_species_info(store, s);
+        float big = fmaxf(info->scale_max, 1.0f);
         tallest = fmaxf(tallest, species[s]->height * big);
+        h_lo = fminf(h_lo, species[s]->height * fminf(info->scale_min, 1.0f));
         margin = fmaxf(margin, fmaxf(species[s]->crown_radius, 0.5f * species[s]->height) * big);
     }
+    float canopy_start, canopy_end;
+    veg_canopy_band(&policy, view, store ? tallest : 0.0f, &canopy_start, &canopy_end);
+    out->canopy_start = canopy_start, out->canopy_end = canopy_end;
+    float far_d = fminf(max_d, canopy_end);
 
     /* The picks array is kept from frame to frame in the selection. */
     _pick *picks = out->picks;
@@ -121,8 +185,9 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
     const float *eye = view->eye;
     if (store) {
         float cell = veg_store_cell_size(store);
+        int cells_x = veg_store_cells_x(store);
         for (int cz = 0; cz < veg_store_cells_z(store); cz++)
-            for (int cx = 0; cx < veg_store_cells_x(store); cx++) {
+            for (int cx = 0; cx < cells_x; cx++) {
                 size_t first, count;
                 veg_store_cell(store, cx, cz, &first, &count);
                 if (!count) continue;
@@ -133,25 +198,43 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
                 lo[1] -= margin, hi[1] += tallest;
                 float bx = fmaxf(fmaxf(lo[0] - eye[0], 0.0f), eye[0] - hi[0]);
                 float bz = fmaxf(fmaxf(lo[2] - eye[2], 0.0f), eye[2] - hi[2]);
-                if (bx * bx + bz * bz > max_d * max_d || !sy_box_in_planes((const float(*)[4])view->planes, lo, hi)) {
+                if (bx * bx + bz * bz > far_d * far_d || !sy_box_in_planes((const float(*)[4])view->planes, lo, hi)) {
                     out->culled_cells++;
                     continue;
                 }
                 out->visible_cells++;
+                size_t ci = (size_t)cz * (size_t)cells_x + (size_t)cx;
+                int whole = -1;
+                if (!policy.per_plant && _box_inside(view, lo, hi)) {
+                    float by = fmaxf(fmaxf(lo[1] - eye[1], 0.0f), eye[1] - hi[1]);
+                    float fx = fmaxf(fabsf(lo[0] - eye[0]), fabsf(hi[0] - eye[0]));
+                    float fy = fmaxf(fabsf(lo[1] - eye[1]), fabsf(hi[1] - eye[1]));
+                    float fz = fmaxf(fabsf(lo[2] - eye[2]), fabsf(hi[2] - eye[2]));
+                    float d_max = sqrtf(fx * fx + fy * fy + fz * fz);
+                    if (d_max < 0.99f * max_d)
+                        whole = _cell_level(&policy, view, h_lo, tallest, sqrtf(bx * bx + by * by + bz * bz), d_max,
+                                            canopy_start);
+                }
+                if (whole >= 0) out->whole_cells++;
                 for (size_t k = first; k < first + count; k++) {
                     veg_instance v;
-                    veg_store_get_at(store, (size_t)cz * (size_t)veg_store_cells_x(store) + (size_t)cx, k, &v);
+                    veg_store_get_at(store, ci, k, &v);
                     const veg_species *sp = species[v.species];
-                    float h = sp->height * v.scale, r = fmaxf(sp->crown_radius * v.scale, 0.5f * h);
-                    float c[3] = {v.pos[0], v.pos[1] + 0.5f * h, v.pos[2]};
+                    float h = sp->height * v.scale;
                     out->considered++;
-                    if (!_sphere_visible(view, c, r)) continue;
-                    float dx = v.pos[0] - eye[0], dy = c[1] - eye[1], dz = v.pos[2] - eye[2];
-                    float dist = sqrtf(dx * dx + dy * dy + dz * dz);
-                    if (dist > max_d) continue;
-                    float fade;
-                    int lod = _level(dist, policy.lod0_per_m * sp->height * lod_scale, policy.lod1_per_m * sp->height * lod_scale,
-                                     policy.fade_share, &fade);
+                    float fade = 0.0f;
+                    int lod = whole;
+                    if (lod < 0) {
+                        float r = fmaxf(sp->crown_radius * v.scale, 0.5f * h);
+                        float c[3] = {v.pos[0], v.pos[1] + 0.5f * h, v.pos[2]};
+                        if (!_sphere_visible(view, c, r)) continue;
+                        float dx = v.pos[0] - eye[0], dy = c[1] - eye[1], dz = v.pos[2] - eye[2];
+                        float dist = sqrtf(dx * dx + dy * dy + dz * dz);
+                        if (dist > max_d || dist >= canopy_end) continue;
+                        lod = veg_lod_level(&policy, view, h, dist, &fade);
+                        if (lod == VEG_IMPOSTOR && dist > canopy_start)
+                            fade = (dist - canopy_start) / (canopy_end - canopy_start);
+                    }
                     veg_draw d = {{v.pos[0], v.pos[1], v.pos[2]}, v.scale, v.yaw_deg * 0.017453293f, {v.tilt[0], v.tilt[1]},
                                   v.color, v.phase, group_of ? (float)group_of(v.pos[0], v.pos[2], v.species, group_user) : 0.0f,
                                   fade, 0.0f};
@@ -180,8 +263,8 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
         float dx = v->pos[0] - eye[0], dy = c[1] - eye[1], dz = v->pos[2] - eye[2];
         float dist = sqrtf(dx * dx + dy * dy + dz * dz), reach = policy.ground_m * lod_scale;
         if (dist > reach) continue;
-        float fade;
-        int lod = _level(dist, 0.4f * reach, reach, policy.fade_share * 2.0f, &fade);
+        float fade = 0.0f;
+        int lod = policy.all_lod0 ? VEG_LOD0 : _level(dist, 0.4f * reach, reach, policy.fade_share * 2.0f, &fade);
         if (lod == VEG_IMPOSTOR) continue;
         veg_draw d = {{v->pos[0], v->pos[1], v->pos[2]}, v->scale, v->yaw_deg * 0.017453293f, {v->tilt[0], v->tilt[1]},
                       v->color, v->phase, group_of ? (float)group_of(v->pos[0], v->pos[2], v->species, group_user) : 0.0f,
@@ -198,14 +281,39 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
     if (nomem) return sy_fail(err, SY_ERR_RUNTIME, "out of memory selecting plants");
     if (!sy_grow((void **)&out->items, &out->capacity, np, sizeof *out->items))
         return sy_fail(err, SY_ERR_RUNTIME, "out of memory for draw lists");
+    /* Near to far: a radix sort of the picks by their distance in 16 bits,
+     * two passes of 8 into an order (the second half of the scratch), then
+     * the stable counting sort below keeps that order inside each run. */
+    if (!sy_grow((void **)&out->order, &out->order_cap, 2 * np + 1, sizeof *out->order))
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory for draw lists");
+    uint32_t *order = out->order, *tmp = out->order + np;
+    float far = 0.0f;
+    for (size_t k = 0; k < np; k++) {
+        const float *p = picks[k].d.pos;
+        float d2 = (p[0] - eye[0]) * (p[0] - eye[0]) + (p[1] - eye[1]) * (p[1] - eye[1]) + (p[2] - eye[2]) * (p[2] - eye[2]);
+        picks[k].d.pad = sqrtf(d2);
+        far = fmaxf(far, picks[k].d.pad);
+        order[k] = (uint32_t)k;
+    }
+    float q = far > 0.0f ? 65535.0f / far : 0.0f;
+    for (int pass = 0; pass < 2; pass++) {
+        size_t count[257] = {0};
+        for (size_t k = 0; k < np; k++) count[((uint32_t)(picks[order[k]].d.pad * q) >> (8 * pass) & 255u) + 1]++;
+        for (int c = 0; c < 256; c++) count[c + 1] += count[c];
+        for (size_t k = 0; k < np; k++) tmp[count[(uint32_t)(picks[order[k]].d.pad * q) >> (8 * pass) & 255u]++] = order[k];
+        uint32_t *t = order;
+        order = tmp, tmp = t;
+    }
     /* A counting sort into the runs: count, prefix sums, then place, with
      * n counting up again as each run fills. */
     for (size_t k = 0; k < np; k++) out->n[picks[k].bucket]++;
     out->first[0] = 0;
     for (size_t b = 0; b < buckets; b++) out->first[b + 1] = out->first[b] + out->n[b], out->n[b] = 0;
     for (size_t k = 0; k < np; k++) {
-        size_t b = picks[k].bucket;
-        out->items[out->first[b] + out->n[b]++] = picks[k].d;
+        const _pick *pk = &picks[order[k]];
+        size_t b = pk->bucket;
+        out->items[out->first[b] + out->n[b]++] = pk->d;
+        out->items[out->first[b] + out->n[b] - 1].pad = 0.0f;
     }
     out->count = np;
     return SY_OK;

@@ -288,22 +288,31 @@ enum { VEG_LOD0 = 0, VEG_LOD1 = 1, VEG_IMPOSTOR = 2, VEG_LODS = 3 };
 typedef struct veg_view {
     float eye[3];
     float planes[6][4]; /* frustum: inside where a x + b y + c z + d >= 0 */
-    float lod_scale;    /* multiplies every LOD distance; 0: 1 */
+    float lod_scale;    /* quality against cost: multiplies every plant's size on screen; 0: 1 */
     float max_distance; /* nothing drawn beyond; 0: no limit */
+    /* Pixels one metre covers one metre from the eye: the viewport's
+     * height over 2 tan(fov_y / 2); 0: 772 (720 rows at 50 degrees). */
+    float px_per_m;
 } veg_view;
 
-/* Where the levels change, in metres for a plant one metre tall: LOD0
- * within `lod0_per_m` times its height, LOD1 within `lod1_per_m` times,
- * impostors beyond; the last `fade_share` of each band crossfades. */
+/* Levels follow a plant's height on screen in pixels (times lod_scale):
+ * LOD0 from `lod0_px`, LOD1 from `lod1_px`, the impostor below. Where the
+ * tallest stored plant is under `canopy_px` the forest is the ground's
+ * canopy layer and nothing is drawn plant by plant. The last `fade_share`
+ * of each band (in distance) crossfades into the next level. */
 typedef struct veg_lod_policy {
-    float lod0_per_m;  /* 0: 10 */
-    float lod1_per_m;  /* 0: 40 */
+    float lod0_px;     /* 0: 250 */
+    float lod1_px;     /* 0: 110 (about where a 128-texel impostor tile is 1:1) */
+    float canopy_px;   /* 0: 8; negative: no canopy, impostors to the horizon */
     float fade_share;  /* 0: 0.15 */
-    float ground_m;    /* ground cover is drawn within this; 0: 70 */
+    float ground_m;    /* ground cover is drawn within this (times lod_scale); 0: 70 */
+    int per_plant;     /* classify every plant, no whole-cell shortcut (tests) */
+    int all_lod0;      /* every plant at LOD0 and no canopy (references); ground cover keeps its reach */
 } veg_lod_policy;
 
 /* Draw lists: for every (species, variant, lod) a run of veg_draw, in one
- * array. Reused from frame to frame (arrays grow as needed). */
+ * array, each run near to far (so depth testing spares the hidden
+ * fragments). Reused from frame to frame (arrays grow as needed). */
 typedef struct veg_selection {
     veg_draw *items;
     size_t count, capacity;
@@ -311,15 +320,30 @@ typedef struct veg_selection {
     size_t *n;
     int species_count;
     size_t culled_cells, visible_cells, considered;
+    size_t whole_cells;  /* visible cells taken at one level without testing each plant */
+    /* The canopy band in metres from the eye: stored plants fade out from
+     * start to end and are not drawn beyond (both infinite without one). */
+    float canopy_start, canopy_end;
     void *picks; /* scratch kept between calls */
     size_t picks_cap;
+    uint32_t *order; /* scratch: picks near to far */
+    size_t order_cap;
 } veg_selection;
 
 void veg_selection_free(veg_selection *sel);
 void veg_lod_policy_defaults(veg_lod_policy *p);
+/* The level (VEG_LOD0, VEG_LOD1, VEG_IMPOSTOR) of a plant `height` metres
+ * tall `dist` metres from the eye, and its crossfade (0 outside a band's
+ * last stretch, else how far into it, 0..1). `policy` has its defaults. */
+int veg_lod_level(const veg_lod_policy *policy, const veg_view *view, float height, float dist, float *fade);
+/* Where the canopy band of a store whose tallest plant is `tallest`
+ * metres begins and ends (metres from the eye; infinite without one). */
+void veg_canopy_band(const veg_lod_policy *policy, const veg_view *view, float tallest, float *start, float *end);
 
 /* Culls the store's cells against the view, picks a level per plant from
- * its distance and species height, and fills the draw lists; `group_of`
+ * its projected height in pixels, and fills the draw lists; cells that lie
+ * whole inside the frustum and inside one band are taken without testing
+ * each plant, cells past the canopy distance are skipped whole; `group_of`
  * (may be NULL) gives each plant its wind group. Ground cover made around
  * the eye (ground, may be NULL) joins the lists too. */
 typedef size_t (*veg_group_fn)(float x, float z, int species, void *user);
