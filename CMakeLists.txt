@@ -84,6 +84,7 @@ target_compile_options(wind PRIVATE -fno-math-errno -fno-trapping-math)
 sylva_module(vegetation
   SOURCES vegetation/mesh.c vegetation/texture.c vegetation/import.c vegetation/builtin.c
           vegetation/lod.c vegetation/species.c vegetation/store.c vegetation/placement.c vegetation/select.c
+          vegetation/canopy.c
   LINKS core terrain
   PRIVATE_LINKS meshoptimizer::meshoptimizer PkgConfig::ASSIMP PkgConfig::STB)
 

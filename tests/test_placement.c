@@ -1,6 +1,7 @@
 #include "vegetation/vegetation.h"
 
 #include <stdlib.h>
+#include <string.h>
 
 #include "test.h"
 #include "test_util.h"
@@ -511,5 +512,178 @@ static int t_select(void)
     return 0;
 }
 
+/* Levels by height on screen: the same plant twice as tall keeps its level
+ * to twice the distance; twice the pixels per metre (a higher resolution or
+ * a narrower field of view) moves every switch twice as far out. */
+static int t_levels_by_pixels(void)
+{
+    veg_lod_policy p = {0};
+    veg_lod_policy_defaults(&p);
+    veg_view v = {.lod_scale = 1.0f, .px_per_m = 772.0f};
+    int same = 0, total = 0;
+    for (float d = 1.0f; d < 5000.0f; d *= 1.07f) {
+        float f1, f2;
+        int a = veg_lod_level(&p, &v, 10.0f, d, &f1), b = veg_lod_level(&p, &v, 20.0f, 2.0f * d, &f2);
+        same += a == b && fabsf(f1 - f2) < 1e-4f;
+        total++;
+    }
+    CHECK_MSG(same == total, "%d of %d distances keep their level at twice the height and distance", same, total);
+    /* The switch distances, found by bisection, at two resolutions. */
+    float sw[2][2];
+    for (int r = 0; r < 2; r++) {
+        v.px_per_m = r ? 1544.0f : 772.0f;
+        for (int l = 0; l < 2; l++) {
+            float lo = 0.1f, hi = 1e5f, fade;
+            for (int it = 0; it < 80; it++) {
+                float mid = 0.5f * (lo + hi);
+                if (veg_lod_level(&p, &v, 15.0f, mid, &fade) <= l) lo = mid;
+                else hi = mid;
+            }
+            sw[r][l] = lo;
+        }
+    }
+    CHECK_MSG(fabsf(sw[1][0] / sw[0][0] - 2.0f) < 1e-3f && fabsf(sw[1][1] / sw[0][1] - 2.0f) < 1e-3f,
+              "switches at %.1f, %.1f m and at twice the resolution %.1f, %.1f m", (double)sw[0][0], (double)sw[0][1],
+              (double)sw[1][0], (double)sw[1][1]);
+    /* The pixel sizes themselves: 250 px for LOD0, 110 for LOD1. */
+    CHECK(fabsf(15.0f * 772.0f / sw[0][0] - 250.0f) < 0.5f && fabsf(15.0f * 772.0f / sw[0][1] - 110.0f) < 0.5f);
+    /* lod_scale scales every switch. */
+    v.px_per_m = 772.0f, v.lod_scale = 0.5f;
+    float fade;
+    CHECK(veg_lod_level(&p, &v, 15.0f, 0.5f * sw[0][0] * 0.99f, &fade) == VEG_LOD0 &&
+          veg_lod_level(&p, &v, 15.0f, 0.5f * sw[0][0] * 1.01f, &fade) == VEG_LOD1);
+    return 0;
+}
+
+/* Whole cells taken at one level give the very draw lists that testing
+ * every plant gives, and past the canopy band nothing is drawn. */
+static int t_whole_cells(void)
+{
+    world w;
+    REQUIRE(make_world(&w, flat, 4000, 65));
+    sy_error e = {0};
+    veg_store_species table[2] = {{"pine", 0.8f, 1.2f}, {"shrub", 0.8f, 1.2f}};
+    veg_store *s;
+    REQUIRE(veg_store_create(4000, 4000, 64, table, 2, &s, &e) == SY_OK);
+    sy_rng rng;
+    sy_rng_init(&rng, 7, 0);
+    for (int k = 0; k < 40000; k++) {
+        veg_instance v = {{sy_rng_float(&rng) * 4000.0f, 10.0f, sy_rng_float(&rng) * 4000.0f}, 0.0f,
+                          0.8f + 0.4f * sy_rng_float(&rng), {0, 0}, k % 2, k % 4, 0.5f, 0.5f};
+        REQUIRE(veg_store_add(s, &v, 1, &e) == SY_OK);
+    }
+    REQUIRE(veg_store_finish(s, &e) == SY_OK);
+    /* Planes behind the eye, so cells all around it lie whole inside. */
+    veg_view view = {.eye = {2000.0f, 30.0f, 2000.0f}, .lod_scale = 1.0f, .px_per_m = 772.0f};
+    for (int p = 0; p < 6; p++) view.planes[p][3] = 1.0f;
+    view.planes[0][0] = 1.0f, view.planes[0][3] = -1700.0f; /* x >= 1700 */
+    view.planes[1][2] = 1.0f, view.planes[1][3] = -1500.0f; /* z >= 1500 */
+    const veg_species *const *sp = (const veg_species *const *)w.sp;
+    veg_selection a = {0}, b = {0};
+    veg_lod_policy pol = {0};
+    REQUIRE(veg_select(s, sp, 2, &view, &pol, NULL, 0, NULL, NULL, &a, &e) == SY_OK);
+    pol.per_plant = 1;
+    REQUIRE(veg_select(s, sp, 2, &view, &pol, NULL, 0, NULL, NULL, &b, &e) == SY_OK);
+    size_t buckets = (size_t)2 * VEG_MAX_VARIANTS * VEG_LODS;
+    int lists_equal = a.count == b.count && memcmp(a.n, b.n, buckets * sizeof *a.n) == 0 &&
+                      memcmp(a.items, b.items, a.count * sizeof *a.items) == 0;
+    CHECK_MSG(a.whole_cells > 20 && b.whole_cells == 0 && lists_equal,
+              "%zu whole cells, %zu and %zu plants drawn, lists %s", a.whole_cells, a.count, b.count,
+              lists_equal ? "equal" : "differ");
+    /* The canopy band: plants fade out across it and none lie beyond. */
+    REQUIRE(isfinite(a.canopy_end) && a.canopy_start < a.canopy_end);
+    size_t beyond = 0, fading = 0, bad_fade = 0;
+    for (size_t k = 0; k < a.count; k++) {
+        const veg_draw *d = &a.items[k];
+        float dx = d->pos[0] - view.eye[0], dz = d->pos[2] - view.eye[2];
+        float dist = sqrtf(dx * dx + dz * dz);
+        beyond += dist > a.canopy_end + 20.0f;
+        if (dist > a.canopy_start + 20.0f) fading++, bad_fade += !(d->fade > 0.0f && d->fade <= 1.0f);
+    }
+    CHECK_MSG(beyond == 0 && fading > 0 && bad_fade == 0, "%zu beyond the canopy, %zu fading (%zu without a fade)",
+              beyond, fading, bad_fade);
+    /* Runs are near to far. */
+    size_t unordered = 0;
+    for (size_t bk = 0; bk < buckets; bk++)
+        for (size_t k = a.first[bk] + 1; k < a.first[bk] + a.n[bk]; k++) {
+            const float *p0 = a.items[k - 1].pos, *p1 = a.items[k].pos;
+            float d0 = hypotf(p0[0] - view.eye[0], p0[2] - view.eye[2]), d1 = hypotf(p1[0] - view.eye[0], p1[2] - view.eye[2]);
+            unordered += d1 + 1.0f < d0;
+        }
+    CHECK_MSG(unordered == 0, "%zu plants drawn before a nearer one of their run", unordered);
+    /* The reference draws every plant at LOD0 with no canopy. */
+    veg_lod_policy ref = {.all_lod0 = 1};
+    REQUIRE(veg_select(s, sp, 2, &view, &ref, NULL, 0, NULL, NULL, &b, &e) == SY_OK);
+    size_t not0 = 0;
+    for (size_t bk = 0; bk < buckets; bk++)
+        if (bk % VEG_LODS != VEG_LOD0) not0 += b.n[bk];
+    CHECK(not0 == 0 && b.count > a.count && !isfinite(b.canopy_end));
+    veg_selection_free(&a), veg_selection_free(&b);
+    veg_store_destroy(s);
+    free_world(&w);
+    return 0;
+}
+
+/* The canopy layer keeps the crowns' area cell by cell, and their colour. */
+static int t_canopy(void)
+{
+    world w;
+    REQUIRE(make_world(&w, flat, 1024, 65));
+    sy_error e = {0};
+    veg_store_species table[2] = {{"pine", 0.8f, 1.2f}, {"shrub", 0.8f, 1.2f}};
+    veg_store *s;
+    REQUIRE(veg_store_create(1024, 1024, 64, table, 2, &s, &e) == SY_OK);
+    sy_rng rng;
+    sy_rng_init(&rng, 11, 0);
+    /* Denser to the east, pines only in the north half. */
+    for (int k = 0; k < 20000; k++) {
+        float x = 1024.0f * sqrtf(sy_rng_float(&rng)), z = 1024.0f * sy_rng_float(&rng);
+        veg_instance v = {{x, 10.0f, z}, 0.0f, 0.8f + 0.4f * sy_rng_float(&rng), {0, 0}, z < 512.0f ? 0 : 1, 0,
+                          sy_rng_float(&rng), 0.5f};
+        REQUIRE(veg_store_add(s, &v, 1, &e) == SY_OK);
+    }
+    REQUIRE(veg_store_finish(s, &e) == SY_OK);
+    const veg_species *const *sp = (const veg_species *const *)w.sp;
+    const float rgb[2][3] = {{0.1f, 0.3f, 0.1f}, {0.3f, 0.2f, 0.1f}};
+    veg_canopy c;
+    REQUIRE(veg_canopy_build(s, sp, 2, rgb, 1024, 1024, 8, &c, &e) == SY_OK);
+    REQUIRE(c.width == 128 && c.height == 128);
+    double worst = 0.0;
+    for (int cz = 0; cz < 16; cz++)
+        for (int cx = 0; cx < 16; cx++) {
+            size_t first, count;
+            veg_store_cell(s, cx, cz, &first, &count);
+            double crowns = 0.0, layer = 0.0;
+            for (size_t k = first; k < first + count; k++) {
+                veg_instance v;
+                veg_store_get(s, k, &v);
+                double r = (double)(sp[v.species]->crown_radius * v.scale);
+                crowns += 3.14159265 * r * r;
+            }
+            for (int j = cz * 8; j < cz * 8 + 8; j++)
+                for (int i = cx * 8; i < cx * 8 + 8; i++)
+                    layer += -log(1.0 - (double)c.cover[(size_t)j * 128 + (size_t)i]) * 64.0;
+            if (crowns > 0) worst = fmax(worst, fabs(layer - crowns) / crowns);
+        }
+    CHECK_MSG(worst < 0.02, "canopy area off by %.1f%% in the worst cell", 100.0 * worst);
+    /* North texels carry the pine's colour times a tint, south the shrub's. */
+    int north_ok = 1, south_ok = 1;
+    for (int i = 0; i < 128; i++) {
+        const float *n = &c.rgb[3 * ((size_t)10 * 128 + (size_t)i)], *so = &c.rgb[3 * ((size_t)100 * 128 + (size_t)i)];
+        if (c.cover[(size_t)10 * 128 + (size_t)i] > 0) north_ok &= n[1] > 2.0f * n[0] && n[1] > 0.25f && n[1] < 0.33f;
+        if (c.cover[(size_t)100 * 128 + (size_t)i] > 0) south_ok &= so[0] > so[1] && so[0] > 0.25f && so[0] < 0.36f;
+    }
+    CHECK(north_ok && south_ok);
+    CHECK(c.cover[(size_t)64 * 128 + 120] > c.cover[(size_t)64 * 128 + 8]); /* denser to the east */
+    veg_canopy_free(&c);
+    /* Sizes that cannot be met are refused. */
+    CHECK(veg_canopy_build(s, sp, 2, rgb, 1024, 1024, 0.001f, &c, &e) == SY_ERR_INPUT);
+    CHECK(veg_canopy_build(s, sp, 2, rgb, 1024, 1024, NAN, &c, &e) == SY_ERR_INPUT);
+    veg_store_destroy(s);
+    free_world(&w);
+    return 0;
+}
+
 TEST_MAIN(TEST(t_rules_surface_spacing), TEST(t_density_on_flat_ground), TEST(t_deterministic),
-          TEST(t_obstacle_blocks_or_carries), TEST(t_ground_cover), TEST(t_files), TEST(t_select))
+          TEST(t_obstacle_blocks_or_carries), TEST(t_ground_cover), TEST(t_files), TEST(t_select),
+          TEST(t_levels_by_pixels), TEST(t_whole_cells), TEST(t_canopy))

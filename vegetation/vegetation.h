@@ -351,6 +351,28 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
                      const veg_view *view, const veg_lod_policy *policy, const veg_instance *ground,
                      size_t ground_count, veg_group_fn group_of, void *group_user, veg_selection *out, sy_error *err);
 
+/* ---- the far field ---------------------------------------------------------------- */
+
+/* The stored plants as a property of the ground, drawn past the canopy
+ * band instead of plant by plant: per texel (texel_m a side, from the
+ * terrain's origin) the share of ground under their crowns, 1 - exp(-A/a)
+ * for crowns of total area A over a texel of area a (crowns overlap at
+ * random), their mean colour (species_rgb, linear, times each plant's
+ * tint; NULL: white) and their mean height, both weighted by crown area. */
+#define VEG_CANOPY_MAX_TEXELS (4096 * 4096)
+typedef struct veg_canopy {
+    int width, height;
+    float texel_m;
+    float *cover; /* width * height, 0..1 */
+    float *rgb;   /* width * height * 3 */
+    float *top;   /* width * height: metres above the plants' bases */
+} veg_canopy;
+
+sy_status veg_canopy_build(const veg_store *store, const veg_species *const *species, int species_count,
+                           const float (*species_rgb)[3], float size_x, float size_z, float texel_m, veg_canopy *out,
+                           sy_error *err);
+void veg_canopy_free(veg_canopy *c);
+
 /* Ground cover around a point, made cell by cell and kept while in reach. */
 typedef struct veg_ground_cache veg_ground_cache;
 sy_status veg_ground_cache_create(const veg_place_desc *desc, const veg_store *stored, float cell_m,
