@@ -102,7 +102,7 @@ sylva_module(render
   PRIVATE_LINKS glfw PkgConfig::EGL PkgConfig::OSMESA PkgConfig::CGLM PkgConfig::STB)
 
 add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c
-  apps/cmd_wind.c apps/cmd_scatter.c apps/cmd_bench.c)
+  apps/cmd_wind.c apps/cmd_scatter.c apps/cmd_bench.c apps/frame_target.c)
 target_link_libraries(sylva PRIVATE scene render)
 target_compile_definitions(sylva PRIVATE SYLVA_VERSION="${PROJECT_VERSION}")
 

@@ -19,7 +19,8 @@ static const _flag _flags[] = {
     {"--ticks", CLI_WIND, 1},       {"--csv", CLI_WIND, 1},          {"--at", CLI_WIND, 1},
     {"--species", CLI_SPECIES, 1},  {"--map", CLI_SCATTER, 1},       {"--instances", CLI_INSTANCES, 1},
     {"--out", CLI_SCATTER, 1},      {"--time", CLI_TIME, 1},         {"--mode", CLI_BENCH, 1},
-    {"--json", CLI_BENCH, 1},       {"--frames", CLI_BENCH, 1},
+    {"--json", CLI_BENCH, 1},       {"--frames", CLI_BENCH, 1},      {"--compare", CLI_BENCH, 0},
+    {"--lod-scale", CLI_SCENE, 1},  {"--target-ms", CLI_TARGET, 1},
 };
 
 static sy_status _int_arg(const char *flag, const char *v, long lo, long hi, long *out, sy_error *err)
@@ -74,6 +75,7 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
     o->command = command;
     o->width = 1280;
     o->height = 720;
+    o->target_ms = -1.0;
     sy_status st = scene_config_create(&o->config, err);
     if (st) return st;
     /* A scene file is applied first wherever it stands, so every --set
@@ -96,6 +98,14 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
             if (!f) {
                 st = sy_fail(err, SY_ERR_INPUT, "%s: unknown option '%s' (see sylva --help)", command, name);
                 break;
+            }
+            if (!f->takes_value) {
+                if (eq) {
+                    st = sy_fail(err, SY_ERR_INPUT, "%s: takes no value", name);
+                    break;
+                }
+                if (pass == 1 && strcmp(name, "--compare") == 0) o->compare = 1;
+                continue;
             }
             if (eq) {
                 value = eq + 1;
@@ -130,6 +140,24 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                     snprintf(buf, sizeof buf, "scene.seed=%s", value);
                     st = scene_config_set(o->config, buf, "--seed", err);
                 }
+            } else if (strcmp(name, "--lod-scale") == 0) {
+                /* The same as --set scene.lod_scale=X: one range, one message. */
+                char buf[128];
+                if (strlen(value) > 64) {
+                    st = sy_fail(err, SY_ERR_INPUT, "--lod-scale '%.20s...': scene.lod_scale must be a number 0.05..20",
+                                 value);
+                } else {
+                    snprintf(buf, sizeof buf, "scene.lod_scale=%s", value);
+                    st = scene_config_set(o->config, buf, "--lod-scale", err);
+                }
+            } else if (strcmp(name, "--target-ms") == 0) {
+                char *end;
+                errno = 0;
+                double t = strtod(value, &end);
+                if (end == value || *end || errno == ERANGE || !(t == 0.0 || (t >= 1.0 && t <= 10000.0)))
+                    st = sy_fail(err, SY_ERR_INPUT, "--target-ms '%s': must be milliseconds, 1..10000, or 0 for off",
+                                 value);
+                o->target_ms = t;
             } else if (strcmp(name, "--backend") == 0) {
                 if (strcmp(value, "egl") == 0) o->backend = RENDER_BACKEND_EGL;
                 else if (strcmp(value, "osmesa") == 0) o->backend = RENDER_BACKEND_OSMESA;
@@ -189,6 +217,7 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                 else if (strcmp(value, "instanced") == 0) o->bench_mode = RENDER_PLANTS_INSTANCED;
                 else if (strcmp(value, "naive") == 0) o->bench_mode = RENDER_PLANTS_NAIVE;
                 else st = sy_fail(err, SY_ERR_INPUT, "--mode '%s': must be sylva, instanced or naive", value);
+                o->have_mode = 1;
             } else if (strcmp(name, "--json") == 0) {
                 st = _file_arg(name, value, "json", err);
                 o->json = value;
@@ -272,6 +301,7 @@ void cli_frame_plants(cli_session *s, render_frame_desc *frame)
     frame->plants = s->scene.store;
     frame->ground = s->ground;
     frame->wind = s->scene.wind;
+    frame->lod_scale = s->scene.lod_scale;
 }
 
 void cli_session_close(cli_session *s)

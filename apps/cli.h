@@ -6,7 +6,7 @@
 #include "scene/scene.h"
 
 enum {
-    CLI_SCENE = 1 << 0,    /* --scene --set --terrain --seed */
+    CLI_SCENE = 1 << 0,    /* --scene --set --terrain --seed --lod-scale */
     CLI_BACKEND = 1 << 1,  /* --backend */
     CLI_SIZE = 1 << 2,     /* --width --height */
     CLI_CAMERA = 1 << 3,   /* --camera */
@@ -19,7 +19,8 @@ enum {
     CLI_SCATTER = 1 << 10,   /* --out F.csv|F.svi --map */
     CLI_INSTANCES = 1 << 11, /* --instances */
     CLI_TIME = 1 << 12,      /* --time */
-    CLI_BENCH = 1 << 13      /* --mode --json --frames */
+    CLI_BENCH = 1 << 13,     /* --mode --json --frames --compare */
+    CLI_TARGET = 1 << 14     /* --target-ms */
 };
 
 typedef struct cli_options {
@@ -42,7 +43,10 @@ typedef struct cli_options {
     const char *instances; /* --instances F.svi|F.csv */
     float time_s;          /* render --time: seconds of wind before the frame */
     int bench_mode;        /* RENDER_PLANTS_* */
+    int have_mode;         /* --mode given */
     const char *json;      /* bench --json */
+    int compare;           /* bench --compare */
+    double target_ms;      /* --target-ms: -1 when not given, 0 off */
 } cli_options;
 
 /* Parses argv[first..argc) for `command`, accepting the flag groups in
@@ -59,7 +63,8 @@ typedef struct cli_session {
     veg_ground_cache *ground;
 } cli_session;
 
-/* The frame's plant inputs from a session. */
+/* The frame's plant inputs from a session, and its plant LOD scale
+ * (scene.lod_scale, --lod-scale; 0 when unset). */
 void cli_frame_plants(cli_session *s, render_frame_desc *frame);
 
 sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_error *err);
@@ -85,5 +90,40 @@ void explore_camera_step(render_camera *cam, const render_input *in, float dt, e
                          const terrain_heightfield *hf);
 
 #define EXPLORE_EYE_HEIGHT_M 1.7f
+
+/* Holding a frame time: fed each frame's measured time, it moves the plant
+ * LOD distances and the terrain's pixel error for the next frame, smoothly
+ * and with hysteresis, within limits around the user's own settings. */
+typedef enum frame_target_state {
+    FRAME_TARGET_SEEKING = 0,
+    FRAME_TARGET_SETTLED,  /* near the target; holds until it drifts well off */
+    FRAME_TARGET_TOO_SLOW, /* at the cheapest settings and still over the target */
+    FRAME_TARGET_TOO_FAST  /* at the richest settings and still under it */
+} frame_target_state;
+
+typedef struct frame_target {
+    double target_ms;
+    float base_lod_scale, base_pixel_error; /* where it starts */
+    float lod_scale, pixel_error;           /* for the next frame */
+    float lod_min, lod_max, px_min, px_max; /* the ranges it keeps them in */
+    double smoothed_ms;                     /* 0 before the first frame */
+    frame_target_state state;
+    long frames;                            /* frames fed */
+    long settled_at; /* the first frame (from 0) drawn with the settings it rests on; -1 while seeking */
+    /* private */
+    float level, level_min, level_max;
+    int pinned, calm;
+    long still_from;
+} frame_target;
+
+/* base_lod_scale 0 means 1, base_pixel_error 0 means 1.5 px (the render
+ * defaults); target_ms must be above 0. */
+void frame_target_init(frame_target *ft, double target_ms, float base_lod_scale, float base_pixel_error);
+void frame_target_update(frame_target *ft, double frame_ms);
+const char *frame_target_state_name(frame_target_state s);
+
+/* The explorer's target on a software rasteriser, where the default
+ * settings run at a few frames a second. */
+#define EXPLORE_TARGET_MS 50.0
 
 #endif

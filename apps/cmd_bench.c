@@ -7,7 +7,8 @@
 
 /* sylva bench: frames flown headless along a fixed path over the scene,
  * timed to completion (glFinish), with the plants drawn by sylva (culled,
- * LOD, impostors), plain instancing or one draw per plant. */
+ * LOD, impostors), plain instancing or one draw per plant; or, with
+ * --compare, all of them and the bare terrain one after another. */
 
 static int _fail(const sy_error *err)
 {
@@ -34,12 +35,154 @@ static render_camera _path(const terrain_heightfield *hf, int frame, int frames)
     return (render_camera){{x, terrain_height(hf, x, z) + 40.0f, z}, yaw, -8.0f, 0.0f};
 }
 
+/* Order statistics of n frame times, sorted in place. */
+typedef struct {
+    double mean, median, p95;
+    int p95_rank; /* 1-based: the p95 is the p95_rank-th smallest of n */
+} _stats;
+
+static _stats _order_stats(double *ms, int n)
+{
+    _stats s = {0};
+    if (n < 1) return s;
+    double total = 0.0;
+    for (int k = 0; k < n; k++) total += ms[k];
+    qsort(ms, (size_t)n, sizeof *ms, _cmp_double);
+    s.mean = total / n;
+    s.median = n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
+    /* Nearest rank: the smallest time that at least 95% of frames do not
+     * exceed; with few frames that is the slowest, never below the median. */
+    s.p95_rank = (int)ceil(0.95 * n);
+    if (s.p95_rank < 1) s.p95_rank = 1;
+    s.p95 = ms[s.p95_rank - 1];
+    return s;
+}
+
+/* The median of the first n times, leaving them in flight order. */
+static double _median_of(const double *ms, int n, double *scratch)
+{
+    memcpy(scratch, ms, (size_t)n * sizeof *ms);
+    return _order_stats(scratch, n).median;
+}
+
+typedef struct {
+    const char *name;
+    int frames;
+    double *ms;      /* per frame, in flight order */
+    _stats st;
+    render_stats sum;
+    double select_ms;
+} _run;
+
+typedef struct {
+    cli_session *s;
+    int path_frames; /* the path's length: a capped run flies its first frames */
+    frame_target *target;
+} _bench;
+
+/* Flies `r->frames` frames of the path with `frame`, after one unmeasured
+ * frame (shaders compile and buffers grow on the first), saying on stderr
+ * how it goes every few seconds. */
+static void _fly(const _bench *b, render_frame_desc frame, _run *r, double *scratch)
+{
+    cli_session *s = b->s;
+    render_stats st = {0};
+    double told = sy_time_now();
+    for (int f = -1; f < r->frames; f++) {
+        render_camera cam = _path(&s->scene.terrain, f < 0 ? 0 : f, b->path_frames);
+        if (s->scene.wind) wind_field_tick(s->scene.wind);
+        frame.time_s = (float)(f + 1) / 60.0f;
+        if (b->target && f >= 0) {
+            frame.lod_scale = b->target->lod_scale;
+            frame.pixel_error = b->target->pixel_error;
+        }
+        double a = sy_time_now();
+        render_context_begin_frame(s->ctx);
+        render_world_draw(s->world, &cam, &frame, &st);
+        render_context_finish(s->ctx);
+        double now = sy_time_now();
+        if (f < 0) continue;
+        r->ms[f] = (now - a) * 1e3;
+        if (b->target) frame_target_update(b->target, r->ms[f]);
+        for (int l = 0; l < 3; l++) r->sum.plants[l] += st.plants[l];
+        r->sum.plant_triangles += st.plant_triangles;
+        r->sum.terrain_triangles += st.terrain_triangles;
+        r->sum.plant_draws += st.plant_draws;
+        r->select_ms += st.select_ms;
+        if (f + 1 == r->frames || now - told >= 2.0) {
+            fprintf(stderr, "bench %s: %d/%d frames, running median %.2f ms\n", r->name, f + 1, r->frames,
+                    _median_of(r->ms, f + 1, scratch));
+            told = now;
+        }
+    }
+    memcpy(scratch, r->ms, (size_t)r->frames * sizeof *scratch);
+    r->st = _order_stats(scratch, r->frames);
+}
+
+static double _ratio(double a, double b) { return b > 0.0 ? a / b : 0.0; }
+
+static double _per_frame(size_t total, const _run *r) { return (double)total / (double)r->frames; }
+
+static double _triangles(const _run *r)
+{
+    return _per_frame(r->sum.plant_triangles, r) + _per_frame(r->sum.terrain_triangles, r);
+}
+
+static void _print_run(const _run *r, size_t stored)
+{
+    printf("  frame: mean %.2f ms (%.1f fps), median %.2f ms, 95th percentile %.2f ms (rank %d of %d frames); "
+           "selection %.2f ms\n",
+           r->st.mean, 1000.0 / r->st.mean, r->st.median, r->st.p95, r->st.p95_rank, r->frames,
+           r->select_ms / r->frames);
+    printf("  per frame: plants %.0f LOD0, %.0f LOD1, %.0f impostors of %zu stored; %.0f plant triangles, %.0f terrain "
+           "triangles, %.0f plant draw calls\n",
+           _per_frame(r->sum.plants[0], r), _per_frame(r->sum.plants[1], r), _per_frame(r->sum.plants[2], r), stored,
+           _per_frame(r->sum.plant_triangles, r), _per_frame(r->sum.terrain_triangles, r),
+           _per_frame(r->sum.plant_draws, r));
+}
+
+/* Median of the frames after the controller came to rest (0 when it did not). */
+static double _settled_median(const frame_target *t, const _run *r, double *scratch)
+{
+    if (t->settled_at < 0 || t->settled_at >= r->frames) return 0.0;
+    int first = (int)t->settled_at;
+    return _median_of(r->ms + first, r->frames - first, scratch);
+}
+
+static const char *_target_words(frame_target_state s)
+{
+    switch (s) {
+    case FRAME_TARGET_SETTLED: return "reached";
+    case FRAME_TARGET_TOO_SLOW: return "out of reach: still slower at the cheapest settings";
+    case FRAME_TARGET_TOO_FAST: return "out of reach: still faster at the richest settings";
+    default: return "not settled in these frames";
+    }
+}
+
+enum { _SYLVA, _INSTANCED, _NAIVE, _BARE, _NMODES };
+static const char *_mode_names[_NMODES] = {"sylva", "instanced", "naive", "bare"};
+static const int _plant_modes[_NMODES] = {RENDER_PLANTS_SYLVA, RENDER_PLANTS_INSTANCED, RENDER_PLANTS_NAIVE,
+                                          RENDER_PLANTS_SYLVA};
+/* The naive mode takes seconds a frame: a compare flies a few. */
+#define _NAIVE_CAP 3
+
 int cmd_bench(int argc, char **argv, int first)
 {
     sy_error err = {0};
     cli_options o;
-    if (cli_parse(argc, argv, first, "bench", CLI_SCENE | CLI_BACKEND | CLI_SIZE | CLI_INSTANCES | CLI_BENCH, &o, &err))
+    if (cli_parse(argc, argv, first, "bench",
+                  CLI_SCENE | CLI_BACKEND | CLI_SIZE | CLI_INSTANCES | CLI_BENCH | CLI_TARGET, &o, &err))
         return _fail(&err);
+    sy_status rc = SY_OK;
+    if (o.compare && o.have_mode)
+        rc = sy_fail(&err, SY_ERR_INPUT, "--mode: --compare runs every mode; give one or the other");
+    else if (o.compare && o.target_ms > 0.0)
+        rc = sy_fail(&err, SY_ERR_INPUT,
+                     "--target-ms: not with --compare, which draws every mode at the same settings");
+    if (rc) {
+        cli_free(&o);
+        return _fail(&err);
+    }
     int frames = o.frames ? (int)o.frames : 120;
     sy_atomic_file json = {0};
     if (o.json && sy_atomic_open(&json, o.json, &err)) {
@@ -54,70 +197,132 @@ int cmd_bench(int argc, char **argv, int first)
         return _fail(&err);
     }
     double setup = sy_time_now() - t0;
-    static const char *modes[3] = {"sylva", "instanced", "naive"};
-    render_frame_desc frame = {.width = o.width, .height = o.height, .plant_mode = o.bench_mode};
+    render_frame_desc frame = {.width = o.width, .height = o.height};
     cli_frame_plants(&s, &frame);
     render_camera first_view = _path(&s.scene.terrain, 0, frames);
     cli_sun(&first_view, &frame);
-    double *ms = sy_malloc((size_t)frames * sizeof *ms);
-    if (!ms) {
+    float lod_scale = frame.lod_scale > 0.0f ? frame.lod_scale : 1.0f;
+
+    /* Which runs: the one mode, or every mode in turn on the same path. */
+    _run runs[_NMODES] = {{0}};
+    int order[_NMODES], nruns = 0;
+    if (o.compare) {
+        for (int m = 0; m < _NMODES; m++) order[nruns++] = m;
+    } else {
+        order[nruns++] = o.bench_mode == RENDER_PLANTS_INSTANCED ? _INSTANCED
+                         : o.bench_mode == RENDER_PLANTS_NAIVE   ? _NAIVE
+                                                                 : _SYLVA;
+    }
+    double *buf = sy_malloc((size_t)(nruns + 1) * (size_t)frames * sizeof *buf);
+    if (!buf) {
         sy_fail(&err, SY_ERR_RUNTIME, "out of memory");
         if (o.json) sy_atomic_abort(&json);
         cli_session_close(&s);
         cli_free(&o);
         return _fail(&err);
     }
-    render_stats sum = {0}, st = {0};
-    double select_ms = 0.0;
-    /* One frame unmeasured: shaders compile and buffers grow on the first. */
-    for (int f = -1; f < frames; f++) {
-        render_camera cam = _path(&s.scene.terrain, f < 0 ? 0 : f, frames);
-        if (s.scene.wind) wind_field_tick(s.scene.wind);
-        frame.time_s = (float)(f + 1) / 60.0f;
-        double a = sy_time_now();
-        render_context_begin_frame(s.ctx);
-        render_world_draw(s.world, &cam, &frame, &st);
-        render_context_finish(s.ctx);
-        double b = sy_time_now();
-        if (f < 0) continue;
-        ms[f] = (b - a) * 1e3;
-        for (int l = 0; l < 3; l++) sum.plants[l] += st.plants[l];
-        sum.plant_triangles += st.plant_triangles;
-        sum.terrain_triangles += st.terrain_triangles;
-        sum.plant_draws += st.plant_draws;
-        select_ms += st.select_ms;
+    double *scratch = buf + (size_t)nruns * (size_t)frames;
+    frame_target target;
+    if (o.target_ms > 0.0) frame_target_init(&target, o.target_ms, frame.lod_scale, frame.pixel_error);
+    _bench b = {&s, frames, o.target_ms > 0.0 ? &target : NULL};
+    for (int k = 0; k < nruns; k++) {
+        int m = order[k];
+        _run *r = &runs[m];
+        r->name = _mode_names[m];
+        r->frames = m == _NAIVE && o.compare && frames > _NAIVE_CAP ? _NAIVE_CAP : frames;
+        r->ms = buf + (size_t)k * (size_t)frames;
+        render_frame_desc f = frame;
+        f.plant_mode = _plant_modes[m];
+        if (m == _BARE) f.plants = NULL, f.ground = NULL; /* what scene.plants=off draws */
+        _fly(&b, f, r, scratch);
     }
-    double total = 0.0;
-    for (int f = 0; f < frames; f++) total += ms[f];
-    qsort(ms, (size_t)frames, sizeof *ms, _cmp_double);
-    double mean = total / frames, median = ms[frames / 2], p95 = ms[(int)(0.95 * (frames - 1))];
-    double n = (double)frames;
+
     size_t stored = s.scene.store ? veg_store_count(s.scene.store) : 0;
-    printf("bench %s: %d frames at %dx%d on %s (%s), %d cores; setup %.2f s\n", modes[o.bench_mode], frames, o.width,
-           o.height, render_backend_name(render_context_backend(s.ctx)), render_context_renderer(s.ctx), sy_cpu_count(),
-           setup);
-    printf("  frame: mean %.2f ms (%.1f fps), median %.2f ms, 95th percentile %.2f ms; selection %.2f ms\n", mean,
-           1000.0 / mean, median, p95, select_ms / n);
-    printf("  per frame: plants %.0f LOD0, %.0f LOD1, %.0f impostors of %zu stored; %.0f plant triangles, %.0f terrain "
-           "triangles, %.0f plant draw calls\n",
-           (double)sum.plants[0] / n, (double)sum.plants[1] / n, (double)sum.plants[2] / n, stored,
-           (double)sum.plant_triangles / n, (double)sum.terrain_triangles / n, (double)sum.plant_draws / n);
-    sy_status rc = SY_OK;
+    const char *backend = render_backend_name(render_context_backend(s.ctx));
+    const char *renderer = render_context_renderer(s.ctx);
+    const _run *main_run = &runs[order[0]];
+    /* naive/sylva on the frames both flew, so a capped run is not set
+     * against a median taken over more of the path. */
+    double naive_ratio = 0.0, instanced_ratio = 0.0, bare_ratio = 0.0;
+    int naive_frames = runs[_NAIVE].frames;
+    if (o.compare) {
+        double sylva_head = _median_of(runs[_SYLVA].ms, naive_frames, scratch);
+        naive_ratio = _ratio(_median_of(runs[_NAIVE].ms, naive_frames, scratch), sylva_head);
+        instanced_ratio = _ratio(runs[_INSTANCED].st.median, runs[_SYLVA].st.median);
+        bare_ratio = _ratio(runs[_SYLVA].st.median, runs[_BARE].st.median);
+        printf("bench --compare: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s\n", frames,
+               o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup);
+        for (int m = 0; m < _NMODES; m++) {
+            const _run *r = &runs[m];
+            printf("  %-9s median %9.2f ms, mean %9.2f ms, 95th percentile %9.2f ms (rank %d of %d frames); %.0f "
+                   "triangles a frame%s\n",
+                   r->name, r->st.median, r->st.mean, r->st.p95, r->st.p95_rank, r->frames, _triangles(r),
+                   m == _NAIVE && r->frames < frames ? " (capped: a frame takes seconds)" : "");
+        }
+        printf("  ratios of medians: naive/sylva %.1fx (over the first %d frames of each), instanced/sylva %.1fx, "
+               "sylva/bare %.2fx\n",
+               naive_ratio, naive_frames, instanced_ratio, bare_ratio);
+    } else {
+        printf("bench %s: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s\n", main_run->name,
+               frames, o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup);
+        _print_run(main_run, stored);
+    }
+    double settled_median = 0.0;
+    if (b.target) {
+        settled_median = _settled_median(&target, main_run, scratch);
+        printf("  target %.1f ms: %s; lod_scale %.3f, terrain error %.2f px, smoothed %.2f ms", target.target_ms,
+               _target_words(target.state), (double)target.lod_scale, (double)target.pixel_error, target.smoothed_ms);
+        if (target.settled_at >= 0)
+            printf(", at rest from frame %ld (median %.2f ms after)", target.settled_at + 1, settled_median);
+        printf("\n");
+    }
+
     if (o.json) {
+        const _run *r = main_run;
+        double n = (double)r->frames;
         fprintf(json.fp,
-                "{\n  \"mode\": \"%s\",\n  \"frames\": %d,\n  \"width\": %d,\n  \"height\": %d,\n  \"backend\": \"%s\",\n"
-                "  \"renderer\": \"%s\",\n  \"cores\": %d,\n  \"setup_s\": %.4f,\n  \"frame_ms_mean\": %.4f,\n"
-                "  \"frame_ms_median\": %.4f,\n  \"frame_ms_p95\": %.4f,\n  \"fps\": %.3f,\n  \"select_ms\": %.4f,\n"
-                "  \"plants_stored\": %zu,\n  \"plants_lod0\": %.1f,\n  \"plants_lod1\": %.1f,\n  \"plants_impostor\": %.1f,\n"
-                "  \"plant_triangles\": %.0f,\n  \"terrain_triangles\": %.0f,\n  \"plant_draw_calls\": %.1f\n}\n",
-                modes[o.bench_mode], frames, o.width, o.height, render_backend_name(render_context_backend(s.ctx)),
-                render_context_renderer(s.ctx), sy_cpu_count(), setup, mean, median, p95, 1000.0 / mean, select_ms / n,
-                stored, (double)sum.plants[0] / n, (double)sum.plants[1] / n, (double)sum.plants[2] / n,
-                (double)sum.plant_triangles / n, (double)sum.terrain_triangles / n, (double)sum.plant_draws / n);
+                "{\n  \"mode\": \"%s\",\n  \"frames\": %d,\n  \"width\": %d,\n  \"height\": %d,\n"
+                "  \"backend\": \"%s\",\n  \"renderer\": \"%s\",\n  \"cores\": %d,\n  \"setup_s\": %.4f,\n"
+                "  \"frame_ms_mean\": %.4f,\n  \"frame_ms_median\": %.4f,\n  \"frame_ms_p95\": %.4f,\n"
+                "  \"frame_ms_p95_rank\": %d,\n  \"fps\": %.3f,\n  \"select_ms\": %.4f,\n  \"plants_stored\": %zu,\n"
+                "  \"plants_lod0\": %.1f,\n  \"plants_lod1\": %.1f,\n"
+                "  \"plants_impostor\": %.1f,\n  \"plant_triangles\": %.0f,\n  \"terrain_triangles\": %.0f,\n"
+                "  \"plant_draw_calls\": %.1f,\n  \"lod_scale\": %.4f",
+                r->name, r->frames, o.width, o.height, backend, renderer, sy_cpu_count(), setup, r->st.mean,
+                r->st.median, r->st.p95, r->st.p95_rank, 1000.0 / r->st.mean, r->select_ms / n, stored,
+                _per_frame(r->sum.plants[0], r), _per_frame(r->sum.plants[1], r), _per_frame(r->sum.plants[2], r),
+                _per_frame(r->sum.plant_triangles, r), _per_frame(r->sum.terrain_triangles, r),
+                _per_frame(r->sum.plant_draws, r), (double)lod_scale);
+        if (b.target)
+            fprintf(json.fp,
+                    ",\n  \"target\": {\"target_ms\": %.4f, \"state\": \"%s\", \"reached\": %s, \"lod_scale\": %.4f, "
+                    "\"pixel_error\": %.4f, \"smoothed_ms\": %.4f, \"settled_frame\": %ld, \"settled_median_ms\": %.4f}",
+                    target.target_ms, frame_target_state_name(target.state),
+                    target.state == FRAME_TARGET_SETTLED ? "true" : "false", (double)target.lod_scale,
+                    (double)target.pixel_error, target.smoothed_ms,
+                    target.settled_at >= 0 ? target.settled_at + 1 : -1, settled_median);
+        if (o.compare) {
+            fprintf(json.fp, ",\n  \"modes\": {");
+            for (int m = 0; m < _NMODES; m++) {
+                const _run *q = &runs[m];
+                fprintf(json.fp,
+                        "%s\n    \"%s\": {\"frames\": %d, \"frame_ms_median\": %.4f, \"frame_ms_mean\": %.4f, "
+                        "\"frame_ms_p95\": %.4f, \"frame_ms_p95_rank\": %d, \"triangles\": %.0f, "
+                        "\"plant_triangles\": %.0f, \"terrain_triangles\": %.0f, \"plant_draw_calls\": %.1f}",
+                        m ? "," : "", q->name, q->frames, q->st.median, q->st.mean, q->st.p95, q->st.p95_rank,
+                        _triangles(q), _per_frame(q->sum.plant_triangles, q), _per_frame(q->sum.terrain_triangles, q),
+                        _per_frame(q->sum.plant_draws, q));
+            }
+            fprintf(json.fp,
+                    "\n  },\n  \"ratios\": {\"naive_over_sylva\": %.4f, \"naive_over_sylva_frames\": %d, "
+                    "\"instanced_over_sylva\": %.4f, \"sylva_over_bare\": %.4f}",
+                    naive_ratio, naive_frames, instanced_ratio, bare_ratio);
+        }
+        fprintf(json.fp, "\n}\n");
         rc = sy_atomic_commit(&json, &err);
         if (rc == SY_OK) printf("wrote %s\n", o.json);
     }
-    sy_free(ms);
+    sy_free(buf);
     cli_session_close(&s);
     cli_free(&o);
     return rc ? _fail(&err) : 0;

@@ -26,7 +26,8 @@ set_tests_properties(cli PROPERTIES LABELS "cli;image")
 add_test(NAME window COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/window_test.sh $<TARGET_FILE:sylva>
                              $<TARGET_FILE:pnginfo>)
 set_tests_properties(window PROPERTIES LABELS "cli;image" SKIP_RETURN_CODE 77)
-sylva_test(test_apps SOURCES test_apps.c ${CMAKE_SOURCE_DIR}/apps/explore_camera.c LINKS scene render LABELS logic)
+sylva_test(test_apps SOURCES test_apps.c ${CMAKE_SOURCE_DIR}/apps/explore_camera.c ${CMAKE_SOURCE_DIR}/apps/frame_target.c
+           LINKS scene render LABELS logic)
 sylva_test(test_wind SOURCES test_wind.c LINKS wind LABELS logic)
 sylva_test(test_vegetation SOURCES test_vegetation.c LINKS vegetation LABELS logic)
 sylva_test(test_placement SOURCES test_placement.c LINKS vegetation LABELS logic)

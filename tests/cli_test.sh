@@ -180,6 +180,48 @@ done
 grep -q '"plants_impostor": 0.0' b_sylva.json && fail "bench sylva drew no impostors"
 grep -q '"plants_impostor": 0.0' b_instanced.json || fail "bench instanced drew impostors"
 checks=$((checks + 2))
+# The 95th percentile by nearest rank: of 2 frames the slower, never below the median.
+grep -q '95th percentile [0-9.]* ms (rank 2 of 2 frames)' stdout.txt || fail "bench p95 rank: $(cat stdout.txt)"
+awk -F'[:,]' '/"frame_ms_median"/ { m = $2 } /"frame_ms_p95"/ { p = $2 } END { exit !(p + 0 >= m + 0 && p != "") }' \
+    b_naive.json || fail "bench p95 below the median: $(cat b_naive.json)"
+checks=$((checks + 2))
+# --compare: four modes on one small scene, naive capped at 3 frames.
+T="--set terrain.resolution=129 --set terrain.size_x_m=512 --set terrain.size_z_m=512 --width 160 --height 90"
+"$SYLVA" bench $T --compare --frames 4 --json cmp.json >stdout.txt 2>stderr.txt || fail "bench --compare: $(cat stderr.txt)"
+for m in sylva instanced naive bare; do
+    grep -q "^  $m  *median  *[0-9.]* ms, mean" stdout.txt || fail "bench --compare lacks $m: $(cat stdout.txt)"
+    grep -q "^    \"$m\": {\"frames\": [0-9]*, \"frame_ms_median\": [0-9.]*, \"frame_ms_mean\": [0-9.]*, \"frame_ms_p95\": [0-9.]*" \
+        cmp.json || fail "bench --compare JSON lacks $m: $(cat cmp.json)"
+    grep -q "^bench $m: [0-9]*/[0-9]* frames, running median" stderr.txt || fail "no progress for $m: $(cat stderr.txt)"
+    checks=$((checks + 3))
+done
+grep -q 'naive .*(capped' stdout.txt && grep -q '"naive": {"frames": 3,' cmp.json || fail "naive not capped: $(cat stdout.txt)"
+grep -q '"bare": {"frames": 4,.*"plant_triangles": 0,' cmp.json || fail "bare drew plants: $(cat cmp.json)"
+grep -q 'naive/sylva [0-9.]*x (over the first 3 frames of each), instanced/sylva [0-9.]*x, sylva/bare [0-9.]*x' stdout.txt ||
+    fail "bench --compare ratios: $(cat stdout.txt)"
+grep -q '^  "mode": "sylva",' cmp.json && grep -q '"frame_ms_median": [0-9]' cmp.json && grep -q '"ratios": {' cmp.json ||
+    fail "bench --compare JSON top level: $(cat cmp.json)"
+checks=$((checks + 4))
+# --lod-scale reaches the plants: longer LOD bands, more triangles.
+for x in 0.2 4; do
+    "$SYLVA" bench $T --frames 1 --lod-scale $x --json "lod_$x.json" >/dev/null 2>stderr.txt || fail "bench --lod-scale $x: $(cat stderr.txt)"
+done
+awk -F'[:,]' '/"plant_triangles"/ { t[FILENAME] = $2 } /"lod_scale"/ { l[FILENAME] = $2 }
+    END { exit !(t["lod_4.json"] > 2 * t["lod_0.2.json"] && l["lod_4.json"] == 4 && l["lod_0.2.json"] == 0.2) }' \
+    lod_0.2.json lod_4.json || fail "--lod-scale changes nothing: $(cat lod_0.2.json lod_4.json)"
+"$SYLVA" render $T --set scene.lod_scale=0.2 --out lod1.png >stdout.txt 2>&1 || fail "render scene.lod_scale"
+a=$(sed -n 's/.*impostors, \([0-9]*\) triangles.*/\1/p' stdout.txt)
+"$SYLVA" render $T --set scene.lod_scale=0.2 --lod-scale 4 --out lod2.png >stdout.txt 2>&1 || fail "render --lod-scale"
+b=$(sed -n 's/.*impostors, \([0-9]*\) triangles.*/\1/p' stdout.txt)
+[ -n "$a" ] && [ -n "$b" ] && [ "$b" -gt $((2 * a)) ] || fail "render --lod-scale over scene.lod_scale: $a and $b triangles"
+checks=$((checks + 2))
+# --target-ms: the controller runs and reports where it rested, in text and JSON.
+"$SYLVA" bench $T --frames 12 --target-ms 20 --json tgt.json >stdout.txt 2>stderr.txt || fail "bench --target-ms: $(cat stderr.txt)"
+grep -q '^  target 20.0 ms: .*; lod_scale [0-9.]*, terrain error [0-9.]* px, smoothed [0-9.]* ms' stdout.txt ||
+    fail "bench --target-ms report: $(cat stdout.txt)"
+grep -q '"target": {"target_ms": 20.0000, "state": "\(seeking\|settled\|too_slow\|too_fast\)", "reached": \(true\|false\),' tgt.json ||
+    fail "bench --target-ms JSON: $(cat tgt.json)"
+checks=$((checks + 2))
 "$SYLVA" bench $S --instances s.svi --frames 1 --width 64 --height 36 >stdout.txt 2>stderr.txt ||
     fail "bench --instances: $(cat stderr.txt)"
 grep -q 'loaded [0-9]* plants from s.svi' stdout.txt || fail "bench did not load the instances"
@@ -187,6 +229,41 @@ checks=$((checks + 1))
 expect_bad "--mode 'fast': must be sylva, instanced or naive" bench --mode fast
 expect_bad "--json 'b.txt'" bench --json b.txt
 expect_bad "--frames '0'" bench --frames 0
+expect_bad "--mode: --compare runs every mode" bench --compare --mode naive
+expect_bad "--target-ms: not with --compare" bench --compare --target-ms 50
+expect_bad "--compare: takes no value" bench --compare=yes
+expect_bad "unknown option '--compare'" render --compare
+for v in 0 0.01 21 abc nan -1 1e400 ""; do
+    expect_bad "--lod-scale: scene.lod_scale = '$v': must be a number 0.05..20" render --lod-scale "$v" --out out.png
+done
+expect_bad "--lod-scale: scene.lod_scale = 'x'" bench --lod-scale x
+expect_bad "--lod-scale: scene.lod_scale = '30'" explore --lod-scale 30
+expect_bad "--lod-scale" render --lod-scale
+expect_bad "--set: scene.lod_scale = '0.01': must be a number 0.05..20" render --set scene.lod_scale=0.01 --out out.png
+printf '[scene]\nlod_scale = big\n' >lod.ini
+expect_bad "lod.ini:2: scene.lod_scale = 'big'" render --scene lod.ini --out out.png
+for v in -1 0.5 10001 abc nan inf 20ms ""; do
+    expect_bad "--target-ms '$v': must be milliseconds, 1..10000, or 0 for off" bench --target-ms "$v"
+done
+expect_bad "--target-ms 'fast'" explore --target-ms fast
+expect_bad "unknown option '--target-ms'" render --target-ms 50
+
+# The explorer on a software rasteriser holds a frame time by default,
+# starting from a lod_scale the user gave; --target-ms 0 turns it off.
+if command -v xvfb-run >/dev/null 2>&1; then
+    X="--frames 5 --set terrain.resolution=129 --width 160 --height 90"
+    xvfb-run -a "$SYLVA" explore $X >stdout.txt 2>stderr.txt || fail "explore: $(cat stderr.txt)"
+    if grep -q 'rendering with window (llvmpipe\|rendering with window (softpipe' stdout.txt; then
+        grep -q '^explore: holding frames near 50 ms on a software rasteriser .*lod_scale 0.05..2)' stdout.txt ||
+            fail "explore does not hold a frame time: $(cat stdout.txt)"
+        xvfb-run -a "$SYLVA" explore $X --lod-scale 2 --target-ms 80 >stdout.txt 2>stderr.txt || fail "explore --lod-scale"
+        grep -q '^explore: holding frames near 80 ms by .*lod_scale 0.2..8)' stdout.txt ||
+            fail "explore ignores --lod-scale or --target-ms: $(cat stdout.txt)"
+        xvfb-run -a "$SYLVA" explore $X --target-ms 0 >stdout.txt 2>stderr.txt || fail "explore --target-ms 0"
+        grep -q 'holding frames' stdout.txt && fail "explore --target-ms 0 still holds a frame time"
+        checks=$((checks + 3))
+    fi
+fi
 
 # The wind at a point, as CSV.
 "$SYLVA" wind --ticks 600 --csv w.csv --set terrain.resolution=129 >stdout.txt 2>stderr.txt || fail "wind: $(cat stderr.txt)"

@@ -44,4 +44,143 @@ static int t_camera_never_below_ground(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_camera_never_below_ground))
+/* ---- the frame-time controller, on a made-up cost ------------------------- */
+
+/* Milliseconds a frame: plants grow with the square of the LOD distance,
+ * terrain with its detail, over a fixed floor. Cheapest (lod 0.1, 8 px)
+ * about 7.4 ms at cost 1; richest (lod 4, 1 px) about 668 ms. */
+static double frame_cost(float lod_scale, float pixel_error, double scale)
+{
+    return scale * (4.0 + 40.0 * (double)lod_scale * (double)lod_scale + 24.0 / (double)pixel_error);
+}
+
+/* Runs n frames; noise is a +-fraction drawn per frame, and each frame
+ * costs what the settings of `lag` frames before cost (a GPU works that
+ * far behind). Counts the frames on which the settings changed after the
+ * controller first settled, and those on which it called the target out
+ * of reach. */
+typedef struct {
+    double scale, noise;
+    int lag;
+    sy_rng *rng;
+    int moves_after_settling, unreachable_frames;
+} flight;
+
+static int fly_target(frame_target *ft, int n, flight *fl)
+{
+    float hist[8][2];
+    for (int k = 0; k < 8; k++) hist[k][0] = ft->lod_scale, hist[k][1] = ft->pixel_error;
+    int settled_once = 0;
+    fl->moves_after_settling = fl->unreachable_frames = 0;
+    for (int f = 0; f < n; f++) {
+        float lod = ft->lod_scale, px = ft->pixel_error;
+        for (int k = 7; k > 0; k--) hist[k][0] = hist[k - 1][0], hist[k][1] = hist[k - 1][1];
+        hist[0][0] = lod, hist[0][1] = px;
+        double jitter = fl->noise > 0 ? sy_rng_range(fl->rng, (float)-fl->noise, (float)fl->noise) : 0.0;
+        frame_target_update(ft, frame_cost(hist[fl->lag][0], hist[fl->lag][1], fl->scale) * (1.0 + jitter));
+        /* Bounded steps, inside the clamps. */
+        CHECK(fabsf(logf(ft->lod_scale / lod)) <= 0.1001f);
+        CHECK(ft->lod_scale >= 0.1f * ft->base_lod_scale - 1e-6f && ft->lod_scale <= 4.0f * ft->base_lod_scale + 1e-5f);
+        CHECK(ft->lod_scale >= ft->lod_min && ft->lod_scale <= ft->lod_max);
+        CHECK(ft->pixel_error >= 1.0f - 1e-6f && ft->pixel_error <= 8.0f + 1e-5f);
+        if (settled_once && (ft->lod_scale != lod || ft->pixel_error != px)) fl->moves_after_settling++;
+        fl->unreachable_frames += ft->state == FRAME_TARGET_TOO_SLOW || ft->state == FRAME_TARGET_TOO_FAST;
+        settled_once |= ft->state == FRAME_TARGET_SETTLED;
+    }
+    return settled_once;
+}
+
+static int t_target_converges(void)
+{
+    /* Base 1 at 1.5 px reaches 7.4..668 ms, base 0.5 at 4 px 7.1..188 ms,
+     * base 2 at 1 px 8.6..2588 ms. */
+    static const double targets[] = {10, 20, 50, 100, 150};
+    static const float bases[][2] = {{1.0f, 0.0f}, {0.5f, 4.0f}, {2.0f, 1.0f}};
+    for (int lag = 0; lag <= 2; lag++)
+        for (size_t t = 0; t < sizeof targets / sizeof targets[0]; t++)
+            for (size_t b = 0; b < sizeof bases / sizeof bases[0]; b++) {
+                frame_target ft;
+                frame_target_init(&ft, targets[t], bases[b][0], bases[b][1]);
+                flight fl = {.scale = 1.0, .lag = lag};
+                fly_target(&ft, 150, &fl);
+                double ms = frame_cost(ft.lod_scale, ft.pixel_error, 1.0);
+                CHECK_MSG(ft.state == FRAME_TARGET_SETTLED, "target %g base %g lag %d: %s", targets[t],
+                          (double)bases[b][0], lag, frame_target_state_name(ft.state));
+                /* Within the 10% dead band, where the controller stops. */
+                CHECK_MSG(fabs(ms / targets[t] - 1.0) <= 0.10, "target %g base %g lag %d: %.2f ms", targets[t],
+                          (double)bases[b][0], lag, ms);
+                CHECK_MSG(ft.settled_at >= 0 && ft.settled_at < 60, "target %g base %g lag %d: settled at %ld",
+                          targets[t], (double)bases[b][0], lag, ft.settled_at);
+                CHECK(fl.moves_after_settling == 0 && fl.unreachable_frames == 0);
+            }
+    return 0;
+}
+
+static int t_target_holds_when_settled(void)
+{
+    sy_rng r;
+    sy_rng_init(&r, 9, 1);
+    frame_target ft;
+    frame_target_init(&ft, 40.0, 1.0f, 0.0f);
+    /* Frame times jitter by 15% each way: once settled it stays put. */
+    flight noisy = {.scale = 1.0, .noise = 0.15, .lag = 1, .rng = &r};
+    CHECK(fly_target(&ft, 1000, &noisy));
+    CHECK_MSG(noisy.moves_after_settling == 0, "settings moved on %d frames after settling",
+              noisy.moves_after_settling);
+    CHECK(ft.state == FRAME_TARGET_SETTLED);
+    double ms = frame_cost(ft.lod_scale, ft.pixel_error, 1.0);
+    CHECK_MSG(fabs(ms / 40.0 - 1.0) <= 0.25, "%.2f ms", ms);
+    /* One hiccup of ten times the frame does not wake it either. */
+    float lod = ft.lod_scale;
+    frame_target_update(&ft, 10.0 * ms);
+    flight calm = {.scale = 1.0};
+    fly_target(&ft, 5, &calm);
+    CHECK(ft.lod_scale == lod && ft.state == FRAME_TARGET_SETTLED);
+    /* A lasting change in what a frame costs (a denser view) does, and it
+     * settles again on cheaper settings. */
+    flight dense = {.scale = 1.8};
+    fly_target(&ft, 200, &dense);
+    CHECK(ft.state == FRAME_TARGET_SETTLED);
+    CHECK(ft.lod_scale < lod);
+    ms = frame_cost(ft.lod_scale, ft.pixel_error, 1.8);
+    CHECK_MSG(fabs(ms / 40.0 - 1.0) <= 0.10, "after the change: %.2f ms", ms);
+    return 0;
+}
+
+static int t_target_unreachable(void)
+{
+    frame_target ft;
+    flight fl = {.scale = 1.0};
+    /* The cheapest settings cost 7.4 ms: 3 ms cannot be had. */
+    frame_target_init(&ft, 3.0, 1.0f, 0.0f);
+    fly_target(&ft, 200, &fl);
+    CHECK_MSG(ft.state == FRAME_TARGET_TOO_SLOW, "%s", frame_target_state_name(ft.state));
+    CHECK_NEAR(ft.lod_scale, 0.1, 1e-5);
+    CHECK_NEAR(ft.pixel_error, 8.0, 1e-5);
+    /* The richest cost 668 ms: a 2 s frame is never needed. */
+    frame_target_init(&ft, 2000.0, 1.0f, 0.0f);
+    fly_target(&ft, 200, &fl);
+    CHECK_MSG(ft.state == FRAME_TARGET_TOO_FAST, "%s", frame_target_state_name(ft.state));
+    CHECK_NEAR(ft.lod_scale, 4.0, 1e-4);
+    CHECK_NEAR(ft.pixel_error, 1.0, 1e-5);
+    /* Reachable again once frames cost more: it leaves the limit. */
+    flight dearer = {.scale = 4.0};
+    fly_target(&ft, 200, &dearer);
+    CHECK_MSG(ft.state == FRAME_TARGET_SETTLED, "%s", frame_target_state_name(ft.state));
+    /* Targets that the limits just reach settle there, and are not called
+     * out of reach on the way while the measured time still lags. */
+    static const double edges[] = {7.6, 620.0};
+    for (int e = 0; e < 2; e++)
+        for (int lag = 0; lag <= 2; lag++) {
+            frame_target_init(&ft, edges[e], 1.0f, 0.0f);
+            flight edge = {.scale = 1.0, .lag = lag};
+            fly_target(&ft, 200, &edge);
+            CHECK_MSG(ft.state == FRAME_TARGET_SETTLED && edge.unreachable_frames == 0,
+                      "target %g lag %d: %s, %d frames out of reach", edges[e], lag, frame_target_state_name(ft.state),
+                      edge.unreachable_frames);
+        }
+    return 0;
+}
+
+TEST_MAIN(TEST(t_camera_never_below_ground), TEST(t_target_converges), TEST(t_target_holds_when_settled),
+          TEST(t_target_unreachable))
