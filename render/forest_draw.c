@@ -34,6 +34,13 @@ struct render_forest {
     size_t instance_cap;
     int group_w, group_h, groups_too_many;
     veg_selection sel;
+    int selected;     /* render_forest_select ran for the coming draw */
+    /* The canopy layer of the store it was made from (RGBA8: colour
+     * gamma-encoded, cover), and this frame's band. */
+    GLuint canopy_tex;
+    const veg_store *canopy_of;
+    size_t canopy_count;
+    float canopy_band[2];
     float *group_row; /* the last, partial row of the wind groups */
     size_t group_row_cap;
     int max_texture;  /* GL_MAX_TEXTURE_SIZE */
@@ -177,8 +184,10 @@ static const char *_imp_vs =
     "}\n";
 
 /* Coverage blends first and the alpha test cuts the blended silhouette,
- * so one view's outline morphs into the next's; the colour is the covered
- * taps' weighted mean, the normal the nearer view's. */
+ * so one view's outline morphs into the next's. Halfway, a texel only one
+ * view covers has half the coverage: the threshold falls toward a quarter
+ * there, or the crown would shrink to the views' intersection. The colour
+ * is the covered taps' weighted mean, the normal the nearer view's. */
 static const char *_imp_fs_main =
     "in vec2 v_uv;\n"
     "in float v_fade;\n"
@@ -199,7 +208,7 @@ static const char *_imp_fs_main =
     "    vec2 uv0 = vec2(v_views.x, v_views.w) + tile, uv1 = vec2(v_views.y, v_views.w) + tile;\n"
     "    vec4 t0 = texture(u_albedo, uv0), t1 = texture(u_albedo, uv1);\n"
     "    float c0 = (1.0 - v_views.z) * t0.a, c1 = v_views.z * t1.a, cover = c0 + c1;\n"
-    "    if (cover < 0.5) discard;\n"
+    "    if (cover < 0.5 - 0.25 * (1.0 - abs(2.0 * v_views.z - 1.0))) discard;\n"
     "    vec3 rgb = (t0.rgb * c0 + t1.rgb * c1) / cover;\n"
     "    vec3 n = texture(u_normals, v_views.z < 0.5 ? uv0 : uv1).xyz * 2.0 - 1.0;\n"
     "    n = normalize(vec3(v_yaw.x * n.x + v_yaw.y * n.z, n.y, -v_yaw.y * n.x + v_yaw.x * n.z));\n"
@@ -458,6 +467,7 @@ void render_forest_destroy(render_forest *f)
     if (f->instance_vbo) rgl.DeleteBuffers(1, &f->instance_vbo);
     if (f->group_tex) rgl.DeleteTextures(1, &f->group_tex);
     if (f->quad_vao) rgl.DeleteVertexArrays(1, &f->quad_vao);
+    if (f->canopy_tex) rgl.DeleteTextures(1, &f->canopy_tex);
     veg_selection_free(&f->sel);
     sy_free(f->group_row);
     sy_free(f->plants);
@@ -544,9 +554,56 @@ static void _common_uniforms(render_forest *f, GLuint p, const render_frame_stat
     rgl.ActiveTexture(GL_TEXTURE0);
 }
 
-void render_forest_draw(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame, GLuint light_tex,
-                        const terrain_heightfield *hf, render_stats *stats)
+/* The canopy layer, made once per store: 4 m texels (coarser on a big
+ * terrain, at most 2048 a side), each species coloured by its impostor's
+ * mean albedo. */
+static void _make_canopy(render_forest *f, const veg_store *store, const terrain_heightfield *hf)
 {
+    if (f->canopy_of == store && f->canopy_count == veg_store_count(store)) return;
+    f->canopy_of = store;
+    f->canopy_count = veg_store_count(store);
+    float texel = fmaxf(4.0f, fmaxf(hf->size_x, hf->size_z) / 2048.0f);
+    float (*rgb)[3] = sy_malloc((size_t)f->count * sizeof *rgb);
+    veg_canopy c = {0};
+    sy_error err = {0};
+    unsigned char *px = NULL;
+    if (rgb) {
+        for (int s = 0; s < f->count; s++) memcpy(rgb[s], f->imp[s].mean_rgb, sizeof rgb[s]);
+        if (veg_canopy_build(store, f->species, f->count, (const float(*)[3])rgb, hf->size_x, hf->size_z, texel, &c, &err) == SY_OK)
+            px = sy_malloc((size_t)c.width * (size_t)c.height * 4);
+    }
+    if (px) {
+        for (size_t t = 0; t < (size_t)c.width * (size_t)c.height; t++) {
+            for (int k = 0; k < 3; k++)
+                px[4 * t + (size_t)k] = (unsigned char)lrintf(255.0f * powf(fminf(c.rgb[3 * t + (size_t)k], 1.0f), 1.0f / 2.2f));
+            px[4 * t + 3] = (unsigned char)lrintf(255.0f * c.cover[t]);
+        }
+        if (!f->canopy_tex) rgl.GenTextures(1, &f->canopy_tex);
+        rgl.BindTexture(GL_TEXTURE_2D, f->canopy_tex);
+        rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, c.width, c.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
+        rgl.GenerateMipmap(GL_TEXTURE_2D);
+        rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+        rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    } else {
+        /* Without the layer the far forest is missing, not wrong: say so. */
+        sy_log(SY_LOG_ERROR, "canopy layer: %s", err.msg[0] ? err.msg : "out of memory");
+        if (f->canopy_tex) rgl.DeleteTextures(1, &f->canopy_tex);
+        f->canopy_tex = 0;
+    }
+    sy_free(px);
+    sy_free(rgb);
+    veg_canopy_free(&c);
+}
+
+void render_forest_select(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame,
+                          const terrain_heightfield *hf, render_stats *stats)
+{
+    f->selected = 1;
+    f->sel.count = 0;
+    f->canopy_band[0] = f->canopy_band[1] = INFINITY;
     veg_view view = {.eye = {fs->eye[0], fs->eye[1], fs->eye[2]},
                      .lod_scale = frame->lod_scale,
                      .max_distance = frame->max_distance,
@@ -565,16 +622,34 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
     double t_select = sy_time_now();
     size_t nground = 0;
     const veg_instance *ground =
-        frame->ground ? veg_ground_cache_gather(frame->ground, fs->eye[0], fs->eye[2], policy.ground_m * (frame->lod_scale > 0 ? frame->lod_scale : 1.0f), &nground)
+        frame->ground ? veg_ground_cache_gather(frame->ground, fs->eye[0], fs->eye[2], veg_ground_reach(&policy, &view), &nground)
                       : NULL;
     sy_error err = {0};
     if (veg_select(frame->plants, f->species, f->count, &view, &policy, ground, nground, frame->wind ? _group_of : NULL,
                    (void *)frame->wind, &f->sel, &err)) {
         sy_log(SY_LOG_ERROR, "%s", err.msg);
+        f->sel.count = 0;
         return;
     }
-    const veg_selection *sel = &f->sel;
+    if (frame->plants && isfinite(f->sel.canopy_end)) {
+        _make_canopy(f, frame->plants, hf);
+        if (f->canopy_tex) f->canopy_band[0] = f->sel.canopy_start, f->canopy_band[1] = f->sel.canopy_end;
+    }
     if (stats) stats->select_ms = (sy_time_now() - t_select) * 1e3;
+}
+
+GLuint render_forest_canopy(const render_forest *f, float band[2])
+{
+    band[0] = f->canopy_band[0], band[1] = f->canopy_band[1];
+    return isfinite(band[1]) ? f->canopy_tex : 0;
+}
+
+void render_forest_draw(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame, GLuint light_tex,
+                        const terrain_heightfield *hf, render_stats *stats)
+{
+    if (!f->selected) render_forest_select(f, fs, frame, hf, stats);
+    f->selected = 0;
+    const veg_selection *sel = &f->sel;
     if (!sel->count) return;
     rgl.BindBuffer(GL_ARRAY_BUFFER, f->instance_vbo);
     if (sel->count > f->instance_cap) {

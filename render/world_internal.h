@@ -48,8 +48,15 @@ GLuint render_terrain_light_texture(const render_terrain *t);
 typedef struct render_forest render_forest;
 sy_status render_forest_create(const veg_species *const *species, int count, render_forest **out, sy_error *err);
 void render_forest_destroy(render_forest *f);
+/* Chooses what to draw (and makes the canopy layer the first time a store
+ * is seen); render_forest_draw then draws it, or selects first itself. */
+void render_forest_select(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame,
+                          const terrain_heightfield *hf, render_stats *stats);
 void render_forest_draw(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame, GLuint light_tex,
                         const terrain_heightfield *hf, render_stats *stats);
+/* This frame's canopy layer (0 when there is none) and the band, in metres
+ * from the eye, across which it replaces the stored plants. */
+GLuint render_forest_canopy(const render_forest *f, float band[2]);
 
 /* Uploads a texture with its whole mip chain. */
 void render_upload_texture(GLuint tex, const veg_texture *t, int clamp);

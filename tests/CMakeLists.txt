@@ -14,6 +14,7 @@ sylva_test(test_terrain SOURCES test_terrain.c LINKS terrain LABELS logic)
 sylva_test(test_scene SOURCES test_scene.c LINKS scene LABELS logic)
 target_compile_definitions(test_scene PRIVATE SYLVA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 sylva_test(test_render SOURCES test_render.c LINKS scene render LABELS image)
+sylva_test(test_forest SOURCES test_forest.c LINKS scene render LABELS image)
 
 # Command-line tests drive the built program on generated inputs.
 add_executable(make_inputs make_inputs.c)

@@ -93,6 +93,11 @@ int veg_lod_level(const veg_lod_policy *policy, const veg_view *view, float heig
                   policy->fade_share, fade);
 }
 
+float veg_ground_reach(const veg_lod_policy *policy, const veg_view *view)
+{
+    return policy->ground_m * _reach(view, 772.0f);
+}
+
 void veg_canopy_band(const veg_lod_policy *policy, const veg_view *view, float tallest, float *start, float *end)
 {
     *start = *end = INFINITY;
@@ -147,7 +152,6 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
     veg_lod_policy policy = policy_in ? *policy_in : (veg_lod_policy){0};
     if (policy.all_lod0) policy.lod0_px = 1e-30f, policy.canopy_px = -1.0f;
     veg_lod_policy_defaults(&policy);
-    float lod_scale = view->lod_scale > 0 ? view->lod_scale : 1.0f;
     float max_d = view->max_distance > 0 ? view->max_distance : INFINITY;
     size_t buckets = (size_t)species_count * VEG_MAX_VARIANTS * VEG_LODS;
     if (out->species_count != species_count) {
@@ -261,17 +265,23 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
         float c[3] = {v->pos[0], v->pos[1] + 0.5f * h, v->pos[2]};
         if (!_sphere_visible(view, c, fmaxf(h, sp->crown_radius * v->scale))) continue;
         float dx = v->pos[0] - eye[0], dy = c[1] - eye[1], dz = v->pos[2] - eye[2];
-        float dist = sqrtf(dx * dx + dy * dy + dz * dz), reach = policy.ground_m * lod_scale;
+        float dist = sqrtf(dx * dx + dy * dy + dz * dz), reach = veg_ground_reach(&policy, view);
         if (dist > reach) continue;
         float fade = 0.0f;
-        int lod = policy.all_lod0 ? VEG_LOD0 : _level(dist, 0.4f * reach, reach, policy.fade_share * 2.0f, &fade);
+        int lod = _level(dist, 0.4f * reach, reach, policy.fade_share * 2.0f, &fade);
         if (lod == VEG_IMPOSTOR) continue;
+        /* The reference keeps LOD0 throughout but dissolves at the reach as
+         * the levels do, so the two differ only in the levels. */
+        if (policy.all_lod0) {
+            if (lod == VEG_LOD0) fade = 0.0f;
+            lod = VEG_LOD0;
+        }
         veg_draw d = {{v->pos[0], v->pos[1], v->pos[2]}, v->scale, v->yaw_deg * 0.017453293f, {v->tilt[0], v->tilt[1]},
                       v->color, v->phase, group_of ? (float)group_of(v->pos[0], v->pos[2], v->species, group_user) : 0.0f,
                       fade, 0.0f};
         uint32_t b = _bucket(sp, v->species, v->variant, lod);
         _add(&picks, &np, &cap, &nomem, b, &d);
-        if (fade > 0.0f && lod == VEG_LOD0) {
+        if (fade > 0.0f && lod == VEG_LOD0 && !policy.all_lod0) {
             d.fade = -fade;
             _add(&picks, &np, &cap, &nomem, b + 1, &d);
         }

@@ -305,7 +305,8 @@ typedef struct veg_lod_policy {
     float lod1_px;     /* 0: 110 (about where a 128-texel impostor tile is 1:1) */
     float canopy_px;   /* 0: 8; negative: no canopy, impostors to the horizon */
     float fade_share;  /* 0: 0.15 */
-    float ground_m;    /* ground cover is drawn within this (times lod_scale); 0: 70 */
+    float ground_m;    /* ground cover is drawn within this at 772 px per m (720 rows at 50 degrees),
+                          farther in proportion to px_per_m and lod_scale; 0: 70 */
     int per_plant;     /* classify every plant, no whole-cell shortcut (tests) */
     int all_lod0;      /* every plant at LOD0 and no canopy (references); ground cover keeps its reach */
 } veg_lod_policy;
@@ -336,6 +337,8 @@ void veg_lod_policy_defaults(veg_lod_policy *p);
  * tall `dist` metres from the eye, and its crossfade (0 outside a band's
  * last stretch, else how far into it, 0..1). `policy` has its defaults. */
 int veg_lod_level(const veg_lod_policy *policy, const veg_view *view, float height, float dist, float *fade);
+/* How far ground cover is drawn (metres). */
+float veg_ground_reach(const veg_lod_policy *policy, const veg_view *view);
 /* Where the canopy band of a store whose tallest plant is `tallest`
  * metres begins and ends (metres from the eye; infinite without one). */
 void veg_canopy_band(const veg_lod_policy *policy, const veg_view *view, float tallest, float *start, float *end);

@@ -1,0 +1,237 @@
+/* Image tests of the forest, headless at small sizes: the picture drawn
+ * with levels of detail against every plant at LOD0, plants against bare
+ * ground, and a slow dolly through the level bands looking for pops. */
+#include "render/render.h"
+#include "scene/scene.h"
+
+#include <stdlib.h>
+
+#include "test.h"
+#include "test_util.h"
+
+#define W 256
+#define H 144
+
+typedef struct {
+    scene sc;
+    veg_ground_cache *ground;
+    render_context *ctx;
+    render_world *world;
+} forest;
+
+static forest F;
+static int ready;
+
+static void close_forest(void)
+{
+    render_world_destroy(F.world);
+    render_context_destroy(F.ctx);
+    veg_ground_cache_destroy(F.ground);
+    scene_free(&F.sc);
+}
+
+/* The default scene's species and rules on a quarter of its area. */
+static forest *get_forest(void)
+{
+    if (ready) return ready > 0 ? &F : NULL;
+    ready = -1;
+    sy_error e = {0};
+    scene_config *cfg;
+    veg_place_stats ps;
+    if (scene_config_create(&cfg, &e) || scene_config_set(cfg, "terrain.size_x_m=1024", "--set", &e) ||
+        scene_config_set(cfg, "terrain.size_z_m=1024", "--set", &e) ||
+        scene_config_set(cfg, "terrain.resolution=513", "--set", &e) || scene_build(cfg, &F.sc, &e) ||
+        scene_place(&F.sc, 0, &ps, &e)) {
+        fprintf(stderr, "scene: %s\n", e.msg);
+        return NULL;
+    }
+    scene_config_destroy(cfg);
+    veg_place_desc pd = scene_place_desc(&F.sc);
+    render_context_desc cd = {.width = W, .height = H, .samples = 4}; /* as stills are drawn */
+    if (veg_ground_cache_create(&pd, F.sc.store, 32.0f, &F.ground, &e) || render_context_create(&cd, &F.ctx, &e) ||
+        render_world_create(&F.sc.terrain, &F.sc.chunks, &F.world, &e) ||
+        render_world_set_plants(F.world, (const veg_species *const *)F.sc.species, F.sc.species_count, &e)) {
+        fprintf(stderr, "forest: %s\n", e.msg);
+        return NULL;
+    }
+    atexit(close_forest);
+    ready = 1;
+    return &F;
+}
+
+/* One still frame; the wind is left out so only the levels differ. The
+ * levels switch where a 1280x720 frame switches them (lod_scale 720/H),
+ * so this small picture stands for the one users see: at 144 rows every
+ * switch would otherwise come five times closer. */
+static float lod_factor = 1.0f; /* on top of that */
+static int draw(forest *f, const render_camera *cam, int full, int plants, sy_image *out, render_stats *st)
+{
+    render_frame_desc fd = {.width = W, .height = H, .full_detail = full, .sun_azimuth_deg = 205, .sun_elevation_deg = 34,
+                            .lod_scale = lod_factor * 720.0f / H};
+    if (plants) fd.plants = f->sc.store, fd.ground = f->ground;
+    render_context_begin_frame(f->ctx);
+    render_world_draw(f->world, cam, &fd, st);
+    sy_error e = {0};
+    return render_context_read(f->ctx, out, &e) == SY_OK;
+}
+
+static double mad(const sy_image *a, const sy_image *b)
+{
+    double s = 0;
+    const unsigned char *p = a->pixels, *q = b->pixels;
+    for (size_t k = 0; k < (size_t)W * H; k++)
+        for (int c = 0; c < 3; c++) s += abs(p[4 * k + (size_t)c] - q[4 * k + (size_t)c]);
+    return s / (3.0 * W * H);
+}
+
+/* Share of pixels that differ by more than 24/255 in some channel. */
+static double changed(const sy_image *a, const sy_image *b)
+{
+    size_t n = 0;
+    const unsigned char *p = a->pixels, *q = b->pixels;
+    for (size_t k = 0; k < (size_t)W * H; k++) {
+        int d = 0;
+        for (int c = 0; c < 3; c++) d = abs(p[4 * k + (size_t)c] - q[4 * k + (size_t)c]) > d ? abs(p[4 * k + (size_t)c] - q[4 * k + (size_t)c]) : d;
+        n += d > 24;
+    }
+    return (double)n / ((double)W * H);
+}
+
+/* The plant with the most neighbours within 25 m: the middle of a wood. */
+static void densest(const veg_store *s, float out[3])
+{
+    size_t n = veg_store_count(s), best = 0;
+    for (size_t k = 0; k < n; k += 37) {
+        veg_instance a;
+        veg_store_get(s, k, &a);
+        size_t near = 0;
+        for (size_t j = 0; j < n; j += 3) {
+            veg_instance b;
+            veg_store_get(s, j, &b);
+            float dx = a.pos[0] - b.pos[0], dz = a.pos[2] - b.pos[2];
+            near += dx * dx + dz * dz < 625.0f;
+        }
+        if (near > best) best = near, memcpy(out, a.pos, sizeof a.pos);
+    }
+}
+
+static void views(forest *f, render_camera cam[3])
+{
+    const terrain_heightfield *hf = &f->sc.terrain;
+    float wood[3] = {512, 0, 512};
+    densest(f->sc.store, wood);
+    /* Inside the wood: eye height beside a trunk, looking level. */
+    float x = wood[0] + 3.0f, z = wood[2] + 2.0f;
+    cam[0] = (render_camera){{x, terrain_height(hf, x, z) + 1.7f, z}, 60.0f, 2.0f, 0};
+    /* Over the valley: 80 m above the lowest middle ground, looking across. */
+    float lx = 512, lz = 512, low = INFINITY;
+    for (float zz = 256; zz <= 768; zz += 16)
+        for (float xx = 256; xx <= 768; xx += 16)
+            if (terrain_height(hf, xx, zz) < low) low = terrain_height(hf, xx, zz), lx = xx, lz = zz;
+    cam[1] = (render_camera){{lx, low + 80.0f, lz}, 135.0f, -12.0f, 0};
+    /* On a ridge: the terrain's own suggested view. */
+    terrain_view v;
+    terrain_suggest_view(hf, &v);
+    cam[2] = (render_camera){{v.eye[0], v.eye[1], v.eye[2]}, v.yaw_deg, v.pitch_deg, 0};
+}
+
+/* The look is kept: levels against every plant at LOD0 (ground cover to
+ * the same distance in both) differ by under 4/255 on average; plants
+ * against bare ground change much of the picture. */
+static int t_lod_keeps_the_look(void)
+{
+    forest *f = get_forest();
+    REQUIRE(f);
+    render_camera cam[3];
+    views(f, cam);
+    const char *names[3] = {"wood", "valley", "ridge"};
+    for (int k = 0; k < 3; k++) {
+        sy_image lod = {0}, full = {0}, bare = {0};
+        render_stats sl, sf, sb;
+        REQUIRE(draw(f, &cam[k], 0, 1, &lod, &sl) && draw(f, &cam[k], 1, 1, &full, &sf) &&
+                draw(f, &cam[k], 0, 0, &bare, &sb));
+        double d = mad(&lod, &full), c = changed(&lod, &bare);
+        printf("%s: LOD against full %.2f/255 (%zu+%zu+%zu plants against %zu at LOD0), plants change %.0f%% of the picture\n",
+               names[k], d, sl.plants[0], sl.plants[1], sl.plants[2], sf.plants[0], 100.0 * c);
+        CHECK_MSG(d < 4.0, "%s: LOD differs from full detail by %.2f/255", names[k], d);
+        CHECK_MSG(sf.plants[1] == 0 && sf.plants[2] == 0 && sf.plants[0] > sl.plants[0], "%s: the reference is not all LOD0",
+                  names[k]);
+        CHECK_MSG(c > (k == 0 ? 0.4 : 0.05), "%s: plants change only %.0f%% of the picture", names[k], 100.0 * c);
+        /* SYLVA_TEST_PNG=DIR keeps the pictures to look at. */
+        const char *keep = getenv("SYLVA_TEST_PNG");
+        char name[512];
+        sy_error e = {0};
+        snprintf(name, sizeof name, "%s/forest_%s.png", keep ? keep : test_dir(), names[k]);
+        CHECK(sy_image_write_png(name, &lod, &e) == SY_OK);
+        snprintf(name, sizeof name, "%s/forest_%s_full.png", keep ? keep : test_dir(), names[k]);
+        CHECK(sy_image_write_png(name, &full, &e) == SY_OK);
+        sy_image_free(&lod), sy_image_free(&full), sy_image_free(&bare);
+    }
+    return 0;
+}
+
+/* No pops: the level bands dollied slowly through the wood with the eye
+ * and the wind still (lod_scale stepped by 2.5% a frame, so every switch
+ * distance moves 2.5% a step and each fade lasts about six steps), so the
+ * levels are all that changes between frames. In each 8x8 block, a step
+ * that changes it far more than the steps before and after it is a pop;
+ * the worst is reported. (A moving eye changes every block at every step
+ * by parallax alone, which would hide exactly what is looked for.) */
+#define STEPS 40
+#define BS 8
+#define BX (W / BS)
+#define BY (H / BS)
+static int t_no_pops(void)
+{
+    forest *f = get_forest();
+    REQUIRE(f);
+    render_camera cam[3];
+    views(f, cam);
+    /* Above the treetops over the wood, looking ahead and down. */
+    render_camera c = cam[0];
+    c.eye[1] += 30.0f, c.pitch_deg = -10.0f;
+    static double step[STEPS][BY][BX];
+    sy_image prev = {0}, cur = {0};
+    render_stats st;
+    size_t first = 0, last = 0;
+    for (int s = 0; s <= STEPS; s++) {
+        lod_factor = 0.6f * powf(1.025f, (float)s);
+        REQUIRE(draw(f, &c, 0, 1, &cur, &st));
+        if (s == 0) first = st.plants[0] + st.plants[1];
+        last = st.plants[0] + st.plants[1];
+        if (s > 0)
+            for (int by = 0; by < BY; by++)
+                for (int bx = 0; bx < BX; bx++) {
+                    double sum = 0;
+                    for (int y = by * BS; y < by * BS + BS; y++)
+                        for (int x = bx * BS; x < bx * BS + BS; x++)
+                            for (int ch = 0; ch < 3; ch++) {
+                                size_t i = 4 * ((size_t)y * W + (size_t)x) + (size_t)ch;
+                                sum += abs(((unsigned char *)cur.pixels)[i] - ((unsigned char *)prev.pixels)[i]);
+                            }
+                    step[s - 1][by][bx] = sum / (BS * BS * 3.0);
+                }
+        sy_image_free(&prev);
+        prev = cur;
+        memset(&cur, 0, sizeof cur);
+    }
+    sy_image_free(&prev);
+    lod_factor = 1.0f;
+    double worst = 0, worst_d = 0;
+    int ws = 0, wx = 0, wy = 0;
+    for (int s = 2; s < STEPS - 2; s++)
+        for (int by = 0; by < BY; by++)
+            for (int bx = 0; bx < BX; bx++) {
+                double around = 0;
+                for (int t = s - 2; t <= s + 2; t++)
+                    if (t != s) around = fmax(around, step[t][by][bx]);
+                double r = step[s][by][bx] / fmax(around, 1.0);
+                if (r > worst) worst = r, worst_d = step[s][by][bx], ws = s, wx = bx, wy = by;
+            }
+    printf("band dolly: %d steps, %zu then %zu meshes drawn; worst local jump %.1fx the steps around it (%.1f/255, "
+           "step %d, block %d,%d)\n", STEPS, first, last, worst, worst_d, ws, wx, wy);
+    CHECK_MSG(worst < 4.0, "a pop: block %d,%d changes %.1fx more at step %d than around it", wx, wy, worst, ws);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_no_pops))
