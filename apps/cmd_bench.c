@@ -163,8 +163,9 @@ enum { _SYLVA, _INSTANCED, _NAIVE, _BARE, _NMODES };
 static const char *_mode_names[_NMODES] = {"sylva", "instanced", "naive", "bare"};
 static const int _plant_modes[_NMODES] = {RENDER_PLANTS_SYLVA, RENDER_PLANTS_INSTANCED, RENDER_PLANTS_NAIVE,
                                           RENDER_PLANTS_SYLVA};
-/* The naive mode takes seconds a frame: a compare flies a few. */
+/* The baselines take seconds a frame: a compare flies a few of them. */
 #define _NAIVE_CAP 3
+#define _INSTANCED_CAP 5
 
 int cmd_bench(int argc, char **argv, int first)
 {
@@ -229,7 +230,8 @@ int cmd_bench(int argc, char **argv, int first)
         int m = order[k];
         _run *r = &runs[m];
         r->name = _mode_names[m];
-        r->frames = m == _NAIVE && o.compare && frames > _NAIVE_CAP ? _NAIVE_CAP : frames;
+        int cap = m == _NAIVE ? _NAIVE_CAP : m == _INSTANCED ? _INSTANCED_CAP : frames;
+        r->frames = o.compare && frames > cap ? cap : frames;
         r->ms = buf + (size_t)k * (size_t)frames;
         render_frame_desc f = frame;
         f.plant_mode = _plant_modes[m];
@@ -248,7 +250,9 @@ int cmd_bench(int argc, char **argv, int first)
     if (o.compare) {
         double sylva_head = _median_of(runs[_SYLVA].ms, naive_frames, scratch);
         naive_ratio = _ratio(_median_of(runs[_NAIVE].ms, naive_frames, scratch), sylva_head);
-        instanced_ratio = _ratio(runs[_INSTANCED].st.median, runs[_SYLVA].st.median);
+        int inst_frames = runs[_INSTANCED].frames;
+        instanced_ratio = _ratio(_median_of(runs[_INSTANCED].ms, inst_frames, scratch),
+                                 _median_of(runs[_SYLVA].ms, inst_frames, scratch));
         bare_ratio = _ratio(runs[_SYLVA].st.median, runs[_BARE].st.median);
         printf("bench --compare: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s\n", frames,
                o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup);
@@ -257,11 +261,11 @@ int cmd_bench(int argc, char **argv, int first)
             printf("  %-9s median %9.2f ms, mean %9.2f ms, 95th percentile %9.2f ms (rank %d of %d frames); %.0f "
                    "triangles a frame%s\n",
                    r->name, r->st.median, r->st.mean, r->st.p95, r->st.p95_rank, r->frames, _triangles(r),
-                   m == _NAIVE && r->frames < frames ? " (capped: a frame takes seconds)" : "");
+                   r->frames < frames ? " (capped: a frame takes seconds)" : "");
         }
-        printf("  ratios of medians: naive/sylva %.1fx (over the first %d frames of each), instanced/sylva %.1fx, "
-               "sylva/bare %.2fx\n",
-               naive_ratio, naive_frames, instanced_ratio, bare_ratio);
+        printf("  ratios of medians: naive/sylva %.1fx (over the first %d frames of each), instanced/sylva %.1fx (first "
+               "%d), sylva/bare %.2fx\n",
+               naive_ratio, naive_frames, instanced_ratio, runs[_INSTANCED].frames, bare_ratio);
     } else {
         printf("bench %s: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s\n", main_run->name,
                frames, o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup);

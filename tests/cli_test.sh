@@ -185,7 +185,7 @@ grep -q '95th percentile [0-9.]* ms (rank 2 of 2 frames)' stdout.txt || fail "be
 awk -F'[:,]' '/"frame_ms_median"/ { m = $2 } /"frame_ms_p95"/ { p = $2 } END { exit !(p + 0 >= m + 0 && p != "") }' \
     b_naive.json || fail "bench p95 below the median: $(cat b_naive.json)"
 checks=$((checks + 2))
-# --compare: four modes on one small scene, naive capped at 3 frames.
+# --compare: four modes on one small scene, naive capped at 3 frames (instanced at 5).
 T="--set terrain.resolution=129 --set terrain.size_x_m=512 --set terrain.size_z_m=512 --width 160 --height 90"
 "$SYLVA" bench $T --compare --frames 4 --json cmp.json >stdout.txt 2>stderr.txt || fail "bench --compare: $(cat stderr.txt)"
 for m in sylva instanced naive bare; do
@@ -197,7 +197,7 @@ for m in sylva instanced naive bare; do
 done
 grep -q 'naive .*(capped' stdout.txt && grep -q '"naive": {"frames": 3,' cmp.json || fail "naive not capped: $(cat stdout.txt)"
 grep -q '"bare": {"frames": 4,.*"plant_triangles": 0,' cmp.json || fail "bare drew plants: $(cat cmp.json)"
-grep -q 'naive/sylva [0-9.]*x (over the first 3 frames of each), instanced/sylva [0-9.]*x, sylva/bare [0-9.]*x' stdout.txt ||
+grep -q 'naive/sylva [0-9.]*x (over the first 3 frames of each), instanced/sylva [0-9.]*x (first 4), sylva/bare [0-9.]*x' stdout.txt ||
     fail "bench --compare ratios: $(cat stdout.txt)"
 grep -q '^  "mode": "sylva",' cmp.json && grep -q '"frame_ms_median": [0-9]' cmp.json && grep -q '"ratios": {' cmp.json ||
     fail "bench --compare JSON top level: $(cat cmp.json)"
