@@ -189,9 +189,17 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
     const float *eye = view->eye;
     if (store) {
         float cell = veg_store_cell_size(store);
-        int cells_x = veg_store_cells_x(store);
-        for (int cz = 0; cz < veg_store_cells_z(store); cz++)
-            for (int cx = 0; cx < cells_x; cx++) {
+        int cells_x = veg_store_cells_x(store), cells_z = veg_store_cells_z(store);
+        /* Only the cells within reach are visited, so a bigger world costs
+         * nothing more once its far side lies past the canopy. */
+        int cx0 = 0, cx1 = cells_x - 1, cz0 = 0, cz1 = cells_z - 1;
+        if (isfinite(far_d)) {
+            float r = far_d + margin;
+            cx0 = (int)fmaxf(floorf((eye[0] - r) / cell), 0.0f), cx1 = (int)fminf(floorf((eye[0] + r) / cell), (float)(cells_x - 1));
+            cz0 = (int)fmaxf(floorf((eye[2] - r) / cell), 0.0f), cz1 = (int)fminf(floorf((eye[2] + r) / cell), (float)(cells_z - 1));
+        }
+        for (int cz = cz0; cz <= cz1; cz++)
+            for (int cx = cx0; cx <= cx1; cx++) {
                 size_t first, count;
                 veg_store_cell(store, cx, cz, &first, &count);
                 if (!count) continue;
