@@ -38,8 +38,10 @@ struct render_forest {
     /* The canopy layer of the store it was made from (RGBA8: colour
      * gamma-encoded, cover), and this frame's band. */
     GLuint canopy_tex;
+    veg_canopy canopy;
     const veg_store *canopy_of;
     size_t canopy_count;
+    float canopy_sun[3];
     float canopy_band[2];
     float *group_row; /* the last, partial row of the wind groups */
     size_t group_row_cap;
@@ -468,6 +470,7 @@ void render_forest_destroy(render_forest *f)
     if (f->group_tex) rgl.DeleteTextures(1, &f->group_tex);
     if (f->quad_vao) rgl.DeleteVertexArrays(1, &f->quad_vao);
     if (f->canopy_tex) rgl.DeleteTextures(1, &f->canopy_tex);
+    veg_canopy_free(&f->canopy);
     veg_selection_free(&f->sel);
     sy_free(f->group_row);
     sy_free(f->plants);
@@ -554,34 +557,62 @@ static void _common_uniforms(render_forest *f, GLuint p, const render_frame_stat
     rgl.ActiveTexture(GL_TEXTURE0);
 }
 
-/* The canopy layer, made once per store: 4 m texels (coarser on a big
- * terrain, at most 2048 a side), each species coloured by its impostor's
- * mean albedo. */
-static void _make_canopy(render_forest *f, const veg_store *store, const terrain_heightfield *hf)
+/* The canopy layer: its cover and colour made once per store (4 m texels,
+ * coarser on a big terrain, at most 2048 a side, each species coloured by
+ * its impostor's mean albedo), lit once per sun like the impostors (crowns
+ * facing up and out from the slope, the hills' shadows, the open sky), and
+ * kept as RGBA8: the lit colour gamma-encoded over [0, 2], and the cover. */
+static void _make_canopy(render_forest *f, const veg_store *store, const terrain_heightfield *hf,
+                         const render_frame_state *fs)
 {
-    if (f->canopy_of == store && f->canopy_count == veg_store_count(store)) return;
-    f->canopy_of = store;
-    f->canopy_count = veg_store_count(store);
-    float texel = fmaxf(4.0f, fmaxf(hf->size_x, hf->size_z) / 2048.0f);
-    float (*rgb)[3] = sy_malloc((size_t)f->count * sizeof *rgb);
-    veg_canopy c = {0};
+    int same_store = f->canopy_of == store && f->canopy_count == veg_store_count(store);
+    if (same_store && memcmp(f->canopy_sun, fs->sun_dir, sizeof f->canopy_sun) == 0) return;
     sy_error err = {0};
-    unsigned char *px = NULL;
-    if (rgb) {
-        for (int s = 0; s < f->count; s++) memcpy(rgb[s], f->imp[s].mean_rgb, sizeof rgb[s]);
-        if (veg_canopy_build(store, f->species, f->count, (const float(*)[3])rgb, hf->size_x, hf->size_z, texel, &c, &err) == SY_OK)
-            px = sy_malloc((size_t)c.width * (size_t)c.height * 4);
-    }
-    if (px) {
-        for (size_t t = 0; t < (size_t)c.width * (size_t)c.height; t++) {
-            for (int k = 0; k < 3; k++)
-                px[4 * t + (size_t)k] = (unsigned char)lrintf(255.0f * powf(fminf(c.rgb[3 * t + (size_t)k], 1.0f), 1.0f / 2.2f));
-            px[4 * t + 3] = (unsigned char)lrintf(255.0f * c.cover[t]);
+    if (!same_store) {
+        veg_canopy_free(&f->canopy);
+        f->canopy_of = store;
+        f->canopy_count = veg_store_count(store);
+        float texel = fmaxf(4.0f, fmaxf(hf->size_x, hf->size_z) / 2048.0f);
+        float (*rgb)[3] = sy_malloc((size_t)f->count * sizeof *rgb);
+        if (rgb) {
+            for (int s = 0; s < f->count; s++) memcpy(rgb[s], f->imp[s].mean_rgb, sizeof rgb[s]);
+            veg_canopy_build(store, f->species, f->count, (const float(*)[3])rgb, hf->size_x, hf->size_z, texel,
+                             &f->canopy, &err);
         }
+        sy_free(rgb);
+    }
+    memcpy(f->canopy_sun, fs->sun_dir, sizeof f->canopy_sun);
+    const veg_canopy *c = &f->canopy;
+    size_t n = (size_t)c->width * (size_t)c->height;
+    int sw = (c->width + 1) / 2, sh = (c->height + 1) / 2; /* the sky term is smooth: half the texels */
+    unsigned char *px = c->cover ? sy_malloc(n * 4) : NULL;
+    float *sun = c->cover ? sy_malloc(n * sizeof *sun) : NULL, *sky = c->cover ? sy_malloc((size_t)sw * (size_t)sh * sizeof *sky) : NULL;
+    if (px && sun && sky) {
+        terrain_sun_visibility(hf, fs->sun_dir, c->width, c->height, sun, 0);
+        terrain_sky_visibility(hf, sw, sh, sky, 0);
+        const float ao = 0.75f; /* inside a crown */
+        for (int j = 0; j < c->height; j++)
+            for (int i = 0; i < c->width; i++) {
+                size_t t = (size_t)j * (size_t)c->width + (size_t)i;
+                float nt[3];
+                terrain_normal(hf, ((float)i + 0.5f) * c->texel_m, ((float)j + 0.5f) * c->texel_m, nt);
+                float nn[3] = {nt[0], nt[1] + 1.0f, nt[2]}, len = sqrtf(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
+                for (int k = 0; k < 3; k++) nn[k] /= len;
+                float ndl = nn[0] * fs->sun_dir[0] + nn[1] * fs->sun_dir[1] + nn[2] * fs->sun_dir[2];
+                float diffuse = fmaxf((ndl + 0.35f) / 1.35f, 0.0f), up = 0.5f + 0.5f * nn[1];
+                float open = sky[(size_t)(j / 2) * (size_t)sw + (size_t)(i / 2)];
+                for (int k = 0; k < 3; k++) {
+                    float amb = (fs->sky_horizon[k] * 0.5f * (1.0f - up) + fs->sky_zenith[k] * 1.1f * up) * open;
+                    float lit = c->rgb[3 * t + (size_t)k] *
+                                (fs->sun_color[k] * diffuse * 2.0f * sun[t] * (0.4f + 0.6f * ao) + amb * ao * 0.9f);
+                    px[4 * t + (size_t)k] = (unsigned char)lrintf(255.0f * powf(fminf(lit * 0.5f, 1.0f), 1.0f / 2.2f));
+                }
+                px[4 * t + 3] = (unsigned char)lrintf(255.0f * c->cover[t]);
+            }
         if (!f->canopy_tex) rgl.GenTextures(1, &f->canopy_tex);
         rgl.BindTexture(GL_TEXTURE_2D, f->canopy_tex);
         rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, c.width, c.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
+        rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, c->width, c->height, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
         rgl.GenerateMipmap(GL_TEXTURE_2D);
         rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
         rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -591,11 +622,12 @@ static void _make_canopy(render_forest *f, const veg_store *store, const terrain
         /* Without the layer the far forest is missing, not wrong: say so. */
         sy_log(SY_LOG_ERROR, "canopy layer: %s", err.msg[0] ? err.msg : "out of memory");
         if (f->canopy_tex) rgl.DeleteTextures(1, &f->canopy_tex);
+    veg_canopy_free(&f->canopy);
         f->canopy_tex = 0;
     }
     sy_free(px);
-    sy_free(rgb);
-    veg_canopy_free(&c);
+    sy_free(sun);
+    sy_free(sky);
 }
 
 void render_forest_select(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame,
@@ -632,7 +664,7 @@ void render_forest_select(render_forest *f, const render_frame_state *fs, const 
         return;
     }
     if (frame->plants && isfinite(f->sel.canopy_end)) {
-        _make_canopy(f, frame->plants, hf);
+        _make_canopy(f, frame->plants, hf, fs);
         if (f->canopy_tex) f->canopy_band[0] = f->sel.canopy_start, f->canopy_band[1] = f->sel.canopy_end;
     }
     if (stats) stats->select_ms = (sy_time_now() - t_select) * 1e3;
