@@ -5,15 +5,22 @@
 
 /* The terrain is drawn from one vertex and one index buffer holding every
  * chunk at its current LOD; they are rebuilt only when some chunk's LOD
- * changes. Visible chunks go out in one multi-draw. Shading takes normals
- * from a texture of the full-resolution heightfield, so coarse distant
- * chunks keep the lighting of the real relief. */
+ * changes. Visible chunks go out in one multi-draw.
+ *
+ * The ground's material and light depend on the place and the sun, not on
+ * the view, so they are baked once per sun direction into a surface texture
+ * (from the full-resolution relief, so coarse distant chunks keep the look
+ * of the real ground). A frame fetches it, adds near the eye the noise
+ * octaves finer than a texel, and applies the fog. */
 
 struct render_terrain {
     const terrain_heightfield *hf;
     const terrain_chunks *chunks;
     GLuint program, vao, vbo, ibo, normal_tex, light_tex;
     float light_sun[3]; /* the sun direction light_tex was baked for */
+    GLuint bake_program, surface_tex;
+    int surface_w, surface_h;
+    float surface_sun[3]; /* the sun direction surface_tex was baked for */
     size_t nchunks;
     int *lod, *built_lod; /* per chunk: wanted and in the buffers (-1: nothing) */
     GLsizei *count;       /* per chunk: indices */
@@ -37,16 +44,9 @@ static const char *_terrain_vs =
     "    gl_Position = u_view_proj * vec4(a_pos, 1.0);\n"
     "}\n";
 
-static const char *_terrain_fs_main =
-    "in vec3 v_world;\n"
-    "uniform sampler2D u_normals;\n"
-    "uniform sampler2D u_light;\n"
-    "uniform vec2 u_size;\n"
-    "uniform vec2 u_height_range;\n"
-    "uniform vec3 u_eye;\n"
-    "uniform float u_fog_density;\n"
-    "uniform int u_wireframe;\n"
-    "out vec4 o_color;\n"
+/* Value noise and fbm shared by the surface bake and the near-field detail,
+ * so the detail a pixel adds continues the octaves the bake left out. */
+static const char *_terrain_noise_glsl =
     "float hash(vec2 p) {\n"
     "    p = fract(p * vec2(443.897, 441.423));\n"
     "    p += dot(p, p.yx + 19.19);\n"
@@ -58,21 +58,52 @@ static const char *_terrain_fs_main =
     "    return mix(mix(hash(i), hash(i + vec2(1, 0)), u.x),\n"
     "               mix(hash(i + vec2(0, 1)), hash(i + vec2(1, 1)), u.x), u.y);\n"
     "}\n"
-    /* Octaves finer than a pixel fade out instead of shimmering. */
+    "const mat2 OCTAVE = mat2(1.6, 1.2, -1.2, 1.6);\n"
+    /* How much of an octave survives a footprint of x cycles: octaves finer
+     * than a pixel (or a texel) fade to their mean instead of shimmering. */
+    "float fade(float x) { return 1.0 - smoothstep(0.25, 0.6, x); }\n"
     "float fbm(vec2 p, float px) {\n"
     "    float s = 0.0, a = 0.5, n = 0.0;\n"
     "    for (int o = 0; o < 5; o++) {\n"
-    "        float fade = 1.0 - smoothstep(0.25, 0.6, px);\n"
-    "        s += a * mix(0.5, vnoise(p), fade);\n"
+    "        s += a * mix(0.5, vnoise(p), fade(px));\n"
     "        n += a;\n"
-    "        p = mat2(1.6, 1.2, -1.2, 1.6) * p;\n"
+    "        p = OCTAVE * p;\n"
     "        px *= 2.0;\n"
     "        a *= 0.5;\n"
     "    }\n"
     "    return s / n;\n"
     "}\n"
+    /* The lit colour is kept gamma-encoded over [0, SURFACE_RANGE] so dark
+     * ground keeps its precision in 8 bits. */
+    "const float SURFACE_RANGE = 2.0;\n";
+
+/* One triangle over the whole surface texture, x and z in metres. */
+static const char *_terrain_bake_vs =
+    "uniform vec2 u_size;\n"
+    "out vec2 v_xz;\n"
     "void main() {\n"
-    "    if (u_wireframe != 0) { o_color = vec4(0.05, 0.08, 0.05, 1.0); return; }\n"
+    "    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));\n"
+    "    v_xz = p * u_size;\n"
+    "    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);\n"
+    "}\n";
+
+/* The lit ground colour before fog, seen from straight above. Alpha holds
+ * how strongly the colour follows the `fine` noise (relative change per
+ * unit), which the near-field detail needs to continue it. */
+static const char *_terrain_bake_fs_main =
+    "in vec2 v_xz;\n"
+    "uniform sampler2D u_normals;\n"
+    "uniform sampler2D u_light;\n"
+    "uniform sampler2D u_heights;\n"
+    "uniform vec2 u_size;\n"
+    "uniform vec2 u_samples;\n"
+    "uniform vec2 u_height_range;\n"
+    "out vec4 o_color;\n"
+    "void main() {\n"
+    /* Sample k of the heightfield sits at the centre of texel k. */
+    "    vec2 huv = (v_xz / u_size * (u_samples - 1.0) + 0.5) / u_samples;\n"
+    "    float y = u_height_range.x + texture(u_heights, huv).r * (u_height_range.y - u_height_range.x);\n"
+    "    vec3 v_world = vec3(v_xz.x, y, v_xz.y);\n"
     "    vec2 uv = v_world.xz / u_size;\n"
     "    vec3 n = normalize(texture(u_normals, uv).xyz * 2.0 - 1.0);\n"
     "    vec2 light = texture(u_light, uv).rg;\n"
@@ -84,12 +115,19 @@ static const char *_terrain_fs_main =
     "    float fine = fbm(v_world.xz * 0.9, px * 0.9);\n"
     "    vec3 grass = mix(vec3(0.080, 0.135, 0.030), vec3(0.165, 0.190, 0.055), big);\n"
     "    grass = mix(grass, vec3(0.190, 0.170, 0.070), smoothstep(0.55, 0.8, mid) * 0.5);\n"
+    "    vec3 d_grass = grass * 0.5;\n"
     "    grass *= 0.75 + 0.5 * fine;\n"
-    "    vec3 soil = mix(vec3(0.150, 0.105, 0.065), vec3(0.230, 0.180, 0.120), mid) * (0.8 + 0.4 * fine);\n"
+    "    vec3 soil = mix(vec3(0.150, 0.105, 0.065), vec3(0.230, 0.180, 0.120), mid);\n"
+    "    vec3 d_soil = soil * 0.4;\n"
+    "    soil *= 0.8 + 0.4 * fine;\n"
     "    float strata = fbm(vec2(v_world.y * 0.35, (v_world.x + v_world.z) * 0.01), px * 0.35);\n"
     "    vec3 rock = mix(vec3(0.075, 0.070, 0.063), vec3(0.185, 0.165, 0.145), 0.5 * strata + 0.5 * big);\n"
-    "    rock *= (0.6 + 0.8 * fine) * (0.75 + 0.5 * mid);\n"
-    "    vec3 snow = vec3(0.80, 0.83, 0.88) * (0.92 + 0.08 * fine);\n"
+    "    rock *= 0.75 + 0.5 * mid;\n"
+    "    vec3 d_rock = rock * 0.8;\n"
+    "    rock *= 0.6 + 0.8 * fine;\n"
+    "    vec3 snow = vec3(0.80, 0.83, 0.88);\n"
+    "    vec3 d_snow = snow * 0.08;\n"
+    "    snow *= 0.92 + 0.08 * fine;\n"
     "    float s = slope + (mid - 0.5) * 14.0 + (fine - 0.5) * 6.0;\n"
     "    float w_soil = smoothstep(27.0, 31.0, s) * 0.85 + smoothstep(0.64, 0.74, mid) * (1.0 - smoothstep(0.0, 0.25, alt)) * 0.7;\n"
     "    float w_rock = smoothstep(32.0, 37.0, s);\n"
@@ -98,16 +136,69 @@ static const char *_terrain_fs_main =
     "    vec3 albedo = mix(grass, soil, clamp(w_soil, 0.0, 1.0));\n"
     "    albedo = mix(albedo, rock, w_rock);\n"
     "    albedo = mix(albedo, snow, w_snow);\n"
+    "    vec3 d_albedo = mix(d_grass, d_soil, clamp(w_soil, 0.0, 1.0));\n"
+    "    d_albedo = mix(d_albedo, d_rock, w_rock);\n"
+    "    d_albedo = mix(d_albedo, d_snow, w_snow);\n"
     "    float sun = max(dot(n, u_sun_dir), 0.0) * light.r;\n"
     "    float sky = light.g * light.g;\n"
     "    vec3 sky_amb = mix(u_horizon * 0.5, u_zenith * 1.2, 0.5 + 0.5 * n.y) * sky;\n"
     "    vec3 bounce = u_sun_color * 0.10 * (1.0 - n.y) * sky;\n"
     "    vec3 c = albedo * (u_sun_color * sun * 2.0 + sky_amb * 0.85 + bounce);\n"
+    "    const vec3 lum = vec3(0.3, 0.55, 0.15);\n"
+    "    float gain = dot(d_albedo, lum) / max(dot(albedo, lum), 1e-4);\n"
+    "    o_color = vec4(pow(clamp(c / SURFACE_RANGE, 0.0, 1.0), vec3(1.0 / 2.2)), clamp(gain, 0.0, 1.0));\n"
+    "}\n";
+
+/* Per pixel: the baked colour, plus the octaves the bake averaged out where
+ * a texel is bigger than the pixel; each detail loop stops at the first
+ * octave finer than the pixel, so distant ground pays for one fetch.
+ * FIRST_MID, FIRST_FINE and FIRST_STRATA, the first octave of each noise
+ * the bake leaves out, are compiled in: llvmpipe runs loops with bounds
+ * known at compile time several times faster than ones bounded by a
+ * uniform. */
+static const char *_terrain_fs_main =
+    "in vec3 v_world;\n"
+    "uniform sampler2D u_surface;\n"
+    "uniform vec2 u_size;\n"
+    "uniform vec3 u_eye;\n"
+    "uniform float u_fog_density;\n"
+    "uniform int u_wireframe;\n"
+    "uniform float u_bake_px;\n"     /* footprint the bake faded its octaves with */
+    "out vec4 o_color;\n"
+    /* fbm(p, px) minus what the bake kept of it. */
+    "float detail(vec2 p, float f, int first, float px) {\n"
+    "    float s = 0.0, a = 0.5;\n"
+    "    for (int o = 0; o < first; o++) { p = OCTAVE * p; f *= 2.0; a *= 0.5; }\n"
+    "    for (int o = first; o < 5; o++) {\n"
+    "        float w = fade(px * f) - fade(u_bake_px * f);\n"
+    "        if (w <= 0.0) break;\n"
+    "        s += a * (vnoise(p) - 0.5) * w;\n"
+    "        p = OCTAVE * p;\n"
+    "        f *= 2.0;\n"
+    "        a *= 0.5;\n"
+    "    }\n"
+    "    return s / 0.96875;\n"
+    "}\n"
+    "void main() {\n"
+    "    if (u_wireframe != 0) { o_color = vec4(0.05, 0.08, 0.05, 1.0); return; }\n"
+    "    vec4 surf = texture(u_surface, v_world.xz / u_size);\n"
+    "    vec3 ground = pow(surf.rgb, vec3(2.2)) * SURFACE_RANGE;\n"
+    "    float px = length(fwidth(v_world.xz));\n"
+    "    float d_mid = detail(v_world.xz * 0.11, 0.11, FIRST_MID, px);\n"
+    "    float d_fine = detail(v_world.xz * 0.9, 0.9, FIRST_FINE, px);\n"
+    /* The gain says which material is there: rock follows `fine` most.
+     * Only rock has strata; elsewhere an endless footprint stops their
+     * loop at once. */
+    "    float rock = clamp((surf.a - 0.5) / 0.3, 0.0, 1.0);\n"
+    "    float d_strata = detail(vec2(v_world.y * 0.35, (v_world.x + v_world.z) * 0.01), 0.35, FIRST_STRATA,\n"
+    "                            rock > 0.0 ? px : 1e9);\n"
+    "    ground *= max(1.0 + surf.a * (d_fine + 0.6 * d_mid) + 0.42 * rock * d_strata, 0.0);\n"
+    "    /* far-field canopy blends here */\n"
     "    vec3 to_eye = v_world - u_eye;\n"
     "    float dist = length(to_eye);\n"
     "    vec3 dir = to_eye / max(dist, 1e-3);\n"
     "    float fog = 1.0 - exp(-dist * u_fog_density);\n"
-    "    c = mix(c, sky_color(normalize(vec3(dir.x, max(dir.y, 0.0) * 0.3, dir.z))), fog);\n"
+    "    vec3 c = mix(ground, sky_color(normalize(vec3(dir.x, max(dir.y, 0.0) * 0.3, dir.z))), fog);\n"
     "    o_color = vec4(to_display(c), 1.0);\n"
     "}\n";
 
@@ -157,6 +248,122 @@ static void _bake_light(render_terrain *t, const float sun[3])
     sy_free(sunv);
     sy_free(skyv);
     sy_free(px);
+}
+
+/* The pixel footprint the bake faded its octaves with: length(fwidth(xz))
+ * of a texel seen from straight above. */
+static float _bake_footprint(const render_terrain *t)
+{
+    float tx = t->hf->size_x / (float)t->surface_w, tz = t->hf->size_z / (float)t->surface_h;
+    return sqrtf(tx * tx + tz * tz);
+}
+
+/* The first octave of a detail noise (by its base frequency, and its
+ * largest gain on the colour) that the bake leaves out enough of to be
+ * seen: the per-pixel detail starts there. */
+static int _detail_first(float bake_px, float base_freq, float gain)
+{
+    int o = 0;
+    for (; o < 5; o++) {
+        float x = (bake_px * base_freq * (float)(1 << o) - 0.25f) / 0.35f;
+        x = x < 0.0f ? 0.0f : x > 1.0f ? 1.0f : x;
+        float missing = x * x * (3.0f - 2.0f * x); /* 1 - fade() of the shader */
+        if (missing * gain / (float)(2 << o) >= 0.01f) break;
+    }
+    return o;
+}
+
+/* Runs the material and light shader once per texel of the surface
+ * texture, over the terrain seen from straight above, with heights from a
+ * texture of the heightfield. The caller's framebuffer and viewport come
+ * back as they were. */
+static void _bake_surface(render_terrain *t, const render_frame_state *fs)
+{
+    if (t->surface_tex && memcmp(fs->sun_dir, t->surface_sun, sizeof t->surface_sun) == 0) return;
+    const terrain_heightfield *hf = t->hf;
+    double t0 = sy_time_now();
+    /* 16 bits over the height range: millimetres on any real terrain. A
+     * heightfield finer than the bake is resampled to a texel per sample. */
+    int hw = hf->width < t->surface_w + 1 ? hf->width : t->surface_w + 1;
+    int hh = hf->height < t->surface_h + 1 ? hf->height : t->surface_h + 1;
+    uint16_t *h16 = sy_malloc((size_t)hw * (size_t)hh * sizeof *h16);
+    if (!h16) {
+        sy_log(SY_LOG_ERROR, "out of memory baking the terrain surface");
+        return;
+    }
+    float range = hf->h_max - hf->h_min, scale = range > 0.0f ? 65535.0f / range : 0.0f;
+    for (int j = 0; j < hh; j++)
+        for (int i = 0; i < hw; i++) {
+            float h = hw == hf->width && hh == hf->height
+                          ? terrain_sample(hf, i, j)
+                          : terrain_height(hf, hf->size_x * (float)i / (float)(hw - 1),
+                                           hf->size_z * (float)j / (float)(hh - 1));
+            h16[(size_t)j * (size_t)hw + (size_t)i] = (uint16_t)lrintf((h - hf->h_min) * scale);
+        }
+    rgl.ActiveTexture(GL_TEXTURE0);
+    if (!t->surface_tex) {
+        rgl.GenTextures(1, &t->surface_tex);
+        rgl.BindTexture(GL_TEXTURE_2D, t->surface_tex);
+        rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t->surface_w, t->surface_h, 0, GL_RGBA, GL_UNSIGNED_BYTE, NULL);
+    }
+    GLuint height_tex;
+    rgl.GenTextures(1, &height_tex);
+    rgl.ActiveTexture(GL_TEXTURE2);
+    rgl.BindTexture(GL_TEXTURE_2D, height_tex);
+    rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 2);
+    rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_R16, hw, hh, 0, GL_RED, GL_UNSIGNED_SHORT, h16);
+    rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    sy_free(h16);
+    GLint old_draw = 0, old_read = 0, old_vp[4] = {0, 0, 0, 0};
+    rgl.GetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &old_draw);
+    rgl.GetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &old_read);
+    rgl.GetIntegerv(GL_VIEWPORT, old_vp);
+    GLuint fbo, vao;
+    rgl.GenFramebuffers(1, &fbo);
+    rgl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    rgl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t->surface_tex, 0);
+    rgl.DrawBuffer(GL_COLOR_ATTACHMENT0);
+    if (rgl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+        sy_log(SY_LOG_ERROR, "terrain surface framebuffer incomplete (%dx%d)", t->surface_w, t->surface_h);
+    } else {
+        rgl.Viewport(0, 0, t->surface_w, t->surface_h);
+        rgl.Disable(GL_DEPTH_TEST);
+        rgl.Disable(GL_CULL_FACE);
+        GLuint p = t->bake_program;
+        rgl.UseProgram(p);
+        rgl.Uniform2f(render_uniform(p, "u_size"), hf->size_x, hf->size_z);
+        rgl.Uniform2f(render_uniform(p, "u_height_range"), hf->h_min, hf->h_max);
+        rgl.Uniform2f(render_uniform(p, "u_samples"), (float)hw, (float)hh);
+        rgl.Uniform1i(render_uniform(p, "u_normals"), 0);
+        rgl.Uniform1i(render_uniform(p, "u_light"), 1);
+        rgl.Uniform1i(render_uniform(p, "u_heights"), 2);
+        render_sky_set_uniforms(p, fs);
+        rgl.ActiveTexture(GL_TEXTURE1);
+        rgl.BindTexture(GL_TEXTURE_2D, t->light_tex);
+        rgl.ActiveTexture(GL_TEXTURE0);
+        rgl.BindTexture(GL_TEXTURE_2D, t->normal_tex);
+        rgl.GenVertexArrays(1, &vao);
+        rgl.BindVertexArray(vao);
+        rgl.DrawArrays(GL_TRIANGLES, 0, 3);
+        rgl.BindVertexArray(0);
+        rgl.DeleteVertexArrays(1, &vao);
+        rgl.Enable(GL_DEPTH_TEST);
+        rgl.BindTexture(GL_TEXTURE_2D, t->surface_tex);
+        _texture_params();
+        memcpy(t->surface_sun, fs->sun_dir, sizeof t->surface_sun);
+        sy_log(SY_LOG_DEBUG, "terrain surface baked at %dx%d in %.2f s", t->surface_w, t->surface_h,
+               sy_time_now() - t0);
+    }
+    rgl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    rgl.DeleteFramebuffers(1, &fbo);
+    rgl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, (GLuint)old_draw);
+    rgl.BindFramebuffer(GL_READ_FRAMEBUFFER, (GLuint)old_read);
+    rgl.Viewport(old_vp[0], old_vp[1], old_vp[2], old_vp[3]);
+    rgl.DeleteTextures(1, &height_tex);
 }
 
 static sy_status _make_normals(render_terrain *t, sy_error *err)
@@ -209,10 +416,24 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
     }
     for (size_t c = 0; c < n; c++) t->built_lod[c] = -1;
 
+    /* About a metre per texel: the scale of the finest noise a bake can
+     * hold without the near-field detail taking over. */
+    t->surface_w = (int)fminf(fmaxf(ceilf(hf->size_x), 16.0f), 4096.0f);
+    t->surface_h = (int)fminf(fmaxf(ceilf(hf->size_z), 16.0f), 4096.0f);
+
     char fs[16384];
-    snprintf(fs, sizeof fs, "%s%s", render_sky_glsl, _terrain_fs_main);
+    /* Gains as the shader applies them: at most 0.8 for fine, 0.6 of that
+     * for mid, 0.42 for strata. */
+    float bake_px = _bake_footprint(t);
+    snprintf(fs, sizeof fs, "#define FIRST_MID %d\n#define FIRST_FINE %d\n#define FIRST_STRATA %d\n%s%s%s",
+             _detail_first(bake_px, 0.11f, 0.48f), _detail_first(bake_px, 0.9f, 0.8f),
+             _detail_first(bake_px, 0.35f, 0.42f), render_sky_glsl, _terrain_noise_glsl, _terrain_fs_main);
     t->program = render_program("terrain", _terrain_vs, fs, err);
-    sy_status st = t->program ? _make_normals(t, err) : SY_ERR_RUNTIME;
+    if (t->program) {
+        snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, _terrain_noise_glsl, _terrain_bake_fs_main);
+        t->bake_program = render_program("terrain surface", _terrain_bake_vs, fs, err);
+    }
+    sy_status st = t->program && t->bake_program ? _make_normals(t, err) : SY_ERR_RUNTIME;
     if (st) {
         render_terrain_destroy(t);
         return st;
@@ -234,6 +455,8 @@ void render_terrain_destroy(render_terrain *t)
 {
     if (!t) return;
     if (t->program) rgl.DeleteProgram(t->program);
+    if (t->bake_program) rgl.DeleteProgram(t->bake_program);
+    if (t->surface_tex) rgl.DeleteTextures(1, &t->surface_tex);
     if (t->normal_tex) rgl.DeleteTextures(1, &t->normal_tex);
     if (t->light_tex) rgl.DeleteTextures(1, &t->light_tex);
     if (t->vao) rgl.DeleteVertexArrays(1, &t->vao);
@@ -308,6 +531,7 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     }
     _rebuild(t);
     _bake_light(t, fs->sun_dir);
+    _bake_surface(t, fs);
 
     float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
     GLsizei draws = 0;
@@ -337,17 +561,14 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     rgl.UseProgram(p);
     rgl.UniformMatrix4fv(render_uniform(p, "u_view_proj"), 1, GL_FALSE, fs->view_proj);
     rgl.Uniform2f(render_uniform(p, "u_size"), hf->size_x, hf->size_z);
-    rgl.Uniform2f(render_uniform(p, "u_height_range"), hf->h_min, hf->h_max);
     rgl.Uniform3fv(render_uniform(p, "u_eye"), 1, fs->eye);
     rgl.Uniform1f(render_uniform(p, "u_fog_density"), fs->fog_density);
     rgl.Uniform1i(render_uniform(p, "u_wireframe"), frame->wireframe);
-    rgl.Uniform1i(render_uniform(p, "u_normals"), 0);
-    rgl.Uniform1i(render_uniform(p, "u_light"), 1);
+    rgl.Uniform1i(render_uniform(p, "u_surface"), 0);
+    rgl.Uniform1f(render_uniform(p, "u_bake_px"), _bake_footprint(t));
     render_sky_set_uniforms(p, fs);
-    rgl.ActiveTexture(GL_TEXTURE1);
-    rgl.BindTexture(GL_TEXTURE_2D, t->light_tex);
     rgl.ActiveTexture(GL_TEXTURE0);
-    rgl.BindTexture(GL_TEXTURE_2D, t->normal_tex);
+    rgl.BindTexture(GL_TEXTURE_2D, t->surface_tex);
     rgl.Enable(GL_CULL_FACE);
     rgl.CullFace(GL_BACK);
     rgl.FrontFace(GL_CCW);
