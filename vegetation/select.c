@@ -22,6 +22,7 @@ void veg_lod_policy_defaults(veg_lod_policy *p)
     if (p->lod0_px == 0.0f) p->lod0_px = 250.0f;
     if (p->lod1_px == 0.0f) p->lod1_px = 110.0f;
     if (p->canopy_px == 0.0f) p->canopy_px = 8.0f;
+    if (p->min_px == 0.0f) p->min_px = 1.5f;
     if (p->fade_share == 0.0f) p->fade_share = 0.15f;
     if (p->ground_m == 0.0f) p->ground_m = 70.0f;
 }
@@ -132,8 +133,8 @@ static uint32_t _bucket(const veg_species *sp, int species, int variant, int lod
 static int _cell_level(const veg_lod_policy *p, const veg_view *v, float h_lo, float h_hi, float d_min, float d_max,
                        float canopy_start)
 {
-    if (d_min <= 0.0f || d_max >= 0.99f * canopy_start) return -1;
     float share = 1.0f - p->fade_share;
+    if (d_min <= 0.0f || d_max >= 0.99f * fminf(canopy_start, h_lo * _reach(v, p->min_px) * share)) return -1;
     float near0 = h_lo * _reach(v, p->lod0_px) * share, far0 = h_hi * _reach(v, p->lod0_px);
     float near1 = h_lo * _reach(v, p->lod1_px) * share, far1 = h_hi * _reach(v, p->lod1_px);
     if (d_max < 0.99f * near0) return VEG_LOD0;
@@ -150,7 +151,7 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
         return sy_fail(err, SY_ERR_INPUT, "plant selection: %d species for a store of %d", species_count,
                        store ? veg_store_species_count(store) : 0);
     veg_lod_policy policy = policy_in ? *policy_in : (veg_lod_policy){0};
-    if (policy.all_lod0) policy.lod0_px = 1e-30f, policy.canopy_px = -1.0f;
+    if (policy.all_lod0) policy.lod0_px = 1e-30f, policy.canopy_px = -1.0f, policy.min_px = 1e-30f;
     veg_lod_policy_defaults(&policy);
     float max_d = view->max_distance > 0 ? view->max_distance : INFINITY;
     size_t buckets = (size_t)species_count * VEG_MAX_VARIANTS * VEG_LODS;
@@ -242,10 +243,13 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
                         if (!_sphere_visible(view, c, r)) continue;
                         float dx = v.pos[0] - eye[0], dy = c[1] - eye[1], dz = v.pos[2] - eye[2];
                         float dist = sqrtf(dx * dx + dy * dy + dz * dz);
-                        if (dist > max_d || dist >= canopy_end) continue;
+                        /* Past the canopy, or under min_px tall: not drawn,
+                         * after a fade across the band's last stretch. */
+                        float gone = fminf(canopy_end, h * _reach(view, policy.min_px));
+                        if (dist > max_d || dist >= gone) continue;
                         lod = veg_lod_level(&policy, view, h, dist, &fade);
-                        if (lod == VEG_IMPOSTOR && dist > canopy_start)
-                            fade = (dist - canopy_start) / (canopy_end - canopy_start);
+                        float fade_from = gone * (1.0f - policy.fade_share);
+                        if (lod == VEG_IMPOSTOR && dist > fade_from) fade = (dist - fade_from) / (gone - fade_from);
                     }
                     veg_draw d = {{v.pos[0], v.pos[1], v.pos[2]}, v.scale, v.yaw_deg * 0.017453293f, {v.tilt[0], v.tilt[1]},
                                   v.color, v.phase, group_of ? (float)group_of(v.pos[0], v.pos[2], v.species, group_user) : 0.0f,

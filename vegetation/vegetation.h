@@ -298,12 +298,14 @@ typedef struct veg_view {
 /* Levels follow a plant's height on screen in pixels (times lod_scale):
  * LOD0 from `lod0_px`, LOD1 from `lod1_px`, the impostor below. Where the
  * tallest stored plant is under `canopy_px` the forest is the ground's
- * canopy layer and nothing is drawn plant by plant. The last `fade_share`
+ * canopy layer and nothing is drawn plant by plant; a plant under `min_px`
+ * (a far shrub) is not drawn either. The last `fade_share`
  * of each band (in distance) crossfades into the next level. */
 typedef struct veg_lod_policy {
     float lod0_px;     /* 0: 250 */
     float lod1_px;     /* 0: 110 (about where a 128-texel impostor tile is 1:1) */
     float canopy_px;   /* 0: 8; negative: no canopy, impostors to the horizon */
+    float min_px;      /* a plant under this many pixels tall is not drawn (it fades out first); 0: 1.5 */
     float fade_share;  /* 0: 0.15 */
     float ground_m;    /* ground cover is drawn within this at 772 px per m (720 rows at 50 degrees),
                           farther in proportion to px_per_m and lod_scale; 0: 70 */
