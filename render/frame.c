@@ -113,8 +113,9 @@ void render_world_draw(render_world *w, const render_camera *cam, const render_f
     rgl.DepthFunc(GL_LESS);
     rgl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     if (stats) memset(stats, 0, sizeof *stats);
-    render_sky_draw(&w->sky, &fs);
     render_terrain_draw(w->terrain, &fs, frame, fov_y, stats);
     if (w->forest && (frame->plants || frame->ground))
         render_forest_draw(w->forest, &fs, frame, render_terrain_light_texture(w->terrain), w->hf, stats);
+    /* Last, so that only what the ground and the plants left open is shaded. */
+    render_sky_draw(&w->sky, &fs);
 }

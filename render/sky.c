@@ -64,15 +64,20 @@ void render_sky_set_uniforms(GLuint p, const render_frame_state *fs)
     rgl.Uniform3fv(render_uniform(p, "u_horizon"), 1, fs->sky_horizon);
 }
 
+/* Drawn last, at the far plane, through the depth test: only the pixels
+ * that nothing else covered run the sky's shader. */
 void render_sky_draw(render_sky *sky, const render_frame_state *fs)
 {
     rgl.UseProgram(sky->program);
     rgl.UniformMatrix4fv(render_uniform(sky->program, "u_inv_view_proj"), 1, GL_FALSE, fs->inv_view_proj);
     render_sky_set_uniforms(sky->program, fs);
-    rgl.Disable(GL_DEPTH_TEST);
+    rgl.Enable(GL_DEPTH_TEST);
+    rgl.DepthFunc(GL_LEQUAL);
     rgl.DepthMask(GL_FALSE);
+    rgl.Disable(GL_CULL_FACE);
     rgl.BindVertexArray(sky->vao);
     rgl.DrawArrays(GL_TRIANGLES, 0, 3);
+    rgl.BindVertexArray(0);
     rgl.DepthMask(GL_TRUE);
-    rgl.Enable(GL_DEPTH_TEST);
+    rgl.DepthFunc(GL_LESS);
 }

@@ -30,6 +30,8 @@ typedef struct render_sky {
 
 sy_status render_sky_create(render_sky *sky, sy_error *err);
 void render_sky_destroy(render_sky *sky);
+/* Draws at the far plane where the depth buffer is still clear: call it
+ * after everything else of the frame. */
 void render_sky_draw(render_sky *sky, const render_frame_state *fs);
 /* GLSL of sky_color(dir) and to_display(c), and its uniforms' setter. */
 extern const char *render_sky_glsl;
