@@ -20,6 +20,8 @@ struct render_terrain {
     float light_sun[3]; /* the sun direction light_tex was baked for */
     GLuint bake_program, surface_tex;
     int surface_w, surface_h;
+    GLuint canopy_tex;     /* the forest's far field, or 0 (render_terrain_set_canopy) */
+    float canopy_band[2];
     float surface_sun[3]; /* the sun direction surface_tex was baked for */
     size_t nchunks;
     int *lod, *built_lod; /* per chunk: wanted and in the buffers (-1: nothing) */
@@ -159,6 +161,8 @@ static const char *_terrain_bake_fs_main =
 static const char *_terrain_fs_main =
     "in vec3 v_world;\n"
     "uniform sampler2D u_surface;\n"
+    "uniform sampler2D u_canopy;\n"
+    "uniform vec3 u_canopy_band;\n" /* start, end (m from the eye), 1 when there is a canopy */
     "uniform vec2 u_size;\n"
     "uniform vec3 u_eye;\n"
     "uniform float u_fog_density;\n"
@@ -193,10 +197,16 @@ static const char *_terrain_fs_main =
     "    float d_strata = detail(vec2(v_world.y * 0.35, (v_world.x + v_world.z) * 0.01), 0.35, FIRST_STRATA,\n"
     "                            rock > 0.0 ? px : 1e9);\n"
     "    ground *= max(1.0 + surf.a * (d_fine + 0.6 * d_mid) + 0.42 * rock * d_strata, 0.0);\n"
-    "    /* far-field canopy blends here */\n"
     "    vec3 to_eye = v_world - u_eye;\n"
     "    float dist = length(to_eye);\n"
     "    vec3 dir = to_eye / max(dist, 1e-3);\n"
+    /* The far-field canopy comes in across the band as the plants leave.
+     * Seen at a slant a wood hides more of the ground than its crowns'
+     * share from above: the light crosses 1/|dir.y| layers of it. */
+    "    vec4 cn = texture(u_canopy, v_world.xz / u_size);\n"
+    "    float w_canopy = u_canopy_band.z * clamp((dist - u_canopy_band.x) / (u_canopy_band.y - u_canopy_band.x), 0.0, 1.0);\n"
+    "    float seen = 1.0 - pow(1.0 - min(cn.a, 0.999), 1.0 / max(abs(dir.y), 0.08));\n"
+    "    ground = mix(ground, pow(cn.rgb, vec3(2.2)) * 2.0, seen * w_canopy);\n"
     "    float fog = 1.0 - exp(-dist * u_fog_density);\n"
     "    vec3 c = mix(ground, sky_color(normalize(vec3(dir.x, max(dir.y, 0.0) * 0.3, dir.z))), fog);\n"
     "    o_color = vec4(to_display(c), 1.0);\n"
@@ -565,6 +575,11 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     rgl.Uniform1f(render_uniform(p, "u_fog_density"), fs->fog_density);
     rgl.Uniform1i(render_uniform(p, "u_wireframe"), frame->wireframe);
     rgl.Uniform1i(render_uniform(p, "u_surface"), 0);
+    rgl.Uniform1i(render_uniform(p, "u_canopy"), 1);
+    rgl.Uniform3f(render_uniform(p, "u_canopy_band"), t->canopy_tex ? t->canopy_band[0] : 0.0f,
+                  t->canopy_tex ? t->canopy_band[1] : 1.0f, t->canopy_tex ? 1.0f : 0.0f);
+    rgl.ActiveTexture(GL_TEXTURE1);
+    rgl.BindTexture(GL_TEXTURE_2D, t->canopy_tex);
     rgl.Uniform1f(render_uniform(p, "u_bake_px"), _bake_footprint(t));
     render_sky_set_uniforms(p, fs);
     rgl.ActiveTexture(GL_TEXTURE0);
@@ -581,3 +596,10 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
 }
 
 GLuint render_terrain_light_texture(const render_terrain *t) { return t->light_tex; }
+
+void render_terrain_set_canopy(render_terrain *t, GLuint tex, const float band[2])
+{
+    t->canopy_tex = tex;
+    t->canopy_band[0] = band[0];
+    t->canopy_band[1] = band[1] > band[0] ? band[1] : band[0] + 1.0f;
+}

@@ -46,6 +46,9 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
                          float fov_y, render_stats *stats);
 
 GLuint render_terrain_light_texture(const render_terrain *t);
+/* The forest's canopy layer for the coming draws (0: none), blended over the
+ * ground across `band` (metres from the eye). */
+void render_terrain_set_canopy(render_terrain *t, GLuint tex, const float band[2]);
 
 typedef struct render_forest render_forest;
 sy_status render_forest_create(const veg_species *const *species, int count, render_forest **out, sy_error *err);

@@ -491,7 +491,8 @@ static int t_select(void)
     for (int k = 1; k < 100; k++) {
         float x = (float)k * 10.0f;
         if (x + reach < 300.0f) culled_wrong += seen[k] != 0;
-        else if (x >= 300.0f) missing += seen[k] != 1;
+        else if (x >= 300.0f && x < sel.canopy_start - 10.0f) missing += seen[k] != 1; /* past it: the canopy's */
+        else if (x > sel.canopy_end + 10.0f) culled_wrong += seen[k] != 0;
     }
     CHECK_MSG(culled_wrong == 0 && missing == 0 && wrong_variant == 0 && wrong_level == 0,
               "%d drawn behind the plane, %d missing, %d in a variant the species lacks, %d at the wrong level",
@@ -648,24 +649,37 @@ static int t_canopy(void)
     veg_canopy c;
     REQUIRE(veg_canopy_build(s, sp, 2, rgb, 1024, 1024, 8, &c, &e) == SY_OK);
     REQUIRE(c.width == 128 && c.height == 128);
-    double worst = 0.0;
+    /* Per cell, the crowns' area inside it (each disk clipped to the cell,
+     * by sampling) against the layer's: -ln(1 - cover) texel areas. */
+    static double inside[16][16];
+    memset(inside, 0, sizeof inside);
+    for (size_t k = 0; k < veg_store_count(s); k++) {
+        veg_instance v;
+        veg_store_get(s, k, &v);
+        double r = (double)(sp[v.species]->crown_radius * v.scale), cell_a = (2.0 * r / 32.0) * (2.0 * r / 32.0);
+        for (int b = 0; b < 32; b++)
+            for (int a = 0; a < 32; a++) {
+                double dx = -r + (a + 0.5) * 2.0 * r / 32.0, dz = -r + (b + 0.5) * 2.0 * r / 32.0;
+                if (dx * dx + dz * dz > r * r) continue;
+                int cx = (int)floor((v.pos[0] + dx) / 64.0), cz = (int)floor((v.pos[2] + dz) / 64.0);
+                cx = cx < 0 ? 0 : cx > 15 ? 15 : cx, cz = cz < 0 ? 0 : cz > 15 ? 15 : cz;
+                inside[cz][cx] += cell_a;
+            }
+    }
+    double worst = 0.0, total_crowns = 0.0, total_layer = 0.0;
     for (int cz = 0; cz < 16; cz++)
         for (int cx = 0; cx < 16; cx++) {
-            size_t first, count;
-            veg_store_cell(s, cx, cz, &first, &count);
-            double crowns = 0.0, layer = 0.0;
-            for (size_t k = first; k < first + count; k++) {
-                veg_instance v;
-                veg_store_get(s, k, &v);
-                double r = (double)(sp[v.species]->crown_radius * v.scale);
-                crowns += 3.14159265 * r * r;
-            }
+            double layer = 0.0;
             for (int j = cz * 8; j < cz * 8 + 8; j++)
                 for (int i = cx * 8; i < cx * 8 + 8; i++)
                     layer += -log(1.0 - (double)c.cover[(size_t)j * 128 + (size_t)i]) * 64.0;
-            if (crowns > 0) worst = fmax(worst, fabs(layer - crowns) / crowns);
+            total_crowns += inside[cz][cx], total_layer += layer;
+            /* Cells with a few crowns only are all edge. */
+            if (inside[cz][cx] > 2000.0) worst = fmax(worst, fabs(layer - inside[cz][cx]) / inside[cz][cx]);
         }
-    CHECK_MSG(worst < 0.02, "canopy area off by %.1f%% in the worst cell", 100.0 * worst);
+    CHECK_MSG(fabs(total_layer - total_crowns) < 0.01 * total_crowns, "canopy area %.0f against crowns %.0f m2",
+              total_layer, total_crowns);
+    CHECK_MSG(worst < 0.04, "canopy area off by %.1f%% in the worst cell", 100.0 * worst);
     /* North texels carry the pine's colour times a tint, south the shrub's. */
     int north_ok = 1, south_ok = 1;
     for (int i = 0; i < 128; i++) {
