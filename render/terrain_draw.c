@@ -3,9 +3,14 @@
 #include <math.h>
 #include <string.h>
 
-/* The terrain is drawn from one vertex and one index buffer holding every
- * chunk at its current LOD; they are rebuilt only when some chunk's LOD
- * changes. Visible chunks go out in one multi-draw.
+/* Chunk meshes live in pages: a vertex and an index buffer cut into slots
+ * of one size, that of the largest mesh of one LOD. Each LOD has its own
+ * pages, added as more of its chunks are drawn and dropped when they empty,
+ * so memory follows the LODs in use rather than the full-detail worst case.
+ * When LODs change, only the chunks whose mesh changes (their own LOD, or
+ * the stitching to a neighbour) are made again, and only once they are in
+ * view; out of view their stale meshes give their slots back. Visible
+ * chunks go out in one multi-draw per page.
  *
  * The ground's material and light depend on the place and the sun, not on
  * the view, so they are baked once per sun direction into a surface texture
@@ -13,10 +18,26 @@
  * of the real ground). A frame fetches it, adds near the eye the noise
  * octaves finer than a texel, and applies the fog. */
 
+typedef struct _page {
+    GLuint vao, vbo, ibo;
+    int used; /* slots taken */
+} _page;
+
+typedef struct _pool {
+    size_t slot_v, slot_i; /* vertices and indices a slot holds */
+    int per_page;          /* slots per page */
+    int max_pages;         /* enough for every chunk at this LOD */
+    int npages;            /* pages that exist, the first ones of `pages` */
+    int first_page;        /* index of this pool's first page in the draw lists */
+    int lowest_free;       /* no slot below it is free */
+    _page *pages;          /* max_pages */
+    unsigned char *taken;  /* per slot of max_pages * per_page */
+} _pool;
+
 struct render_terrain {
     const terrain_heightfield *hf;
     const terrain_chunks *chunks;
-    GLuint program, vao, vbo, ibo, normal_tex, light_tex;
+    GLuint program, normal_tex, light_tex;
     float light_sun[3]; /* the sun direction light_tex was baked for */
     GLuint bake_program, surface_tex;
     int surface_w, surface_h;
@@ -24,14 +45,20 @@ struct render_terrain {
     float canopy_band[2];
     float surface_sun[3]; /* the sun direction surface_tex was baked for */
     size_t nchunks;
-    int *lod, *built_lod; /* per chunk: wanted and in the buffers (-1: nothing) */
-    GLsizei *count;       /* per chunk: indices */
-    size_t *first;        /* per chunk: first index */
-    GLint *base;          /* per chunk: first vertex */
-    float *xyz;           /* scratch for rebuilding */
+    _pool *pools;         /* per LOD */
+    int total_pages;      /* sum of the pools' max_pages */
+    int built_any;        /* 0 until the first frame's LODs are in prev_lod */
+    int *lod, *prev_lod;  /* per chunk: LOD this frame and the last */
+    int *built_lod;       /* per chunk: LOD of its stored mesh (-1: none) */
+    int *slot;            /* per chunk: slot in that LOD's pool (-1: none) */
+    GLsizei *count;       /* per chunk: indices stored */
+    unsigned char *dirty; /* per chunk: mesh changed by this frame's LODs */
+    unsigned char *stale; /* per chunk: stored mesh out of date, or none */
+    float *xyz;           /* one chunk's mesh, being made */
     uint32_t *idx;
-    size_t xyz_cap, idx_cap;
-    /* multi-draw lists */
+    /* multi-draw lists, grouped by page */
+    size_t *visible;
+    int *page_start, *page_fill; /* per page of all pools: start in the lists, and fill */
     GLsizei *draw_count;
     const void **draw_offset;
     GLint *draw_base;
@@ -401,6 +428,94 @@ static sy_status _make_normals(render_terrain *t, sy_error *err)
     return SY_OK;
 }
 
+static sy_status _pools_create(render_terrain *t, sy_error *err)
+{
+    const terrain_chunks *c = t->chunks;
+    t->pools = sy_calloc((size_t)c->lod_count, sizeof *t->pools);
+    if (!t->pools) return sy_fail(err, SY_ERR_RUNTIME, "out of memory for terrain chunk storage");
+    for (int l = 0; l < c->lod_count; l++) {
+        _pool *p = &t->pools[l];
+        /* A chunk spans at most chunk_quads quads; at step 2^l that is
+         * chunk_quads / 2^l of them, its last row and column included. */
+        size_t q = (size_t)(c->chunk_quads >> l);
+        p->slot_v = (q + 1) * (q + 1);
+        p->slot_i = q * q * 6;
+        /* About a MiB a page: few draws, little room left over. */
+        size_t bytes = p->slot_v * 3 * sizeof(float) + p->slot_i * sizeof(uint32_t);
+        size_t per = ((size_t)1 << 20) / bytes;
+        per = per < 1 ? 1 : per > t->nchunks ? t->nchunks : per;
+        p->per_page = (int)per;
+        p->max_pages = (int)((t->nchunks + per - 1) / per);
+        p->first_page = t->total_pages;
+        t->total_pages += p->max_pages;
+        p->pages = sy_calloc((size_t)p->max_pages, sizeof *p->pages);
+        p->taken = sy_calloc((size_t)p->max_pages * per, 1);
+        if (!p->pages || !p->taken) return sy_fail(err, SY_ERR_RUNTIME, "out of memory for terrain chunk storage");
+    }
+    return SY_OK;
+}
+
+static int _page_add(_pool *p)
+{
+    if (p->npages == p->max_pages) return 0;
+    _page *g = &p->pages[p->npages];
+    rgl.GenVertexArrays(1, &g->vao);
+    rgl.GenBuffers(1, &g->vbo);
+    rgl.GenBuffers(1, &g->ibo);
+    rgl.BindVertexArray(g->vao);
+    rgl.BindBuffer(GL_ARRAY_BUFFER, g->vbo);
+    rgl.BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(p->slot_v * (size_t)p->per_page * 3 * sizeof(float)), NULL,
+                   GL_DYNAMIC_DRAW);
+    rgl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g->ibo);
+    rgl.BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(p->slot_i * (size_t)p->per_page * sizeof(uint32_t)), NULL,
+                   GL_DYNAMIC_DRAW);
+    rgl.EnableVertexAttribArray(0);
+    rgl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), (const void *)0);
+    rgl.BindVertexArray(0);
+    g->used = 0;
+    p->npages++;
+    return 1;
+}
+
+static void _page_drop(_page *g)
+{
+    if (g->vao) rgl.DeleteVertexArrays(1, &g->vao);
+    if (g->vbo) rgl.DeleteBuffers(1, &g->vbo);
+    if (g->ibo) rgl.DeleteBuffers(1, &g->ibo);
+    memset(g, 0, sizeof *g);
+}
+
+/* The lowest free slot, so that chunks gather in the first pages and the
+ * last ones can empty and go. -1: no storage. */
+static int _slot_take(_pool *p)
+{
+    int cap = p->npages * p->per_page, s = p->lowest_free;
+    while (s < cap && p->taken[s]) s++;
+    if (s >= cap) {
+        if (!_page_add(p)) return -1;
+        s = cap;
+    }
+    p->taken[s] = 1;
+    p->pages[s / p->per_page].used++;
+    p->lowest_free = s + 1;
+    return s;
+}
+
+static void _slot_give(_pool *p, int s)
+{
+    p->taken[s] = 0;
+    p->pages[s / p->per_page].used--;
+    if (s < p->lowest_free) p->lowest_free = s;
+}
+
+/* Drops empty pages at the end of a pool, keeping one spare so that a
+ * chunk going back and forth between two LODs does not churn buffers. */
+static void _pool_trim(_pool *p)
+{
+    while (p->npages >= 2 && p->pages[p->npages - 1].used == 0 && p->pages[p->npages - 2].used == 0)
+        _page_drop(&p->pages[--p->npages]);
+}
+
 sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chunks *chunks,
                                 render_terrain **out, sy_error *err)
 {
@@ -411,20 +526,32 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
     t->chunks = chunks;
     t->nchunks = (size_t)chunks->chunks_x * (size_t)chunks->chunks_z;
     size_t n = t->nchunks;
+    sy_status st = _pools_create(t, err);
+    if (st) {
+        render_terrain_destroy(t);
+        return st;
+    }
     t->lod = sy_calloc(n, sizeof *t->lod);
+    t->prev_lod = sy_calloc(n, sizeof *t->prev_lod);
+    t->stale = sy_calloc(n, sizeof *t->stale);
     t->built_lod = sy_calloc(n, sizeof *t->built_lod);
+    t->slot = sy_calloc(n, sizeof *t->slot);
     t->count = sy_calloc(n, sizeof *t->count);
-    t->first = sy_calloc(n, sizeof *t->first);
-    t->base = sy_calloc(n, sizeof *t->base);
+    t->dirty = sy_calloc(n, sizeof *t->dirty);
+    t->xyz = sy_calloc(terrain_chunk_vertex_bound(chunks) * 3, sizeof *t->xyz);
+    t->idx = sy_calloc(terrain_chunk_index_bound(chunks), sizeof *t->idx);
+    t->visible = sy_calloc(n, sizeof *t->visible);
+    t->page_start = sy_calloc((size_t)t->total_pages + 1, sizeof *t->page_start);
+    t->page_fill = sy_calloc((size_t)t->total_pages, sizeof *t->page_fill);
     t->draw_count = sy_calloc(n, sizeof *t->draw_count);
     t->draw_offset = sy_calloc(n, sizeof *t->draw_offset);
     t->draw_base = sy_calloc(n, sizeof *t->draw_base);
-    if (!t->lod || !t->built_lod || !t->count || !t->first || !t->base || !t->draw_count ||
-        !t->draw_offset || !t->draw_base) {
+    if (!t->lod || !t->prev_lod || !t->stale || !t->built_lod || !t->slot || !t->count || !t->dirty || !t->xyz || !t->idx || !t->visible ||
+        !t->page_start || !t->page_fill || !t->draw_count || !t->draw_offset || !t->draw_base) {
         render_terrain_destroy(t);
         return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     }
-    for (size_t c = 0; c < n; c++) t->built_lod[c] = -1;
+    for (size_t c = 0; c < n; c++) t->built_lod[c] = t->slot[c] = -1, t->stale[c] = 1;
 
     /* About a metre per texel: the scale of the finest noise a bake can
      * hold without the near-field detail taking over. */
@@ -443,20 +570,11 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
         snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, _terrain_noise_glsl, _terrain_bake_fs_main);
         t->bake_program = render_program("terrain surface", _terrain_bake_vs, fs, err);
     }
-    sy_status st = t->program && t->bake_program ? _make_normals(t, err) : SY_ERR_RUNTIME;
+    st = t->program && t->bake_program ? _make_normals(t, err) : SY_ERR_RUNTIME;
     if (st) {
         render_terrain_destroy(t);
         return st;
     }
-    rgl.GenVertexArrays(1, &t->vao);
-    rgl.GenBuffers(1, &t->vbo);
-    rgl.GenBuffers(1, &t->ibo);
-    rgl.BindVertexArray(t->vao);
-    rgl.BindBuffer(GL_ARRAY_BUFFER, t->vbo);
-    rgl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, t->ibo);
-    rgl.EnableVertexAttribArray(0);
-    rgl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), (const void *)0);
-    rgl.BindVertexArray(0);
     *out = t;
     return SY_OK;
 }
@@ -469,19 +587,28 @@ void render_terrain_destroy(render_terrain *t)
     if (t->surface_tex) rgl.DeleteTextures(1, &t->surface_tex);
     if (t->normal_tex) rgl.DeleteTextures(1, &t->normal_tex);
     if (t->light_tex) rgl.DeleteTextures(1, &t->light_tex);
-    if (t->vao) rgl.DeleteVertexArrays(1, &t->vao);
-    if (t->vbo) rgl.DeleteBuffers(1, &t->vbo);
-    if (t->ibo) rgl.DeleteBuffers(1, &t->ibo);
+    for (int l = 0; t->pools && l < t->chunks->lod_count; l++) {
+        _pool *p = &t->pools[l];
+        for (int g = 0; p->pages && g < p->npages; g++) _page_drop(&p->pages[g]);
+        sy_free(p->pages);
+        sy_free(p->taken);
+    }
+    sy_free(t->pools);
     sy_free(t->lod);
+    sy_free(t->prev_lod);
+    sy_free(t->stale);
     sy_free(t->built_lod);
+    sy_free(t->slot);
     sy_free(t->count);
-    sy_free(t->first);
-    sy_free(t->base);
+    sy_free(t->dirty);
+    sy_free(t->xyz);
+    sy_free(t->idx);
+    sy_free(t->visible);
+    sy_free(t->page_start);
+    sy_free(t->page_fill);
     sy_free(t->draw_count);
     sy_free(t->draw_offset);
     sy_free(t->draw_base);
-    sy_free(t->xyz);
-    sy_free(t->idx);
     sy_free(t);
 }
 
@@ -492,40 +619,64 @@ static int _lod_at(const render_terrain *t, int cx, int cz)
     return t->lod[(size_t)cz * (size_t)c->chunks_x + (size_t)cx];
 }
 
-/* Rebuilds the buffers when any chunk's LOD changed. A chunk's mesh depends
- * on its neighbours' LODs too, so the whole set is rebuilt at once. */
-static void _rebuild(render_terrain *t)
+/* Stores chunk k's mesh for the current LODs in a slot of its LOD's pool;
+ * 0 when there is no storage for it. */
+static int _store_mesh(render_terrain *t, size_t k)
 {
-    if (memcmp(t->lod, t->built_lod, t->nchunks * sizeof(int)) == 0) return;
     const terrain_chunks *c = t->chunks;
-    size_t vb = terrain_chunk_vertex_bound(c), ib = terrain_chunk_index_bound(c);
-    size_t nv = 0, ni = 0;
-    for (int cz = 0; cz < c->chunks_z; cz++)
-        for (int cx = 0; cx < c->chunks_x; cx++) {
-            size_t k = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
-            if (!sy_grow((void **)&t->xyz, &t->xyz_cap, 3 * (nv + vb), sizeof(float)) ||
-                !sy_grow((void **)&t->idx, &t->idx_cap, ni + ib, sizeof(uint32_t))) {
-                /* Nothing drawn rather than tables that point past the old buffers. */
-                sy_log(SY_LOG_ERROR, "out of memory building terrain meshes");
-                for (size_t j = 0; j < t->nchunks; j++) t->count[j] = 0;
-                memcpy(t->built_lod, t->lod, t->nchunks * sizeof(int));
-                return;
-            }
-            int nb[4] = {_lod_at(t, cx - 1, cz), _lod_at(t, cx + 1, cz), _lod_at(t, cx, cz - 1),
-                         _lod_at(t, cx, cz + 1)};
-            size_t v = 0;
-            size_t count = terrain_chunk_mesh(t->hf, c, cx, cz, t->lod[k], nb, t->xyz + 3 * nv, t->idx + ni, &v);
-            t->first[k] = ni;
-            t->count[k] = (GLsizei)count;
-            t->base[k] = (GLint)nv;
-            nv += v;
-            ni += count;
+    int l = t->lod[k], cx = (int)(k % (size_t)c->chunks_x), cz = (int)(k / (size_t)c->chunks_x);
+    if (t->slot[k] >= 0 && t->built_lod[k] != l) {
+        _slot_give(&t->pools[t->built_lod[k]], t->slot[k]);
+        t->slot[k] = -1;
+    }
+    _pool *p = &t->pools[l];
+    if (t->slot[k] < 0) t->slot[k] = _slot_take(p);
+    t->built_lod[k] = t->slot[k] >= 0 ? l : -1;
+    t->count[k] = 0;
+    if (t->slot[k] < 0) return 0;
+    int nb[4] = {_lod_at(t, cx - 1, cz), _lod_at(t, cx + 1, cz), _lod_at(t, cx, cz - 1), _lod_at(t, cx, cz + 1)};
+    size_t nv = 0, ni = terrain_chunk_mesh(t->hf, c, cx, cz, l, nb, t->xyz, t->idx, &nv);
+    const _page *g = &p->pages[t->slot[k] / p->per_page];
+    size_t at = (size_t)(t->slot[k] % p->per_page);
+    /* Binding the page's VAO makes its index buffer the element buffer. */
+    rgl.BindVertexArray(g->vao);
+    rgl.BindBuffer(GL_ARRAY_BUFFER, g->vbo);
+    rgl.BufferSubData(GL_ARRAY_BUFFER, (GLintptr)(at * p->slot_v * 3 * sizeof(float)),
+                      (GLsizeiptr)(nv * 3 * sizeof(float)), t->xyz);
+    rgl.BufferSubData(GL_ELEMENT_ARRAY_BUFFER, (GLintptr)(at * p->slot_i * sizeof(uint32_t)),
+                      (GLsizeiptr)(ni * sizeof(uint32_t)), t->idx);
+    t->count[k] = (GLsizei)ni;
+    return 1;
+}
+
+/* Marks stale the chunks whose mesh this frame's LODs change, drops the
+ * stale meshes of chunks out of view (their storage goes back to the
+ * pools) and makes again those in view: a chunk's mesh is only made
+ * when it is to be drawn. */
+static void _update_meshes(render_terrain *t, size_t nvisible)
+{
+    const terrain_chunks *c = t->chunks;
+    terrain_chunks_dirty(c, t->built_any ? t->prev_lod : NULL, t->lod, t->dirty);
+    memcpy(t->prev_lod, t->lod, t->nchunks * sizeof *t->prev_lod);
+    t->built_any = 1;
+    for (size_t k = 0; k < t->nchunks; k++) {
+        t->stale[k] |= t->dirty[k];
+        if (t->stale[k] && t->slot[k] >= 0) {
+            _slot_give(&t->pools[t->built_lod[k]], t->slot[k]);
+            t->slot[k] = t->built_lod[k] = -1;
+            t->count[k] = 0;
         }
-    rgl.BindBuffer(GL_ARRAY_BUFFER, t->vbo);
-    rgl.BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(nv * 3 * sizeof(float)), t->xyz, GL_DYNAMIC_DRAW);
-    rgl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, t->ibo);
-    rgl.BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(ni * sizeof(uint32_t)), t->idx, GL_DYNAMIC_DRAW);
-    memcpy(t->built_lod, t->lod, t->nchunks * sizeof(int));
+    }
+    int lost = 0;
+    for (size_t v = 0; v < nvisible; v++) {
+        size_t k = t->visible[v];
+        if (!t->stale[k]) continue;
+        if (_store_mesh(t, k)) t->stale[k] = 0;
+        else lost++;
+    }
+    rgl.BindVertexArray(0);
+    for (int l = 0; l < c->lod_count; l++) _pool_trim(&t->pools[l]);
+    if (lost) sy_log(SY_LOG_ERROR, "no storage for %d terrain chunks: not drawn", lost);
 }
 
 void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const render_frame_desc *frame,
@@ -539,13 +690,8 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
         float err_px = frame->pixel_error > 0 ? frame->pixel_error : 1.5f;
         terrain_chunks_select(c, hf, fs->eye, fov_y, (float)frame->height, err_px, t->lod);
     }
-    _rebuild(t);
-    _bake_light(t, fs->sun_dir);
-    _bake_surface(t, fs);
-
     float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
-    GLsizei draws = 0;
-    size_t tris = 0;
+    size_t nvisible = 0;
     for (int cz = 0; cz < c->chunks_z; cz++)
         for (int cx = 0; cx < c->chunks_x; cx++) {
             size_t k = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
@@ -554,13 +700,38 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
             j1 = j1 < hf->height - 1 ? j1 : hf->height - 1;
             float lo[3] = {(float)(cx * c->chunk_quads) * dx, c->bounds[2 * k], (float)(cz * c->chunk_quads) * dz};
             float hi[3] = {(float)i1 * dx, c->bounds[2 * k + 1], (float)j1 * dz};
-            if (!sy_box_in_planes((const float(*)[4])fs->planes, lo, hi) || t->count[k] == 0) continue;
-            t->draw_count[draws] = t->count[k];
-            t->draw_offset[draws] = (const void *)(t->first[k] * sizeof(uint32_t));
-            t->draw_base[draws] = t->base[k];
-            tris += (size_t)t->count[k] / 3;
-            draws++;
+            if (sy_box_in_planes((const float(*)[4])fs->planes, lo, hi)) t->visible[nvisible++] = k;
         }
+    _update_meshes(t, nvisible);
+    _bake_light(t, fs->sun_dir);
+    _bake_surface(t, fs);
+
+    /* Group the visible chunks by page: one multi-draw per page. */
+    GLsizei draws = 0;
+    size_t tris = 0;
+    memset(t->page_fill, 0, (size_t)t->total_pages * sizeof *t->page_fill);
+    for (size_t v = 0; v < nvisible; v++) {
+        size_t k = t->visible[v];
+        if (t->count[k] == 0) continue;
+        const _pool *p = &t->pools[t->built_lod[k]];
+        t->page_fill[p->first_page + t->slot[k] / p->per_page]++;
+        t->visible[draws++] = k;
+        tris += (size_t)t->count[k] / 3;
+    }
+    t->page_start[0] = 0;
+    for (int g = 0; g < t->total_pages; g++) {
+        t->page_start[g + 1] = t->page_start[g] + t->page_fill[g];
+        t->page_fill[g] = t->page_start[g];
+    }
+    for (GLsizei d = 0; d < draws; d++) {
+        size_t k = t->visible[d];
+        const _pool *p = &t->pools[t->built_lod[k]];
+        size_t at = (size_t)(t->slot[k] % p->per_page);
+        int to = t->page_fill[p->first_page + t->slot[k] / p->per_page]++;
+        t->draw_count[to] = t->count[k];
+        t->draw_offset[to] = (const void *)(at * p->slot_i * sizeof(uint32_t));
+        t->draw_base[to] = (GLint)(at * p->slot_v);
+    }
     if (stats) {
         stats->terrain_triangles = tris;
         stats->terrain_chunks_drawn = draws;
@@ -588,9 +759,16 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     rgl.CullFace(GL_BACK);
     rgl.FrontFace(GL_CCW);
     if (frame->wireframe) rgl.PolygonMode(GL_FRONT_AND_BACK, GL_LINE);
-    rgl.BindVertexArray(t->vao);
-    rgl.MultiDrawElementsBaseVertex(GL_TRIANGLES, t->draw_count, GL_UNSIGNED_INT, t->draw_offset, draws,
-                                    t->draw_base);
+    for (int l = 0; l < c->lod_count; l++) {
+        const _pool *pl = &t->pools[l];
+        for (int g = 0; g < pl->npages; g++) {
+            int first = t->page_start[pl->first_page + g], n = t->page_start[pl->first_page + g + 1] - first;
+            if (!n) continue;
+            rgl.BindVertexArray(pl->pages[g].vao);
+            rgl.MultiDrawElementsBaseVertex(GL_TRIANGLES, t->draw_count + first, GL_UNSIGNED_INT,
+                                            t->draw_offset + first, n, t->draw_base + first);
+        }
+    }
     if (frame->wireframe) rgl.PolygonMode(GL_FRONT_AND_BACK, GL_FILL);
     rgl.BindVertexArray(0);
 }

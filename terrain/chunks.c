@@ -173,6 +173,33 @@ size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c
     return n;
 }
 
+/* What an edge's stitching follows: the neighbour's LOD where it is
+ * coarser, else nothing (-1, also past the terrain's border). */
+static int _stitch(const int *lods, const terrain_chunks *c, int cx, int cz, int own)
+{
+    if (cx < 0 || cz < 0 || cx >= c->chunks_x || cz >= c->chunks_z) return -1;
+    int n = lods[(size_t)cz * (size_t)c->chunks_x + (size_t)cx];
+    return n > own ? n : -1;
+}
+
+size_t terrain_chunks_dirty(const terrain_chunks *c, const int *old_lods, const int *new_lods,
+                            unsigned char *out_dirty)
+{
+    static const int step[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}}; /* west, east, north, south */
+    size_t marked = 0;
+    for (int cz = 0; cz < c->chunks_z; cz++)
+        for (int cx = 0; cx < c->chunks_x; cx++) {
+            size_t k = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
+            int own = new_lods[k], dirty = !old_lods || old_lods[k] != own;
+            for (int e = 0; e < 4 && !dirty; e++)
+                dirty = _stitch(old_lods, c, cx + step[e][0], cz + step[e][1], own) !=
+                        _stitch(new_lods, c, cx + step[e][0], cz + step[e][1], own);
+            out_dirty[k] = (unsigned char)dirty;
+            marked += (size_t)dirty;
+        }
+    return marked;
+}
+
 void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *hf,
                            const float eye[3], float fov_y, float viewport_h, float pixel_error,
                            int *out_lods)

@@ -159,6 +159,15 @@ size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c
                           int lod, const int neighbour_lod[4], float *out_xyz,
                           uint32_t *out_indices, size_t *out_vertex_count);
 
+/* Which chunk meshes change when the chunks' LODs go from old_lods to
+ * new_lods (chunks_x * chunks_z each; old_lods NULL: nothing built yet).
+ * A chunk's mesh follows its own LOD and, along each edge, the LOD of a
+ * coarser neighbour it stitches to; so it changes with its own LOD, or when
+ * a neighbour's change moves that stitching. Sets out_dirty[k] to 1 for
+ * those, 0 for the rest, and returns how many were marked. */
+size_t terrain_chunks_dirty(const terrain_chunks *c, const int *old_lods, const int *new_lods,
+                            unsigned char *out_dirty);
+
 /* Picks a LOD per chunk so that its height error seen from `eye` stays under
  * `pixel_error` pixels on a viewport `viewport_h` pixels tall with vertical
  * field of view `fov_y` (radians). Fills chunks_x * chunks_z LODs. */

@@ -152,6 +152,48 @@ static int t_auto_and_bad_sizes(void)
     return 0;
 }
 
+/* Terrain meshes are kept per chunk and only those whose mesh changes are
+ * made again: after a flight that changes many LODs, the picture must be
+ * the one a world drawing that view first gives. */
+static int t_terrain_updates_match_fresh(void)
+{
+    sy_error e = {0};
+    render_context *ctx;
+    REQUIRE(render_context_create(&(render_context_desc){.width = 640, .height = 360}, &ctx, &e) == SY_OK);
+    const scene *sc = get_scene();
+    const terrain_heightfield *hf = &sc->terrain;
+    render_world *flown, *fresh;
+    REQUIRE(render_world_create(hf, &sc->chunks, &flown, &e) == SY_OK);
+    REQUIRE(render_world_create(hf, &sc->chunks, &fresh, &e) == SY_OK);
+    /* In wireframe, an edge vertex a little off moves its lines' pixels. */
+    render_frame_desc f = {.width = 640, .height = 360, .wireframe = 1, .sun_azimuth_deg = 300, .sun_elevation_deg = 30};
+    render_camera cam = {{0, 0, 0}, 0, -10, 0};
+    render_stats st = {0}, st_fresh = {0};
+    for (int k = 0; k <= 12; k++) {
+        float a = 6.2831853f * (float)k / 12.0f;
+        cam.eye[0] = hf->size_x * (0.5f + 0.35f * cosf(a));
+        cam.eye[2] = hf->size_z * (0.5f + 0.35f * sinf(a));
+        cam.eye[1] = terrain_height(hf, cam.eye[0], cam.eye[2]) + (k % 3 == 0 ? 15.0f : 120.0f);
+        cam.yaw_deg = (float)(k * 97 % 360);
+        render_context_begin_frame(ctx);
+        render_world_draw(flown, &cam, &f, &st);
+    }
+    sy_image a = {0}, b = {0};
+    REQUIRE(render_context_read(ctx, &a, &e) == SY_OK);
+    render_context_begin_frame(ctx);
+    render_world_draw(fresh, &cam, &f, &st_fresh);
+    REQUIRE(render_context_read(ctx, &b, &e) == SY_OK);
+    CHECK(st.terrain_triangles > 0 && st.terrain_triangles == st_fresh.terrain_triangles);
+    CHECK(st.terrain_chunks_drawn == st_fresh.terrain_chunks_drawn);
+    CHECK(memcmp(a.pixels, b.pixels, (size_t)a.width * (size_t)a.height * 4) == 0);
+    sy_image_free(&a);
+    sy_image_free(&b);
+    render_world_destroy(flown);
+    render_world_destroy(fresh);
+    render_context_destroy(ctx);
+    return 0;
+}
+
 static render_gl_proc no_proc(const char *name)
 {
     (void)name;
@@ -166,4 +208,5 @@ static int t_loader_reports_missing(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_osmesa), TEST(t_egl), TEST(t_auto_and_bad_sizes), TEST(t_loader_reports_missing))
+TEST_MAIN(TEST(t_osmesa), TEST(t_egl), TEST(t_auto_and_bad_sizes), TEST(t_terrain_updates_match_fresh),
+          TEST(t_loader_reports_missing))

@@ -562,6 +562,102 @@ static int t_chunks_no_cracks(void)
     return 0;
 }
 
+/* Builds chunk k's mesh for the LODs in `lods` (neighbours as the renderer
+ * passes them). */
+static void chunk_mesh_for(const terrain_heightfield *hf, const terrain_chunks *c, const int *lods, int k, mesh *out)
+{
+    int cx = k % c->chunks_x, cz = k / c->chunks_x;
+    int nb[4] = {cx > 0 ? lods[k - 1] : -1, cx + 1 < c->chunks_x ? lods[k + 1] : -1,
+                 cz > 0 ? lods[k - c->chunks_x] : -1, cz + 1 < c->chunks_z ? lods[k + c->chunks_x] : -1};
+    out->ni = terrain_chunk_mesh(hf, c, cx, cz, lods[k], nb, out->xyz, out->idx, &out->nv);
+}
+
+static int same_mesh(const mesh *a, const mesh *b)
+{
+    return a->nv == b->nv && a->ni == b->ni && memcmp(a->xyz, b->xyz, a->nv * 3 * sizeof(float)) == 0 &&
+           memcmp(a->idx, b->idx, a->ni * sizeof(uint32_t)) == 0;
+}
+
+static int t_chunks_dirty(void)
+{
+    sy_error e = {0};
+    terrain_heightfield hf;
+    REQUIRE(make_surface(129, 99, 128, 98, rough, &hf)); /* ragged last chunks */
+    terrain_chunks c;
+    REQUIRE(terrain_chunks_create(&hf, 16, &c, &e) == SY_OK);
+    int nc = c.chunks_x * c.chunks_z, w = c.chunks_x;
+    int *old_lods = malloc((size_t)nc * sizeof(int)), *new_lods = malloc((size_t)nc * sizeof(int));
+    unsigned char *dirty = malloc((size_t)nc);
+    mesh ma = {malloc(terrain_chunk_vertex_bound(&c) * 3 * sizeof(float)),
+               malloc(terrain_chunk_index_bound(&c) * sizeof(uint32_t)), 0, 0};
+    mesh mb = {malloc(terrain_chunk_vertex_bound(&c) * 3 * sizeof(float)),
+               malloc(terrain_chunk_index_bound(&c) * sizeof(uint32_t)), 0, 0};
+    REQUIRE(old_lods && new_lods && dirty && ma.xyz && ma.idx && mb.xyz && mb.idx);
+
+    /* Nothing built yet: everything; no change: nothing. */
+    for (int k = 0; k < nc; k++) old_lods[k] = new_lods[k] = 1;
+    CHECK(terrain_chunks_dirty(&c, NULL, new_lods, dirty) == (size_t)nc);
+    for (int k = 0; k < nc; k++) CHECK(dirty[k] == 1);
+    CHECK(terrain_chunks_dirty(&c, old_lods, new_lods, dirty) == 0);
+    for (int k = 0; k < nc; k++) CHECK(dirty[k] == 0);
+
+    /* One chunk in the middle of a field at LOD 1. */
+    int mid = 3 * w + 4, around[4] = {mid - 1, mid + 1, mid - w, mid + w};
+    struct {
+        int field, from, to;
+        int neighbours; /* whether the 4 neighbours' stitching changes */
+    } cases[] = {
+        {1, 1, 2, 1}, /* coarser than its neighbours: they stitch to it */
+        {1, 2, 1, 1}, /* back to their LOD: they stop stitching */
+        {1, 1, 0, 0}, /* finer: it stitches to them, they do not change */
+        {3, 1, 2, 0}, /* still finer than its neighbours */
+        {0, 1, 2, 1}, /* coarser than neighbours that stitched to it already */
+        {1, 2, 3, 1}, /* coarser still: their stitching moves */
+    };
+    for (size_t t = 0; t < sizeof cases / sizeof cases[0]; t++) {
+        for (int k = 0; k < nc; k++) old_lods[k] = new_lods[k] = cases[t].field;
+        old_lods[mid] = cases[t].from;
+        new_lods[mid] = cases[t].to;
+        size_t want = 1 + (cases[t].neighbours ? 4u : 0u);
+        CHECK_MSG(terrain_chunks_dirty(&c, old_lods, new_lods, dirty) == want, "case %zu", t);
+        CHECK(dirty[mid] == 1);
+        for (int n = 0; n < 4; n++) CHECK_MSG(dirty[around[n]] == cases[t].neighbours, "case %zu edge %d", t, n);
+    }
+
+    /* Random changes: a chunk left clean keeps exactly its mesh, and a
+     * chunk marked dirty really gets another one (the surface is rough),
+     * except in the last row, two quads tall, where stitching to LOD 1 or
+     * coarser gives the same short edge. */
+    sy_rng r;
+    sy_rng_init(&r, 7, 3);
+    for (int trial = 0; trial < 20; trial++) {
+        for (int k = 0; k < nc; k++) {
+            old_lods[k] = (int)sy_rng_below(&r, (uint32_t)c.lod_count);
+            new_lods[k] = sy_rng_below(&r, 4) == 0 ? (int)sy_rng_below(&r, (uint32_t)c.lod_count) : old_lods[k];
+        }
+        size_t marked = terrain_chunks_dirty(&c, old_lods, new_lods, dirty), count = 0;
+        for (int k = 0; k < nc; k++) {
+            chunk_mesh_for(&hf, &c, old_lods, k, &ma);
+            chunk_mesh_for(&hf, &c, new_lods, k, &mb);
+            int same = same_mesh(&ma, &mb);
+            if (!dirty[k]) CHECK_MSG(same, "trial %d: chunk %d changed unmarked", trial, k);
+            else if (k / w < c.chunks_z - 1) CHECK_MSG(!same, "trial %d: chunk %d marked, unchanged", trial, k);
+            count += dirty[k];
+        }
+        CHECK(count == marked);
+    }
+    free(ma.xyz);
+    free(ma.idx);
+    free(mb.xyz);
+    free(mb.idx);
+    free(old_lods);
+    free(new_lods);
+    free(dirty);
+    terrain_chunks_free(&c);
+    terrain_free(&hf);
+    return 0;
+}
+
 static float hills(float x, float z) { return 50.0f * sinf(x / 100.0f) * cosf(z / 130.0f); }
 
 static int t_chunks_lod_select(void)
@@ -651,5 +747,5 @@ static int t_suggest_view(void)
 
 TEST_MAIN(TEST(t_sample_analytic), TEST(t_loader_png), TEST(t_loader_pgm), TEST(t_loader_r16),
           TEST(t_loader_asc), TEST(t_bad_inputs), TEST(t_procedural), TEST(t_raycast_matches_mesh),
-          TEST(t_raycast_obstacle), TEST(t_chunks_no_cracks), TEST(t_chunks_lod_select), TEST(t_lighting),
+          TEST(t_raycast_obstacle), TEST(t_chunks_no_cracks), TEST(t_chunks_dirty), TEST(t_chunks_lod_select), TEST(t_lighting),
           TEST(t_suggest_view))
