@@ -89,6 +89,8 @@ static const char *_forest_vs =
     "out float v_shadow;\n"
     "out float v_fade;\n"
     "out float v_tint;\n"
+    "out vec4 v_air;\n"      /* fog colour and amount */
+    "out float v_through;\n"
     "void main() {\n"
     "    vec4 g = wind_group();\n"
     "    vec3 axis = vec3(g.x, 0.0, g.y);\n"
@@ -106,6 +108,7 @@ static const char *_forest_vs =
     "    v_shadow = sun_shadow();\n"
     "    v_fade = i_phase_group_fade.z;\n"
     "    v_tint = i_yaw_tilt_color.w;\n"
+    "    v_air = plant_air(v_world, v_through);\n"
     "    gl_Position = u_view_proj * vec4(v_world, 1.0);\n"
     "}\n";
 
@@ -118,6 +121,8 @@ static const char *_forest_fs_main =
     "in float v_shadow;\n"
     "in float v_fade;\n"
     "in float v_tint;\n"
+    "in vec4 v_air;\n"
+    "in float v_through;\n"
     "out vec4 o_color;\n"
     "void main() {\n"
     "    vec3 albedo = plant_albedo(v_uv);\n"
@@ -126,7 +131,8 @@ static const char *_forest_fs_main =
     "    if (u_foliage != 0) albedo *= mix(vec3(0.85, 1.0, 0.8), vec3(1.15, 1.05, 0.75), v_tint);\n"
     "    vec3 n = normalize(v_normal);\n"
     "    if (u_foliage == 0 && !gl_FrontFacing) n = -n;\n"
-    "    o_color = vec4(to_display(shade_plant(albedo, n, v_world, v_ao, v_shadow, u_foliage)), 1.0);\n"
+    "    vec3 c = light_plant(albedo, n, v_ao, v_shadow, u_foliage, v_through);\n"
+    "    o_color = vec4(to_display(mix(c, v_air.rgb, v_air.a)), 1.0);\n"
     "}\n";
 
 /* Impostors: a quad turned to face the eye about the vertical, fitted to
@@ -150,7 +156,7 @@ static const char *_imp_vs =
     "flat out vec4 v_views;\n" /* u of the first azimuth, of the next, their blend, the row's v */
     "flat out vec2 v_yaw;\n"   /* cos, sin */
     "flat out vec3 v_tint;\n"
-    "out vec3 v_sun;\n"        /* sun light reaching the crown */
+    "out float v_shadow;\n"
     "out float v_through;\n"
     "out vec4 v_fog;\n"        /* fog colour, amount */
     "void main() {\n"
@@ -176,12 +182,8 @@ static const char *_imp_vs =
     "    v_views = vec4(v0 / 8.0, mod(v0 + 1.0, 8.0) / 8.0, fract(a), row / u_rows);\n"
     "    v_yaw = vec2(cos(i_yaw_tilt_color.x), sin(i_yaw_tilt_color.x));\n"
     "    v_tint = mix(vec3(0.85, 1.0, 0.8), vec3(1.15, 1.05, 0.75), i_yaw_tilt_color.w);\n"
-    "    vec3 to = u_eye - p;\n"
-    "    float dist = length(to);\n"
-    "    vec3 view = to / max(dist, 1e-3);\n"
-    "    v_sun = u_sun_color * 2.0 * sun_shadow();\n"
-    "    v_through = pow(max(dot(-view, u_sun_dir), 0.0), 4.0) * 0.6;\n"
-    "    v_fog = vec4(sky_color(normalize(vec3(-view.x, max(-view.y, 0.0) * 0.3, -view.z))), 1.0 - exp(-dist * u_fog_density));\n"
+    "    v_shadow = sun_shadow();\n"
+    "    v_fog = plant_air(p, v_through);\n"
     "    gl_Position = u_view_proj * vec4(p, 1.0);\n"
     "}\n";
 
@@ -196,13 +198,12 @@ static const char *_imp_fs_main =
     "flat in vec4 v_views;\n"
     "flat in vec2 v_yaw;\n"
     "flat in vec3 v_tint;\n"
-    "in vec3 v_sun;\n"
+    "in float v_shadow;\n"
     "in float v_through;\n"
     "in vec4 v_fog;\n"
     "uniform sampler2D u_albedo;\n"
     "uniform sampler2D u_normals;\n"
     "uniform float u_rows;\n"
-    "uniform vec3 u_eye;\n"
     "out vec4 o_color;\n"
     "void main() {\n"
     "    crossfade(v_fade);\n"
@@ -214,10 +215,7 @@ static const char *_imp_fs_main =
     "    vec3 rgb = (t0.rgb * c0 + t1.rgb * c1) / cover;\n"
     "    vec3 n = texture(u_normals, v_views.z < 0.5 ? uv0 : uv1).xyz * 2.0 - 1.0;\n"
     "    n = normalize(vec3(v_yaw.x * n.x + v_yaw.y * n.z, n.y, -v_yaw.y * n.x + v_yaw.x * n.z));\n"
-    "    vec3 albedo = pow(rgb, vec3(2.2)) * v_tint;\n"
-    "    float diffuse = max((dot(n, u_sun_dir) + 0.35) / 1.35, 0.0);\n"
-    "    vec3 sky_amb = mix(u_horizon * 0.5, u_zenith * 1.1, 0.5 + 0.5 * n.y);\n"
-    "    vec3 c = albedo * (v_sun * (diffuse + v_through) + sky_amb * 0.9);\n"
+    "    vec3 c = light_plant(pow(rgb, vec3(2.2)) * v_tint, n, 1.0, v_shadow, 1, v_through);\n"
     "    o_color = vec4(to_display(mix(c, v_fog.rgb, v_fog.w)), 1.0);\n"
     "}\n";
 
@@ -426,13 +424,15 @@ sy_status render_forest_create(const veg_species *const *species, int count, ren
     rgl.GetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fbo);
     rgl.GetIntegerv(GL_VIEWPORT, vp);
     static char vs[16384], fs[16384];
-    snprintf(vs, sizeof vs, "%s%s%s%s", render_plant_vertex_glsl, render_plant_bend_glsl, _instance_glsl, _forest_vs);
-    snprintf(fs, sizeof fs, "%s%s%s%s%s", render_sky_glsl, render_plant_crossfade_glsl, render_plant_shade_glsl,
+    snprintf(vs, sizeof vs, "%s%s%s%s%s%s", render_sky_glsl, render_plant_air_glsl, render_plant_vertex_glsl,
+             render_plant_bend_glsl, _instance_glsl, _forest_vs);
+    snprintf(fs, sizeof fs, "%s%s%s%s%s", render_sky_glsl, render_plant_crossfade_glsl, render_plant_light_glsl,
              render_plant_material_glsl, _forest_fs_main);
     f->program = render_program("forest", vs, fs, err);
-    snprintf(vs, sizeof vs, "%s%s%s%s%s", render_sky_glsl, render_plant_bend_glsl, _instance_glsl,
-             "uniform vec3 u_eye;\nuniform float u_fog_density;\n", _imp_vs);
-    snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, render_plant_crossfade_glsl, _imp_fs_main);
+    snprintf(vs, sizeof vs, "%s%s%s%s%s", render_sky_glsl, render_plant_air_glsl, render_plant_bend_glsl,
+             _instance_glsl, _imp_vs);
+    snprintf(fs, sizeof fs, "%s%s%s%s", render_sky_glsl, render_plant_crossfade_glsl, render_plant_light_glsl,
+             _imp_fs_main);
     f->imp_program = f->program ? render_program("impostor", vs, fs, err) : 0;
     snprintf(vs, sizeof vs, "%s%s", render_plant_vertex_glsl, _bake_vs);
     snprintf(fs, sizeof fs, "%s%s", render_plant_material_glsl, _bake_fs);

@@ -76,21 +76,28 @@ const char *render_plant_crossfade_glsl =
     "    float keep = fade >= 0.0 ? 1.0 - fade : -fade;\n"
     "    if (fade != 0.0 && dither() >= keep) discard;\n"
     "}\n";
-const char *render_plant_shade_glsl =
+/* The light of a plant, split so the parts that are the same across a
+ * triangle or a quad (fog, light through the crown) can be worked out per
+ * vertex: plant_air(world) gives the fog colour and amount and the light
+ * through foliage seen from the eye; light_plant the lit colour before fog.
+ * Foliage wraps light around (a crown is soft) and lets some sun through. */
+const char *render_plant_air_glsl =
     "uniform vec3 u_eye;\n"
     "uniform float u_fog_density;\n"
-    /* Foliage wraps light around (a crown is soft) and lets some sun through. */
-    "vec3 shade_plant(vec3 albedo, vec3 n, vec3 world, float ao, float shadow, int foliage) {\n"
+    "vec4 plant_air(vec3 world, out float through) {\n"
     "    vec3 to_eye = u_eye - world;\n"
     "    float dist = length(to_eye);\n"
     "    vec3 view = to_eye / max(dist, 1e-3);\n"
+    "    through = pow(max(dot(-view, u_sun_dir), 0.0), 4.0) * 0.6;\n"
+    "    return vec4(sky_color(normalize(vec3(-view.x, max(-view.y, 0.0) * 0.3, -view.z))), 1.0 - exp(-dist * u_fog_density));\n"
+    "}\n";
+const char *render_plant_light_glsl =
+    "vec3 light_plant(vec3 albedo, vec3 n, float ao, float shadow, int foliage, float through) {\n"
     "    float ndl = dot(n, u_sun_dir);\n"
     "    float diffuse = foliage != 0 ? max((ndl + 0.35) / 1.35, 0.0) : max(ndl, 0.0);\n"
-    "    float through = foliage != 0 ? pow(max(dot(-view, u_sun_dir), 0.0), 4.0) * 0.6 : 0.0;\n"
     "    vec3 sky_amb = mix(u_horizon * 0.5, u_zenith * 1.1, 0.5 + 0.5 * n.y);\n"
-    "    vec3 c = albedo * (u_sun_color * (diffuse + through) * 2.0 * shadow * (0.4 + 0.6 * ao) + sky_amb * ao * 0.9);\n"
-    "    float fog = 1.0 - exp(-dist * u_fog_density);\n"
-    "    return mix(c, sky_color(normalize(vec3(-view.x, max(-view.y, 0.0) * 0.3, -view.z))), fog);\n"
+    "    return albedo * (u_sun_color * (diffuse + (foliage != 0 ? through : 0.0)) * 2.0 * shadow * (0.4 + 0.6 * ao) +\n"
+    "                     sky_amb * ao * 0.9);\n"
     "}\n";
 
 /* A submesh's material in every plant program: the texture's linear
@@ -118,7 +125,10 @@ static const char *_plant_fs_main =
     "    vec3 n = normalize(v_normal);\n"
     /* Bark faces flip to face the viewer; foliage keeps its crown normal. */
     "    if (u_foliage == 0 && !gl_FrontFacing) n = -n;\n"
-    "    o_color = vec4(to_display(shade_plant(albedo, n, v_world, v_ao, u_sun_shadow, u_foliage)), 1.0);\n"
+    "    float through;\n"
+    "    vec4 air = plant_air(v_world, through);\n"
+    "    vec3 c = light_plant(albedo, n, v_ao, u_sun_shadow, u_foliage, through);\n"
+    "    o_color = vec4(to_display(mix(c, air.rgb, air.a)), 1.0);\n"
     "}\n";
 
 static const char *_text_vs =
@@ -182,7 +192,8 @@ sy_status render_plant_create(const veg_species *sp, render_plant **out, sy_erro
     p->sp = sp;
     char vs[8192], fs[16384];
     snprintf(vs, sizeof vs, "%s%s%s", render_plant_vertex_glsl, render_plant_bend_glsl, _plant_vs);
-    snprintf(fs, sizeof fs, "%s%s%s%s", render_sky_glsl, render_plant_shade_glsl, render_plant_material_glsl,
+    snprintf(fs, sizeof fs, "%s%s%s%s%s", render_sky_glsl, render_plant_air_glsl, render_plant_light_glsl,
+             render_plant_material_glsl,
              _plant_fs_main);
     p->program = render_program("plant", vs, fs, err);
     p->text_program = p->program ? render_program("text", _text_vs, _text_fs, err) : 0;

@@ -78,7 +78,8 @@ void render_plant_draw(render_plant *p, const render_frame_state *fs, int varian
                        const float bend[4], float time_s, int linear_bend);
 extern const char *render_plant_bend_glsl;
 extern const char *render_plant_crossfade_glsl;
-extern const char *render_plant_shade_glsl;
+extern const char *render_plant_air_glsl;
+extern const char *render_plant_light_glsl;
 extern const char *render_plant_material_glsl;
 extern const char *render_plant_vertex_glsl;
 
