@@ -1,6 +1,7 @@
 #include "world_internal.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* Chunk meshes live in pages: a vertex and an index buffer cut into slots
@@ -10,7 +11,7 @@
  * When LODs change, only the chunks whose mesh changes (their own LOD, or
  * the stitching to a neighbour) are made again, and only once they are in
  * view; out of view their stale meshes give their slots back. Visible
- * chunks go out in one multi-draw per page.
+ * chunks are drawn nearest first.
  *
  * The ground's material and light depend on the place and the sun, not on
  * the view, so they are baked once per sun direction into a surface texture
@@ -23,12 +24,16 @@ typedef struct _page {
     int used; /* slots taken */
 } _page;
 
+typedef struct _near {
+    float d; /* from the eye to the chunk's box */
+    size_t k;
+} _near;
+
 typedef struct _pool {
     size_t slot_v, slot_i; /* vertices and indices a slot holds */
     int per_page;          /* slots per page */
     int max_pages;         /* enough for every chunk at this LOD */
     int npages;            /* pages that exist, the first ones of `pages` */
-    int first_page;        /* index of this pool's first page in the draw lists */
     int lowest_free;       /* no slot below it is free */
     _page *pages;          /* max_pages */
     unsigned char *taken;  /* per slot of max_pages * per_page */
@@ -46,7 +51,6 @@ struct render_terrain {
     float surface_sun[3]; /* the sun direction surface_tex was baked for */
     size_t nchunks;
     _pool *pools;         /* per LOD */
-    int total_pages;      /* sum of the pools' max_pages */
     int built_any;        /* 0 until the first frame's LODs are in prev_lod */
     int *lod, *prev_lod;  /* per chunk: LOD this frame and the last */
     int *built_lod;       /* per chunk: LOD of its stored mesh (-1: none) */
@@ -56,9 +60,9 @@ struct render_terrain {
     unsigned char *stale; /* per chunk: stored mesh out of date, or none */
     float *xyz;           /* one chunk's mesh, being made */
     uint32_t *idx;
-    /* multi-draw lists, grouped by page */
+    /* draw lists, nearest chunk first */
     size_t *visible;
-    int *page_start, *page_fill; /* per page of all pools: start in the lists, and fill */
+    _near *order;
     GLsizei *draw_count;
     const void **draw_offset;
     GLint *draw_base;
@@ -102,8 +106,9 @@ static const char *_terrain_noise_glsl =
     "    }\n"
     "    return s / n;\n"
     "}\n"
-    /* The lit colour is kept gamma-encoded over [0, SURFACE_RANGE] so dark
-     * ground keeps its precision in 8 bits. */
+    /* The lit colour is kept gamma-encoded (gamma 2: a pixel decodes it
+     * with one multiply) over [0, SURFACE_RANGE], so dark ground keeps its
+     * precision in 8 bits. */
     "const float SURFACE_RANGE = 2.0;\n";
 
 /* One triangle over the whole surface texture, x and z in metres. */
@@ -175,16 +180,19 @@ static const char *_terrain_bake_fs_main =
     "    vec3 c = albedo * (u_sun_color * sun * 2.0 + sky_amb * 0.85 + bounce);\n"
     "    const vec3 lum = vec3(0.3, 0.55, 0.15);\n"
     "    float gain = dot(d_albedo, lum) / max(dot(albedo, lum), 1e-4);\n"
-    "    o_color = vec4(pow(clamp(c / SURFACE_RANGE, 0.0, 1.0), vec3(1.0 / 2.2)), clamp(gain, 0.0, 1.0));\n"
+    "    o_color = vec4(sqrt(clamp(c / SURFACE_RANGE, 0.0, 1.0)), clamp(gain, 0.0, 1.0));\n"
     "}\n";
 
 /* Per pixel: the baked colour, plus the octaves the bake averaged out where
  * a texel is bigger than the pixel; each detail loop stops at the first
  * octave finer than the pixel, so distant ground pays for one fetch.
- * FIRST_MID, FIRST_FINE and FIRST_STRATA, the first octave of each noise
- * the bake leaves out, are compiled in: llvmpipe runs loops with bounds
- * known at compile time several times faster than ones bounded by a
- * uniform. */
+ * FIRST_FINE and FIRST_STRATA, the first octave of each noise the bake
+ * leaves out, are compiled in. The loops' end, u_octaves (5), is a uniform
+ * on purpose: a loop bounded at compile time is unrolled into masked code
+ * that pays for every octave on every pixel (llvmpipe, which runs pixels
+ * in SIMD groups, only leaves a real loop once all of a group is done).
+ * The `mid` noise gets no detail: its octaves finer than a metre change
+ * the colour by 2% at most, and its hue more than its brightness. */
 static const char *_terrain_fs_main =
     "in vec3 v_world;\n"
     "uniform sampler2D u_surface;\n"
@@ -195,12 +203,13 @@ static const char *_terrain_fs_main =
     "uniform float u_fog_density;\n"
     "uniform int u_wireframe;\n"
     "uniform float u_bake_px;\n"     /* footprint the bake faded its octaves with */
+    "uniform int u_octaves;\n"
     "out vec4 o_color;\n"
     /* fbm(p, px) minus what the bake kept of it. */
     "float detail(vec2 p, float f, int first, float px) {\n"
     "    float s = 0.0, a = 0.5;\n"
     "    for (int o = 0; o < first; o++) { p = OCTAVE * p; f *= 2.0; a *= 0.5; }\n"
-    "    for (int o = first; o < 5; o++) {\n"
+    "    for (int o = first; o < u_octaves; o++) {\n"
     "        float w = fade(px * f) - fade(u_bake_px * f);\n"
     "        if (w <= 0.0) break;\n"
     "        s += a * (vnoise(p) - 0.5) * w;\n"
@@ -213,9 +222,8 @@ static const char *_terrain_fs_main =
     "void main() {\n"
     "    if (u_wireframe != 0) { o_color = vec4(0.05, 0.08, 0.05, 1.0); return; }\n"
     "    vec4 surf = texture(u_surface, v_world.xz / u_size);\n"
-    "    vec3 ground = pow(surf.rgb, vec3(2.2)) * SURFACE_RANGE;\n"
+    "    vec3 ground = surf.rgb * surf.rgb * SURFACE_RANGE;\n"
     "    float px = length(fwidth(v_world.xz));\n"
-    "    float d_mid = detail(v_world.xz * 0.11, 0.11, FIRST_MID, px);\n"
     "    float d_fine = detail(v_world.xz * 0.9, 0.9, FIRST_FINE, px);\n"
     /* The gain says which material is there: rock follows `fine` most.
      * Only rock has strata; elsewhere an endless footprint stops their
@@ -223,7 +231,7 @@ static const char *_terrain_fs_main =
     "    float rock = clamp((surf.a - 0.5) / 0.3, 0.0, 1.0);\n"
     "    float d_strata = detail(vec2(v_world.y * 0.35, (v_world.x + v_world.z) * 0.01), 0.35, FIRST_STRATA,\n"
     "                            rock > 0.0 ? px : 1e9);\n"
-    "    ground *= max(1.0 + surf.a * (d_fine + 0.6 * d_mid) + 0.42 * rock * d_strata, 0.0);\n"
+    "    ground *= max(1.0 + surf.a * d_fine + 0.42 * rock * d_strata, 0.0);\n"
     "    vec3 to_eye = v_world - u_eye;\n"
     "    float dist = length(to_eye);\n"
     "    vec3 dir = to_eye / max(dist, 1e-3);\n"
@@ -446,8 +454,6 @@ static sy_status _pools_create(render_terrain *t, sy_error *err)
         per = per < 1 ? 1 : per > t->nchunks ? t->nchunks : per;
         p->per_page = (int)per;
         p->max_pages = (int)((t->nchunks + per - 1) / per);
-        p->first_page = t->total_pages;
-        t->total_pages += p->max_pages;
         p->pages = sy_calloc((size_t)p->max_pages, sizeof *p->pages);
         p->taken = sy_calloc((size_t)p->max_pages * per, 1);
         if (!p->pages || !p->taken) return sy_fail(err, SY_ERR_RUNTIME, "out of memory for terrain chunk storage");
@@ -541,13 +547,12 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
     t->xyz = sy_calloc(terrain_chunk_vertex_bound(chunks) * 3, sizeof *t->xyz);
     t->idx = sy_calloc(terrain_chunk_index_bound(chunks), sizeof *t->idx);
     t->visible = sy_calloc(n, sizeof *t->visible);
-    t->page_start = sy_calloc((size_t)t->total_pages + 1, sizeof *t->page_start);
-    t->page_fill = sy_calloc((size_t)t->total_pages, sizeof *t->page_fill);
+    t->order = sy_calloc(n, sizeof *t->order);
     t->draw_count = sy_calloc(n, sizeof *t->draw_count);
     t->draw_offset = sy_calloc(n, sizeof *t->draw_offset);
     t->draw_base = sy_calloc(n, sizeof *t->draw_base);
     if (!t->lod || !t->prev_lod || !t->stale || !t->built_lod || !t->slot || !t->count || !t->dirty || !t->xyz || !t->idx || !t->visible ||
-        !t->page_start || !t->page_fill || !t->draw_count || !t->draw_offset || !t->draw_base) {
+        !t->order || !t->draw_count || !t->draw_offset || !t->draw_base) {
         render_terrain_destroy(t);
         return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     }
@@ -559,12 +564,12 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
     t->surface_h = (int)fminf(fmaxf(ceilf(hf->size_z), 16.0f), 4096.0f);
 
     char fs[16384];
-    /* Gains as the shader applies them: at most 0.8 for fine, 0.6 of that
-     * for mid, 0.42 for strata. */
+    /* Gains as the shader applies them: at most 0.8 for fine, 0.42 for
+     * strata. */
     float bake_px = _bake_footprint(t);
-    snprintf(fs, sizeof fs, "#define FIRST_MID %d\n#define FIRST_FINE %d\n#define FIRST_STRATA %d\n%s%s%s",
-             _detail_first(bake_px, 0.11f, 0.48f), _detail_first(bake_px, 0.9f, 0.8f),
-             _detail_first(bake_px, 0.35f, 0.42f), render_sky_glsl, _terrain_noise_glsl, _terrain_fs_main);
+    snprintf(fs, sizeof fs, "#define FIRST_FINE %d\n#define FIRST_STRATA %d\n%s%s%s",
+             _detail_first(bake_px, 0.9f, 0.8f), _detail_first(bake_px, 0.35f, 0.42f), render_sky_glsl,
+             _terrain_noise_glsl, _terrain_fs_main);
     t->program = render_program("terrain", _terrain_vs, fs, err);
     if (t->program) {
         snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, _terrain_noise_glsl, _terrain_bake_fs_main);
@@ -604,8 +609,7 @@ void render_terrain_destroy(render_terrain *t)
     sy_free(t->xyz);
     sy_free(t->idx);
     sy_free(t->visible);
-    sy_free(t->page_start);
-    sy_free(t->page_fill);
+    sy_free(t->order);
     sy_free(t->draw_count);
     sy_free(t->draw_offset);
     sy_free(t->draw_base);
@@ -679,6 +683,32 @@ static void _update_meshes(render_terrain *t, size_t nvisible)
     if (lost) sy_log(SY_LOG_ERROR, "no storage for %d terrain chunks: not drawn", lost);
 }
 
+static float _box_distance(const render_terrain *t, size_t k, const float eye[3])
+{
+    const terrain_chunks *c = t->chunks;
+    const terrain_heightfield *hf = t->hf;
+    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
+    float x0 = (float)((int)(k % (size_t)c->chunks_x) * c->chunk_quads) * dx;
+    float z0 = (float)((int)(k / (size_t)c->chunks_x) * c->chunk_quads) * dz;
+    float x1 = fminf(x0 + (float)c->chunk_quads * dx, hf->size_x), z1 = fminf(z0 + (float)c->chunk_quads * dz, hf->size_z);
+    float bx = fmaxf(fmaxf(x0 - eye[0], 0.0f), eye[0] - x1);
+    float bz = fmaxf(fmaxf(z0 - eye[2], 0.0f), eye[2] - z1);
+    float by = fmaxf(fmaxf(c->bounds[2 * k] - eye[1], 0.0f), eye[1] - c->bounds[2 * k + 1]);
+    return bx * bx + by * by + bz * bz;
+}
+
+static int _near_cmp(const void *a, const void *b)
+{
+    const _near *x = a, *y = b;
+    return x->d < y->d ? -1 : x->d > y->d ? 1 : (x->k > y->k) - (x->k < y->k);
+}
+
+static GLuint _chunk_vao(const render_terrain *t, size_t k)
+{
+    const _pool *p = &t->pools[t->built_lod[k]];
+    return p->pages[t->slot[k] / p->per_page].vao;
+}
+
 void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const render_frame_desc *frame,
                          float fov_y, render_stats *stats)
 {
@@ -706,31 +736,25 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     _bake_light(t, fs->sun_dir);
     _bake_surface(t, fs);
 
-    /* Group the visible chunks by page: one multi-draw per page. */
+    /* Nearest first, so that the depth test spares the ground shader the
+     * hills behind; runs of chunks in one page still go out as one draw. */
     GLsizei draws = 0;
     size_t tris = 0;
-    memset(t->page_fill, 0, (size_t)t->total_pages * sizeof *t->page_fill);
     for (size_t v = 0; v < nvisible; v++) {
         size_t k = t->visible[v];
         if (t->count[k] == 0) continue;
-        const _pool *p = &t->pools[t->built_lod[k]];
-        t->page_fill[p->first_page + t->slot[k] / p->per_page]++;
-        t->visible[draws++] = k;
+        t->order[draws].d = _box_distance(t, k, fs->eye);
+        t->order[draws++].k = k;
         tris += (size_t)t->count[k] / 3;
     }
-    t->page_start[0] = 0;
-    for (int g = 0; g < t->total_pages; g++) {
-        t->page_start[g + 1] = t->page_start[g] + t->page_fill[g];
-        t->page_fill[g] = t->page_start[g];
-    }
+    qsort(t->order, (size_t)draws, sizeof *t->order, _near_cmp);
     for (GLsizei d = 0; d < draws; d++) {
-        size_t k = t->visible[d];
+        size_t k = t->order[d].k;
         const _pool *p = &t->pools[t->built_lod[k]];
         size_t at = (size_t)(t->slot[k] % p->per_page);
-        int to = t->page_fill[p->first_page + t->slot[k] / p->per_page]++;
-        t->draw_count[to] = t->count[k];
-        t->draw_offset[to] = (const void *)(at * p->slot_i * sizeof(uint32_t));
-        t->draw_base[to] = (GLint)(at * p->slot_v);
+        t->draw_count[d] = t->count[k];
+        t->draw_offset[d] = (const void *)(at * p->slot_i * sizeof(uint32_t));
+        t->draw_base[d] = (GLint)(at * p->slot_v);
     }
     if (stats) {
         stats->terrain_triangles = tris;
@@ -752,6 +776,7 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     rgl.ActiveTexture(GL_TEXTURE1);
     rgl.BindTexture(GL_TEXTURE_2D, t->canopy_tex);
     rgl.Uniform1f(render_uniform(p, "u_bake_px"), _bake_footprint(t));
+    rgl.Uniform1i(render_uniform(p, "u_octaves"), 5);
     render_sky_set_uniforms(p, fs);
     rgl.ActiveTexture(GL_TEXTURE0);
     rgl.BindTexture(GL_TEXTURE_2D, t->surface_tex);
@@ -759,15 +784,12 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     rgl.CullFace(GL_BACK);
     rgl.FrontFace(GL_CCW);
     if (frame->wireframe) rgl.PolygonMode(GL_FRONT_AND_BACK, GL_LINE);
-    for (int l = 0; l < c->lod_count; l++) {
-        const _pool *pl = &t->pools[l];
-        for (int g = 0; g < pl->npages; g++) {
-            int first = t->page_start[pl->first_page + g], n = t->page_start[pl->first_page + g + 1] - first;
-            if (!n) continue;
-            rgl.BindVertexArray(pl->pages[g].vao);
-            rgl.MultiDrawElementsBaseVertex(GL_TRIANGLES, t->draw_count + first, GL_UNSIGNED_INT,
-                                            t->draw_offset + first, n, t->draw_base + first);
-        }
+    for (GLsizei d = 0, n; d < draws; d += n) {
+        GLuint vao = _chunk_vao(t, t->order[d].k);
+        for (n = 1; d + n < draws && _chunk_vao(t, t->order[d + n].k) == vao; n++) {}
+        rgl.BindVertexArray(vao);
+        rgl.MultiDrawElementsBaseVertex(GL_TRIANGLES, t->draw_count + d, GL_UNSIGNED_INT, t->draw_offset + d, n,
+                                        t->draw_base + d);
     }
     if (frame->wireframe) rgl.PolygonMode(GL_FRONT_AND_BACK, GL_FILL);
     rgl.BindVertexArray(0);
