@@ -417,7 +417,7 @@ const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float 
                     *g = (_gcell){cx, cz, s, items, n, 0};
                 }
                 g->used = c->frame;
-                if (!sy_grow((void **)&c->out, &c->capout, c->nout + g->n, sizeof *c->out)) continue;
+                if (!g->n || !sy_grow((void **)&c->out, &c->capout, c->nout + g->n, sizeof *c->out)) continue;
                 memcpy(c->out + c->nout, g->items, g->n * sizeof *g->items);
                 c->nout += g->n;
             }
