@@ -140,7 +140,8 @@ typedef struct terrain_chunks {
     float *bounds;   /* per chunk: min_y, max_y */
 } terrain_chunks;
 
-/* chunk_quads 0 picks one so there are at most 64 chunks on a side. */
+/* chunk_quads 0 picks one of at least 16 so there are at most 128 chunks
+ * on a side. */
 sy_status terrain_chunks_create(const terrain_heightfield *hf, int chunk_quads,
                                 terrain_chunks *out, sy_error *err);
 void terrain_chunks_free(terrain_chunks *c);

@@ -667,6 +667,11 @@ static int t_chunks_lod_select(void)
     REQUIRE(make_surface(257, 257, 1024, 1024, hills, &hf));
     terrain_chunks c;
     REQUIRE(terrain_chunks_create(&hf, 0, &c, &e) == SY_OK);
+    CHECK(c.chunk_quads == 16 && c.chunks_x == 16); /* the default */
+    terrain_chunks_free(&c);
+    /* In chunks of 32 this smooth surface's error is even enough that a
+     * farther chunk is never finer; smaller ones follow its curvature. */
+    REQUIRE(terrain_chunks_create(&hf, 32, &c, &e) == SY_OK);
     CHECK(c.chunk_quads == 32 && c.chunks_x == 8);
     int nc = c.chunks_x * c.chunks_z;
     for (int k = 0; k < nc; k++) {
@@ -678,14 +683,20 @@ static int t_chunks_lod_select(void)
     float eye[3] = {16, 30, 16};
     terrain_chunks_select(&c, &hf, eye, 0.9f, 720, 1.5f, lods);
     CHECK(lods[0] == 0);                 /* under the eye: full detail */
-    CHECK(lods[63] > lods[0]);           /* the far corner: coarser */
-    for (int cx = 1; cx < 8; cx++) CHECK(lods[cx] >= lods[cx - 1]); /* never finer farther away */
+    CHECK(lods[nc - 1] > lods[0]);       /* the far corner: coarser */
+    for (int cx = 1; cx < c.chunks_x; cx++) CHECK(lods[cx] >= lods[cx - 1]); /* never finer farther away */
     float high[3] = {16, 1000, 16};
     terrain_chunks_select(&c, &hf, high, 0.9f, 720, 1e9f, lods);
     for (int k = 0; k < nc; k++) CHECK(lods[k] == c.lod_count - 1);
     sy_error be = {0};
     terrain_chunks bad;
     CHECK(terrain_chunks_create(&hf, 24, &bad, &be) == SY_ERR_INPUT);
+    terrain_chunks_free(&c);
+    terrain_free(&hf);
+    /* The default size grows past 128 chunks a side. */
+    REQUIRE(make_surface(4097, 5, 4096, 4, hills, &hf));
+    REQUIRE(terrain_chunks_create(&hf, 0, &c, &e) == SY_OK);
+    CHECK(c.chunk_quads == 32 && c.chunks_x == 128 && c.chunks_z == 1);
     terrain_chunks_free(&c);
     terrain_free(&hf);
     return 0;
