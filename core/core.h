@@ -153,6 +153,8 @@ char *sy_path_join_dir(const char *path_in_dir, const char *rel);
 /* Whether an axis-aligned box reaches the inside of six planes (inside where
  * a x + b y + c z + d >= 0): 0 when it lies wholly outside any one. */
 int sy_box_in_planes(const float planes[6][4], const float lo[3], const float hi[3]);
+/* Whether the box lies whole on the inner side of every plane. */
+int sy_box_inside_planes(const float planes[6][4], const float lo[3], const float hi[3]);
 
 /* ---- time and threads ---------------------------------------------------- */
 

@@ -47,18 +47,6 @@ static int _sphere_visible(const veg_view *v, const float c[3], float r)
     return 1;
 }
 
-/* Whether the box lies whole on the inner side of every plane. */
-static int _box_inside(const veg_view *v, const float lo[3], const float hi[3])
-{
-    for (int p = 0; p < 6; p++) {
-        const float *pl = v->planes[p];
-        /* The corner nearest against the plane's normal. */
-        float x = pl[0] >= 0 ? lo[0] : hi[0], y = pl[1] >= 0 ? lo[1] : hi[1], z = pl[2] >= 0 ? lo[2] : hi[2];
-        if (pl[0] * x + pl[1] * y + pl[2] * z + pl[3] < 0) return 0;
-    }
-    return 1;
-}
-
 typedef struct {
     uint32_t bucket;
     veg_draw d;
@@ -218,7 +206,7 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
                 out->visible_cells++;
                 size_t ci = (size_t)cz * (size_t)cells_x + (size_t)cx;
                 int whole = -1;
-                if (!policy.per_plant && _box_inside(view, lo, hi)) {
+                if (!policy.per_plant && sy_box_inside_planes((const float(*)[4])view->planes, lo, hi)) {
                     float by = fmaxf(fmaxf(lo[1] - eye[1], 0.0f), eye[1] - hi[1]);
                     float fx = fmaxf(fabsf(lo[0] - eye[0]), fabsf(hi[0] - eye[0]));
                     float fy = fmaxf(fabsf(lo[1] - eye[1]), fabsf(hi[1] - eye[1]));
