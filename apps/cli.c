@@ -2,6 +2,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -20,7 +21,7 @@ static const _flag _flags[] = {
     {"--species", CLI_SPECIES, 1},  {"--map", CLI_SCATTER, 1},       {"--instances", CLI_INSTANCES, 1},
     {"--out", CLI_SCATTER, 1},      {"--time", CLI_TIME, 1},         {"--mode", CLI_BENCH, 1},
     {"--json", CLI_BENCH, 1},       {"--frames", CLI_BENCH, 1},      {"--compare", CLI_BENCH, 0},
-    {"--lod-scale", CLI_SCENE, 1},  {"--target-ms", CLI_TARGET, 1},
+    {"--lod-scale", CLI_SCENE, 1},  {"--target-ms", CLI_TARGET, 1},   {"--png-every", CLI_BENCH, 1},
 };
 
 static sy_status _int_arg(const char *flag, const char *v, long lo, long hi, long *out, sy_error *err)
@@ -218,6 +219,9 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                 else if (strcmp(value, "naive") == 0) o->bench_mode = RENDER_PLANTS_NAIVE;
                 else st = sy_fail(err, SY_ERR_INPUT, "--mode '%s': must be sylva, instanced or naive", value);
                 o->have_mode = 1;
+            } else if (strcmp(name, "--png-every") == 0) {
+                st = _int_arg(name, value, 1, 100000000, &n, err);
+                o->png_every = n;
             } else if (strcmp(name, "--json") == 0) {
                 st = _file_arg(name, value, "json", err);
                 o->json = value;
@@ -319,6 +323,21 @@ render_camera cli_camera(const cli_options *o, const scene *sc)
     terrain_view v;
     terrain_suggest_view(&sc->terrain, &v);
     return (render_camera){{v.eye[0], v.eye[1], v.eye[2]}, v.yaw_deg, v.pitch_deg, 0.0f};
+}
+
+sy_status cli_write_frame(render_context *ctx, sy_atomic_file *af, const char *path, sy_error *err)
+{
+    sy_image img = {0};
+    void *png = NULL;
+    size_t size = 0;
+    sy_status st = render_context_read(ctx, &img, err);
+    if (st == SY_OK) st = sy_image_encode_png(&img, &png, &size, err);
+    if (st == SY_OK && fwrite(png, 1, size, af->fp) != size) st = sy_fail(err, SY_ERR_RUNTIME, "%s: write failed", path);
+    if (st == SY_OK) st = sy_atomic_commit(af, err);
+    else sy_atomic_abort(af);
+    sy_free(png);
+    sy_image_free(&img);
+    return st;
 }
 
 void cli_sun(const render_camera *first_view, render_frame_desc *frame)

@@ -19,7 +19,7 @@ enum {
     CLI_SCATTER = 1 << 10,   /* --out F.csv|F.svi --map */
     CLI_INSTANCES = 1 << 11, /* --instances */
     CLI_TIME = 1 << 12,      /* --time */
-    CLI_BENCH = 1 << 13,     /* --mode --json --frames --compare */
+    CLI_BENCH = 1 << 13,     /* --mode --json --frames --compare --png-every */
     CLI_TARGET = 1 << 14     /* --target-ms */
 };
 
@@ -46,6 +46,7 @@ typedef struct cli_options {
     int have_mode;         /* --mode given */
     const char *json;      /* bench --json */
     int compare;           /* bench --compare */
+    long png_every;        /* bench --png-every K: keep every K-th frame, 0 none */
     double target_ms;      /* --target-ms: -1 when not given, 0 off */
 } cli_options;
 
@@ -74,6 +75,9 @@ render_camera cli_camera(const cli_options *o, const scene *sc);
 /* The sun of a session: behind the first view's right shoulder, 32 degrees
  * high, so relief reads in the opening picture; it stays put afterwards. */
 void cli_sun(const render_camera *first_view, render_frame_desc *frame);
+/* Writes the frame just drawn as a PNG into the claimed file `af` and gives
+ * it its name; on failure the file is dropped. */
+sy_status cli_write_frame(render_context *ctx, sy_atomic_file *af, const char *path, sy_error *err);
 
 int cmd_render(int argc, char **argv, int first);
 int cmd_explore(int argc, char **argv, int first);

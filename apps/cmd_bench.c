@@ -78,12 +78,26 @@ typedef struct {
     cli_session *s;
     int path_frames; /* the path's length: a capped run flies its first frames */
     frame_target *target;
+    long png_every; /* keep every K-th frame as a PNG; 0: none */
 } _bench;
+
+/* Keeps the frame just drawn as bench-MODE-NNNN.png in the current folder. */
+static sy_status _keep_frame(const _bench *b, const char *mode, int frame, sy_error *err)
+{
+    char path[64];
+    snprintf(path, sizeof path, "bench-%s-%04d.png", mode, frame);
+    sy_atomic_file af;
+    sy_status st = sy_atomic_open(&af, path, err);
+    if (st == SY_OK) st = cli_write_frame(b->s->ctx, &af, path, err);
+    if (st == SY_OK) fprintf(stderr, "bench %s: kept frame %d as %s\n", mode, frame, path);
+    return st;
+}
 
 /* Flies `r->frames` frames of the path with `frame`, after one unmeasured
  * frame (shaders compile and buffers grow on the first), saying on stderr
- * how it goes every few seconds. */
-static void _fly(const _bench *b, render_frame_desc frame, _run *r, double *scratch)
+ * how it goes every few seconds. Kept frames are read back after their
+ * time is taken. */
+static sy_status _fly(const _bench *b, render_frame_desc frame, _run *r, double *scratch, sy_error *err)
 {
     cli_session *s = b->s;
     render_stats st = {0};
@@ -103,6 +117,10 @@ static void _fly(const _bench *b, render_frame_desc frame, _run *r, double *scra
         double now = sy_time_now();
         if (f < 0) continue;
         r->ms[f] = (now - a) * 1e3;
+        if (b->png_every && f % b->png_every == 0) {
+            sy_status kept = _keep_frame(b, r->name, f + 1, err);
+            if (kept) return kept;
+        }
         if (b->target) frame_target_update(b->target, r->ms[f]);
         for (int l = 0; l < 3; l++) r->sum.plants[l] += st.plants[l];
         r->sum.plant_triangles += st.plant_triangles;
@@ -115,8 +133,8 @@ static void _fly(const _bench *b, render_frame_desc frame, _run *r, double *scra
             told = now;
         }
     }
-    memcpy(scratch, r->ms, (size_t)r->frames * sizeof *scratch);
-    r->st = _order_stats(scratch, r->frames);
+    r->st = _order_stats(memcpy(scratch, r->ms, (size_t)(r->frames > 0 ? r->frames : 0) * sizeof *scratch), r->frames);
+    return SY_OK;
 }
 
 static double _ratio(double a, double b) { return b > 0.0 ? a / b : 0.0; }
@@ -225,7 +243,7 @@ int cmd_bench(int argc, char **argv, int first)
     double *scratch = buf + (size_t)nruns * (size_t)frames;
     frame_target target;
     if (o.target_ms > 0.0) frame_target_init(&target, o.target_ms, frame.lod_scale, frame.pixel_error);
-    _bench b = {&s, frames, o.target_ms > 0.0 ? &target : NULL};
+    _bench b = {&s, frames, o.target_ms > 0.0 ? &target : NULL, o.png_every};
     for (int k = 0; k < nruns; k++) {
         int m = order[k];
         _run *r = &runs[m];
@@ -236,7 +254,15 @@ int cmd_bench(int argc, char **argv, int first)
         render_frame_desc f = frame;
         f.plant_mode = _plant_modes[m];
         if (m == _BARE) f.plants = NULL, f.ground = NULL; /* what scene.plants=off draws */
-        _fly(&b, f, r, scratch);
+        rc = _fly(&b, f, r, scratch, &err);
+        if (rc) break;
+    }
+    if (rc) {
+        if (o.json) sy_atomic_abort(&json);
+        sy_free(buf);
+        cli_session_close(&s);
+        cli_free(&o);
+        return _fail(&err);
     }
 
     size_t stored = s.scene.store ? veg_store_count(s.scene.store) : 0;

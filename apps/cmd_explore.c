@@ -93,17 +93,7 @@ int cmd_explore(int argc, char **argv, int first)
         title_frames++;
         int last_frame = o.frames && frames >= o.frames;
         if (last_frame && o.screenshot) {
-            sy_image img;
-            void *png = NULL;
-            size_t n = 0;
-            st = render_context_read(s.ctx, &img, &err);
-            if (st == SY_OK) st = sy_image_encode_png(&img, &png, &n, &err);
-            if (st == SY_OK && fwrite(png, 1, n, shot.fp) != n)
-                st = sy_fail(&err, SY_ERR_RUNTIME, "%s: write failed", o.screenshot);
-            if (st == SY_OK) st = sy_atomic_commit(&shot, &err);
-            else sy_atomic_abort(&shot);
-            sy_free(png);
-            sy_image_free(&img);
+            st = cli_write_frame(s.ctx, &shot, o.screenshot, &err);
             o.screenshot = NULL;
         }
         render_window_swap(s.ctx);

@@ -10,23 +10,6 @@ static int _fail(const sy_error *err)
     return err->status ? (int)err->status : 1;
 }
 
-/* Writes the frame just drawn into the claimed output file. */
-static sy_status _write_frame(render_context *ctx, sy_atomic_file *af, const char *out, sy_error *err)
-{
-    sy_image img = {0};
-    void *png = NULL;
-    size_t png_size = 0;
-    sy_status st = render_context_read(ctx, &img, err);
-    if (st == SY_OK) st = sy_image_encode_png(&img, &png, &png_size, err);
-    if (st == SY_OK && fwrite(png, 1, png_size, af->fp) != png_size)
-        st = sy_fail(err, SY_ERR_RUNTIME, "%s: write failed", out);
-    if (st == SY_OK) st = sy_atomic_commit(af, err);
-    else sy_atomic_abort(af);
-    sy_free(png);
-    sy_image_free(&img);
-    return st;
-}
-
 /* render --species NAME: one plant on a neutral ground, four sides at LOD0
  * over the same at LOD1. NAME is a species of the scene or a built-in. */
 static int _species_sheet(cli_options *o, sy_atomic_file *af, const char *out)
@@ -64,7 +47,7 @@ static int _species_sheet(cli_options *o, sy_atomic_file *af, const char *out)
                                    .sun_elevation_deg = 40};
         render_context_begin_frame(ctx);
         render_plant_sheet(plant, &frame, &stats);
-        st = _write_frame(ctx, af, out, &err);
+        st = cli_write_frame(ctx, af, out, &err);
     } else {
         sy_atomic_abort(af);
     }
@@ -122,7 +105,7 @@ int cmd_render(int argc, char **argv, int first)
     render_context_begin_frame(s.ctx);
     render_world_draw(s.world, &cam, &frame, &stats);
     double t1 = sy_time_now();
-    sy_status st = _write_frame(s.ctx, &af, out, &err);
+    sy_status st = cli_write_frame(s.ctx, &af, out, &err);
     if (st == SY_OK)
         printf("wrote %s (%dx%d; camera %.1f,%.1f,%.1f,%.1f,%.1f; %zu terrain triangles; plants %zu LOD0, %zu LOD1, "
                "%zu impostors, %zu triangles; %.0f ms)\n",

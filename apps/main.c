@@ -31,6 +31,7 @@ static const char *_usage =
     "            [--compare] (sylva, instanced, naive and bare terrain in one run,\n"
     "            with the ratios; the slow baselines fly a few frames)\n"
     "            [--target-ms N] (settle plant LOD and terrain error to N ms)\n"
+    "            [--png-every K] (keep frames 1, K+1, ... as bench-MODE-NNNN.png)\n"
     "  scatter   place the scene's trees and shrubs, with timings per stage\n"
     "            --out F.csv|F.svi and/or --map F.png [--width W] (map size)\n"
     "            [--instances F.svi|F.csv] (load instead of placing: convert)\n"
