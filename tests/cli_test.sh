@@ -226,6 +226,14 @@ checks=$((checks + 2))
     fail "bench --instances: $(cat stderr.txt)"
 grep -q 'loaded [0-9]* plants from s.svi' stdout.txt || fail "bench did not load the instances"
 checks=$((checks + 1))
+# --png-every keeps frames 1, K+1, ...: 3 frames every 2 keep the 1st and 3rd.
+rm -f bench-sylva-*.png
+"$SYLVA" bench $T --frames 3 --png-every 2 >stdout.txt 2>stderr.txt || fail "bench --png-every: $(cat stderr.txt)"
+[ -s bench-sylva-0001.png ] && [ -s bench-sylva-0003.png ] && [ ! -e bench-sylva-0002.png ] ||
+    fail "bench --png-every 2 kept: $(ls bench-sylva-*.png 2>&1)"
+grep -q 'kept frame 3 as bench-sylva-0003.png' stderr.txt || fail "bench --png-every did not say: $(cat stderr.txt)"
+checks=$((checks + 2))
+expect_bad "--png-every '0'" bench --png-every 0
 expect_bad "--mode 'fast': must be sylva, instanced or naive" bench --mode fast
 expect_bad "--json 'b.txt'" bench --json b.txt
 expect_bad "--frames '0'" bench --frames 0
