@@ -34,7 +34,6 @@ struct render_forest {
     size_t instance_cap;
     int group_w, group_h, groups_too_many;
     veg_selection sel;
-    int selected;     /* render_forest_select ran for the coming draw */
     /* The canopy layer of the store it was made from (RGBA8: colour
      * gamma-encoded, cover), and this frame's band. */
     GLuint canopy_tex;
@@ -561,7 +560,8 @@ static void _common_uniforms(render_forest *f, GLuint p, const render_frame_stat
  * coarser on a big terrain, at most 2048 a side, each species coloured by
  * its impostor's mean albedo), lit once per sun like the impostors (crowns
  * facing up and out from the slope, the hills' shadows, the open sky), and
- * kept as RGBA8: the lit colour gamma-encoded over [0, 2], and the cover. */
+ * kept as RGBA8: the lit colour gamma-encoded over [0, 2] (gamma 2, as the
+ * terrain's surface: CANOPY_RANGE), and the cover. */
 static void _make_canopy(render_forest *f, const veg_store *store, const terrain_heightfield *hf,
                          const render_frame_state *fs)
 {
@@ -605,7 +605,7 @@ static void _make_canopy(render_forest *f, const veg_store *store, const terrain
                     float amb = (fs->sky_horizon[k] * 0.5f * (1.0f - up) + fs->sky_zenith[k] * 1.1f * up) * open;
                     float lit = c->rgb[3 * t + (size_t)k] *
                                 (fs->sun_color[k] * diffuse * 2.0f * sun[t] * (0.4f + 0.6f * ao) + amb * ao * 0.9f);
-                    px[4 * t + (size_t)k] = (unsigned char)lrintf(255.0f * powf(fminf(lit * 0.5f, 1.0f), 1.0f / 2.2f));
+                    px[4 * t + (size_t)k] = (unsigned char)lrintf(255.0f * sqrtf(fminf(lit * 0.5f, 1.0f)));
                 }
                 px[4 * t + 3] = (unsigned char)lrintf(255.0f * c->cover[t]);
             }
@@ -630,27 +630,51 @@ static void _make_canopy(render_forest *f, const veg_store *store, const terrain
     sy_free(sky);
 }
 
-void render_forest_select(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame,
-                          const terrain_heightfield *hf, render_stats *stats)
+/* The view and the level policy a frame picks its plants with. */
+static void _view_policy(const render_frame_state *fs, const render_frame_desc *frame, veg_view *view,
+                         veg_lod_policy *policy)
 {
-    f->selected = 1;
-    f->sel.count = 0;
-    f->canopy_band[0] = f->canopy_band[1] = INFINITY;
-    veg_view view = {.eye = {fs->eye[0], fs->eye[1], fs->eye[2]},
-                     .lod_scale = frame->lod_scale,
-                     .max_distance = frame->max_distance,
-                     .px_per_m = fs->px_per_m};
-    memcpy(view.planes, fs->planes, sizeof view.planes);
+    *view = (veg_view){.eye = {fs->eye[0], fs->eye[1], fs->eye[2]},
+                       .lod_scale = frame->lod_scale,
+                       .max_distance = frame->max_distance,
+                       .px_per_m = fs->px_per_m};
+    memcpy(view->planes, fs->planes, sizeof view->planes);
     int brute = frame->plant_mode != RENDER_PLANTS_SYLVA;
-    veg_lod_policy policy = {0};
+    *policy = (veg_lod_policy){0};
     /* The reference (--lod full) and the baselines: every plant at LOD0,
      * ground cover as far as usual; the baselines cull nothing either. */
-    policy.all_lod0 = brute || frame->full_detail;
-    veg_lod_policy_defaults(&policy);
+    policy->all_lod0 = brute || frame->full_detail;
+    veg_lod_policy_defaults(policy);
     if (brute) {
-        for (int p = 0; p < 6; p++) view.planes[p][0] = view.planes[p][1] = view.planes[p][2] = 0.0f, view.planes[p][3] = 1.0f;
-        view.max_distance = 0.0f;
+        for (int p = 0; p < 6; p++)
+            view->planes[p][0] = view->planes[p][1] = view->planes[p][2] = 0.0f, view->planes[p][3] = 1.0f;
+        view->max_distance = 0.0f;
     }
+}
+
+void render_forest_far_field(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame,
+                             const terrain_heightfield *hf)
+{
+    f->canopy_band[0] = f->canopy_band[1] = INFINITY;
+    if (!frame->plants) return;
+    veg_view view;
+    veg_lod_policy policy;
+    _view_policy(fs, frame, &view, &policy);
+    float start, end;
+    veg_canopy_band(&policy, &view, veg_store_tallest(frame->plants, f->species), &start, &end);
+    if (!isfinite(end)) return;
+    _make_canopy(f, frame->plants, hf, fs);
+    if (f->canopy_tex) f->canopy_band[0] = start, f->canopy_band[1] = end;
+}
+
+/* This frame's draw lists, in f->sel (empty on failure, which is logged). */
+static void _select(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame,
+                    render_stats *stats)
+{
+    f->sel.count = 0;
+    veg_view view;
+    veg_lod_policy policy;
+    _view_policy(fs, frame, &view, &policy);
     double t_select = sy_time_now();
     size_t nground = 0;
     const veg_instance *ground =
@@ -661,11 +685,6 @@ void render_forest_select(render_forest *f, const render_frame_state *fs, const 
                    (void *)frame->wind, &f->sel, &err)) {
         sy_log(SY_LOG_ERROR, "%s", err.msg);
         f->sel.count = 0;
-        return;
-    }
-    if (frame->plants && isfinite(f->sel.canopy_end)) {
-        _make_canopy(f, frame->plants, hf, fs);
-        if (f->canopy_tex) f->canopy_band[0] = f->sel.canopy_start, f->canopy_band[1] = f->sel.canopy_end;
     }
     if (stats) stats->select_ms = (sy_time_now() - t_select) * 1e3;
 }
@@ -679,8 +698,7 @@ GLuint render_forest_canopy(const render_forest *f, float band[2])
 void render_forest_draw(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame, GLuint light_tex,
                         const terrain_heightfield *hf, render_stats *stats)
 {
-    if (!f->selected) render_forest_select(f, fs, frame, hf, stats);
-    f->selected = 0;
+    _select(f, fs, frame, stats);
     const veg_selection *sel = &f->sel;
     if (!sel->count) return;
     rgl.BindBuffer(GL_ARRAY_BUFFER, f->instance_vbo);

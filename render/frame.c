@@ -113,12 +113,15 @@ void render_world_draw(render_world *w, const render_camera *cam, const render_f
     rgl.DepthFunc(GL_LESS);
     rgl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     if (stats) memset(stats, 0, sizeof *stats);
-    /* The plants are chosen first: the ground draws their far field. */
+    /* The ground first, with the plants' far field. The flush sends it to
+     * the rasteriser, which on a software renderer shades it on its own
+     * threads while this one chooses the plants and transforms them. */
     int plants = w->forest && (frame->plants || frame->ground);
     float band[2] = {0.0f, 0.0f};
-    if (plants) render_forest_select(w->forest, &fs, frame, w->hf, stats);
+    if (plants) render_forest_far_field(w->forest, &fs, frame, w->hf);
     render_terrain_set_canopy(w->terrain, plants ? render_forest_canopy(w->forest, band) : 0, band);
     render_terrain_draw(w->terrain, &fs, frame, fov_y, stats);
+    rgl.Flush();
     if (plants) render_forest_draw(w->forest, &fs, frame, render_terrain_light_texture(w->terrain), w->hf, stats);
     /* Last, so that only what the ground and the plants left open is shaded. */
     render_sky_draw(&w->sky, &fs);

@@ -24,6 +24,7 @@
     X(PFNGLPOLYGONOFFSETPROC, PolygonOffset)                                          \
     X(PFNGLBLENDFUNCPROC, BlendFunc)                                                  \
     X(PFNGLFINISHPROC, Finish)                                                        \
+    X(PFNGLFLUSHPROC, Flush)                                                          \
     X(PFNGLPIXELSTOREIPROC, PixelStorei)                                              \
     X(PFNGLREADPIXELSPROC, ReadPixels)                                                \
     X(PFNGLREADBUFFERPROC, ReadBuffer)                                                \

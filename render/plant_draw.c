@@ -82,14 +82,9 @@ const char *render_plant_crossfade_glsl =
  * through foliage seen from the eye; light_plant the lit colour before fog.
  * Foliage wraps light around (a crown is soft) and lets some sun through. */
 const char *render_plant_air_glsl =
-    "uniform vec3 u_eye;\n"
-    "uniform float u_fog_density;\n"
     "vec4 plant_air(vec3 world, out float through) {\n"
-    "    vec3 to_eye = u_eye - world;\n"
-    "    float dist = length(to_eye);\n"
-    "    vec3 view = to_eye / max(dist, 1e-3);\n"
-    "    through = pow(max(dot(-view, u_sun_dir), 0.0), 4.0) * 0.6;\n"
-    "    return vec4(sky_color(normalize(vec3(-view.x, max(-view.y, 0.0) * 0.3, -view.z))), 1.0 - exp(-dist * u_fog_density));\n"
+    "    through = pow(max(dot(normalize(world - u_eye), u_sun_dir), 0.0), 4.0) * 0.6;\n"
+    "    return air(world);\n"
     "}\n";
 const char *render_plant_light_glsl =
     "vec3 light_plant(vec3 albedo, vec3 n, float ao, float shadow, int foliage, float through) {\n"

@@ -20,6 +20,16 @@ const char *render_sky_glsl =
     "    c += u_sun_color * (0.22 * pow(s, 8.0) + 0.35 * pow(s, 64.0));\n"
     "    return c;\n"
     "}\n"
+    /* The haze between the eye and a point: its colour (the sky's, the
+     * horizon's below it) and how much of the point's light it takes. */
+    "uniform vec3 u_eye;\n"
+    "uniform float u_fog_density;\n"
+    "vec4 air(vec3 world) {\n"
+    "    vec3 d = world - u_eye;\n"
+    "    float dist = length(d);\n"
+    "    d /= max(dist, 1e-3);\n"
+    "    return vec4(sky_color(normalize(vec3(d.x, max(d.y, 0.0) * 0.3, d.z))), 1.0 - exp(-dist * u_fog_density));\n"
+    "}\n"
     "vec3 to_display(vec3 c) {\n"
     "    c = c / (1.0 + 0.18 * c);\n"
     "    return pow(clamp(c, 0.0, 1.0), vec3(1.0 / 2.2));\n"

@@ -68,12 +68,22 @@ struct render_terrain {
     GLint *draw_base;
 };
 
-static const char *_terrain_vs =
+/* Per vertex, what is smooth across a triangle: the haze, and how far into
+ * the band where the canopy takes over from the plants the vertex lies. */
+static const char *_terrain_vs_main =
     "layout(location = 0) in vec3 a_pos;\n"
     "uniform mat4 u_view_proj;\n"
+    "uniform vec3 u_canopy_band;\n" /* start, end (m from the eye), 1 when there is a canopy */
     "out vec3 v_world;\n"
+    "out vec4 v_air;\n"
+    "out vec2 v_canopy;\n" /* the canopy's weight, and the layers of it a slanting view crosses */
     "void main() {\n"
     "    v_world = a_pos;\n"
+    "    v_air = air(a_pos);\n"
+    "    vec3 d = a_pos - u_eye;\n"
+    "    float dist = length(d);\n"
+    "    float w = u_canopy_band.z * clamp((dist - u_canopy_band.x) / (u_canopy_band.y - u_canopy_band.x), 0.0, 1.0);\n"
+    "    v_canopy = vec2(w, 1.0 / max(abs(d.y) / max(dist, 1e-3), 0.08));\n"
     "    gl_Position = u_view_proj * vec4(a_pos, 1.0);\n"
     "}\n";
 
@@ -109,7 +119,9 @@ static const char *_terrain_noise_glsl =
     /* The lit colour is kept gamma-encoded (gamma 2: a pixel decodes it
      * with one multiply) over [0, SURFACE_RANGE], so dark ground keeps its
      * precision in 8 bits. */
-    "const float SURFACE_RANGE = 2.0;\n";
+    "const float SURFACE_RANGE = 2.0;\n"
+    /* The forest's canopy layer is kept the same way (render_forest_canopy). */
+    "const float CANOPY_RANGE = 2.0;\n";
 
 /* One triangle over the whole surface texture, x and z in metres. */
 static const char *_terrain_bake_vs =
@@ -195,12 +207,11 @@ static const char *_terrain_bake_fs_main =
  * the colour by 2% at most, and its hue more than its brightness. */
 static const char *_terrain_fs_main =
     "in vec3 v_world;\n"
+    "in vec4 v_air;\n"
+    "in vec2 v_canopy;\n"
     "uniform sampler2D u_surface;\n"
     "uniform sampler2D u_canopy;\n"
-    "uniform vec3 u_canopy_band;\n" /* start, end (m from the eye), 1 when there is a canopy */
     "uniform vec2 u_size;\n"
-    "uniform vec3 u_eye;\n"
-    "uniform float u_fog_density;\n"
     "uniform int u_wireframe;\n"
     "uniform float u_bake_px;\n"     /* footprint the bake faded its octaves with */
     "uniform int u_octaves;\n"
@@ -221,7 +232,8 @@ static const char *_terrain_fs_main =
     "}\n"
     "void main() {\n"
     "    if (u_wireframe != 0) { o_color = vec4(0.05, 0.08, 0.05, 1.0); return; }\n"
-    "    vec4 surf = texture(u_surface, v_world.xz / u_size);\n"
+    "    vec2 uv = v_world.xz / u_size;\n"
+    "    vec4 surf = texture(u_surface, uv);\n"
     "    vec3 ground = surf.rgb * surf.rgb * SURFACE_RANGE;\n"
     "    float px = length(fwidth(v_world.xz));\n"
     "    float d_fine = detail(v_world.xz * 0.9, 0.9, FIRST_FINE, px);\n"
@@ -232,19 +244,19 @@ static const char *_terrain_fs_main =
     "    float d_strata = detail(vec2(v_world.y * 0.35, (v_world.x + v_world.z) * 0.01), 0.35, FIRST_STRATA,\n"
     "                            rock > 0.0 ? px : 1e9);\n"
     "    ground *= max(1.0 + surf.a * d_fine + 0.42 * rock * d_strata, 0.0);\n"
-    "    vec3 to_eye = v_world - u_eye;\n"
-    "    float dist = length(to_eye);\n"
-    "    vec3 dir = to_eye / max(dist, 1e-3);\n"
     /* The far-field canopy comes in across the band as the plants leave.
      * Seen at a slant a wood hides more of the ground than its crowns'
-     * share from above: the light crosses 1/|dir.y| layers of it. */
-    "    vec4 cn = texture(u_canopy, v_world.xz / u_size);\n"
-    "    float w_canopy = u_canopy_band.z * clamp((dist - u_canopy_band.x) / (u_canopy_band.y - u_canopy_band.x), 0.0, 1.0);\n"
-    "    float seen = 1.0 - pow(1.0 - min(cn.a, 0.999), 1.0 / max(abs(dir.y), 0.08));\n"
-    "    ground = mix(ground, pow(cn.rgb, vec3(2.2)) * 2.0, seen * w_canopy);\n"
-    "    float fog = 1.0 - exp(-dist * u_fog_density);\n"
-    "    vec3 c = mix(ground, sky_color(normalize(vec3(dir.x, max(dir.y, 0.0) * 0.3, dir.z))), fog);\n"
-    "    o_color = vec4(to_display(c), 1.0);\n"
+     * share from above: the light crosses 1/|dir.y| layers of it. The
+     * loop runs once inside the band and not at all before it, so pixel
+     * groups wholly nearer (most of the picture) skip the fetch; its
+     * gradients are taken outside it, where every pixel runs. */
+    "    vec2 du = dFdx(uv), dv = dFdy(uv);\n"
+    "    for (int in_band = v_canopy.x > 0.0 ? 1 : 0; in_band > 0; in_band--) {\n"
+    "        vec4 cn = textureGrad(u_canopy, uv, du, dv);\n"
+    "        float seen = 1.0 - pow(1.0 - min(cn.a, 0.999), v_canopy.y);\n"
+    "        ground = mix(ground, cn.rgb * cn.rgb * CANOPY_RANGE, seen * v_canopy.x);\n"
+    "    }\n"
+    "    o_color = vec4(to_display(mix(ground, v_air.rgb, v_air.a)), 1.0);\n"
     "}\n";
 
 /* Normals of the full heightfield, at most 4096 texels a side. */
@@ -570,7 +582,9 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
     snprintf(fs, sizeof fs, "#define FIRST_FINE %d\n#define FIRST_STRATA %d\n%s%s%s",
              _detail_first(bake_px, 0.9f, 0.8f), _detail_first(bake_px, 0.35f, 0.42f), render_sky_glsl,
              _terrain_noise_glsl, _terrain_fs_main);
-    t->program = render_program("terrain", _terrain_vs, fs, err);
+    char vs[4096];
+    snprintf(vs, sizeof vs, "%s%s", render_sky_glsl, _terrain_vs_main);
+    t->program = render_program("terrain", vs, fs, err);
     if (t->program) {
         snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, _terrain_noise_glsl, _terrain_bake_fs_main);
         t->bake_program = render_program("terrain surface", _terrain_bake_vs, fs, err);

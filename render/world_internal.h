@@ -53,10 +53,12 @@ void render_terrain_set_canopy(render_terrain *t, GLuint tex, const float band[2
 typedef struct render_forest render_forest;
 sy_status render_forest_create(const veg_species *const *species, int count, render_forest **out, sy_error *err);
 void render_forest_destroy(render_forest *f);
-/* Chooses what to draw (and makes the canopy layer the first time a store
- * is seen); render_forest_draw then draws it, or selects first itself. */
-void render_forest_select(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame,
-                          const terrain_heightfield *hf, render_stats *stats);
+/* The far field of a frame, before the ground that draws it: the canopy
+ * band for this view, and the canopy layer (made the first time a store
+ * is seen, lit again when the sun moves). */
+void render_forest_far_field(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame,
+                             const terrain_heightfield *hf);
+/* Chooses this frame's plants and draws them. */
 void render_forest_draw(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame, GLuint light_tex,
                         const terrain_heightfield *hf, render_stats *stats);
 /* This frame's canopy layer (0 when there is none) and the band, in metres

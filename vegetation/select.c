@@ -90,9 +90,17 @@ float veg_ground_reach(const veg_lod_policy *policy, const veg_view *view)
 void veg_canopy_band(const veg_lod_policy *policy, const veg_view *view, float tallest, float *start, float *end)
 {
     *start = *end = INFINITY;
-    if (policy->canopy_px <= 0.0f || !(tallest > 0.0f)) return;
+    if (policy->all_lod0 || policy->canopy_px <= 0.0f || !(tallest > 0.0f)) return;
     *end = tallest * _reach(view, policy->canopy_px);
     *start = *end * (1.0f - policy->fade_share);
+}
+
+float veg_store_tallest(const veg_store *store, const veg_species *const *species)
+{
+    float tallest = 0.0f;
+    for (int s = 0; store && s < veg_store_species_count(store); s++)
+        tallest = fmaxf(tallest, species[s]->height * fmaxf(veg_store_species_info(store, s)->scale_max, 1.0f));
+    return tallest;
 }
 
 static void _add(_pick **picks, size_t *np, size_t *cap, int *nomem, uint32_t bucket, const veg_draw *d)
@@ -158,16 +166,15 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
     out->culled_cells = out->visible_cells = out->considered = out->whole_cells = 0;
     /* A cell's box grows by its largest plant: crowns reach past the cell's
      * edges and tops rise above its highest root. */
-    float tallest = 0.0f, margin = 0.0f, h_lo = INFINITY;
+    float tallest = veg_store_tallest(store, species), margin = 0.0f, h_lo = INFINITY;
     for (int s = 0; store && s < veg_store_species_count(store); s++) {
         const veg_store_species *info = veg_store_species_info(store, s);
         float big = fmaxf(info->scale_max, 1.0f);
-        tallest = fmaxf(tallest, species[s]->height * big);
         h_lo = fminf(h_lo, species[s]->height * fminf(info->scale_min, 1.0f));
         margin = fmaxf(margin, fmaxf(species[s]->crown_radius, 0.5f * species[s]->height) * big);
     }
     float canopy_start, canopy_end;
-    veg_canopy_band(&policy, view, store ? tallest : 0.0f, &canopy_start, &canopy_end);
+    veg_canopy_band(&policy, view, tallest, &canopy_start, &canopy_end);
     out->canopy_start = canopy_start, out->canopy_end = canopy_end;
     float far_d = fminf(max_d, canopy_end);
 

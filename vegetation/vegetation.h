@@ -342,8 +342,12 @@ int veg_lod_level(const veg_lod_policy *policy, const veg_view *view, float heig
 /* How far ground cover is drawn (metres). */
 float veg_ground_reach(const veg_lod_policy *policy, const veg_view *view);
 /* Where the canopy band of a store whose tallest plant is `tallest`
- * metres begins and ends (metres from the eye; infinite without one). */
+ * metres begins and ends (metres from the eye; infinite without one, as
+ * under `all_lod0`): veg_select's band, known before it runs. */
 void veg_canopy_band(const veg_lod_policy *policy, const veg_view *view, float tallest, float *start, float *end);
+/* The tallest a stored plant can be: its species' height at the largest
+ * scale placement gives it. */
+float veg_store_tallest(const veg_store *store, const veg_species *const *species);
 
 /* Culls the store's cells against the view, picks a level per plant from
  * its projected height in pixels, and fills the draw lists; cells that lie
