@@ -306,6 +306,7 @@ void cli_frame_plants(cli_session *s, render_frame_desc *frame)
     frame->ground = s->ground;
     frame->wind = s->scene.wind;
     frame->lod_scale = s->scene.lod_scale;
+    frame->visibility_m = s->scene.visibility_m;
 }
 
 void cli_session_close(cli_session *s)

@@ -64,8 +64,9 @@ typedef struct cli_session {
     veg_ground_cache *ground;
 } cli_session;
 
-/* The frame's plant inputs from a session, and its plant LOD scale
- * (scene.lod_scale, --lod-scale; 0 when unset). */
+/* The frame's plant inputs from a session, its plant LOD scale
+ * (scene.lod_scale, --lod-scale) and visibility (scene.visibility_m);
+ * 0 when unset. */
 void cli_frame_plants(cli_session *s, render_frame_desc *frame);
 
 sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_error *err);

@@ -540,8 +540,6 @@ static void _common_uniforms(render_forest *f, GLuint p, const render_frame_stat
     (void)f;
     rgl.UseProgram(p);
     rgl.UniformMatrix4fv(render_uniform(p, "u_view_proj"), 1, GL_FALSE, fs->view_proj);
-    rgl.Uniform3fv(render_uniform(p, "u_eye"), 1, fs->eye);
-    rgl.Uniform1f(render_uniform(p, "u_fog_density"), fs->fog_density);
     rgl.Uniform1f(render_uniform(p, "u_time"), frame->time_s);
     rgl.Uniform1i(render_uniform(p, "u_groups_width"), f->group_w > 0 ? f->group_w : 1024);
     rgl.Uniform1i(render_uniform(p, "u_bend_linear"), frame->wind && wind_field_mode(frame->wind) == WIND_PENDULUM_SEED);

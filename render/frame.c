@@ -68,7 +68,9 @@ static void _frame_state(const render_world *w, const render_camera *cam, const 
     float extent = fmaxf(hf->size_x, hf->size_z);
     float above = cam->eye[1] - terrain_height(hf, cam->eye[0], cam->eye[2]);
     float near_m = glm_clamp(0.25f * above, 0.2f, 50.0f);
-    float far_m = fmaxf(3.0f * extent, 4.0f * (hf->h_max - hf->h_min));
+    render_frame_light(frame, extent, fs);
+    /* Nothing is drawn past the haze: the far plane culls it. */
+    float far_m = fminf(fmaxf(3.0f * extent, 4.0f * (hf->h_max - hf->h_min)), fs->fog_end);
     glm_perspective(fov_y, (float)frame->width / (float)frame->height, near_m, far_m, proj);
     glm_mat4_mul(proj, view, vp);
     glm_mat4_inv(vp, inv);
@@ -79,7 +81,6 @@ static void _frame_state(const render_world *w, const render_camera *cam, const 
     memcpy(fs->planes, planes, sizeof fs->planes);
     memcpy(fs->eye, cam->eye, sizeof fs->eye);
     fs->px_per_m = (float)frame->height / (2.0f * tanf(0.5f * fov_y));
-    render_frame_light(frame, extent, fs);
 }
 
 void render_frame_light(const render_frame_desc *frame, float extent, render_frame_state *fs)
@@ -96,8 +97,11 @@ void render_frame_light(const render_frame_desc *frame, float extent, render_fra
     memcpy(fs->sky_zenith, zenith, sizeof zenith);
     memcpy(fs->sky_horizon, horizon, sizeof horizon);
     /* Haze that takes about a third of the light over the terrain's extent:
-     * far ridges fade, near ground keeps its colour. */
-    fs->fog_density = 1.0f / (2.2f * extent);
+     * far ridges fade, near ground keeps its colour. It closes over the
+     * last stretch before the visibility, so a world of any size costs a
+     * frame of what lies within it, not of the whole world. */
+    fs->fog_end = frame->visibility_m > 0.0f ? frame->visibility_m : 3000.0f;
+    fs->fog_density = 1.0f / (2.2f * fminf(extent, fs->fog_end * (2.0f / 3.0f)));
 }
 
 void render_world_draw(render_world *w, const render_camera *cam, const render_frame_desc *frame,

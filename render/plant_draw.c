@@ -237,8 +237,6 @@ void render_plant_draw(render_plant *p, const render_frame_state *fs, int varian
     rgl.Uniform4fv(render_uniform(prog, "u_bend"), 1, bend);
     rgl.Uniform1f(render_uniform(prog, "u_time"), time_s);
     rgl.Uniform1i(render_uniform(prog, "u_bend_linear"), linear_bend);
-    rgl.Uniform3fv(render_uniform(prog, "u_eye"), 1, fs->eye);
-    rgl.Uniform1f(render_uniform(prog, "u_fog_density"), fs->fog_density);
     rgl.Uniform1f(render_uniform(prog, "u_sun_shadow"), 1.0f);
     rgl.Uniform1i(render_uniform(prog, "u_tex"), 0);
     render_sky_set_uniforms(prog, fs);
@@ -364,8 +362,6 @@ static void _ground(render_plant *p, const render_frame_state *fs, float radius)
     rgl.UniformMatrix4fv(render_uniform(prog, "u_model"), 1, GL_FALSE, model);
     rgl.Uniform4fv(render_uniform(prog, "u_bend"), 1, still);
     rgl.Uniform1i(render_uniform(prog, "u_bend_linear"), 0);
-    rgl.Uniform3fv(render_uniform(prog, "u_eye"), 1, fs->eye);
-    rgl.Uniform1f(render_uniform(prog, "u_fog_density"), fs->fog_density);
     rgl.Uniform1f(render_uniform(prog, "u_sun_shadow"), 1.0f);
     rgl.Uniform3fv(render_uniform(prog, "u_color"), 1, white);
     rgl.Uniform1i(render_uniform(prog, "u_cutout"), 0);

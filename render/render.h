@@ -115,6 +115,7 @@ typedef struct render_frame_desc {
     float time_s;              /* drives leaf flutter */
     float lod_scale;           /* multiplies every plant LOD distance; 0: 1 */
     float max_distance;        /* plants beyond are not drawn; 0: no limit */
+    float visibility_m;        /* where the haze closes: nothing farther is drawn; 0: 3000 m */
     int plant_mode;            /* RENDER_PLANTS_* */
 } render_frame_desc;
 

@@ -23,12 +23,13 @@ const char *render_sky_glsl =
     /* The haze between the eye and a point: its colour (the sky's, the
      * horizon's below it) and how much of the point's light it takes. */
     "uniform vec3 u_eye;\n"
-    "uniform float u_fog_density;\n"
+    "uniform vec2 u_fog;\n" /* density per metre, where it closes */
     "vec4 air(vec3 world) {\n"
     "    vec3 d = world - u_eye;\n"
     "    float dist = length(d);\n"
     "    d /= max(dist, 1e-3);\n"
-    "    return vec4(sky_color(normalize(vec3(d.x, max(d.y, 0.0) * 0.3, d.z))), 1.0 - exp(-dist * u_fog_density));\n"
+    "    float fog = max(1.0 - exp(-dist * u_fog.x), smoothstep(0.6 * u_fog.y, u_fog.y, dist));\n"
+    "    return vec4(sky_color(normalize(vec3(d.x, max(d.y, 0.0) * 0.3, d.z))), fog);\n"
     "}\n"
     "vec3 to_display(vec3 c) {\n"
     "    c = c / (1.0 + 0.18 * c);\n"
@@ -72,6 +73,8 @@ void render_sky_set_uniforms(GLuint p, const render_frame_state *fs)
     rgl.Uniform3fv(render_uniform(p, "u_sun_color"), 1, fs->sun_color);
     rgl.Uniform3fv(render_uniform(p, "u_zenith"), 1, fs->sky_zenith);
     rgl.Uniform3fv(render_uniform(p, "u_horizon"), 1, fs->sky_horizon);
+    rgl.Uniform3fv(render_uniform(p, "u_eye"), 1, fs->eye);
+    rgl.Uniform2f(render_uniform(p, "u_fog"), fs->fog_density, fs->fog_end);
 }
 
 /* Drawn last, at the far plane, through the depth test: only the pixels

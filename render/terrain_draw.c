@@ -780,8 +780,6 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     rgl.UseProgram(p);
     rgl.UniformMatrix4fv(render_uniform(p, "u_view_proj"), 1, GL_FALSE, fs->view_proj);
     rgl.Uniform2f(render_uniform(p, "u_size"), hf->size_x, hf->size_z);
-    rgl.Uniform3fv(render_uniform(p, "u_eye"), 1, fs->eye);
-    rgl.Uniform1f(render_uniform(p, "u_fog_density"), fs->fog_density);
     rgl.Uniform1i(render_uniform(p, "u_wireframe"), frame->wireframe);
     rgl.Uniform1i(render_uniform(p, "u_surface"), 0);
     rgl.Uniform1i(render_uniform(p, "u_canopy"), 1);

@@ -16,12 +16,14 @@ typedef struct render_frame_state {
     float sky_zenith[3];
     float sky_horizon[3];
     float fog_density;  /* per metre */
+    float fog_end;      /* metres from the eye where the haze closes; the far plane */
     float planes[6][4]; /* frustum planes, inside where dot(p, (x,1)) >= 0 */
     float px_per_m;     /* pixels a metre covers a metre away: height / (2 tan(fov_y / 2)) */
 } render_frame_state;
 
 /* Sun, sky and fog of a frame; the fog takes about a third of the light
- * over `extent` metres. */
+ * over `extent` metres (at most two thirds of the visibility) and closes
+ * at the visibility. */
 void render_frame_light(const render_frame_desc *frame, float extent, render_frame_state *fs);
 
 typedef struct render_sky {

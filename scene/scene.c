@@ -31,6 +31,7 @@ static const _key_def _keys[] = {
     {"scene", "tile_m", _K_FLOAT, 8, 1024, NULL},
     {"scene", "plants", _K_CHOICE, 0, 0, "on|off"},
     {"scene", "lod_scale", _K_FLOAT, 0.05, 20, NULL},
+    {"scene", "visibility_m", _K_FLOAT, 100, 1e6, NULL},
     {"terrain", "source", _K_PATH, 0, 0, NULL},
     {"terrain", "size_x_m", _K_SIZE, 0, 0, NULL},
     {"terrain", "size_z_m", _K_SIZE, 0, 0, NULL},
@@ -756,6 +757,7 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
     out->cell_m = (float)_num(cfg, "scene", "cell_m");
     out->tile_m = (float)_num(cfg, "scene", "tile_m");
     out->lod_scale = (float)_num(cfg, "scene", "lod_scale");
+    out->visibility_m = (float)_num(cfg, "scene", "visibility_m");
     const terrain_desc *td = scene_config_terrain(cfg);
     if (!(td->height_max_m > td->height_min_m))
         return sy_fail(err, SY_ERR_INPUT, "%s: terrain.height_max_m = %g must be above height_min_m = %g",

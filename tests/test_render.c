@@ -47,7 +47,9 @@ static const scene *get_scene(void)
     return &test_scene;
 }
 
-static int draw(render_backend b, int w, int h, int wireframe, int full, sy_image *out)
+/* The suggested view of the test scene; visibility_m 0 is the default. */
+static int draw_seen(render_backend b, int w, int h, int wireframe, int full, float visibility_m, sy_image *out,
+                     render_stats *st)
 {
     sy_error e = {0};
     render_context *ctx;
@@ -69,15 +71,20 @@ static int draw(render_backend b, int w, int h, int wireframe, int full, sy_imag
     terrain_suggest_view(&sc->terrain, &v);
     render_camera cam = {{v.eye[0], v.eye[1], v.eye[2]}, v.yaw_deg, v.pitch_deg, 0};
     render_frame_desc f = {.width = w, .height = h, .wireframe = wireframe, .full_detail = full,
-                           .sun_azimuth_deg = 300, .sun_elevation_deg = 30};
-    render_stats st;
+                           .sun_azimuth_deg = 300, .sun_elevation_deg = 30, .visibility_m = visibility_m};
     render_context_begin_frame(ctx);
-    render_world_draw(world, &cam, &f, &st);
-    CHECK(st.terrain_triangles > 0 && st.terrain_chunks_drawn > 0);
+    render_world_draw(world, &cam, &f, st);
+    CHECK(st->terrain_triangles > 0 && st->terrain_chunks_drawn > 0);
     int ok = render_context_read(ctx, out, &e) == SY_OK;
     render_world_destroy(world);
     render_context_destroy(ctx);
     return ok;
+}
+
+static int draw(render_backend b, int w, int h, int wireframe, int full, sy_image *out)
+{
+    render_stats st;
+    return draw_seen(b, w, h, wireframe, full, 0.0f, out, &st);
 }
 
 static void check_landscape(const sy_image *img)
@@ -131,6 +138,28 @@ static int t_osmesa(void)
 static int t_egl(void)
 {
     backend_case(RENDER_BACKEND_EGL);
+    return 0;
+}
+
+/* Past the visibility the haze is total and nothing is drawn: a short one
+ * draws fewer ground triangles, and the far half of the picture turns to
+ * the haze's colour, brighter and bluer than the ground. */
+static int t_visibility_closes(void)
+{
+    sy_image open = {0}, close = {0};
+    render_stats st_open, st_close;
+    if (!draw_seen(RENDER_BACKEND_EGL, 320, 180, 0, 0, 0.0f, &open, &st_open) ||
+        !draw_seen(RENDER_BACKEND_EGL, 320, 180, 0, 0, 150.0f, &close, &st_close)) {
+        CHECK_MSG(0, "could not draw");
+    } else {
+        CHECK_MSG(st_close.terrain_triangles < st_open.terrain_triangles / 2, "%zu of %zu triangles",
+                  st_close.terrain_triangles, st_open.terrain_triangles);
+        rgb a = mean_rows(&open, 90, 130), b = mean_rows(&close, 90, 130);
+        CHECK_MSG(b.b > a.b + 20 && b.b > b.g, "ground %.0f %.0f %.0f, hazed %.0f %.0f %.0f", a.r, a.g, a.b, b.r, b.g,
+                  b.b);
+    }
+    sy_image_free(&open);
+    sy_image_free(&close);
     return 0;
 }
 
@@ -208,5 +237,5 @@ static int t_loader_reports_missing(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_osmesa), TEST(t_egl), TEST(t_auto_and_bad_sizes), TEST(t_terrain_updates_match_fresh),
+TEST_MAIN(TEST(t_osmesa), TEST(t_egl), TEST(t_visibility_closes), TEST(t_auto_and_bad_sizes), TEST(t_terrain_updates_match_fresh),
           TEST(t_loader_reports_missing))
