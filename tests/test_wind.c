@@ -3,6 +3,7 @@
 #include <stdlib.h>
 
 #include "test.h"
+#include "test_alloc.h"
 
 /* ---- the gust generator ---------------------------------------------------- */
 
@@ -409,6 +410,49 @@ static int t_field_groups_and_frame_rate(void)
     return 0;
 }
 
+static int t_front_history_is_bounded(void)
+{
+    /* A slow front over a wide terrain once sized the history from the
+     * crossing time alone (3.5 GB at 300 km and 0.1 m/s): now it is an
+     * input error that names the keys and the speed this terrain needs. */
+    wind_field_desc d = {.size_x_m = 300000, .size_z_m = 300000, .front_speed_mps = 0.1f, .cell_m = 10000};
+    wind_field *f = NULL;
+    sy_error e = {0};
+    CHECK(wind_field_create(&d, &f, &e) == SY_ERR_INPUT && f == NULL);
+    CHECK_MSG(strncmp(e.msg, "wind.front_speed_mps = 0.1:", 27) == 0 && strstr(e.msg, "terrain.size_x_m") &&
+                  strstr(e.msg, "at most 12 h"),
+              "%s", e.msg);
+    const char *least = strstr(e.msg, "at least ");
+    REQUIRE(least);
+    float need = strtof(least + 9, NULL);
+    /* The default arc (NW..NE) makes fronts travel north: 300 km in 12 h. */
+    CHECK_MSG(need >= 300000.0f / (12 * 3600) && need <= 1.01f * 300000.0f / (12 * 3600), "%s", e.msg);
+    /* The speed it quotes is enough, and the history at that limit stays
+     * within its 2^22 ticks. */
+    d.front_speed_mps = need;
+    test_alloc_begin();
+    sy_error e2 = {0};
+    sy_status st = wind_field_create(&d, &f, &e2);
+    if (st == SY_OK) wind_field_tick(f);
+    wind_field_destroy(f);
+    size_t peak = test_alloc_end();
+    CHECK_MSG(st == SY_OK, "%s", e2.msg);
+    CHECK_MSG(peak < (size_t)60 << 20, "a field at the limit took %zu bytes", peak);
+    d.front_speed_mps = need * 0.99f;
+    CHECK(wind_field_create(&d, &f, &e2) == SY_ERR_INPUT);
+    /* The limit is on the crossing time, not the size: the largest terrain
+     * takes fast fronts (10000 km in under 3 h) and refuses the default. */
+    wind_field_desc big = {.size_x_m = 1e7f, .size_z_m = 1e7f, .front_speed_mps = 1000, .cell_m = 10000};
+    sy_error e3 = {0};
+    CHECK_MSG(wind_field_create(&big, &f, &e3) == SY_OK, "%s", e3.msg);
+    wind_field_destroy(f);
+    big.front_speed_mps = 0;
+    CHECK_MSG(wind_field_create(&big, &f, &e3) == SY_ERR_INPUT && strstr(e3.msg, "wind.front_speed_mps = 6.5:"),
+              "%s", e3.msg);
+    return 0;
+}
+
 TEST_MAIN(TEST(t_gust_statistics), TEST(t_gust_phases_and_seed), TEST(t_gust_validation),
           TEST(t_seed_pendulum_is_the_article), TEST(t_hurricane_soak), TEST(t_smooth_settles_and_turns),
-          TEST(t_front_delay), TEST(t_ridge_exposure), TEST(t_field_groups_and_frame_rate))
+          TEST(t_front_delay), TEST(t_ridge_exposure), TEST(t_field_groups_and_frame_rate),
+          TEST(t_front_history_is_bounded))

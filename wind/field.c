@@ -112,6 +112,13 @@ static sy_status _check(const char *key, float v, float lo, float hi, sy_error *
     return SY_OK;
 }
 
+/* Rounded up to three significant digits: a bound to quote that passes. */
+static double _ceil3(double v)
+{
+    double m = pow(10.0, floor(log10(v)) - 2.0);
+    return ceil(v / m) * m;
+}
+
 sy_status wind_field_create(const wind_field_desc *desc, wind_field **out, sy_error *err)
 {
     *out = NULL;
@@ -147,6 +154,30 @@ sy_status wind_field_create(const wind_field_desc *desc, wind_field **out, sy_er
         return sy_fail(err, SY_ERR_INPUT, "wind.cell_m = %g: %.0f cells x %d species is too many groups",
                        (double)d.cell_m, cells, species);
 
+    /* Fronts travel along the prevailing direction, the middle of the arc.
+     * The history holds the generator for as long as a front takes to cross
+     * the terrain, so that time is bounded: the ring stays within 2^22
+     * ticks (54 MB) whatever the terrain and speed. */
+    float prevailing[2];
+    double span = d.gust.dir_max_deg - d.gust.dir_min_deg;
+    span = span < 0.0 ? span + 360.0 : span;
+    wind_bearing_vector((float)fmod(d.gust.dir_min_deg + 0.5 * span, 360.0), prevailing);
+    float corners[4][2] = {{0, 0}, {d.size_x_m, 0}, {0, d.size_z_m}, {d.size_x_m, d.size_z_m}};
+    float upwind = INFINITY, downwind = -INFINITY;
+    for (int k = 0; k < 4; k++) {
+        float s = corners[k][0] * prevailing[0] + corners[k][1] * prevailing[1];
+        upwind = fminf(upwind, s);
+        downwind = fmaxf(downwind, s);
+    }
+    double across = (double)(downwind - upwind), cross_s = across / d.front_speed_mps;
+    if (cross_s > WIND_FRONT_MAX_CROSS_S)
+        return sy_fail(err, SY_ERR_INPUT,
+                       "wind.front_speed_mps = %g: a gust front takes %.1f h to cross the %.0fx%.0f m terrain "
+                       "(terrain.size_x_m, terrain.size_z_m), at most %d h; for this terrain wind.front_speed_mps "
+                       "must be at least %.3g",
+                       (double)d.front_speed_mps, cross_s / 3600.0, (double)d.size_x_m, (double)d.size_z_m,
+                       WIND_FRONT_MAX_CROSS_S / 3600, _ceil3(across / WIND_FRONT_MAX_CROSS_S));
+
     wind_field *f = sy_calloc(1, sizeof *f);
     if (!f) return sy_fail(err, SY_ERR_RUNTIME, "out of memory for the wind field");
     f->gust = gust;
@@ -164,20 +195,10 @@ sy_status wind_field_create(const wind_field_desc *desc, wind_field **out, sy_er
     f->noise_amount = d.noise_amount;
     f->species_count = species;
 
-    /* The prevailing direction: the middle of the arc. */
-    double span = d.gust.dir_max_deg - d.gust.dir_min_deg;
-    span = span < 0.0 ? span + 360.0 : span;
-    wind_bearing_vector((float)fmod(d.gust.dir_min_deg + 0.5 * span, 360.0), f->prevailing);
-
-    /* Delays from the upwind edge. */
-    float corners[4][2] = {{0, 0}, {d.size_x_m, 0}, {0, d.size_z_m}, {d.size_x_m, d.size_z_m}};
-    float upwind = INFINITY, downwind = -INFINITY;
-    for (int k = 0; k < 4; k++) {
-        float s = corners[k][0] * f->prevailing[0] + corners[k][1] * f->prevailing[1];
-        upwind = fminf(upwind, s);
-        downwind = fmaxf(downwind, s);
-    }
-    size_t max_delay = (size_t)ceil((double)(downwind - upwind) / f->front_speed * WIND_TICK_HZ) + 1;
+    /* Delays from the upwind edge along the prevailing direction. */
+    f->prevailing[0] = prevailing[0];
+    f->prevailing[1] = prevailing[1];
+    size_t max_delay = (size_t)ceil(cross_s * WIND_TICK_HZ) + 1;
     f->hist_len = 64;
     while (f->hist_len <= max_delay + 1) f->hist_len *= 2;
     f->hist_mask = f->hist_len - 1;

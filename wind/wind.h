@@ -102,10 +102,15 @@ float wind_pendulum_velocity(const wind_pendulum *p, wind_pendulum_mode mode, co
 
 /* ---- the field and its pendulum groups ------------------------------------ */
 
+/* The longest a gust front may take to cross the terrain along the
+ * prevailing wind: the field keeps the generator's history for that long. */
+#define WIND_FRONT_MAX_CROSS_S (12 * 3600)
+
 typedef struct wind_field_desc {
     wind_gust_desc gust;
     float cell_m;          /* field cell size; 0: 32 */
-    float front_speed_mps; /* how fast gust fronts cross the land; 0: mean of speed_min and max, >= 2 */
+    float front_speed_mps; /* how fast gust fronts cross the land; 0: mean of speed_min and max, >= 2;
+                              a front must cross the terrain within WIND_FRONT_MAX_CROSS_S */
     float noise_scale_m;   /* size of the slow drifting variation; 0: 240 */
     float noise_amount;    /* 0..1: how much it scales the local speed; default 0.25 (set < 0 for none) */
     float exposure;        /* 0..1: how much ridges gain and lees lose; default 0.5 (set < 0 for none) */
