@@ -297,6 +297,8 @@ static sy_status _assign(scene_config *cfg, const char *section, const char *key
 
 /* ---- INI text through inih, one line at a time so errors know their line */
 
+enum { _MAX_LINE = 4096 };
+
 typedef struct {
     scene_config *cfg;
     const char *name;
@@ -310,6 +312,11 @@ typedef struct {
     int nsections;
     char dup_name[72];
     int dup_first;
+    /* inih copies a section name into a fixed buffer and cuts what does not
+     * fit; the raw text tells what the file really said. */
+    char raw[_MAX_LINE];  /* the current line as read, before inih edits it */
+    size_t header_len;    /* length of the current section's name in the file */
+    int header_line;
     sy_error *err;
 } _ini_state;
 
@@ -318,7 +325,7 @@ typedef struct {
 static void _ini_header(_ini_state *s, const char *line, size_t len)
 {
     const char *p = line, *end = line + len;
-    while (p < end && (*p == ' ' || *p == '\t')) p++;
+    while (p < end && isspace((unsigned char)*p)) p++; /* as inih skips */
     if (p == end || *p != '[') return;
     const char *close = memchr(p, ']', (size_t)(end - p));
     if (!close) return; /* inih reports it */
@@ -328,7 +335,9 @@ static void _ini_header(_ini_state *s, const char *line, size_t len)
             return;
         }
     size_t n = (size_t)(close - p - 1);
-    if (n >= sizeof s->sections[0]) return; /* the name check reports it */
+    s->header_len = n;
+    s->header_line = s->line;
+    if (n >= sizeof s->sections[0]) return; /* the length check reports it */
     for (int k = 0; k < s->nsections; k++)
         if (strlen(s->sections[k]) == n && memcmp(s->sections[k], p + 1, n) == 0) {
             s->bad_header = s->line, s->why = NULL, s->dup_first = s->section_line[k];
@@ -355,15 +364,48 @@ static char *_ini_reader(char *str, int num, void *stream)
     }
     memcpy(str, s->p, len);
     str[len] = '\0';
+    /* inih skips a UTF-8 byte order mark before the first line. */
+    size_t bom = s->line == 1 && len >= 3 && memcmp(str, "\xEF\xBB\xBF", 3) == 0 ? 3 : 0;
+    memcpy(s->raw, str + bom, len - bom + 1);
     s->p = nl ? nl + 1 : s->end;
-    _ini_header(s, str, len);
+    _ini_header(s, s->raw, len - bom);
     return s->bad_header ? NULL : str;
+}
+
+/* The key of a "key = value" line as the file has it: what inih takes,
+ * the text before the first '=' or ':', without surrounding blanks. */
+static size_t _ini_raw_key_len(const char *line)
+{
+    while (*line && isspace((unsigned char)*line)) line++;
+    size_t n = strcspn(line, "=:");
+    while (n && isspace((unsigned char)line[n - 1])) n--;
+    return n;
+}
+
+/* A name inih cut to fit its buffer would silently be another name (two
+ * long species would become one), so it is refused, with the most that fits:
+ * the length inih cut it to. */
+static int _ini_truncated(_ini_state *s, const char *section, const char *key)
+{
+    size_t n = strlen(section);
+    if (n < s->header_len) {
+        sy_fail(s->err, SY_ERR_INPUT, "%s:%d: section [%.*s...] is %zu characters long; a section name may have at most %zu",
+                s->name, s->header_line, (int)n, section, s->header_len, n);
+        return 1;
+    }
+    size_t raw = _ini_raw_key_len(s->raw), k = strlen(key);
+    if (k < raw) {
+        sy_fail(s->err, SY_ERR_INPUT, "%s:%d: key '%.*s...' is %zu characters long; a key may have at most %zu", s->name,
+                s->line, (int)k, key, raw, k);
+        return 1;
+    }
+    return 0;
 }
 
 static int _ini_handler(void *user, const char *section, const char *key, const char *value)
 {
     _ini_state *s = user;
-    if (s->too_long) return 0;
+    if (s->too_long || _ini_truncated(s, section, key)) return 0;
     char where[600];
     snprintf(where, sizeof where, "%s:%d", s->name, s->line);
     return _assign(s->cfg, section, key, value, where, s->name, s->err) == SY_OK;
@@ -386,9 +428,12 @@ static sy_status _ini_result(const _ini_state *s, int line, int max_line, sy_err
 
 sy_status scene_config_load_text(scene_config *cfg, const char *text, const char *name, sy_error *err)
 {
-    enum { MAX_LINE = 4096 };
     ini_use_stack = false;
-    ini_max_line = MAX_LINE;
+    /* Without realloc inih's heap line buffer is its initial size, so that
+     * is the line limit. */
+    ini_max_line = _MAX_LINE;
+    ini_initial_alloc = _MAX_LINE;
+    ini_allow_realloc = false;
     ini_stop_on_first_error = true;
     ini_allow_multiline = false;
     sy_error local = {0};
@@ -397,7 +442,7 @@ sy_status scene_config_load_text(scene_config *cfg, const char *text, const char
     *s = (_ini_state){.cfg = cfg, .name = name, .p = text, .end = text + strlen(text), .err = &local};
     cfg->gen++; /* keys given twice in this text are refused */
     int line = ini_parse_stream(_ini_reader, s, _ini_handler, s);
-    sy_status st = _ini_result(s, line, MAX_LINE, err);
+    sy_status st = _ini_result(s, line, _MAX_LINE, err);
     sy_free(s);
     return st;
 }

@@ -191,4 +191,90 @@ static int t_wind_and_species(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_wind_and_species), TEST(t_default_scene), TEST(t_set_and_files), TEST(t_errors_name_file_and_line), TEST(t_build))
+/* inih keeps a section name in a fixed buffer and cuts the rest; a cut name
+ * is refused, so two long species never become one. */
+static int t_long_names(void)
+{
+    sy_error e = {0};
+    scene_config *cfg;
+    REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
+    /* The fuzzer's file: two species whose names differ only in letter 61. */
+    const char *merged = SYLVA_SOURCE_DIR "/tests/data/fuzz/ini-long-species-names-merged.ini";
+    CHECK(scene_config_load_file(cfg, merged, &e) == SY_ERR_INPUT);
+    CHECK_MSG(strstr(e.msg, "ini-long-species-names-merged.ini:3: section [species.") && strstr(e.msg, "at most "),
+              "%s", e.msg);
+    CHECK(strchr(e.msg, '\n') == NULL);
+    /* The most that fits, as the message says, is taken whole; one more
+     * character is refused. */
+    const char *most = strstr(e.msg, "at most ");
+    REQUIRE(most);
+    int max = atoi(most + 8);
+    REQUIRE(max > 9 && max < 200);
+    char name[256], ini[1200];
+    memset(name, 'n', sizeof name);
+    name[max - 8] = '\0'; /* "species." + name */
+    const char *path = test_path("long.ini");
+    for (int extra = 0; extra < 2; extra++) {
+        snprintf(ini, sizeof ini, "[terrain]\nresolution = 65\n[species.%s%s]\nmodel = builtin:shrub\n[species.%s%s]\n"
+                 "model = builtin:grass\n", name, extra ? "X" : "", name, extra ? "Y" : "");
+        REQUIRE(test_write(path, ini, strlen(ini)));
+        sy_error le = {0};
+        sy_status st = scene_config_load_file(cfg, path, &le);
+        if (extra) {
+            CHECK(st == SY_ERR_INPUT);
+            CHECK_MSG(strstr(le.msg, "long.ini:3: section [species.") && strstr(le.msg, most), "%s", le.msg);
+        } else {
+            /* The same name twice, full length: the second header is refused. */
+            CHECK(st == SY_ERR_INPUT);
+            CHECK_MSG(strstr(le.msg, "long.ini:5: section [species.") && strstr(le.msg, "again (first at line 3)"),
+                      "%s", le.msg);
+        }
+    }
+    /* Names of the most length that differ in their last character stay two. */
+    snprintf(ini, sizeof ini, "[species.%.*sX]\nmodel = builtin:shrub\n[species.%.*sY]\nmodel = builtin:grass\n",
+             max - 9, name, max - 9, name);
+    REQUIRE(test_write(path, ini, strlen(ini)));
+    sy_error_clear(&e);
+    REQUIRE(scene_config_load_file(cfg, path, &e) == SY_OK);
+    REQUIRE(scene_config_species_count(cfg) == 2);
+    CHECK(strlen(scene_config_species_name(cfg, 0)) == (size_t)max - 8);
+    CHECK(scene_config_species_name(cfg, 0)[max - 9] == 'X' && scene_config_species_name(cfg, 1)[max - 9] == 'Y');
+    veg_species_desc sd;
+    REQUIRE(scene_config_species_desc(cfg, 0, &sd, NULL, 0, &e) == SY_OK);
+    CHECK(strcmp(sd.model, "builtin:shrub") == 0);
+    REQUIRE(scene_config_species_desc(cfg, 1, &sd, NULL, 0, &e) == SY_OK);
+    CHECK(strcmp(sd.model, "builtin:grass") == 0);
+    /* Keys are whole however long: an unknown one is named in full. */
+    char key[200];
+    memset(key, 'k', sizeof key);
+    key[150] = '\0';
+    snprintf(ini, sizeof ini, "[terrain]\n%s = 1\n", key);
+    REQUIRE(test_write(path, ini, strlen(ini)));
+    sy_error_clear(&e);
+    CHECK(scene_config_load_file(cfg, path, &e) == SY_ERR_INPUT);
+    CHECK_MSG(strstr(e.msg, "long.ini:2: unknown key '") && strstr(e.msg, key), "%s", e.msg);
+    /* Lines up to the stated limit are read, not only inih's 200 bytes. */
+    char source[400];
+    memset(source, 's', 300);
+    memcpy(source + 300, ".png", 5);
+    snprintf(ini, sizeof ini, "[terrain]\nsource = %s\n", source);
+    REQUIRE(test_write(path, ini, strlen(ini)));
+    CHECK_MSG(scene_config_load_file(cfg, path, &e) == SY_OK, "%s", e.msg);
+    const char *got = scene_config_get(cfg, "terrain", "source");
+    CHECK(got && strlen(got) > 300 && strcmp(got + strlen(got) - strlen(source), source) == 0);
+    /* A byte order mark before the first header is no part of its name. */
+    snprintf(ini, sizeof ini, "\xEF\xBB\xBF[terrain]\nresolution = 65\n");
+    REQUIRE(test_write(path, ini, strlen(ini)));
+    CHECK_MSG(scene_config_load_file(cfg, path, &e) == SY_OK, "%s", e.msg);
+    CHECK(scene_config_terrain(cfg)->resolution == 65);
+    snprintf(ini, sizeof ini, "\xEF\xBB\xBFseed = 5\n");
+    REQUIRE(test_write(path, ini, strlen(ini)));
+    sy_error_clear(&e);
+    CHECK(scene_config_load_file(cfg, path, &e) == SY_ERR_INPUT);
+    CHECK_MSG(strstr(e.msg, "long.ini:1: unknown section []"), "%s", e.msg);
+    scene_config_destroy(cfg);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_wind_and_species), TEST(t_default_scene), TEST(t_set_and_files), TEST(t_errors_name_file_and_line), TEST(t_build),
+          TEST(t_long_names))
