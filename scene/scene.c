@@ -90,6 +90,7 @@ static const _key_def _keys[] = {
 typedef struct {
     char *section, *key, *value, *where;
     unsigned gen; /* the load or --set that gave the value */
+    int builtin;  /* from the built-in default scene, not from a user's file or flag */
 } _entry;
 
 struct scene_config {
@@ -241,7 +242,7 @@ static void _entry_free(_entry *e)
 }
 
 static sy_status _assign(scene_config *cfg, const char *section, const char *key, const char *value,
-                         const char *where, const char *base, sy_error *err)
+                         const char *where, const char *base, int builtin, sy_error *err)
 {
     const _entry *before = _find(cfg, section, key);
     if (before && before->gen == cfg->gen)
@@ -292,6 +293,7 @@ static sy_status _assign(scene_config *cfg, const char *section, const char *key
     e->value = canon;
     e->where = w;
     e->gen = cfg->gen;
+    e->builtin = builtin;
     return SY_OK;
 }
 
@@ -302,6 +304,7 @@ enum { _MAX_LINE = 4096 };
 typedef struct {
     scene_config *cfg;
     const char *name;
+    int builtin; /* the text is the built-in default scene */
     const char *p, *end;
     int line;
     int too_long;
@@ -408,7 +411,7 @@ static int _ini_handler(void *user, const char *section, const char *key, const 
     if (s->too_long || _ini_truncated(s, section, key)) return 0;
     char where[600];
     snprintf(where, sizeof where, "%s:%d", s->name, s->line);
-    return _assign(s->cfg, section, key, value, where, s->name, s->err) == SY_OK;
+    return _assign(s->cfg, section, key, value, where, s->name, s->builtin, s->err) == SY_OK;
 }
 
 static sy_status _ini_result(const _ini_state *s, int line, int max_line, sy_error *err)
@@ -426,7 +429,7 @@ static sy_status _ini_result(const _ini_state *s, int line, int max_line, sy_err
     return SY_OK;
 }
 
-sy_status scene_config_load_text(scene_config *cfg, const char *text, const char *name, sy_error *err)
+static sy_status _load_text(scene_config *cfg, const char *text, const char *name, int builtin, sy_error *err)
 {
     ini_use_stack = false;
     /* Without realloc inih's heap line buffer is its initial size, so that
@@ -439,12 +442,17 @@ sy_status scene_config_load_text(scene_config *cfg, const char *text, const char
     sy_error local = {0};
     _ini_state *s = sy_calloc(1, sizeof *s);
     if (!s) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
-    *s = (_ini_state){.cfg = cfg, .name = name, .p = text, .end = text + strlen(text), .err = &local};
+    *s = (_ini_state){.cfg = cfg, .name = name, .builtin = builtin, .p = text, .end = text + strlen(text), .err = &local};
     cfg->gen++; /* keys given twice in this text are refused */
     int line = ini_parse_stream(_ini_reader, s, _ini_handler, s);
     sy_status st = _ini_result(s, line, _MAX_LINE, err);
     sy_free(s);
     return st;
+}
+
+sy_status scene_config_load_text(scene_config *cfg, const char *text, const char *name, sy_error *err)
+{
+    return _load_text(cfg, text, name, 0, err);
 }
 
 static void _clear(scene_config *cfg)
@@ -453,14 +461,21 @@ static void _clear(scene_config *cfg)
     cfg->n = 0;
 }
 
+/* The built-in scene's name in messages; which settings came from it is
+ * told by _entry.builtin, since a user's file may have the same name. */
 #define _DEFAULT_NAME "data/default.ini"
+
+static sy_status _load_default(scene_config *cfg, sy_error *err)
+{
+    return _load_text(cfg, scene_default_ini, _DEFAULT_NAME, 1, err);
+}
 
 sy_status scene_config_create(scene_config **out, sy_error *err)
 {
     *out = NULL;
     scene_config *cfg = sy_calloc(1, sizeof *cfg);
     if (!cfg) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
-    sy_status st = scene_config_load_text(cfg, scene_default_ini, _DEFAULT_NAME, err);
+    sy_status st = _load_default(cfg, err);
     if (st) {
         scene_config_destroy(cfg);
         return st;
@@ -490,20 +505,20 @@ sy_status scene_config_load_file(scene_config *cfg, const char *path, sy_error *
     }
     /* A scene file replaces the settings as a whole: start from the
      * built-in scene so omitted keys keep their defaults, then apply the
-     * file. A file that names its own species replaces the default ones. */
+     * file. A file that has species of its own replaces the default ones
+     * as a whole, also where it reuses their names: an edited copy of the
+     * default scene without grass has no grass. */
     _clear(cfg);
-    st = scene_config_load_text(cfg, scene_default_ini, _DEFAULT_NAME, err);
-    size_t defaults = cfg->n;
-    if (st == SY_OK) st = scene_config_load_text(cfg, text, path, err);
+    st = _load_default(cfg, err);
+    if (st == SY_OK) st = _load_text(cfg, text, path, 0, err);
     sy_free(text);
     if (st) return st;
     int own_species = 0;
-    for (size_t k = defaults; k < cfg->n; k++) own_species |= strncmp(cfg->e[k].section, "species.", 8) == 0;
+    for (size_t k = 0; k < cfg->n; k++) own_species |= strncmp(cfg->e[k].section, "species.", 8) == 0 && !cfg->e[k].builtin;
     if (!own_species) return SY_OK;
     size_t kept = 0;
     for (size_t k = 0; k < cfg->n; k++) {
-        int drop = strncmp(cfg->e[k].section, "species.", 8) == 0 &&
-                   strncmp(cfg->e[k].where, _DEFAULT_NAME ":", sizeof _DEFAULT_NAME) == 0;
+        int drop = strncmp(cfg->e[k].section, "species.", 8) == 0 && cfg->e[k].builtin;
         if (drop) _entry_free(&cfg->e[k]);
         else cfg->e[kept++] = cfg->e[k];
     }
@@ -533,7 +548,7 @@ sy_status scene_config_set(scene_config *cfg, const char *assignment, const char
     memcpy(key, dot + 1, klen);
     key[klen] = '\0';
     cfg->gen++; /* a later --set overrides an earlier one */
-    return _assign(cfg, section, key, eq + 1, where, NULL, err);
+    return _assign(cfg, section, key, eq + 1, where, NULL, 0, err);
 }
 
 const char *scene_config_get(const scene_config *cfg, const char *section, const char *key)

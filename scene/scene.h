@@ -28,7 +28,8 @@ sy_status scene_config_create(scene_config **out, sy_error *err);
 void scene_config_destroy(scene_config *cfg);
 
 /* Replaces the settings with those of a scene file (keys it leaves out keep
- * their defaults). */
+ * their defaults; a file with [species.NAME] sections has only its own
+ * species, whatever the file is called). */
 sy_status scene_config_load_file(scene_config *cfg, const char *path, sy_error *err);
 /* Applies INI text; `name` is used in messages and relative paths. */
 sy_status scene_config_load_text(scene_config *cfg, const char *text, const char *name, sy_error *err);

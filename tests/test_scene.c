@@ -1,5 +1,7 @@
 #include "scene/scene.h"
 
+#include <sys/stat.h>
+
 #include "test.h"
 #include "test_util.h"
 
@@ -276,5 +278,66 @@ static int t_long_names(void)
     return 0;
 }
 
+/* A user's file that happens to be called data/default.ini (an edited copy
+ * of the default scene) is the user's: its species are the scene's. */
+static int t_user_default_ini(void)
+{
+    char dir[600], path[700], cwd[1024];
+    snprintf(dir, sizeof dir, "%s/data", test_dir());
+    snprintf(path, sizeof path, "%s/default.ini", dir);
+    REQUIRE(mkdir(dir, 0700) == 0);
+    /* The default text with sparser pines, its shrub renamed bush, and
+     * without its grass. */
+    const char *density = strstr(scene_default_ini, "density_per_ha = 170");
+    const char *shrub = strstr(scene_default_ini, "[species.shrub]");
+    const char *grass = strstr(scene_default_ini, "[species.grass]");
+    REQUIRE(density && shrub && grass && density < shrub && shrub < grass);
+    FILE *f = fopen(path, "wb");
+    REQUIRE(f);
+    fwrite(scene_default_ini, 1, (size_t)(density - scene_default_ini), f);
+    fputs("density_per_ha = 20", f);
+    const char *after = density + strlen("density_per_ha = 170");
+    fwrite(after, 1, (size_t)(shrub - after), f);
+    fputs("[species.bush]", f);
+    after = shrub + strlen("[species.shrub]");
+    fwrite(after, 1, (size_t)(grass - after), f);
+    fclose(f);
+
+    REQUIRE(getcwd(cwd, sizeof cwd));
+    REQUIRE(chdir(test_dir()) == 0);
+    sy_error e = {0};
+    scene_config *cfg = NULL;
+    sy_status st = scene_config_create(&cfg, &e);
+    for (int as = 0; as < 2 && st == SY_OK; as++) {
+        /* By the same relative name as the built-in one, and by a longer path. */
+        st = scene_config_load_file(cfg, as ? path : "data/default.ini", &e);
+        CHECK_MSG(st == SY_OK, "%s", e.msg);
+        if (st) break;
+        CHECK_MSG(scene_config_species_count(cfg) == 3, "%d species", scene_config_species_count(cfg));
+        CHECK(scene_config_species_index(cfg, "bush") == 2 && scene_config_species_index(cfg, "shrub") == -1);
+        CHECK(scene_config_species_index(cfg, "grass") == -1);
+        const char *d = scene_config_get(cfg, "species.pine", "density_per_ha");
+        CHECK(d && strcmp(d, "20") == 0);
+        CHECK(strstr(scene_config_where(cfg, "species.pine", "model"), "data/default.ini:"));
+        CHECK(scene_config_set(cfg, "terrain.resolution=65", "--set", &e) == SY_OK);
+        scene sc;
+        sy_error be = {0};
+        CHECK_MSG(scene_build(cfg, &sc, &be) == SY_OK, "%s", be.msg);
+        if (be.status == SY_OK) {
+            CHECK(sc.species_count == 3 && sc.rules[0].density_per_ha == 20.0f);
+            scene_free(&sc);
+        }
+    }
+    /* Without a file the built-in scene is all there is: its four species. */
+    scene_config_destroy(cfg);
+    cfg = NULL;
+    if (scene_config_create(&cfg, &e) == SY_OK) CHECK(scene_config_species_count(cfg) == 4);
+    scene_config_destroy(cfg);
+    CHECK(chdir(cwd) == 0);
+    remove(path);
+    rmdir(dir);
+    return 0;
+}
+
 TEST_MAIN(TEST(t_wind_and_species), TEST(t_default_scene), TEST(t_set_and_files), TEST(t_errors_name_file_and_line), TEST(t_build),
-          TEST(t_long_names))
+          TEST(t_long_names), TEST(t_user_default_ini))
