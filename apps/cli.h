@@ -2,6 +2,8 @@
 #ifndef SYLVA_APPS_CLI_H
 #define SYLVA_APPS_CLI_H
 
+#include <signal.h>
+
 #include "render/render.h"
 #include "scene/scene.h"
 
@@ -79,6 +81,14 @@ void cli_sun(const render_camera *first_view, render_frame_desc *frame);
 /* Writes the frame just drawn as a PNG into the claimed file `af` and gives
  * it its name; on failure the file is dropped. */
 sy_status cli_write_frame(render_context *ctx, sy_atomic_file *af, const char *path, sy_error *err);
+
+/* SIGINT and SIGTERM: a command that can stop cleanly (bench between
+ * frames, the explorer) sets cli_graceful while it can, and the first
+ * signal then only sets cli_interrupted for it to see; otherwise, or at a
+ * second signal, the temporaries are removed and the program exits with
+ * "sylva: interrupted" and status 128 + the signal. */
+extern volatile sig_atomic_t cli_graceful, cli_interrupted;
+void cli_catch_signals(void);
 
 int cmd_render(int argc, char **argv, int first);
 int cmd_explore(int argc, char **argv, int first);

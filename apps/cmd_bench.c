@@ -67,7 +67,8 @@ static double _median_of(const double *ms, int n, double *scratch)
 
 typedef struct {
     const char *name;
-    int frames;
+    int frames;  /* measured */
+    int planned; /* to fly: all of the path, or a capped baseline's few */
     double *ms;      /* per frame, in flight order */
     _stats st;
     render_stats sum;
@@ -96,13 +97,15 @@ static sy_status _keep_frame(const _bench *b, const char *mode, int frame, sy_er
 /* Flies `r->frames` frames of the path with `frame`, after one unmeasured
  * frame (shaders compile and buffers grow on the first), saying on stderr
  * how it goes every few seconds. Kept frames are read back after their
- * time is taken. */
+ * time is taken. Interrupted, it stops between frames and keeps in
+ * `r->frames` those it measured. */
 static sy_status _fly(const _bench *b, render_frame_desc frame, _run *r, double *scratch, sy_error *err)
 {
     cli_session *s = b->s;
     render_stats st = {0};
     double told = sy_time_now();
-    for (int f = -1; f < r->frames; f++) {
+    int planned = r->frames, done = 0;
+    for (int f = -1; f < planned && !cli_interrupted; f++) {
         render_camera cam = _path(&s->scene.terrain, f < 0 ? 0 : f, b->path_frames);
         if (s->scene.wind) wind_field_tick(s->scene.wind);
         frame.time_s = (float)(f + 1) / 60.0f;
@@ -117,6 +120,7 @@ static sy_status _fly(const _bench *b, render_frame_desc frame, _run *r, double 
         double now = sy_time_now();
         if (f < 0) continue;
         r->ms[f] = (now - a) * 1e3;
+        done = f + 1;
         if (b->png_every && f % b->png_every == 0) {
             sy_status kept = _keep_frame(b, r->name, f + 1, err);
             if (kept) return kept;
@@ -127,13 +131,14 @@ static sy_status _fly(const _bench *b, render_frame_desc frame, _run *r, double 
         r->sum.terrain_triangles += st.terrain_triangles;
         r->sum.plant_draws += st.plant_draws;
         r->select_ms += st.select_ms;
-        if (f + 1 == r->frames || now - told >= 2.0) {
-            fprintf(stderr, "bench %s: %d/%d frames, running median %.2f ms\n", r->name, f + 1, r->frames,
+        if (f + 1 == planned || now - told >= 2.0) {
+            fprintf(stderr, "bench %s: %d/%d frames, running median %.2f ms\n", r->name, f + 1, planned,
                     _median_of(r->ms, f + 1, scratch));
             told = now;
         }
     }
-    r->st = _order_stats(memcpy(scratch, r->ms, (size_t)(r->frames > 0 ? r->frames : 0) * sizeof *scratch), r->frames);
+    r->frames = done;
+    r->st = _order_stats(memcpy(scratch, r->ms, (size_t)done * sizeof *scratch), done);
     return SY_OK;
 }
 
@@ -244,12 +249,13 @@ int cmd_bench(int argc, char **argv, int first)
     frame_target target;
     if (o.target_ms > 0.0) frame_target_init(&target, o.target_ms, frame.lod_scale, frame.pixel_error);
     _bench b = {&s, frames, o.target_ms > 0.0 ? &target : NULL, o.png_every};
-    for (int k = 0; k < nruns; k++) {
+    for (int m = 0; m < _NMODES; m++) runs[m].name = _mode_names[m];
+    cli_graceful = 1; /* Ctrl-C stops between frames; what was measured is reported */
+    for (int k = 0; k < nruns && !cli_interrupted; k++) {
         int m = order[k];
         _run *r = &runs[m];
-        r->name = _mode_names[m];
         int cap = m == _NAIVE ? _NAIVE_CAP : m == _INSTANCED ? _INSTANCED_CAP : frames;
-        r->frames = o.compare && frames > cap ? cap : frames;
+        r->frames = r->planned = o.compare && frames > cap ? cap : frames;
         r->ms = buf + (size_t)k * (size_t)frames;
         render_frame_desc f = frame;
         f.plant_mode = _plant_modes[m];
@@ -257,6 +263,10 @@ int cmd_bench(int argc, char **argv, int first)
         rc = _fly(&b, f, r, scratch, &err);
         if (rc) break;
     }
+    cli_graceful = 0;
+    const _run *main_run = &runs[order[0]];
+    if (!rc && main_run->frames == 0)
+        rc = sy_fail(&err, SY_ERR_RUNTIME, "bench: interrupted before the first frame was measured");
     if (rc) {
         if (o.json) sy_atomic_abort(&json);
         sy_free(buf);
@@ -268,28 +278,38 @@ int cmd_bench(int argc, char **argv, int first)
     size_t stored = s.scene.store ? veg_store_count(s.scene.store) : 0;
     const char *backend = render_backend_name(render_context_backend(s.ctx));
     const char *renderer = render_context_renderer(s.ctx);
-    const _run *main_run = &runs[order[0]];
     /* naive/sylva on the frames both flew, so a capped run is not set
      * against a median taken over more of the path. */
     double naive_ratio = 0.0, instanced_ratio = 0.0, bare_ratio = 0.0;
     int naive_frames = runs[_NAIVE].frames;
-    if (o.compare) {
+    int all_flown = 1;
+    for (int k = 0; k < nruns; k++) all_flown &= runs[order[k]].frames > 0;
+    if (o.compare && all_flown) {
         double sylva_head = _median_of(runs[_SYLVA].ms, naive_frames, scratch);
         naive_ratio = _ratio(_median_of(runs[_NAIVE].ms, naive_frames, scratch), sylva_head);
         int inst_frames = runs[_INSTANCED].frames;
         instanced_ratio = _ratio(_median_of(runs[_INSTANCED].ms, inst_frames, scratch),
                                  _median_of(runs[_SYLVA].ms, inst_frames, scratch));
         bare_ratio = _ratio(runs[_SYLVA].st.median, runs[_BARE].st.median);
+    }
+    if (o.compare) {
         printf("bench --compare: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s\n", frames,
                o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup);
         for (int m = 0; m < _NMODES; m++) {
             const _run *r = &runs[m];
+            if (!r->frames) {
+                printf("  %-9s not flown: interrupted\n", r->name);
+                continue;
+            }
             printf("  %-9s median %9.2f ms, mean %9.2f ms, 95th percentile %9.2f ms (rank %d of %d frames); %.0f "
                    "triangles a frame%s\n",
                    r->name, r->st.median, r->st.mean, r->st.p95, r->st.p95_rank, r->frames, _triangles(r),
-                   r->frames < frames ? " (capped: a frame takes seconds)" : "");
+                   r->frames < r->planned ? " (interrupted)"
+                   : r->planned < frames  ? " (capped: a frame takes seconds)"
+                                          : "");
         }
-        printf("  ratios of medians: naive/sylva %.1fx (over the first %d frames of each), instanced/sylva %.1fx (first "
+        if (all_flown)
+            printf("  ratios of medians: naive/sylva %.1fx (over the first %d frames of each), instanced/sylva %.1fx (first "
                "%d), sylva/bare %.2fx\n",
                naive_ratio, naive_frames, instanced_ratio, runs[_INSTANCED].frames, bare_ratio);
     } else {
@@ -317,12 +337,12 @@ int cmd_bench(int argc, char **argv, int first)
                 "  \"frame_ms_p95_rank\": %d,\n  \"fps\": %.3f,\n  \"select_ms\": %.4f,\n  \"plants_stored\": %zu,\n"
                 "  \"plants_lod0\": %.1f,\n  \"plants_lod1\": %.1f,\n"
                 "  \"plants_impostor\": %.1f,\n  \"plant_triangles\": %.0f,\n  \"terrain_triangles\": %.0f,\n"
-                "  \"plant_draw_calls\": %.1f,\n  \"lod_scale\": %.4f",
+                "  \"plant_draw_calls\": %.1f,\n  \"lod_scale\": %.4f,\n  \"interrupted\": %s",
                 r->name, r->frames, o.width, o.height, backend, renderer, sy_cpu_count(), setup, r->st.mean,
                 r->st.median, r->st.p95, r->st.p95_rank, 1000.0 / r->st.mean, r->select_ms / n, stored,
                 _per_frame(r->sum.plants[0], r), _per_frame(r->sum.plants[1], r), _per_frame(r->sum.plants[2], r),
                 _per_frame(r->sum.plant_triangles, r), _per_frame(r->sum.terrain_triangles, r),
-                _per_frame(r->sum.plant_draws, r), (double)lod_scale);
+                _per_frame(r->sum.plant_draws, r), (double)lod_scale, cli_interrupted ? "true" : "false");
         if (b.target)
             fprintf(json.fp,
                     ",\n  \"target\": {\"target_ms\": %.4f, \"state\": \"%s\", \"reached\": %s, \"lod_scale\": %.4f, "
@@ -355,5 +375,11 @@ int cmd_bench(int argc, char **argv, int first)
     sy_free(buf);
     cli_session_close(&s);
     cli_free(&o);
-    return rc ? _fail(&err) : 0;
+    if (rc) return _fail(&err);
+    if (cli_interrupted) {
+        fprintf(stderr, "sylva: bench: interrupted; the figures above are for the %d frames measured\n",
+                main_run->frames);
+        return 128 + (int)cli_interrupted;
+    }
+    return 0;
 }

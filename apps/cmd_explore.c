@@ -50,6 +50,7 @@ int cmd_explore(int argc, char **argv, int first)
                (double)ft.lod_max, (double)ft.px_min, (double)ft.px_max);
     }
     frame_target_state shown = FRAME_TARGET_SEEKING;
+    cli_graceful = 1;
     double start = sy_time_now();
     double last = sy_time_now(), title_t = last;
     long frames = 0, title_frames = 0, timed = 0;
@@ -57,7 +58,10 @@ int cmd_explore(int argc, char **argv, int first)
     for (;;) {
         render_input in;
         render_window_poll(s.ctx, &in);
-        if (in.quit) break;
+        /* Esc, a closed window or Ctrl-C: one more frame for a pending
+         * screenshot, then out. */
+        int quitting = in.quit || cli_interrupted;
+        if (quitting && !o.screenshot) break;
         double now = sy_time_now();
         /* The time since the last frame is what the user sees: taken when
          * one frame was drawn in it (not while minimised), and not for the
@@ -85,13 +89,16 @@ int cmd_explore(int argc, char **argv, int first)
         frame.time_s = (float)(now - start);
         explore_camera_step(&cam, &in, dt, &motion, &s.scene.terrain);
         render_context_size(s.ctx, &frame.width, &frame.height);
-        if (frame.width < 1 || frame.height < 1) continue; /* minimised */
+        if (frame.width < 1 || frame.height < 1) { /* minimised */
+            if (quitting) break;
+            continue;
+        }
         render_stats stats;
         render_context_begin_frame(s.ctx);
         render_world_draw(s.world, &cam, &frame, &stats);
         frames++;
         title_frames++;
-        int last_frame = o.frames && frames >= o.frames;
+        int last_frame = quitting || (o.frames && frames >= o.frames);
         if (last_frame && o.screenshot) {
             st = cli_write_frame(s.ctx, &shot, o.screenshot, &err);
             o.screenshot = NULL;
@@ -116,9 +123,14 @@ int cmd_explore(int argc, char **argv, int first)
         }
         if (last_frame) break;
     }
+    cli_graceful = 0;
     if (o.screenshot) sy_atomic_abort(&shot); /* closed before the last frame */
     cli_session_close(&s);
     cli_free(&o);
+    if (cli_interrupted && !st) {
+        fprintf(stderr, "sylva: explore: interrupted after %ld frames\n", frames);
+        return 128 + (int)cli_interrupted;
+    }
     if (st) {
         fprintf(stderr, "sylva: %s\n", err.msg);
         return (int)st;

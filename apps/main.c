@@ -3,6 +3,7 @@
 
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 static const char *_usage =
     "usage: sylva <command> [options]\n"
@@ -56,8 +57,34 @@ static const char *_usage =
     "pitch in degrees, up positive. Exit status: 0 ok, 1 runtime failure,\n"
     "2 bad usage or input.\n";
 
+volatile sig_atomic_t cli_graceful, cli_interrupted;
+
+static void _on_signal(int sig)
+{
+    if (cli_graceful && !cli_interrupted) {
+        cli_interrupted = sig;
+        return;
+    }
+    sy_atomic_remove_temporaries();
+    static const char msg[] = "sylva: interrupted\n";
+    ssize_t w = write(STDERR_FILENO, msg, sizeof msg - 1);
+    (void)w;
+    _exit(128 + sig);
+}
+
+void cli_catch_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = _on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
 int main(int argc, char **argv)
 {
+    cli_catch_signals();
     if (argc < 2) {
         if (render_window_available()) return cmd_explore(argc, argv, 1);
         char *args[] = {argv[0], "render", "--out", "forest.png", NULL};

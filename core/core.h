@@ -142,6 +142,10 @@ typedef struct sy_atomic_file {
 sy_status sy_atomic_open(sy_atomic_file *af, const char *path, sy_error *err);
 sy_status sy_atomic_commit(sy_atomic_file *af, sy_error *err);
 void sy_atomic_abort(sy_atomic_file *af);
+/* Removes every temporary still open in the process, leaving the atomic
+ * files themselves to be freed by nobody: for a program's handler of
+ * SIGINT or SIGTERM just before it exits (async-signal-safe). */
+void sy_atomic_remove_temporaries(void);
 
 /* Last path component's extension, lower-cased into buf ("" when none). */
 const char *sy_path_ext(const char *path, char *buf, size_t bufsize);

@@ -2,6 +2,8 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <fcntl.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -37,6 +39,38 @@ sy_status sy_file_read(const char *path, void **data, size_t *size, sy_error *er
     return SY_OK;
 }
 
+/* The temporaries being written, so that an interrupted program can take
+ * them away: lock-free slots a signal handler may read. One list per
+ * process, as signals are; a temporary that finds every slot taken is
+ * written as usual, only not removed on a signal. */
+#define _LIVE_SLOTS 64
+static _Atomic(char *) _live[_LIVE_SLOTS];
+static atomic_uint _tmp_serial;
+
+static void _live_add(char *p)
+{
+    for (int k = 0; k < _LIVE_SLOTS; k++) {
+        char *none = NULL;
+        if (atomic_compare_exchange_strong(&_live[k], &none, p)) return;
+    }
+}
+
+static void _live_drop(char *p)
+{
+    for (int k = 0; p && k < _LIVE_SLOTS; k++) {
+        char *mine = p;
+        if (atomic_compare_exchange_strong(&_live[k], &mine, NULL)) return;
+    }
+}
+
+void sy_atomic_remove_temporaries(void)
+{
+    for (int k = 0; k < _LIVE_SLOTS; k++) {
+        char *p = atomic_exchange(&_live[k], NULL);
+        if (p) unlink(p);
+    }
+}
+
 sy_status sy_atomic_open(sy_atomic_file *af, const char *path, sy_error *err)
 {
     af->fp = NULL;
@@ -46,14 +80,20 @@ sy_status sy_atomic_open(sy_atomic_file *af, const char *path, sy_error *err)
     if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
         return sy_fail(err, SY_ERR_INPUT, "%s: is a directory, not a file name", path);
     af->path = sy_strdup(path);
-    size_t n = strlen(path) + 16;
+    size_t n = strlen(path) + 40;
     af->tmp_path = sy_malloc(n);
     if (!af->path || !af->tmp_path) {
         sy_atomic_abort(af);
         return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path);
     }
-    snprintf(af->tmp_path, n, "%s.tmp.XXXXXX", path);
-    int fd = mkstemp(af->tmp_path);
+    /* A fresh name beside the target, created exclusively with the usual
+     * permissions (the process's umask applies as for any new file). */
+    int fd = -1;
+    for (int attempt = 0; attempt < 64 && fd < 0; attempt++) {
+        snprintf(af->tmp_path, n, "%s.tmp.%ld.%u", path, (long)getpid(), atomic_fetch_add(&_tmp_serial, 1));
+        fd = open(af->tmp_path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd < 0 && errno != EEXIST) break;
+    }
     if (fd < 0) {
         int e = errno;
         sy_free(af->tmp_path);
@@ -61,10 +101,7 @@ sy_status sy_atomic_open(sy_atomic_file *af, const char *path, sy_error *err)
         sy_atomic_abort(af);
         return sy_fail(err, SY_ERR_INPUT, "%s: cannot create: %s", path, strerror(e));
     }
-    /* mkstemp makes the file 0600; give it the usual permissions. */
-    mode_t mask = umask(0);
-    umask(mask);
-    fchmod(fd, 0666 & ~mask);
+    _live_add(af->tmp_path);
     af->fp = fdopen(fd, "wb");
     if (!af->fp) {
         close(fd);
@@ -78,6 +115,7 @@ void sy_atomic_abort(sy_atomic_file *af)
 {
     if (af->fp) fclose(af->fp);
     if (af->tmp_path) remove(af->tmp_path);
+    _live_drop(af->tmp_path);
     sy_free(af->tmp_path);
     sy_free(af->path);
     af->fp = NULL;
@@ -104,6 +142,7 @@ sy_status sy_atomic_commit(sy_atomic_file *af, sy_error *err)
         sy_atomic_abort(af);
         return SY_ERR_RUNTIME;
     }
+    _live_drop(af->tmp_path);
     sy_free(af->tmp_path);
     sy_free(af->path);
     af->tmp_path = NULL;

@@ -358,5 +358,44 @@ expect_bad "text.asc:7: 'five' is not a number" render --terrain text.asc --out 
 expect_bad "absent.png: cannot open" render --terrain absent.png --out out.png
 expect_bad "heights.tif: unknown heightmap format" render --terrain heights.tif --out out.png
 
+# ---- signals: an interrupted run leaves no temporary, says so, and bench
+# reports the frames it measured ---------------------------------------------------
+# wait_for PATTERN FILE: up to 120 s for a line in FILE, or for a file
+# matching PATTERN when FILE is empty.
+wait_for() {
+    n=0
+    while [ $n -lt 240 ]; do
+        if [ -n "$2" ]; then grep -q "$1" "$2" 2>/dev/null && return 0
+        else ls $1 >/dev/null 2>&1 && return 0; fi
+        sleep 0.5
+        n=$((n + 1))
+    done
+    return 1
+}
+rm -f sig.png sig.png.tmp.*
+"$SYLVA" render $T --out sig.png >/dev/null 2>sig.txt &
+pid=$!
+wait_for "sig.png.tmp.*" "" || fail "render made no temporary to interrupt"
+kill -TERM $pid
+wait $pid
+rc=$?
+[ $rc -eq 143 ] || fail "render after SIGTERM: exit $rc"
+grep -qx "sylva: interrupted" sig.txt || fail "render after SIGTERM said: $(cat sig.txt)"
+ls sig.png sig.png.tmp.* >/dev/null 2>&1 && fail "render after SIGTERM left: $(ls sig.png*)"
+checks=$((checks + 3))
+rm -f sig.json sig.json.tmp.*
+"$SYLVA" bench $T --frames 100000 --json sig.json >sig.out 2>sig.txt &
+pid=$!
+wait_for "running median" sig.txt || fail "bench showed no progress to interrupt"
+kill -INT $pid
+wait $pid
+rc=$?
+[ $rc -eq 130 ] || fail "bench after SIGINT: exit $rc"
+grep -q "interrupted; the figures above are for the [1-9][0-9]* frames measured" sig.txt ||
+    fail "bench after SIGINT said: $(cat sig.txt)"
+grep -q "median [0-9.]* ms" sig.out && grep -q '"interrupted": true' sig.json ||
+    fail "bench after SIGINT reported: $(cat sig.out sig.json)"
+checks=$((checks + 3))
+
 echo "$checks checks, $fails failed"
 [ "$fails" -eq 0 ]

@@ -20,6 +20,20 @@ set -- $info
 [ "$1" -eq 640 ] && [ "$2" -eq 360 ] || { echo "FAIL: screenshot is $1x$2"; exit 1; }
 [ "$5" -gt $(( $3 + 15 )) ] || { echo "FAIL: no sky at the top of the window: $info"; exit 1; }
 [ $(( $6 + $7 + $8 )) -lt $(( $3 + $4 + $5 )) ] || { echo "FAIL: no ground at the bottom: $info"; exit 1; }
+# Interrupted (Ctrl-C in its terminal), the explorer draws one more frame
+# for its screenshot, closes and says so.
+xvfb-run -a -s "-screen 0 1024x768x24" "$SYLVA" explore --width 320 --height 180 \
+    --set terrain.resolution=257 --screenshot int.png >stdout.txt 2>stderr.txt &
+pid=$!
+n=0
+while [ $n -lt 240 ] && ! grep -q "rendering with window" stdout.txt 2>/dev/null; do sleep 0.5; n=$((n + 1)); done
+sleep 2
+pkill -INT -f "^$SYLVA explore --width 320 --height 180"
+wait $pid
+rc=$?
+[ "$rc" -eq 130 ] || { echo "FAIL: interrupted explore exited $rc: $(cat stderr.txt)"; exit 1; }
+grep -q "explore: interrupted after [1-9][0-9]* frames" stderr.txt || { echo "FAIL: $(cat stderr.txt)"; exit 1; }
+"$PNGINFO" int.png >/dev/null || { echo "FAIL: no screenshot when interrupted"; exit 1; }
 # Bad flags in the explorer are input errors too.
 xvfb-run -a "$SYLVA" explore --screenshot nodir/x.png >/dev/null 2>err.txt
 [ $? -eq 2 ] || { echo "FAIL: explore with an unwritable screenshot path"; exit 1; }
