@@ -19,9 +19,40 @@ typedef struct {
 typedef struct {
     _noise_layer region, warp_x, warp_z, hills, ridges, rivers;
     int w, h;
+    size_t row0; /* first row of the slab being made */
     float size_x, size_z;
     float *out;
 } _landscape;
+
+/* Generation at the largest sizes runs for minutes: a stage that has run a
+ * second says how far it is, and again every few seconds, and when it is
+ * done, through the log. Shorter stages stay quiet. */
+typedef struct {
+    const char *stage;
+    int w, h;
+    double start, next;
+    int said;
+} _progress;
+
+static void _progress_begin(_progress *p, const char *stage, int w, int h)
+{
+    *p = (_progress){.stage = stage, .w = w, .h = h, .start = sy_time_now()};
+    p->next = p->start + 1.0;
+}
+
+static void _progress_at(_progress *p, double fraction)
+{
+    double now = sy_time_now();
+    if (now < p->next || fraction >= 1.0) return; /* the end has its own line */
+    sy_log(SY_LOG_INFO, "terrain %dx%d: %s %.0f%% (%.1f s)", p->w, p->h, p->stage, 100.0 * fraction, now - p->start);
+    p->said = 1;
+    p->next = now + 5.0;
+}
+
+static void _progress_end(const _progress *p)
+{
+    if (p->said) sy_log(SY_LOG_INFO, "terrain %dx%d: %s done (%.1f s)", p->w, p->h, p->stage, sy_time_now() - p->start);
+}
 
 static void _layer_init(_noise_layer *l, sy_rng *rng)
 {
@@ -102,7 +133,7 @@ static void _landscape_rows(size_t begin, size_t end, int thread, void *user)
     (void)thread;
     _landscape *L = user;
     float dx = L->size_x / (float)(L->w - 1), dz = L->size_z / (float)(L->h - 1);
-    for (size_t j = begin; j < end; j++)
+    for (size_t j = L->row0 + begin; j < L->row0 + end; j++)
         for (int i = 0; i < L->w; i++)
             L->out[j * (size_t)L->w + (size_t)i] = _landscape_at(L, (float)i * dx, (float)j * dz);
 }
@@ -114,6 +145,8 @@ static void _landscape_rows(size_t begin, size_t end, int thread, void *user)
  * other from one random stream: the result does not depend on threads. */
 static void _erode(float *hgt, int w, int h, uint64_t seed, int droplets)
 {
+    _progress pr;
+    _progress_begin(&pr, "erosion", w, h);
     enum { RADIUS = 2, MAX_STEPS = 48 };
     const float inertia = 0.08f, capacity_k = 6.0f, min_capacity = 0.01f;
     const float erode_rate = 0.35f, deposit_rate = 0.25f, evaporate = 0.03f, gravity = 4.0f;
@@ -127,6 +160,7 @@ static void _erode(float *hgt, int w, int h, uint64_t seed, int droplets)
     sy_rng rng;
     sy_rng_init(&rng, seed, 0xe705104ull);
     for (int d = 0; d < droplets; d++) {
+        if ((d & 16383) == 0) _progress_at(&pr, (double)d / droplets);
         /* Droplets stay where the whole brush fits inside the grid. */
         const float lo_x = (float)RADIUS, hi_x = (float)(w - RADIUS - 1);
         const float lo_z = (float)RADIUS, hi_z = (float)(h - RADIUS - 1);
@@ -176,6 +210,7 @@ static void _erode(float *hgt, int w, int h, uint64_t seed, int droplets)
             pz = nz;
         }
     }
+    _progress_end(&pr);
 }
 
 sy_status terrain_procedural(int w, int h, float size_x, float size_z, float relief_m, uint64_t seed,
@@ -191,7 +226,16 @@ sy_status terrain_procedural(int w, int h, float size_x, float size_z, float rel
     _layer_init(&L.hills, &rng);
     _layer_init(&L.ridges, &rng);
     _layer_init(&L.rivers, &rng);
-    sy_parallel_for((size_t)h, 8, threads, _landscape_rows, &L);
+    /* In slabs of rows, so the progress can be told between them. */
+    _progress pr;
+    _progress_begin(&pr, "landscape", w, h);
+    const size_t slab = 256;
+    for (L.row0 = 0; L.row0 < (size_t)h; L.row0 += slab) {
+        size_t rows = (size_t)h - L.row0 < slab ? (size_t)h - L.row0 : slab;
+        sy_parallel_for(rows, 8, threads, _landscape_rows, &L);
+        _progress_at(&pr, (double)(L.row0 + rows) / h);
+    }
+    _progress_end(&pr);
 
     /* Stretch to 0..1 and bend the curve so low ground widens into valley
      * floors and the high ground rises into peaks. */
@@ -204,7 +248,12 @@ sy_status terrain_procedural(int w, int h, float size_x, float size_z, float rel
     float inv = hi > lo ? 1.0f / (hi - lo) : 0.0f;
     float cell = fminf(size_x / (float)(w - 1), size_z / (float)(h - 1));
     float to_cells = relief_m / cell;
-    for (size_t k = 0; k < n; k++) out01[k] = powf((out01[k] - lo) * inv, 1.35f) * to_cells;
+    _progress_begin(&pr, "shaping", w, h);
+    for (size_t k = 0; k < n; k++) {
+        if ((k & 0xfffff) == 0) _progress_at(&pr, (double)k / (double)n);
+        out01[k] = powf((out01[k] - lo) * inv, 1.35f) * to_cells;
+    }
+    _progress_end(&pr);
 
     if (w >= 16 && h >= 16) _erode(out01, w, h, seed, (int)(n / 3));
 

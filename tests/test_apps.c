@@ -182,5 +182,67 @@ static int t_target_unreachable(void)
     return 0;
 }
 
+/* ---- long work says so ------------------------------------------------------- */
+
+typedef struct {
+    int lines, bad, progress, done;
+    double last_s;
+    char first[200];
+} log_seen;
+
+static void _see_log(sy_log_level level, const char *msg, void *user)
+{
+    log_seen *s = user;
+    int w, h, pct, n = 0;
+    char stage[32];
+    double at;
+    s->lines++;
+    if (level != SY_LOG_INFO) return;
+    if (!s->first[0]) snprintf(s->first, sizeof s->first, "%s", msg);
+    if (sscanf(msg, "terrain %dx%d: %31[a-z] %d%% (%lf s)%n", &w, &h, stage, &pct, &at, &n) == 5 && !msg[n]) {
+        s->progress++;
+        s->bad += !(at >= 1.0 && pct >= 0 && pct < 100);
+        s->last_s = at;
+    } else if (sscanf(msg, "terrain %dx%d: %31[a-z] done (%lf s)%n", &w, &h, stage, &at, &n) == 4 && !msg[n]) {
+        s->done++;
+        s->bad += !(at >= s->last_s);
+    } else {
+        s->bad++;
+    }
+}
+
+static int t_long_terrain_says_so(void)
+{
+    /* A procedural terrain of 1449^2 samples on one thread runs for some
+     * seconds; each of its stages that runs a second tells its stage,
+     * percent and elapsed time, and when it is done. */
+    log_seen seen = {0};
+    sy_log_set_callback(_see_log, &seen);
+    terrain_desc d = {.resolution = 1449, .threads = 1, .seed = 3};
+    terrain_heightfield hf;
+    sy_error e = {0};
+    double t0 = sy_time_now();
+    sy_status st = terrain_load(&d, &hf, &e);
+    double took = sy_time_now() - t0;
+    sy_log_set_callback(NULL, NULL);
+    REQUIRE(st == SY_OK);
+    terrain_free(&hf);
+    CHECK_MSG(seen.bad == 0, "%d of %d lines not progress lines (first: %s)", seen.bad, seen.lines, seen.first);
+    /* On one thread erosion takes about half the time and the landscape
+     * most of the rest: past 2.5 s erosion ran well over a second. */
+    CHECK_MSG(took < 2.5 || seen.progress > 0, "%.1f s without a progress line", took);
+    CHECK(seen.done <= 3 && (seen.progress == 0) == (seen.done == 0));
+    /* A small terrain stays quiet. */
+    log_seen quiet = {0};
+    sy_log_set_callback(_see_log, &quiet);
+    d.resolution = 129;
+    st = terrain_load(&d, &hf, &e);
+    sy_log_set_callback(NULL, NULL);
+    REQUIRE(st == SY_OK);
+    terrain_free(&hf);
+    CHECK(quiet.lines == 0);
+    return 0;
+}
+
 TEST_MAIN(TEST(t_camera_never_below_ground), TEST(t_target_converges), TEST(t_target_holds_when_settled),
-          TEST(t_target_unreachable))
+          TEST(t_target_unreachable), TEST(t_long_terrain_says_so))
