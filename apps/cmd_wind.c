@@ -1,4 +1,5 @@
 #include "cli.h"
+#include "progress.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -61,7 +62,13 @@ int cmd_wind(int argc, char **argv, int first)
     wind_pendulum_mode mode = wind_field_mode(f);
     double t0 = sy_time_now();
     fputs("tick,t,phase,speed_global,dir_x,dir_z,speed_local,angle,velocity\n", af.fp);
+    /* Ten million ticks run for most of an hour: say how far it is. */
+    cli_progress pr;
+    cli_progress_begin(&pr, "wind", "ticks", t0);
     for (long t = 0; t < o.ticks; t++) {
+        char line[160];
+        if ((t & 255) == 0 && cli_progress_due(&pr, (uint64_t)t, (uint64_t)o.ticks, sy_time_now(), line, sizeof line))
+            fprintf(stderr, "sylva: %s\n", line);
         wind_field_tick(f);
         const wind_gust *g = wind_field_gust(f);
         wind_local local = wind_cell_sample(f, x, z);

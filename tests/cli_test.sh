@@ -290,6 +290,21 @@ checks=$((checks + 1))
 awk -F, 'NR > 1 && ($8 > 1.5708 || $8 < -1.5708) { bad++ } NR > 1 && $3 != "calm" { gusty++ }
     END { exit bad > 0 || gusty == 0 }' seed.csv || fail "seed angles out of range or no gusts"
 
+# ---- sizes that follow from inputs (issue 13): bounded where they are
+# computed, the bound an input error naming the keys; long runs say how far
+# they are --------------------------------------------------------------------
+expect_bad "wind.front_speed_mps = 0.1: a gust front takes 833.3 h to cross the 300000x300000 m terrain" \
+    wind --ticks 10 --csv out.csv --set terrain.size_x_m=300000 --set wind.front_speed_mps=0.1 \
+    --set wind.cell_m=10000 --set terrain.resolution=65
+grep -q "at most 12 h; for this terrain wind.front_speed_mps must be at least 6.95" stderr.txt ||
+    fail "the front bound quotes no speed: $(cat stderr.txt)"
+checks=$((checks + 1))
+# The longest wind run tells its progress on stderr within seconds.
+timeout -s INT 4 "$SYLVA" wind --ticks 10000000 --csv long.csv --set terrain.resolution=65 >/dev/null 2>stderr.txt
+grep -q '^sylva: wind: [0-9]*/10000000 ticks ([0-9.]*%), [0-9.]* s, about [0-9]* s left$' stderr.txt ||
+    fail "a long wind run shows no progress: $(cat stderr.txt)"
+checks=$((checks + 1))
+
 # ---- bad usage ---------------------------------------------------------------
 expect_bad "unknown command 'frobnicate'" frobnicate
 expect_bad "unknown option '--bogus'" render --bogus

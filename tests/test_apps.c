@@ -1,5 +1,6 @@
 /* The explorer's camera logic, without a window. */
 #include "../apps/cli.h"
+#include "../apps/progress.h"
 
 #include "test.h"
 
@@ -244,5 +245,43 @@ static int t_long_terrain_says_so(void)
     return 0;
 }
 
+static int t_progress_lines(void)
+{
+    /* Driven by a clock of our own: ten million ticks at 3500 a second. */
+    cli_progress p;
+    char line[160];
+    const uint64_t total = 10000000;
+    cli_progress_begin(&p, "wind", "ticks", 100.0);
+    CHECK(!cli_progress_due(&p, 3000, total, 100.9, line, sizeof line));
+    CHECK(cli_progress_due(&p, 3500, total, 101.0, line, sizeof line));
+    CHECK_MSG(strcmp(line, "wind: 3500/10000000 ticks (0.0%), 1.0 s, about 2856 s left") == 0, "%s", line);
+    /* Then every few seconds, not more often. */
+    CHECK(!cli_progress_due(&p, 7000, total, 102.0, line, sizeof line));
+    CHECK(!cli_progress_due(&p, 20000, total, 105.9, line, sizeof line));
+    CHECK(cli_progress_due(&p, 21000, total, 106.0, line, sizeof line));
+    CHECK_MSG(strncmp(line, "wind: 21000/10000000 ticks (0.2%), 6.0 s, about ", 48) == 0, "%s", line);
+    int lines = 0;
+    for (double t = 106.0; t < 160.0; t += 0.25)
+        lines += cli_progress_due(&p, (uint64_t)((t - 100.0) * 3500), total, t, line, sizeof line);
+    CHECK(lines == 10);
+    /* A run that will soon be over stays quiet until its fifth second. */
+    cli_progress_begin(&p, "wind", "ticks", 0.0);
+    CHECK(!cli_progress_due(&p, 40000, 60000, 1.0, line, sizeof line));
+    CHECK(!cli_progress_due(&p, 59000, 60000, 1.5, line, sizeof line));
+    cli_progress_begin(&p, "wind", "ticks", 0.0);
+    CHECK(!cli_progress_due(&p, 12500, 60000, 1.0, line, sizeof line)); /* 3.8 s left */
+    CHECK(!cli_progress_due(&p, 40000, 60000, 4.9, line, sizeof line));
+    CHECK(!cli_progress_due(&p, 40000, 60000, 5.0, line, sizeof line)); /* looks once a second */
+    CHECK(cli_progress_due(&p, 40000, 60000, 5.9, line, sizeof line));
+    CHECK_MSG(strcmp(line, "wind: 40000/60000 ticks (66.7%), 5.9 s, about 3 s left") == 0, "%s", line);
+    /* Nothing done yet: no guess at the time left, and done is done. */
+    cli_progress_begin(&p, "wind", "ticks", 0.0);
+    CHECK(cli_progress_due(&p, 0, 60000, 7.0, line, sizeof line));
+    CHECK_MSG(strcmp(line, "wind: 0/60000 ticks (0.0%), 7.0 s") == 0, "%s", line);
+    CHECK(!cli_progress_due(&p, 60000, 60000, 20.0, line, sizeof line));
+    return 0;
+}
+
 TEST_MAIN(TEST(t_camera_never_below_ground), TEST(t_target_converges), TEST(t_target_holds_when_settled),
-          TEST(t_target_unreachable), TEST(t_long_terrain_says_so))
+          TEST(t_target_unreachable), TEST(t_long_terrain_says_so),
+          TEST(t_progress_lines))
