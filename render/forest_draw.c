@@ -729,6 +729,7 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
                 }
                 if (stats) {
                     stats->plants[l] += sel->n[b];
+                    if (f->species[s]->kind == VEG_GROUND_COVER) stats->ground_cover += sel->n[b];
                     stats->plant_triangles += tris;
                     stats->plant_draws += draws;
                 }

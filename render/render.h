@@ -123,6 +123,7 @@ typedef struct render_stats {
     size_t terrain_triangles;
     int terrain_chunks_drawn;
     size_t plants[3];          /* drawn at LOD0, LOD1, as impostors */
+    size_t ground_cover;       /* of those, ground cover made around the eye (not stored) */
     size_t plant_triangles;
     size_t plant_draws;        /* draw calls for plants */
     double select_ms;          /* CPU time choosing what to draw */
