@@ -107,11 +107,11 @@ int cmd_render(int argc, char **argv, int first)
     double t1 = sy_time_now();
     sy_status st = cli_write_frame(s.ctx, &af, out, &err);
     if (st == SY_OK)
-        printf("wrote %s (%dx%d; camera %.1f,%.1f,%.1f,%.1f,%.1f; %zu terrain triangles; plants %zu LOD0, %zu LOD1, "
-               "%zu impostors, %zu triangles; %.0f ms)\n",
+        printf("wrote %s (%dx%d; camera %.1f,%.1f,%.1f,%.1f,%.1f; %zu terrain triangles at %.2f px; plants %zu "
+               "LOD0, %zu LOD1, %zu impostors, %zu triangles; %.0f ms)\n",
                out, o.width, o.height, (double)cam.eye[0], (double)cam.eye[1], (double)cam.eye[2], (double)cam.yaw_deg,
-               (double)cam.pitch_deg, stats.terrain_triangles, stats.plants[0], stats.plants[1], stats.plants[2],
-               stats.plant_triangles, (t1 - t0) * 1000.0);
+               (double)cam.pitch_deg, stats.terrain_triangles, (double)stats.terrain_error_px, stats.plants[0],
+               stats.plants[1], stats.plants[2], stats.plant_triangles, (t1 - t0) * 1000.0);
     cli_session_close(&s);
     cli_free(&o);
     return st ? _fail(&err) : 0;

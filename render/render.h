@@ -106,6 +106,8 @@ typedef struct render_frame_desc {
     int wireframe;
     int full_detail;     /* every terrain chunk at full resolution, every plant at LOD0 */
     float pixel_error;   /* terrain LOD error bound; 0: 1.5 px */
+    size_t terrain_triangles_max; /* the error rises to keep the ground's mesh in view under this; 0: half a
+                                     triangle per pixel */
     float sun_azimuth_deg;   /* compass bearing of the sun; 0 with elevation 0: defaults */
     float sun_elevation_deg;
     /* Plants (after render_world_set_plants): */
@@ -122,6 +124,7 @@ typedef struct render_frame_desc {
 typedef struct render_stats {
     size_t terrain_triangles;
     int terrain_chunks_drawn;
+    float terrain_error_px;    /* the terrain's pixel error this frame, after the triangle budget */
     size_t plants[3];          /* drawn at LOD0, LOD1, as impostors */
     size_t ground_cover;       /* of those, ground cover made around the eye (not stored) */
     size_t plant_triangles;

@@ -697,6 +697,54 @@ static void _update_meshes(render_terrain *t, size_t nvisible)
     if (lost) sy_log(SY_LOG_ERROR, "no storage for %d terrain chunks: not drawn", lost);
 }
 
+/* Triangles of the visible chunks at this frame's LODs, without the few
+ * more the stitching to coarser neighbours adds. */
+static size_t _visible_triangles(const render_terrain *t, size_t nvisible)
+{
+    const terrain_chunks *c = t->chunks;
+    int cq = c->chunk_quads;
+    size_t n = 0;
+    for (size_t v = 0; v < nvisible; v++) {
+        size_t k = t->visible[v];
+        int cx = (int)(k % (size_t)c->chunks_x), cz = (int)(k / (size_t)c->chunks_x), l = t->lod[k];
+        int qx = (cx + 1) * cq < t->hf->width - 1 ? cq : t->hf->width - 1 - cx * cq;
+        int qz = (cz + 1) * cq < t->hf->height - 1 ? cq : t->hf->height - 1 - cz * cq;
+        qx = qx >> l > 0 ? qx >> l : 1;
+        qz = qz >> l > 0 ? qz >> l : 1;
+        n += 2 * (size_t)qx * (size_t)qz;
+    }
+    return n;
+}
+
+/* The LODs for the pixel error, or, when the chunks in view would take more
+ * triangles than the budget, for the smallest error (found by bisection,
+ * within 5%) that keeps them under it: a view over many ridges or a huge
+ * world gets a coarser far field, not a slower frame. Returns the error. */
+static float _select_lods(render_terrain *t, const render_frame_state *fs, const render_frame_desc *frame, float fov_y,
+                          size_t nvisible)
+{
+    const terrain_chunks *c = t->chunks;
+    float err_px = frame->pixel_error > 0 ? frame->pixel_error : 1.5f;
+    terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, err_px, t->lod);
+    size_t budget = frame->terrain_triangles_max ? frame->terrain_triangles_max
+                                                 : (size_t)frame->width * (size_t)frame->height / 2;
+    if (_visible_triangles(t, nvisible) <= budget) return err_px;
+    float lo = err_px, hi = err_px;
+    do {
+        lo = hi;
+        hi *= 2.0f;
+        terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, hi, t->lod);
+    } while (_visible_triangles(t, nvisible) > budget && hi < 4096.0f);
+    while (hi > 1.05f * lo) {
+        float mid = 0.5f * (lo + hi);
+        terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, mid, t->lod);
+        if (_visible_triangles(t, nvisible) > budget) lo = mid;
+        else hi = mid;
+    }
+    terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, hi, t->lod);
+    return hi;
+}
+
 static float _box_distance(const render_terrain *t, size_t k, const float eye[3])
 {
     const terrain_chunks *c = t->chunks;
@@ -728,12 +776,6 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
 {
     const terrain_chunks *c = t->chunks;
     const terrain_heightfield *hf = t->hf;
-    if (frame->full_detail) {
-        memset(t->lod, 0, t->nchunks * sizeof(int));
-    } else {
-        float err_px = frame->pixel_error > 0 ? frame->pixel_error : 1.5f;
-        terrain_chunks_select(c, hf, fs->eye, fov_y, (float)frame->height, err_px, t->lod);
-    }
     float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
     size_t nvisible = 0;
     for (int cz = 0; cz < c->chunks_z; cz++)
@@ -746,6 +788,9 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
             float hi[3] = {(float)i1 * dx, c->bounds[2 * k + 1], (float)j1 * dz};
             if (sy_box_in_planes((const float(*)[4])fs->planes, lo, hi)) t->visible[nvisible++] = k;
         }
+    float err_px = 0.0f;
+    if (frame->full_detail) memset(t->lod, 0, t->nchunks * sizeof(int));
+    else err_px = _select_lods(t, fs, frame, fov_y, nvisible);
     _update_meshes(t, nvisible);
     _bake_light(t, fs->sun_dir);
     _bake_surface(t, fs);
@@ -773,6 +818,7 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     if (stats) {
         stats->terrain_triangles = tris;
         stats->terrain_chunks_drawn = draws;
+        stats->terrain_error_px = err_px;
     }
     if (!draws) return;
 

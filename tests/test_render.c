@@ -181,6 +181,45 @@ static int t_auto_and_bad_sizes(void)
     return 0;
 }
 
+/* The terrain's triangle budget: under it the pixel error holds; over it
+ * the error rises just enough to fit (the budget binds within 5% of the
+ * error, and the stitching adds only a few triangles), and the picture
+ * changes little. */
+static int t_terrain_budget(void)
+{
+    sy_error e = {0};
+    render_context *ctx;
+    REQUIRE(render_context_create(&(render_context_desc){.width = 320, .height = 180}, &ctx, &e) == SY_OK);
+    const scene *sc = get_scene();
+    render_world *w;
+    REQUIRE(render_world_create(&sc->terrain, &sc->chunks, &w, &e) == SY_OK);
+    terrain_view v;
+    terrain_suggest_view(&sc->terrain, &v);
+    render_camera cam = {{v.eye[0], v.eye[1], v.eye[2]}, v.yaw_deg, v.pitch_deg, 0};
+    render_frame_desc f = {.width = 320, .height = 180, .sun_azimuth_deg = 300, .sun_elevation_deg = 30,
+                           .terrain_triangles_max = (size_t)1 << 30};
+    render_stats open, tight;
+    sy_image a = {0}, b = {0};
+    render_context_begin_frame(ctx);
+    render_world_draw(w, &cam, &f, &open);
+    REQUIRE(render_context_read(ctx, &a, &e) == SY_OK);
+    CHECK(open.terrain_error_px == 1.5f);
+    f.terrain_triangles_max = open.terrain_triangles / 3;
+    render_context_begin_frame(ctx);
+    render_world_draw(w, &cam, &f, &tight);
+    REQUIRE(render_context_read(ctx, &b, &e) == SY_OK);
+    CHECK_MSG(tight.terrain_triangles <= f.terrain_triangles_max * 21 / 20 &&
+                  tight.terrain_triangles > f.terrain_triangles_max / 2,
+              "%zu triangles for a budget of %zu", tight.terrain_triangles, f.terrain_triangles_max);
+    CHECK_MSG(tight.terrain_error_px > 1.5f, "error %.2f px", (double)tight.terrain_error_px);
+    CHECK_MSG(mean_abs_diff(&a, &b) < 2.0, "picture moved %.2f/255", mean_abs_diff(&a, &b));
+    sy_image_free(&a);
+    sy_image_free(&b);
+    render_world_destroy(w);
+    render_context_destroy(ctx);
+    return 0;
+}
+
 /* Terrain meshes are kept per chunk and only those whose mesh changes are
  * made again: after a flight that changes many LODs, the picture must be
  * the one a world drawing that view first gives. */
@@ -237,5 +276,5 @@ static int t_loader_reports_missing(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_osmesa), TEST(t_egl), TEST(t_visibility_closes), TEST(t_auto_and_bad_sizes), TEST(t_terrain_updates_match_fresh),
+TEST_MAIN(TEST(t_osmesa), TEST(t_egl), TEST(t_visibility_closes), TEST(t_terrain_budget), TEST(t_auto_and_bad_sizes), TEST(t_terrain_updates_match_fresh),
           TEST(t_loader_reports_missing))
