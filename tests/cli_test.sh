@@ -296,7 +296,7 @@ awk -F, 'NR > 1 && ($8 > 1.5708 || $8 < -1.5708) { bad++ } NR > 1 && $3 != "calm
 expect_bad "wind.front_speed_mps = 0.1: a gust front takes 833.3 h to cross the 300000x300000 m terrain" \
     wind --ticks 10 --csv out.csv --set terrain.size_x_m=300000 --set wind.front_speed_mps=0.1 \
     --set wind.cell_m=10000 --set terrain.resolution=65
-grep -q "at most 12 h; for this terrain wind.front_speed_mps must be at least 6.95" stderr.txt ||
+grep -q "at most 24 h; for this terrain wind.front_speed_mps must be at least 3.48" stderr.txt ||
     fail "the front bound quotes no speed: $(cat stderr.txt)"
 checks=$((checks + 1))
 # The longest wind run tells its progress on stderr within seconds.

@@ -420,15 +420,15 @@ static int t_front_history_is_bounded(void)
     sy_error e = {0};
     CHECK(wind_field_create(&d, &f, &e) == SY_ERR_INPUT && f == NULL);
     CHECK_MSG(strncmp(e.msg, "wind.front_speed_mps = 0.1:", 27) == 0 && strstr(e.msg, "terrain.size_x_m") &&
-                  strstr(e.msg, "at most 12 h"),
+                  strstr(e.msg, "at most 24 h"),
               "%s", e.msg);
     const char *least = strstr(e.msg, "at least ");
     REQUIRE(least);
     float need = strtof(least + 9, NULL);
-    /* The default arc (NW..NE) makes fronts travel north: 300 km in 12 h. */
-    CHECK_MSG(need >= 300000.0f / (12 * 3600) && need <= 1.01f * 300000.0f / (12 * 3600), "%s", e.msg);
+    /* The default arc (NW..NE) makes fronts travel north: 300 km in 24 h. */
+    CHECK_MSG(need >= 300000.0f / (24 * 3600) && need <= 1.01f * 300000.0f / (24 * 3600), "%s", e.msg);
     /* The speed it quotes is enough, and the history at that limit stays
-     * within its 2^22 ticks. */
+     * within its 2^23 ticks. */
     d.front_speed_mps = need;
     test_alloc_begin();
     sy_error e2 = {0};
@@ -437,7 +437,7 @@ static int t_front_history_is_bounded(void)
     wind_field_destroy(f);
     size_t peak = test_alloc_end();
     CHECK_MSG(st == SY_OK, "%s", e2.msg);
-    CHECK_MSG(peak < (size_t)60 << 20, "a field at the limit took %zu bytes", peak);
+    CHECK_MSG(peak < (size_t)120 << 20, "a field at the limit took %zu bytes", peak);
     d.front_speed_mps = need * 0.99f;
     CHECK(wind_field_create(&d, &f, &e2) == SY_ERR_INPUT);
     /* The limit is on the crossing time, not the size: the largest terrain

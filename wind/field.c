@@ -156,8 +156,8 @@ sy_status wind_field_create(const wind_field_desc *desc, wind_field **out, sy_er
 
     /* Fronts travel along the prevailing direction, the middle of the arc.
      * The history holds the generator for as long as a front takes to cross
-     * the terrain, so that time is bounded: the ring stays within 2^22
-     * ticks (54 MB) whatever the terrain and speed. */
+     * the terrain, so that time is bounded: the ring stays within 2^23
+     * ticks (109 MB) whatever the terrain and speed. */
     float prevailing[2];
     double span = d.gust.dir_max_deg - d.gust.dir_min_deg;
     span = span < 0.0 ? span + 360.0 : span;

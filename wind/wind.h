@@ -104,7 +104,7 @@ float wind_pendulum_velocity(const wind_pendulum *p, wind_pendulum_mode mode, co
 
 /* The longest a gust front may take to cross the terrain along the
  * prevailing wind: the field keeps the generator's history for that long. */
-#define WIND_FRONT_MAX_CROSS_S (12 * 3600)
+#define WIND_FRONT_MAX_CROSS_S (24 * 3600)
 
 typedef struct wind_field_desc {
     wind_gust_desc gust;
