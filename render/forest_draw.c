@@ -422,20 +422,24 @@ sy_status render_forest_create(const veg_species *const *species, int count, ren
     f->max_texture = max_texture < 1024 ? 1024 : max_texture;
     rgl.GetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fbo);
     rgl.GetIntegerv(GL_VIEWPORT, vp);
-    static char vs[16384], fs[16384];
-    snprintf(vs, sizeof vs, "%s%s%s%s%s%s", render_sky_glsl, render_plant_air_glsl, render_plant_vertex_glsl,
-             render_plant_bend_glsl, _instance_glsl, _forest_vs);
-    snprintf(fs, sizeof fs, "%s%s%s%s%s", render_sky_glsl, render_plant_crossfade_glsl, render_plant_light_glsl,
-             render_plant_material_glsl, _forest_fs_main);
-    f->program = render_program("forest", vs, fs, err);
-    snprintf(vs, sizeof vs, "%s%s%s%s%s", render_sky_glsl, render_plant_air_glsl, render_plant_bend_glsl,
-             _instance_glsl, _imp_vs);
-    snprintf(fs, sizeof fs, "%s%s%s%s", render_sky_glsl, render_plant_crossfade_glsl, render_plant_light_glsl,
-             _imp_fs_main);
-    f->imp_program = f->program ? render_program("impostor", vs, fs, err) : 0;
-    snprintf(vs, sizeof vs, "%s%s", render_plant_vertex_glsl, _bake_vs);
-    snprintf(fs, sizeof fs, "%s%s", render_plant_material_glsl, _bake_fs);
-    GLuint bake = f->imp_program ? render_program("impostor bake", vs, fs, err) : 0;
+    f->program = render_program("forest",
+                                (const char *[]){render_sky_glsl, render_plant_air_glsl, render_plant_vertex_glsl,
+                                                 render_plant_bend_glsl, _instance_glsl, _forest_vs, NULL},
+                                (const char *[]){render_sky_glsl, render_plant_crossfade_glsl, render_plant_light_glsl,
+                                                 render_plant_material_glsl, _forest_fs_main, NULL},
+                                err);
+    f->imp_program =
+        f->program ? render_program("impostor",
+                                    (const char *[]){render_sky_glsl, render_plant_air_glsl, render_plant_bend_glsl,
+                                                     _instance_glsl, _imp_vs, NULL},
+                                    (const char *[]){render_sky_glsl, render_plant_crossfade_glsl,
+                                                     render_plant_light_glsl, _imp_fs_main, NULL},
+                                    err)
+                   : 0;
+    GLuint bake = f->imp_program ? render_program("impostor bake",
+                                                  (const char *[]){render_plant_vertex_glsl, _bake_vs, NULL},
+                                                  (const char *[]){render_plant_material_glsl, _bake_fs, NULL}, err)
+                                 : 0;
     sy_status st = bake ? SY_OK : SY_ERR_RUNTIME;
     for (int s = 0; s < count && st == SY_OK; s++) {
         st = render_plant_create(species[s], &f->plants[s], err);

@@ -110,7 +110,9 @@ typedef struct render_gl_table {
 extern render_gl_table rgl;
 
 /* Private helpers shared inside render/. */
-GLuint render_program(const char *name, const char *vs, const char *fs, sy_error *err);
+/* Compiles and links a program from the pieces of each stage's source, in
+ * order, each list ending with NULL. */
+GLuint render_program(const char *name, const char *const *vs, const char *const *fs, sy_error *err);
 GLint render_uniform(GLuint program, const char *name);
 
 #endif

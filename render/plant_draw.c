@@ -185,13 +185,11 @@ sy_status render_plant_create(const veg_species *sp, render_plant **out, sy_erro
     render_plant *p = sy_calloc(1, sizeof *p);
     if (!p) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     p->sp = sp;
-    char vs[8192], fs[16384];
-    snprintf(vs, sizeof vs, "%s%s%s", render_plant_vertex_glsl, render_plant_bend_glsl, _plant_vs);
-    snprintf(fs, sizeof fs, "%s%s%s%s%s", render_sky_glsl, render_plant_air_glsl, render_plant_light_glsl,
-             render_plant_material_glsl,
-             _plant_fs_main);
-    p->program = render_program("plant", vs, fs, err);
-    p->text_program = p->program ? render_program("text", _text_vs, _text_fs, err) : 0;
+    p->program = render_program("plant", (const char *[]){render_plant_vertex_glsl, render_plant_bend_glsl, _plant_vs, NULL},
+                                (const char *[]){render_sky_glsl, render_plant_air_glsl, render_plant_light_glsl,
+                                                 render_plant_material_glsl, _plant_fs_main, NULL},
+                                err);
+    p->text_program = p->program ? render_program("text", (const char *[]){_text_vs, NULL}, (const char *[]){_text_fs, NULL}, err) : 0;
     p->textures = sy_calloc((size_t)(sp->material_count ? sp->material_count : 1), sizeof(GLuint));
     if (!p->program || !p->text_program || !p->textures) {
         render_plant_destroy(p);

@@ -107,7 +107,7 @@ typedef struct render_frame_desc {
     int full_detail;     /* every terrain chunk at full resolution, every plant at LOD0 */
     float pixel_error;   /* terrain LOD error bound; 0: 1.5 px */
     size_t terrain_triangles_max; /* the error rises to keep the ground's mesh in view under this; 0: half a
-                                     triangle per pixel */
+                                     triangle per pixel, at least 250 thousand */
     float sun_azimuth_deg;   /* compass bearing of the sun; 0 with elevation 0: defaults */
     float sun_elevation_deg;
     /* Plants (after render_world_set_plants): */

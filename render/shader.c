@@ -15,11 +15,23 @@ static int _shader_ok(GLuint obj, int is_program, const char *name, const char *
     return 0;
 }
 
-static GLuint _stage(GLenum type, const char *src, const char *name, sy_error *err)
+/* One stage from its pieces in order (NULL-terminated), after the version
+ * line: the GL joins them, so no source is cut to fit a buffer. */
+static GLuint _stage(GLenum type, const char *const *src, const char *name, sy_error *err)
 {
+    enum { MAX_PARTS = 16 };
+    const char *parts[MAX_PARTS + 1] = {"#version 330 core\n"};
+    GLsizei n = 1;
+    while (n <= MAX_PARTS && src[n - 1]) {
+        parts[n] = src[n - 1];
+        n++;
+    }
+    if (n > MAX_PARTS && src[n - 1]) {
+        sy_fail(err, SY_ERR_RUNTIME, "shader %s: more than %d source parts", name, MAX_PARTS);
+        return 0;
+    }
     GLuint s = rgl.CreateShader(type);
-    const char *parts[2] = {"#version 330 core\n", src};
-    rgl.ShaderSource(s, 2, parts, NULL);
+    rgl.ShaderSource(s, n, parts, NULL);
     rgl.CompileShader(s);
     if (!_shader_ok(s, 0, name, type == GL_VERTEX_SHADER ? "vertex" : "fragment", err)) {
         rgl.DeleteShader(s);
@@ -28,7 +40,7 @@ static GLuint _stage(GLenum type, const char *src, const char *name, sy_error *e
     return s;
 }
 
-GLuint render_program(const char *name, const char *vs, const char *fs, sy_error *err)
+GLuint render_program(const char *name, const char *const *vs, const char *const *fs, sy_error *err)
 {
     GLuint v = _stage(GL_VERTEX_SHADER, vs, name, err);
     if (!v) return 0;

@@ -52,9 +52,8 @@ static const char *_sky_fs_main =
 
 sy_status render_sky_create(render_sky *sky, sy_error *err)
 {
-    char fs[4096];
-    snprintf(fs, sizeof fs, "%s%s", render_sky_glsl, _sky_fs_main);
-    sky->program = render_program("sky", _sky_vs, fs, err);
+    sky->program = render_program("sky", (const char *[]){_sky_vs, NULL},
+                                  (const char *[]){render_sky_glsl, _sky_fs_main, NULL}, err);
     if (!sky->program) return SY_ERR_RUNTIME;
     rgl.GenVertexArrays(1, &sky->vao);
     return SY_OK;

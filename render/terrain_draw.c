@@ -575,20 +575,18 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
     t->surface_w = (int)fminf(fmaxf(ceilf(hf->size_x), 16.0f), 4096.0f);
     t->surface_h = (int)fminf(fmaxf(ceilf(hf->size_z), 16.0f), 4096.0f);
 
-    char fs[16384];
     /* Gains as the shader applies them: at most 0.8 for fine, 0.42 for
      * strata. */
     float bake_px = _bake_footprint(t);
-    snprintf(fs, sizeof fs, "#define FIRST_FINE %d\n#define FIRST_STRATA %d\n%s%s%s",
-             _detail_first(bake_px, 0.9f, 0.8f), _detail_first(bake_px, 0.35f, 0.42f), render_sky_glsl,
-             _terrain_noise_glsl, _terrain_fs_main);
-    char vs[4096];
-    snprintf(vs, sizeof vs, "%s%s", render_sky_glsl, _terrain_vs_main);
-    t->program = render_program("terrain", vs, fs, err);
-    if (t->program) {
-        snprintf(fs, sizeof fs, "%s%s%s", render_sky_glsl, _terrain_noise_glsl, _terrain_bake_fs_main);
-        t->bake_program = render_program("terrain surface", _terrain_bake_vs, fs, err);
-    }
+    char first[96];
+    snprintf(first, sizeof first, "#define FIRST_FINE %d\n#define FIRST_STRATA %d\n", _detail_first(bake_px, 0.9f, 0.8f),
+             _detail_first(bake_px, 0.35f, 0.42f));
+    t->program = render_program("terrain", (const char *[]){render_sky_glsl, _terrain_vs_main, NULL},
+                                (const char *[]){first, render_sky_glsl, _terrain_noise_glsl, _terrain_fs_main, NULL}, err);
+    if (t->program)
+        t->bake_program = render_program("terrain surface", (const char *[]){_terrain_bake_vs, NULL},
+                                         (const char *[]){render_sky_glsl, _terrain_noise_glsl, _terrain_bake_fs_main, NULL},
+                                         err);
     st = t->program && t->bake_program ? _make_normals(t, err) : SY_ERR_RUNTIME;
     if (st) {
         render_terrain_destroy(t);
@@ -726,8 +724,13 @@ static float _select_lods(render_terrain *t, const render_frame_state *fs, const
     const terrain_chunks *c = t->chunks;
     float err_px = frame->pixel_error > 0 ? frame->pixel_error : 1.5f;
     terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, err_px, t->lod);
-    size_t budget = frame->terrain_triangles_max ? frame->terrain_triangles_max
-                                                 : (size_t)frame->width * (size_t)frame->height / 2;
+    size_t budget = frame->terrain_triangles_max;
+    if (!budget) {
+        /* Half a triangle per pixel, and never under what any renderer
+         * takes in its stride, so small views keep their error. */
+        budget = (size_t)frame->width * (size_t)frame->height / 2;
+        if (budget < 250000) budget = 250000;
+    }
     if (_visible_triangles(t, nvisible) <= budget) return err_px;
     float lo = err_px, hi = err_px;
     do {
