@@ -285,6 +285,13 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
         }
     }
     st = render_context_create(&cd, &s->ctx, err);
+    if (st == SY_ERR_INPUT && err) {
+        /* The only input a context takes from the line is its size. */
+        char msg[sizeof err->msg];
+        snprintf(msg, sizeof msg, "%s", err->msg);
+        sy_error_clear(err);
+        st = sy_fail(err, SY_ERR_INPUT, "--width/--height: %s", msg);
+    }
     if (st == SY_OK) {
         sy_log(SY_LOG_INFO, "rendering with %s (%s, %d sample%s)", render_backend_name(render_context_backend(s->ctx)),
                render_context_renderer(s->ctx), render_context_samples(s->ctx),

@@ -33,43 +33,89 @@ static void _free_offscreen(render_context *ctx)
     ctx->fbo = ctx->resolve_fbo = ctx->color_rb = ctx->depth_rb = ctx->resolve_rb = 0;
 }
 
-/* Every backend draws into these; a window blits them to its own
- * framebuffer at swap, so multisampling is chosen after we know the GPU. */
-static sy_status _make_offscreen(render_context *ctx, sy_error *err)
+/* Colour and depth renderbuffers of the context's size and sample count
+ * in a framebuffer (and a resolve target when multisampled); 0, with
+ * nothing left behind, when the GL cannot make them: out of memory, or a
+ * size it refuses for all its limits say. */
+static int _try_offscreen(render_context *ctx)
 {
-    GLint max_samples = 1;
-    rgl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
-    int samples = ctx->samples > max_samples ? max_samples : ctx->samples;
-    ctx->samples = samples < 1 ? 1 : samples;
+    for (int k = 0; k < 16 && rgl.GetError() != GL_NO_ERROR; k++) {
+    }
+    int ms = ctx->samples > 1 ? ctx->samples : 0;
     rgl.GenFramebuffers(1, &ctx->fbo);
     rgl.BindFramebuffer(GL_FRAMEBUFFER, ctx->fbo);
     rgl.GenRenderbuffers(1, &ctx->color_rb);
     rgl.BindRenderbuffer(GL_RENDERBUFFER, ctx->color_rb);
-    rgl.RenderbufferStorageMultisample(GL_RENDERBUFFER, ctx->samples > 1 ? ctx->samples : 0, GL_RGBA8,
-                                       ctx->width, ctx->height);
+    rgl.RenderbufferStorageMultisample(GL_RENDERBUFFER, ms, GL_RGBA8, ctx->width, ctx->height);
     rgl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ctx->color_rb);
     rgl.GenRenderbuffers(1, &ctx->depth_rb);
     rgl.BindRenderbuffer(GL_RENDERBUFFER, ctx->depth_rb);
-    rgl.RenderbufferStorageMultisample(GL_RENDERBUFFER, ctx->samples > 1 ? ctx->samples : 0,
-                                       GL_DEPTH_COMPONENT24, ctx->width, ctx->height);
+    rgl.RenderbufferStorageMultisample(GL_RENDERBUFFER, ms, GL_DEPTH_COMPONENT24, ctx->width, ctx->height);
     rgl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, ctx->depth_rb);
-    GLenum status = rgl.CheckFramebufferStatus(GL_FRAMEBUFFER);
-    if (status != GL_FRAMEBUFFER_COMPLETE)
-        return sy_fail(err, SY_ERR_RUNTIME, "offscreen framebuffer %dx%d incomplete (0x%x)", ctx->width,
-                       ctx->height, status);
-    if (ctx->samples > 1) {
+    int ok = rgl.CheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    if (ok && ms) {
         rgl.GenFramebuffers(1, &ctx->resolve_fbo);
         rgl.BindFramebuffer(GL_FRAMEBUFFER, ctx->resolve_fbo);
         rgl.GenRenderbuffers(1, &ctx->resolve_rb);
         rgl.BindRenderbuffer(GL_RENDERBUFFER, ctx->resolve_rb);
         rgl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, ctx->width, ctx->height);
         rgl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ctx->resolve_rb);
-        status = rgl.CheckFramebufferStatus(GL_FRAMEBUFFER);
-        if (status != GL_FRAMEBUFFER_COMPLETE)
-            return sy_fail(err, SY_ERR_RUNTIME, "resolve framebuffer incomplete (0x%x)", status);
+        ok = rgl.CheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
     }
+    ok = ok && rgl.GetError() == GL_NO_ERROR;
+    if (!ok) _free_offscreen(ctx);
     rgl.BindFramebuffer(GL_FRAMEBUFFER, ctx->fbo);
-    return SY_OK;
+    return ok;
+}
+
+/* Every backend draws into these; a window blits them to its own
+ * framebuffer at swap, so multisampling is chosen after we know the GPU.
+ * A size past what the context can do is the caller's input, and the
+ * message says the most it can. */
+static sy_status _make_offscreen(render_context *ctx, sy_error *err)
+{
+    GLint max_samples = 1, max_rb = 0, vp[2] = {0, 0};
+    rgl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    rgl.GetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_rb);
+    rgl.GetIntegerv(GL_MAX_VIEWPORT_DIMS, vp);
+    int max_w = max_rb < vp[0] ? max_rb : vp[0], max_h = max_rb < vp[1] ? max_rb : vp[1];
+    if (max_w > 0 && max_h > 0 && (ctx->width > max_w || ctx->height > max_h))
+        return sy_fail(err, SY_ERR_INPUT, "a %dx%d frame: %s draws at most %dx%d", ctx->width, ctx->height,
+                       ctx->renderer, max_w, max_h);
+    int samples = ctx->samples > max_samples ? max_samples : ctx->samples;
+    ctx->samples = samples < 1 ? 1 : samples;
+    if (_try_offscreen(ctx)) return SY_OK;
+    if (ctx->samples > 1) {
+        int asked = ctx->samples;
+        ctx->samples = 1;
+        if (_try_offscreen(ctx)) {
+            sy_log(SY_LOG_INFO, "a %dx%d frame with %d samples does not fit; drawing it without multisampling",
+                   ctx->width, ctx->height, asked);
+            return SY_OK;
+        }
+    }
+    /* Not even without multisampling: find a large frame of this shape
+     * that the context does make, so the message can say it. Each try
+     * costs its size in memory touched, so the sides shrink by sqrt(2) a
+     * try until one fits, then the gap is halved until within an eighth. */
+    int w = ctx->width, h = ctx->height, lo = 0, hi = 1024; /* lo/1024 of the size fits, hi/1024 fails */
+    for (int tries = 0; tries < 24 && hi - lo > 1; tries++) {
+        int mid = lo ? (lo + hi) / 2 : (int)((double)hi / 1.41421356);
+        ctx->width = (int)((long long)w * mid / 1024);
+        ctx->height = (int)((long long)h * mid / 1024);
+        if (ctx->width < 1 || ctx->height < 1) break;
+        int fits = _try_offscreen(ctx);
+        if (fits) _free_offscreen(ctx);
+        *(fits ? &lo : &hi) = mid;
+        if (lo && tries > 0 && hi - lo < hi / 8) break; /* within an eighth: enough to say */
+    }
+    ctx->width = w;
+    ctx->height = h;
+    int fit_w = (int)((long long)w * lo / 1024), fit_h = (int)((long long)h * lo / 1024);
+    if (fit_w < 1 || fit_h < 1)
+        return sy_fail(err, SY_ERR_RUNTIME, "%s cannot make a %dx%d frame, nor any of that shape", ctx->renderer, w, h);
+    return sy_fail(err, SY_ERR_INPUT, "a %dx%d frame: %s cannot hold it; at most about %dx%d of this shape", w, h,
+                   ctx->renderer, fit_w, fit_h);
 }
 
 static sy_status _create_one(render_context *ctx, render_backend b, const render_context_desc *desc,

@@ -304,6 +304,21 @@ timeout -s INT 4 "$SYLVA" wind --ticks 10000000 --csv long.csv --set terrain.res
 grep -q '^sylva: wind: [0-9]*/10000000 ticks ([0-9.]*%), [0-9.]* s, about [0-9]* s left$' stderr.txt ||
     fail "a long wind run shows no progress: $(cat stderr.txt)"
 checks=$((checks + 1))
+# A frame the context cannot hold is the size's fault, with the most it can:
+# made to happen on the software rasteriser by a limit on memory (where the
+# build can run under one at all: a sanitizer's cannot).
+printf '#!/bin/sh\nulimit -v 800000\nexec "%s" "$@"\n' "$SYLVA" >lowmem.sh
+chmod +x lowmem.sh
+if ./lowmem.sh --version >/dev/null 2>&1; then
+    full_sylva=$SYLVA
+    SYLVA=./lowmem.sh
+    expect_bad "--width/--height: a 16384x16384 frame: " render --backend osmesa --set scene.plants=off \
+        --set terrain.resolution=65 --width 16384 --height 16384 --out out.png
+    grep -q "cannot hold it; at most about [0-9]*x[0-9]* of this shape" stderr.txt ||
+        fail "the frame bound says no size: $(cat stderr.txt)"
+    checks=$((checks + 1))
+    SYLVA=$full_sylva
+fi
 
 # ---- bad usage ---------------------------------------------------------------
 expect_bad "unknown command 'frobnicate'" frobnicate
