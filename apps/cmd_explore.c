@@ -51,6 +51,9 @@ int cmd_explore(int argc, char **argv, int first)
     }
     frame_target_state shown = FRAME_TARGET_SEEKING;
     cli_graceful = 1;
+    printf("explore: W/A/S/D move, E/Q (Space/C) up and down, Shift five times faster, the wheel sets the speed, "
+           "the right mouse button drags the view, F2 wireframe, Esc (or Ctrl-C here) quits\n");
+    fflush(stdout);
     double start = sy_time_now();
     double last = sy_time_now(), title_t = last;
     long frames = 0, title_frames = 0, timed = 0;

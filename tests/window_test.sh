@@ -26,8 +26,7 @@ xvfb-run -a -s "-screen 0 1024x768x24" "$SYLVA" explore --width 320 --height 180
     --set terrain.resolution=257 --screenshot int.png >stdout.txt 2>stderr.txt &
 pid=$!
 n=0
-while [ $n -lt 240 ] && ! grep -q "rendering with window" stdout.txt 2>/dev/null; do sleep 0.5; n=$((n + 1)); done
-sleep 2
+while [ $n -lt 240 ] && ! grep -q "^explore: W/A/S/D move" stdout.txt 2>/dev/null; do sleep 0.5; n=$((n + 1)); done
 pkill -INT -f "^$SYLVA explore --width 320 --height 180"
 wait $pid
 rc=$?
