@@ -9,15 +9,22 @@ typedef struct {
     float horizon;   /* highest elevation angle of the ground along it */
 } _sight;
 
+/* Steps per extent of the terrain, and the most a ray takes: enough to
+ * cross the diagonal from any point, whatever the terrain's size (a step
+ * too small to move a float must not make the walk endless). */
+#define _STEPS 400
+#define _MAX_STEPS (_STEPS * 3 / 2)
+
 /* Walks a horizontal ray from the eye, keeping the running horizon: a ground
  * point is seen when it rises above every point before it. */
 static _sight _look(const terrain_heightfield *hf, const float eye[3], float yaw, float step)
 {
     float dirx = sinf(yaw), dirz = -cosf(yaw);
     _sight s = {0.0f, -_PI / 2};
-    for (float d = step;; d += step) {
+    float d = step;
+    for (int k = 0; k < _MAX_STEPS; k++, d += step) {
         float x = eye[0] + dirx * d, z = eye[2] + dirz * d;
-        if (x < 0 || z < 0 || x > hf->size_x || z > hf->size_z) break;
+        if (!(x >= 0 && z >= 0 && x <= hf->size_x && z <= hf->size_z)) break; /* off it, or not a number */
         float a = atan2f(terrain_height(hf, x, z) - eye[1], d);
         if (a >= s.horizon) {
             s.visible_m += step;
@@ -33,7 +40,7 @@ void terrain_suggest_view(const terrain_heightfield *hf, terrain_view *out)
     float relief = hf->h_max - hf->h_min;
     float extent = fmaxf(hf->size_x, hf->size_z);
     float lift = fmaxf(2.0f, 0.04f * relief);
-    float step = extent / 400.0f;
+    float step = extent / (float)_STEPS;
     float best = -1.0f;
     *out = (terrain_view){{hf->size_x * 0.5f, hf->h_max + lift, hf->size_z * 0.5f}, 0.0f, -10.0f};
     for (int rz = 0; rz < regions; rz++)

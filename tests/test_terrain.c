@@ -753,6 +753,20 @@ static int t_suggest_view(void)
     CHECK(v.eye[0] > 0 && v.eye[0] < hf.size_x && v.eye[2] > 0 && v.eye[2] < hf.size_z);
     CHECK(v.eye[1] > terrain_height(&hf, v.eye[0], v.eye[2]));
     terrain_free(&hf);
+    /* Any terrain the library takes gets a view in bounded time: one so
+     * small a step along it is zero, and one near the largest float. A
+     * walk that never ends is cut off here by the alarm. */
+    float sizes[2] = {1e-44f, 3e38f}, heights[33 * 33];
+    for (int k = 0; k < 33 * 33; k++) heights[k] = (float)(k % 33) * 0.1f + (float)(k % 7);
+    for (int k = 0; k < 2; k++) {
+        REQUIRE(terrain_from_heights(33, 33, sizes[k], sizes[k], heights, &hf, &e) == SY_OK);
+        alarm(60);
+        terrain_suggest_view(&hf, &v);
+        alarm(0);
+        CHECK(v.eye[0] >= 0 && v.eye[0] <= hf.size_x && v.eye[2] >= 0 && v.eye[2] <= hf.size_z);
+        CHECK(isfinite(v.yaw_deg) && v.pitch_deg >= -45 && v.pitch_deg <= 10);
+        terrain_free(&hf);
+    }
     return 0;
 }
 
