@@ -12,10 +12,14 @@ terrain_desc terrain_desc_defaults(const terrain_desc *desc)
     return d;
 }
 
+static int _terrain_size_ok(double v) { return v >= TERRAIN_MIN_SIZE_M && v <= TERRAIN_MAX_SIZE_M; }
+/* TERRAIN_MIN_SIZE_M..TERRAIN_MAX_SIZE_M as messages write it. */
+#define _SIZE_RANGE "1..1e7"
+
 static sy_status _terrain_check_size(const char *name, float v, sy_error *err)
 {
-    if (!isfinite(v) || v < 0.0f || v > 1.0e7f)
-        return sy_fail(err, SY_ERR_INPUT, "terrain.%s = %g: must be a size in metres, 0 < size <= 1e7",
+    if (v != 0.0f && !_terrain_size_ok(v))
+        return sy_fail(err, SY_ERR_INPUT, "terrain.%s = %g: must be a size in metres, " _SIZE_RANGE ", or 0 for the source's own",
                        name, (double)v);
     return SY_OK;
 }
@@ -101,6 +105,53 @@ static sy_status _terrain_load_image(const char *path, int *w, int *h, float **o
     return SY_OK;
 }
 
+/* Sizes a file's terrain: unset sizes come from the source (an .asc's cell
+ * size, or 2048 m on an image's long side) and one given size keeps the
+ * aspect. Each side must end up within the bounds; the message names what
+ * set the size that breaks them. */
+static sy_status _terrain_source_size(terrain_desc *d, int w, int h, const terrain_asc_info *asc,
+                                      sy_error *err)
+{
+    double ax = (double)(w - 1), az = (double)(h - 1), sx = d->size_x_m, sz = d->size_z_m;
+    if (sx == 0 && sz == 0) {
+        if (asc) {
+            sx = ax * asc->cell_x_m;
+            sz = az * asc->cell_z_m;
+        } else if (ax >= az) {
+            sx = 2048.0;
+            sz = 2048.0 * az / ax;
+        } else {
+            sz = 2048.0;
+            sx = 2048.0 * ax / az;
+        }
+    } else if (sz == 0) {
+        sz = sx * az / ax;
+    } else if (sx == 0) {
+        sx = sz * ax / az;
+    }
+    if (!_terrain_size_ok(sx) || !_terrain_size_ok(sz)) {
+        if (d->size_x_m != 0 || d->size_z_m != 0)
+            return sy_fail(err, SY_ERR_INPUT,
+                           "%s: terrain.%s = %g with a %dx%d heightmap makes the terrain %g x %g m; each side must be " _SIZE_RANGE " m",
+                           d->source, d->size_x_m != 0 ? "size_x_m" : "size_z_m",
+                           (double)(d->size_x_m != 0 ? d->size_x_m : d->size_z_m), w, h, sx, sz);
+        if (asc && asc->geographic)
+            return sy_fail(err, SY_ERR_INPUT,
+                           "%s: cellsize %g degrees at latitude %.6g makes the terrain %g x %g m; each side must be " _SIZE_RANGE " m",
+                           d->source, asc->cellsize, asc->latitude_deg, sx, sz);
+        if (asc)
+            return sy_fail(err, SY_ERR_INPUT,
+                           "%s: cellsize %g makes the terrain %g x %g m; each side must be " _SIZE_RANGE " m", d->source,
+                           asc->cellsize, sx, sz);
+        return sy_fail(err, SY_ERR_INPUT,
+                       "%s: a %dx%d heightmap makes the terrain %g x %g m; each side must be " _SIZE_RANGE " m: set terrain.size_x_m and size_z_m",
+                       d->source, w, h, sx, sz);
+    }
+    d->size_x_m = (float)sx;
+    d->size_z_m = (float)sz;
+    return SY_OK;
+}
+
 sy_status terrain_load(const terrain_desc *desc, terrain_heightfield *out, sy_error *err)
 {
     memset(out, 0, sizeof *out);
@@ -117,7 +168,7 @@ sy_status terrain_load(const terrain_desc *desc, terrain_heightfield *out, sy_er
 
     int w = 0, h = 0, metric = 0;
     float *v = NULL;
-    double cell_x = 0.0, cell_z = 0.0;
+    terrain_asc_info info;
     if (strcmp(d.source, "procedural") == 0) {
         if (d.resolution < TERRAIN_MIN_SIDE || d.resolution > TERRAIN_MAX_SIDE)
             return sy_fail(err, SY_ERR_INPUT, "terrain.resolution = %d: must be %d..%d", d.resolution,
@@ -146,14 +197,8 @@ sy_status terrain_load(const terrain_desc *desc, terrain_heightfield *out, sy_er
             } else if (st == SY_OK && ext[0] == 'r') {
                 st = terrain_parse_r16(data, size, d.source, d.raw_width, d.raw_height, &w, &h, &v, err);
             } else if (st == SY_OK) {
-                terrain_asc_info info;
                 st = terrain_parse_asc(data, size, d.source, &w, &h, &v, &info, err);
                 metric = 1;
-                cell_x = info.cell_x_m;
-                cell_z = info.cell_z_m;
-                if (st == SY_OK && info.geographic)
-                    sy_log(SY_LOG_INFO, "%s: cell size is in degrees; using %.2f x %.2f m", d.source,
-                           cell_x, cell_z);
                 if (st == SY_OK && info.nodata_count)
                     sy_log(SY_LOG_INFO, "%s: %zu NODATA cells filled with the lowest height",
                            d.source, info.nodata_count);
@@ -165,29 +210,11 @@ sy_status terrain_load(const terrain_desc *desc, terrain_heightfield *out, sy_er
                            d.source, ext);
         }
         if (st == SY_OK) st = _terrain_check_side(d.source, w, h, err);
-        if (st == SY_OK) {
-            /* Unset sizes come from the source; one given size keeps the aspect. */
-            double ax = (double)(w - 1), az = (double)(h - 1);
-            if (d.size_x_m == 0 && d.size_z_m == 0) {
-                if (metric) {
-                    d.size_x_m = (float)(ax * cell_x);
-                    d.size_z_m = (float)(az * cell_z);
-                } else if (ax >= az) {
-                    d.size_x_m = 2048.0f;
-                    d.size_z_m = (float)(2048.0 * az / ax);
-                } else {
-                    d.size_z_m = 2048.0f;
-                    d.size_x_m = (float)(2048.0 * ax / az);
-                }
-            } else if (d.size_z_m == 0) {
-                d.size_z_m = (float)(d.size_x_m * az / ax);
-            } else if (d.size_x_m == 0) {
-                d.size_x_m = (float)(d.size_z_m * ax / az);
-            }
-            if (!(d.size_x_m > 0) || !(d.size_z_m > 0) || !isfinite(d.size_x_m) || !isfinite(d.size_z_m))
-                st = sy_fail(err, SY_ERR_INPUT, "%s: terrain size %gx%g m is not usable", d.source,
-                             (double)d.size_x_m, (double)d.size_z_m);
-        }
+        int sized_by_cells = metric && d.size_x_m == 0 && d.size_z_m == 0;
+        if (st == SY_OK) st = _terrain_source_size(&d, w, h, metric ? &info : NULL, err);
+        if (st == SY_OK && sized_by_cells && info.geographic)
+            sy_log(SY_LOG_INFO, "%s: cell size is in degrees; using %.2f x %.2f m", d.source, info.cell_x_m,
+                   info.cell_z_m);
     }
     if (st) {
         sy_free(v);

@@ -216,7 +216,16 @@ sy_status terrain_parse_asc(const char *text, size_t size, const char *name, int
         return sy_fail(err, SY_ERR_INPUT, "%s: heightmap is %gx%g; each side must be %d..%d samples",
                        name, val[NCOLS], val[NROWS], TERRAIN_MIN_SIDE, TERRAIN_MAX_SIDE);
     if (!(val[CELL] > 0.0))
-        return sy_fail(err, SY_ERR_INPUT, "%s: cellsize %g must be positive", name, val[CELL]);
+        return sy_fail(err, SY_ERR_INPUT, "%s: cellsize %g: must be a positive number", name, val[CELL]);
+    /* A cell size below a hundredth with corner coordinates that fit the
+     * globe is a grid in degrees; it must not run past a pole. */
+    double cell = val[CELL];
+    int geographic = cell < 0.01 && fabs(val[XLL]) <= 180.0 && fabs(val[YLL]) <= 90.0;
+    double top = val[YLL] + val[NROWS] * cell;
+    if (geographic && top > 90.0)
+        return sy_fail(err, SY_ERR_INPUT,
+                       "%s: yllcorner %g plus nrows %g of cellsize %g degrees reaches latitude %g, past the pole",
+                       name, val[YLL], val[NROWS], cell, top);
     int cols = (int)val[NCOLS], rows = (int)val[NROWS];
     size_t count = (size_t)cols * (size_t)rows;
     float *v = sy_malloc(count * sizeof(float));
@@ -283,13 +292,12 @@ sy_status terrain_parse_asc(const char *text, size_t size, const char *name, int
         if (missing[k]) v[k] = (float)lo;
     sy_free(missing);
 
-    /* A cell size below a hundredth with corner coordinates that fit the
-     * globe is a grid in degrees; convert with the latitude of its centre. */
-    double cell = val[CELL];
-    if (cell < 0.01 && fabs(val[XLL]) <= 180.0 && fabs(val[YLL]) <= 90.0) {
-        double lat = (val[YLL] + 0.5 * rows * cell) * (3.14159265358979323846 / 180.0);
+    /* Degrees become metres at the latitude of the grid's centre. */
+    info->cellsize = cell;
+    if (geographic) {
         info->geographic = 1;
-        info->cell_x_m = cell * 111320.0 * cos(lat);
+        info->latitude_deg = val[YLL] + 0.5 * rows * cell;
+        info->cell_x_m = cell * 111320.0 * cos(info->latitude_deg * (3.14159265358979323846 / 180.0));
         info->cell_z_m = cell * 110574.0;
     } else {
         info->cell_x_m = info->cell_z_m = cell;

@@ -24,6 +24,9 @@
 
 #define TERRAIN_MIN_SIDE 2
 #define TERRAIN_MAX_SIDE 16384
+/* Each side of a loaded terrain in metres, however its size was set. */
+#define TERRAIN_MIN_SIZE_M 1.0
+#define TERRAIN_MAX_SIZE_M 1.0e7
 
 /* ---- heightfield ---------------------------------------------------------- */
 
@@ -67,7 +70,9 @@ sy_status terrain_parse_r16(const void *data, size_t size, const char *name, int
 typedef struct terrain_asc_info {
     double cell_x_m;    /* sample spacing east-west and north-south, in metres */
     double cell_z_m;    /* (converted from degrees when the grid is geographic) */
+    double cellsize;    /* as the file gives it */
     int geographic;     /* cellsize was in degrees */
+    double latitude_deg;/* of the grid's centre, when geographic */
     size_t nodata_count;
 } terrain_asc_info;
 sy_status terrain_parse_asc(const char *text, size_t size, const char *name, int *w, int *h,

@@ -312,6 +312,80 @@ static int t_bad_inputs(void)
     return 0;
 }
 
+/* Every side of a loaded terrain is 1..1e7 m, whatever sets it; the message
+ * names the file and what set the size. */
+static void expect_size_refused(const char *name, const void *data, size_t n, terrain_desc d, const char *want)
+{
+    const char *p = test_path(name);
+    if (!test_write(p, data, n)) {
+        CHECK(0);
+        return;
+    }
+    sy_error e = {0};
+    terrain_heightfield hf;
+    d.source = p;
+    sy_status st = terrain_load(&d, &hf, &e);
+    CHECK_MSG(st == SY_ERR_INPUT && strstr(e.msg, name) && strstr(e.msg, want) && strstr(e.msg, "1..1e7") &&
+                  !strchr(e.msg, '\n'),
+              "%s: status %d, '%s'", name, (int)st, e.msg);
+    CHECK(hf.h == NULL);
+    if (st == SY_OK) terrain_free(&hf);
+}
+
+static int t_sizes_bounded(void)
+{
+    terrain_desc d = {0};
+    /* The fuzzer's grid: cells of 1e-44 m, a terrain no float can step across. */
+    const char *tiny = "ncols 2\nnrows 2\nxllcorner 1000\nyllcorner 1000\ncellsize 1e-44\n1 2\n3 4\n";
+    expect_size_refused("tiny.asc", tiny, strlen(tiny), d, "cellsize 1e-44 makes the terrain 1e-44 x 1e-44 m");
+    const char *small = "ncols 2\nnrows 3\nxllcorner 0\nyllcorner 0\ncellsize 0.5\n1 2\n3 4\n5 6\n";
+    expect_size_refused("small.asc", small, strlen(small), d, "cellsize 0.5 makes the terrain 0.5 x 1 m");
+    const char *huge = "ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 6e6\n1 2 3\n4 5 6\n";
+    expect_size_refused("huge.asc", huge, strlen(huge), d, "cellsize 6e+06 makes the terrain 1.2e+07 x 6e+06 m");
+    /* Near a pole a grid in degrees is next to nothing east to west. */
+    const char *pole = "ncols 3\nnrows 3\nxllcorner 10\nyllcorner 89.9995\ncellsize 0.0001\n1 2 3\n4 5 6\n7 8 9\n";
+    expect_size_refused("pole.asc", pole, strlen(pole), d, "cellsize 0.0001 degrees at latitude 89.9997 makes the terrain 0.000");
+    const char *past = "ncols 3\nnrows 3\nxllcorner 10\nyllcorner 89.999\ncellsize 0.001\n1 2 3\n4 5 6\n7 8 9\n";
+    const char *pp = test_path("past.asc");
+    REQUIRE(test_write(pp, past, strlen(past)));
+    sy_error pe = {0};
+    terrain_heightfield hf;
+    CHECK(terrain_load(&(terrain_desc){.source = pp}, &hf, &pe) == SY_ERR_INPUT && strstr(pe.msg, "past.asc") &&
+          strstr(pe.msg, "past the pole"));
+    /* Sizes given would keep such grids. */
+    REQUIRE(load(test_path("tiny.asc"), (terrain_desc){.size_x_m = 10, .size_z_m = 10}, &hf, &pe));
+    CHECK(hf.size_x == 10 && hf.size_z == 10);
+    terrain_free(&hf);
+    /* A thin heightmap: 2048 m on its long side leaves half a metre on the
+     * other; one size given keeps the aspect; both given are taken. */
+    static unsigned char pgm[16384];
+    size_t n = make_pgm(pgm, 4097, 2, 255);
+    expect_size_refused("thin.pgm", pgm, n, d, "a 4097x2 heightmap makes the terrain 2048 x 0.5 m");
+    expect_size_refused("thin.pgm", pgm, n, (terrain_desc){.size_x_m = 1000},
+                        "terrain.size_x_m = 1000 with a 4097x2 heightmap makes the terrain 1000 x 0.244");
+    REQUIRE(load(test_path("thin.pgm"), (terrain_desc){.size_x_m = 1000, .size_z_m = 1}, &hf, &pe));
+    CHECK(hf.size_x == 1000 && hf.size_z == 1);
+    terrain_free(&hf);
+    /* Sizes given outside the bounds, for any source. */
+    float bad[4] = {0.5f, 1e-30f, 2e7f, -1.0f};
+    for (int k = 0; k < 4; k++) {
+        sy_error se = {0};
+        CHECK(terrain_load(&(terrain_desc){.size_z_m = bad[k], .resolution = 9}, &hf, &se) == SY_ERR_INPUT &&
+              strstr(se.msg, "terrain.size_z_m") && strstr(se.msg, "1..1e7"));
+    }
+    /* The bounds themselves are sizes. */
+    const char *one = "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n3 4\n";
+    const char *po = test_path("one.asc");
+    REQUIRE(test_write(po, one, strlen(one)));
+    REQUIRE(load(po, d, &hf, &pe));
+    CHECK(hf.size_x == 1 && hf.size_z == 1);
+    terrain_free(&hf);
+    REQUIRE(terrain_load(&(terrain_desc){.size_x_m = 1e7f, .resolution = 9}, &hf, &pe) == SY_OK);
+    CHECK(hf.size_x == 1e7f && hf.size_z == 1e7f);
+    terrain_free(&hf);
+    return 0;
+}
+
 /* ---- procedural ----------------------------------------------------------- */
 
 static int t_procedural(void)
@@ -771,6 +845,6 @@ static int t_suggest_view(void)
 }
 
 TEST_MAIN(TEST(t_sample_analytic), TEST(t_loader_png), TEST(t_loader_pgm), TEST(t_loader_r16),
-          TEST(t_loader_asc), TEST(t_bad_inputs), TEST(t_procedural), TEST(t_raycast_matches_mesh),
+          TEST(t_loader_asc), TEST(t_bad_inputs), TEST(t_sizes_bounded), TEST(t_procedural), TEST(t_raycast_matches_mesh),
           TEST(t_raycast_obstacle), TEST(t_chunks_no_cracks), TEST(t_chunks_dirty), TEST(t_chunks_lod_select), TEST(t_lighting),
           TEST(t_suggest_view))
