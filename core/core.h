@@ -2,9 +2,9 @@
  *
  * What it does: status codes with one-line messages, a log callback that
  * tests can capture, a seeded PCG32 random generator whose streams can be
- * split per tile, allocation hooks, PNG and whole-file IO with atomic writes
- * (temporary file + rename, so a failure never leaves a partial file), a
- * monotonic clock and a small parallel-for.
+ * split per tile, allocation hooks, image (PNG, JPEG, TGA, BMP) and whole-file
+ * IO with atomic writes (temporary file + rename, so a failure never leaves
+ * a partial file), a monotonic clock and a small parallel-for.
  * What it does not: anything about terrain, plants, wind or drawing.
  * Depends on: libc, pthreads, stb_image / stb_image_write.
  */
@@ -112,11 +112,20 @@ typedef struct sy_image {
     void *pixels; /* rows top to bottom, no padding; sy_free'd */
 } sy_image;
 
-/* Loads PNG (and whatever else stb_image reads). want_channels 0 keeps the
+/* Loads a PNG, JPEG, TGA or BMP image: the format the name's extension says
+ * (.png, .jpg/.jpeg, .tga, .bmp), or for a name without one (an image
+ * embedded in a model) a PNG, JPEG or BMP known by its signature. Data of
+ * another format than the name says, cut short, or failing a PNG CRC is an
+ * input error, found before anything is decoded. want_channels 0 keeps the
  * file's; 16-bit files stay 16-bit, 8-bit files stay 8-bit. */
 sy_status sy_image_load(const char *path, int want_channels, sy_image *out, sy_error *err);
 sy_status sy_image_load_memory(const void *data, size_t size, const char *name,
                                int want_channels, sy_image *out, sy_error *err);
+/* The same checks without decoding: fills width, height, channels and
+ * bits from the header (pixels stays NULL), so a caller can refuse sizes
+ * before paying for them. */
+sy_status sy_image_info_memory(const void *data, size_t size, const char *name, sy_image *out,
+                               sy_error *err);
 /* PNG bytes of an image (8-bit with 1-4 channels, or 16-bit grey), sy_free'd. */
 sy_status sy_image_encode_png(const sy_image *img, void **out, size_t *out_size, sy_error *err);
 /* Writes a PNG atomically. */

@@ -1,5 +1,6 @@
 #include "core/core.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -40,30 +41,366 @@ sy_status sy_image_alloc(sy_image *img, int width, int height, int channels, int
     return SY_OK;
 }
 
+/* ---- reading: the format the name says, checked before stb sees it ------ */
+
+typedef enum { _SY_FMT_PNG, _SY_FMT_JPEG, _SY_FMT_TGA, _SY_FMT_BMP } _sy_format;
+
+static const char *const _sy_format_name[] = {"PNG", "JPEG", "TGA", "BMP"};
+
+static uint32_t _sy_be32(const unsigned char *p)
+{
+    return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
+}
+
+static uint32_t _sy_le32(const unsigned char *p)
+{
+    return (uint32_t)p[3] << 24 | (uint32_t)p[2] << 16 | (uint32_t)p[1] << 8 | p[0];
+}
+
+static unsigned _sy_le16(const unsigned char *p) { return (unsigned)p[1] << 8 | p[0]; }
+
+static const unsigned char _sy_png_sig[8] = {137, 80, 78, 71, 13, 10, 26, 10};
+
+/* The format a file of this name must hold: by its extension, or by its
+ * signature when the name has none (an image embedded in a model). TGA
+ * has no signature, so only a name ending in .tga makes a TGA. */
+static sy_status _sy_format_of(const unsigned char *p, size_t n, const char *name, _sy_format *out,
+                               sy_error *err)
+{
+    char ext[16];
+    sy_path_ext(name, ext, sizeof ext);
+    int png = n >= 8 && memcmp(p, _sy_png_sig, 8) == 0;
+    int jpeg = n >= 3 && p[0] == 0xff && p[1] == 0xd8 && p[2] == 0xff;
+    int bmp = n >= 2 && p[0] == 'B' && p[1] == 'M';
+    _sy_format f;
+    if (strcmp(ext, "png") == 0) f = _SY_FMT_PNG;
+    else if (strcmp(ext, "jpg") == 0 || strcmp(ext, "jpeg") == 0) f = _SY_FMT_JPEG;
+    else if (strcmp(ext, "tga") == 0) f = _SY_FMT_TGA;
+    else if (strcmp(ext, "bmp") == 0) f = _SY_FMT_BMP;
+    else if (ext[0])
+        return sy_fail(err, SY_ERR_INPUT, "%s: unsupported image format '.%s' (expected .png, .jpg, .jpeg, .tga or .bmp)",
+                       name, ext);
+    else if (png || jpeg || bmp) f = png ? _SY_FMT_PNG : jpeg ? _SY_FMT_JPEG : _SY_FMT_BMP;
+    else return sy_fail(err, SY_ERR_INPUT, "%s: not a PNG, JPEG or BMP image (no known signature)", name);
+    /* A TGA's second and third bytes are its colour-map and image types,
+     * which no other format's signature can match. */
+    int tga = n >= 18 && p[1] <= 1 &&
+              (p[2] == 1 || p[2] == 2 || p[2] == 3 || p[2] == 9 || p[2] == 10 || p[2] == 11);
+    int ok = f == _SY_FMT_PNG ? png : f == _SY_FMT_JPEG ? jpeg : f == _SY_FMT_BMP ? bmp : tga;
+    if (!ok)
+        return sy_fail(err, SY_ERR_INPUT, "%s: not a %s file (%s)", name, _sy_format_name[f],
+                       f == _SY_FMT_TGA ? "no TGA header" : "it does not start with the signature of one");
+    *out = f;
+    return SY_OK;
+}
+
+/* PNG CRC-32, four bits at a time. */
+static uint32_t _sy_crc32(uint32_t crc, const unsigned char *p, size_t n)
+{
+    static const uint32_t t[16] = {0x00000000, 0x1db71064, 0x3b6e20c8, 0x26d930ac, 0x76dc4190, 0x6b6b51f4,
+                                   0x4db26158, 0x5005713c, 0xedb88320, 0xf00f9344, 0xd6d6a3e8, 0xcb61b38c,
+                                   0x9b64c2b0, 0x86d3d2d4, 0xa00ae278, 0xbdbdf21c};
+    crc = ~crc;
+    while (n--) {
+        crc ^= *p++;
+        crc = (crc >> 4) ^ t[crc & 15];
+        crc = (crc >> 4) ^ t[crc & 15];
+    }
+    return ~crc;
+}
+
+/* The chunk stream from IHDR to IEND, whole, with intact critical chunks.
+ * Counts the empty IDAT chunks, which stb must not see (it adds their
+ * zero length to a null buffer). */
+static sy_status _sy_png_check(const unsigned char *p, size_t n, const char *name, int *empty_idat,
+                               sy_error *err)
+{
+    size_t pos = 8;
+    int idat = 0;
+    *empty_idat = 0;
+    for (int k = 0;; k++) {
+        if (n - pos < 12)
+            return sy_fail(err, SY_ERR_INPUT, "%s: corrupt or truncated PNG: the chunks stop at byte %zu before IEND",
+                           name, pos);
+        uint32_t len = _sy_be32(p + pos);
+        const unsigned char *type = p + pos + 4;
+        if (len > 0x7fffffffu || n - pos - 12 < len)
+            return sy_fail(err, SY_ERR_INPUT, "%s: corrupt or truncated PNG: chunk %d at byte %zu claims %u bytes, %zu remain",
+                           name, k + 1, pos, (unsigned)len, n - pos - 12);
+        for (int c = 0; c < 4; c++)
+            if (!((type[c] | 32) >= 'a' && (type[c] | 32) <= 'z'))
+                return sy_fail(err, SY_ERR_INPUT, "%s: corrupt PNG: chunk %d at byte %zu has no valid type", name,
+                               k + 1, pos);
+        if (k == 0 && (memcmp(type, "IHDR", 4) != 0 || len != 13))
+            return sy_fail(err, SY_ERR_INPUT, "%s: corrupt PNG: it does not start with an IHDR chunk", name);
+        if (!(type[0] & 32) && _sy_crc32(0, type, 4 + (size_t)len) != _sy_be32(type + 4 + len))
+            return sy_fail(err, SY_ERR_INPUT, "%s: corrupt PNG: chunk %.4s at byte %zu fails its CRC", name,
+                           (const char *)type, pos);
+        if (memcmp(type, "IDAT", 4) == 0) {
+            idat++;
+            if (len == 0) (*empty_idat)++;
+        }
+        if (memcmp(type, "IEND", 4) == 0) {
+            if (idat == *empty_idat)
+                return sy_fail(err, SY_ERR_INPUT, "%s: corrupt PNG: no image data (IDAT) before IEND", name);
+            return SY_OK;
+        }
+        pos += 12 + (size_t)len;
+    }
+}
+
+/* A copy without the empty IDAT chunks (stb ignores the CRCs). */
+static unsigned char *_sy_png_drop_empty_idat(const unsigned char *p, size_t n, size_t *out_n)
+{
+    unsigned char *q = sy_malloc(n);
+    if (!q) return NULL;
+    memcpy(q, p, 8);
+    size_t pos = 8, w = 8;
+    for (;;) {
+        uint32_t len = _sy_be32(p + pos);
+        size_t whole = 12 + (size_t)len;
+        if (len || memcmp(p + pos + 4, "IDAT", 4) != 0) {
+            memcpy(q + w, p + pos, whole);
+            w += whole;
+        }
+        if (memcmp(p + pos + 4, "IEND", 4) == 0) break;
+        pos += whole;
+    }
+    *out_n = w;
+    return q;
+}
+
+/* Blocks of 8x8 samples a frame header asks for (0 when it makes no sense;
+ * stb refuses those headers itself). */
+static double _sy_jpeg_blocks(const unsigned char *seg, size_t len)
+{
+    if (len < 8) return 0.0;
+    unsigned y = (unsigned)seg[3] << 8 | seg[4], x = (unsigned)seg[5] << 8 | seg[6], nf = seg[7];
+    if (nf == 0 || len < 8 + 3 * (size_t)nf) return 0.0;
+    unsigned hmax = 0, vmax = 0;
+    for (unsigned c = 0; c < nf; c++) {
+        unsigned h = seg[9 + 3 * c] >> 4, v = seg[9 + 3 * c] & 15u;
+        if (!h || !v) return 0.0;
+        hmax = h > hmax ? h : hmax;
+        vmax = v > vmax ? v : vmax;
+    }
+    double blocks = 0.0;
+    for (unsigned c = 0; c < nf; c++) {
+        unsigned h = seg[9 + 3 * c] >> 4, v = seg[9 + 3 * c] & 15u;
+        double cx = ceil(ceil((double)x * h / hmax) / 8.0), cy = ceil(ceil((double)y * v / vmax) / 8.0);
+        blocks += cx * cy;
+    }
+    return blocks;
+}
+
+/* The whole marker stream, from the start of image to its end, scans
+ * included. stb 2.27 writes past its tables for a Huffman table of more
+ * than 256 codes, and fills image data that runs out with grey: a JPEG cut
+ * short, or with less coded data than one bit per block of its frame (no
+ * encoder spends less), is refused. */
+static sy_status _sy_jpeg_check(const unsigned char *p, size_t n, const char *name, sy_error *err)
+{
+    size_t pos = 2, coded = 0;
+    double blocks = 0.0;
+    /* Tables defined so far (Huffman: bit 4 * class + id) and those the
+     * frame's components use: stb decodes with whatever its memory holds
+     * for a table that was never defined. */
+    unsigned huff = 0, quant = 0, quant_used = 0;
+    int progressive = 0;
+    for (;;) {
+        /* Fill bytes, and stray bytes before a marker (which decoders skip). */
+        while (pos + 1 < n && (p[pos] != 0xff || p[pos + 1] == 0xff || p[pos + 1] == 0)) pos++;
+        if (pos + 2 > n)
+            return sy_fail(err, SY_ERR_INPUT, "%s: corrupt or truncated JPEG: no end-of-image marker", name);
+        unsigned m = p[pos + 1];
+        if (m == 0xd9) break;
+        if (m == 0x01 || (m >= 0xd0 && m <= 0xd8)) {
+            pos += 2;
+            continue;
+        }
+        if (n - pos < 4)
+            return sy_fail(err, SY_ERR_INPUT, "%s: corrupt or truncated JPEG: no end-of-image marker", name);
+        size_t len = (size_t)p[pos + 2] << 8 | p[pos + 3];
+        if (len < 2 || len > n - pos - 2)
+            return sy_fail(err, SY_ERR_INPUT, "%s: corrupt or truncated JPEG: segment at byte %zu claims %zu bytes",
+                           name, pos, len);
+        if (m == 0xc4) {
+            for (size_t t = pos + 4, end = pos + 2 + len; t < end;) {
+                size_t codes = 0;
+                if (end - t < 17 || p[t] >> 4 > 1 || (p[t] & 15) > 3)
+                    return sy_fail(err, SY_ERR_INPUT, "%s: corrupt JPEG: bad Huffman table at byte %zu", name, t);
+                for (int k = 1; k <= 16; k++) codes += p[t + (size_t)k];
+                if (codes > 256 || codes > end - t - 17)
+                    return sy_fail(err, SY_ERR_INPUT, "%s: corrupt JPEG: bad Huffman table at byte %zu", name, t);
+                huff |= 1u << ((p[t] >> 4) * 4 + (p[t] & 15));
+                t += 17 + codes;
+            }
+        }
+        if (m == 0xdb) /* quantisation tables of 64 samples, 8 or 16 bits each */
+            for (size_t t = pos + 4, end = pos + 2 + len; t < end && (p[t] & 15) < 4; t += p[t] >> 4 ? 129u : 65u)
+                quant |= 1u << (p[t] & 15);
+        if (m >= 0xc0 && m <= 0xcf && m != 0xc4 && m != 0xc8 && m != 0xcc && blocks == 0.0) {
+            blocks = _sy_jpeg_blocks(p + pos + 2, len);
+            progressive = m == 0xc2;
+            size_t nf = len >= 8 ? p[pos + 9] : 0;
+            for (size_t c = 0; c < nf && 3 * c + 11 <= len; c++) quant_used |= 1u << (p[pos + 12 + 3 * c] & 15);
+        }
+        if (m == 0xda && len >= 6 && len == 6 + 2 * (size_t)p[pos + 4]) {
+            size_t ns = p[pos + 4], ss = p[pos + 5 + 2 * ns], ah = p[pos + 7 + 2 * ns] >> 4;
+            unsigned need = 0;
+            for (size_t c = 0; c < ns; c++) {
+                unsigned sel = p[pos + 6 + 2 * c], dc = 1u << (sel >> 4), ac = 1u << (4 + (sel & 15));
+                need |= !progressive ? dc | ac : ss == 0 ? (ah == 0 ? dc : 0) : ac;
+            }
+            if ((need & ~huff) || (quant_used & ~quant))
+                return sy_fail(err, SY_ERR_INPUT, "%s: corrupt JPEG: the scan at byte %zu uses a table never defined",
+                               name, pos);
+        }
+        pos += 2 + len;
+        if (m == 0xda) { /* coded data runs to the next marker that is not a restart */
+            size_t start = pos;
+            while (pos + 1 < n && !(p[pos] == 0xff && p[pos + 1] != 0 && !(p[pos + 1] >= 0xd0 && p[pos + 1] <= 0xd7)))
+                pos++;
+            coded += pos - start;
+        }
+    }
+    if ((double)coded * 8.0 < blocks)
+        return sy_fail(err, SY_ERR_INPUT, "%s: corrupt or truncated JPEG: %zu bytes of image data for %.0f blocks",
+                       name, coded, blocks);
+    return SY_OK;
+}
+
+/* The pixel rows stb reads, from the header's offset (stb fills missing
+ * bytes with zeros). */
+static sy_status _sy_bmp_check(const unsigned char *p, size_t n, const char *name, sy_error *err)
+{
+    if (n < 26) return sy_fail(err, SY_ERR_INPUT, "%s: truncated BMP: %zu bytes is less than its header", name, n);
+    uint32_t offset = _sy_le32(p + 10), hsz = _sy_le32(p + 14);
+    if (hsz != 12 && n < 34)
+        return sy_fail(err, SY_ERR_INPUT, "%s: truncated BMP: %zu bytes is less than its header", name, n);
+    uint64_t w, h, bpp, compression = 0;
+    if (hsz == 12) {
+        w = _sy_le16(p + 18), h = _sy_le16(p + 20), bpp = _sy_le16(p + 24);
+    } else {
+        int32_t sh = (int32_t)_sy_le32(p + 22);
+        w = _sy_le32(p + 18), bpp = _sy_le16(p + 28), compression = _sy_le32(p + 30);
+        h = sh < 0 ? (uint64_t)(-(int64_t)sh) : (uint64_t)sh;
+    }
+    if (compression != 0 && compression != 3)
+        return sy_fail(err, SY_ERR_INPUT, "%s: unsupported BMP compression %llu (only uncompressed BMPs are read)",
+                       name, (unsigned long long)compression);
+    double need = (double)offset + ceil((double)w * (double)bpp / 32.0) * 4.0 * (double)h;
+    if (need > (double)n)
+        return sy_fail(err, SY_ERR_INPUT, "%s: truncated BMP: its pixels need %.0f bytes, the file has %zu", name,
+                       need, n);
+    return SY_OK;
+}
+
+/* Enough bytes for every pixel, walking the run-length packets if any
+ * (stb reads zeros past the end). */
+static sy_status _sy_tga_check(const unsigned char *p, size_t n, const char *name, sy_error *err)
+{
+    unsigned indexed = p[1], type = p[2], w = _sy_le16(p + 12), h = _sy_le16(p + 14);
+    size_t px_bytes = ((size_t)p[16] + 7) / 8;
+    size_t pos = 18 + (size_t)p[0];
+    if (indexed) pos += _sy_le16(p + 3) + (size_t)_sy_le16(p + 5) * (((size_t)p[7] + 7) / 8);
+    uint64_t total = (uint64_t)w * h;
+    if (type < 8) {
+        if (pos <= n && total * px_bytes <= n - pos) return SY_OK;
+    } else {
+        uint64_t done = 0;
+        while (done < total && pos < n) {
+            unsigned cmd = p[pos++];
+            size_t run = (cmd & 127u) + 1u, bytes = cmd & 128u ? px_bytes : run * px_bytes;
+            if (bytes > n - pos) break;
+            pos += bytes;
+            done += run;
+        }
+        if (done >= total) return SY_OK;
+    }
+    return sy_fail(err, SY_ERR_INPUT, "%s: truncated TGA: the file ends before its %ux%u pixels", name, w, h);
+}
+
+typedef struct {
+    _sy_format format;
+    int width, height, comp, is16, empty_idat;
+} _sy_header;
+
+/* Everything short of decoding: the format, that the data is whole, the
+ * sides from the header and a decoded size stb can hold (with
+ * want_channels per pixel). */
+static sy_status _sy_image_check(const unsigned char *p, size_t n, const char *name, int want_channels,
+                                 _sy_header *hd, sy_error *err)
+{
+    memset(hd, 0, sizeof *hd);
+    if (n == 0) return sy_fail(err, SY_ERR_INPUT, "%s: empty file", name);
+    if (n > (size_t)INT32_MAX) return sy_fail(err, SY_ERR_INPUT, "%s: file too large", name);
+    sy_status st = _sy_format_of(p, n, name, &hd->format, err);
+    if (st) return st;
+    /* The structure first: even stb's header reader decodes JPEG tables. */
+    switch (hd->format) {
+    case _SY_FMT_PNG: st = _sy_png_check(p, n, name, &hd->empty_idat, err); break;
+    case _SY_FMT_JPEG: st = _sy_jpeg_check(p, n, name, err); break;
+    case _SY_FMT_BMP: st = _sy_bmp_check(p, n, name, err); break;
+    case _SY_FMT_TGA: st = _sy_tga_check(p, n, name, err); break;
+    }
+    if (st) return st;
+    if (!stbi_info_from_memory(p, (int)n, &hd->width, &hd->height, &hd->comp))
+        return sy_fail(err, SY_ERR_INPUT, "%s: not a readable %s (%s)", name, _sy_format_name[hd->format],
+                       stbi_failure_reason());
+    hd->is16 = hd->format == _SY_FMT_PNG && stbi_is_16_bit_from_memory(p, (int)n);
+    /* stb counts decoded bytes in an int: stay well inside it. */
+    int most = hd->comp > want_channels ? hd->comp : want_channels;
+    if ((double)hd->width * (double)hd->height * (double)most * (hd->is16 ? 2.0 : 1.0) > 1073741824.0)
+        return sy_fail(err, SY_ERR_INPUT, "%s: a %dx%d image of %d %d-bit channels is too large (over 1 GiB decoded)",
+                       name, hd->width, hd->height, hd->comp, hd->is16 ? 16 : 8);
+    return SY_OK;
+}
+
+sy_status sy_image_info_memory(const void *data, size_t size, const char *name, sy_image *out,
+                               sy_error *err)
+{
+    memset(out, 0, sizeof *out);
+    _sy_header hd;
+    sy_status st = _sy_image_check(data, size, name, 0, &hd, err);
+    if (st) return st;
+    out->width = hd.width;
+    out->height = hd.height;
+    out->channels = hd.comp;
+    out->bits = hd.is16 ? 16 : 8;
+    return SY_OK;
+}
+
 sy_status sy_image_load_memory(const void *data, size_t size, const char *name,
                                int want_channels, sy_image *out, sy_error *err)
 {
     memset(out, 0, sizeof *out);
-    if (size == 0) return sy_fail(err, SY_ERR_INPUT, "%s: empty file", name);
-    if (size > (size_t)INT32_MAX) return sy_fail(err, SY_ERR_INPUT, "%s: file too large", name);
+    _sy_header hd;
+    sy_status st = _sy_image_check(data, size, name, want_channels, &hd, err);
+    if (st) return st;
+    int w = hd.width, h = hd.height, comp = hd.comp, is16 = hd.is16;
     const stbi_uc *buf = data;
-    int len = (int)size, w, h, comp;
-    if (!stbi_info_from_memory(buf, len, &w, &h, &comp))
-        return sy_fail(err, SY_ERR_INPUT, "%s: not a readable image (%s)", name,
-                       stbi_failure_reason());
-    int is16 = stbi_is_16_bit_from_memory(buf, len);
-    /* stb counts decoded bytes in an int: stay well inside it. */
-    int most = comp > want_channels ? comp : want_channels;
-    if ((double)w * (double)h * (double)most * (is16 ? 2.0 : 1.0) > 1073741824.0)
-        return sy_fail(err, SY_ERR_INPUT, "%s: a %dx%d image of %d %d-bit channels is too large (over 1 GiB decoded)",
-                       name, w, h, comp, is16 ? 16 : 8);
-    void *px = is16 ? (void *)stbi_load_16_from_memory(buf, len, &w, &h, &comp, want_channels)
-                    : (void *)stbi_load_from_memory(buf, len, &w, &h, &comp, want_channels);
+    size_t len = size;
+    unsigned char *compact = NULL;
+    if (hd.empty_idat) {
+        compact = _sy_png_drop_empty_idat(buf, size, &len);
+        if (!compact) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", name);
+        buf = compact;
+    }
+    int dw, dh;
+    void *px = is16 ? (void *)stbi_load_16_from_memory(buf, (int)len, &dw, &dh, &comp, want_channels)
+                    : (void *)stbi_load_from_memory(buf, (int)len, &dw, &dh, &comp, want_channels);
+    sy_free(compact);
     if (!px)
-        return sy_fail(err, SY_ERR_INPUT, "%s: corrupt or truncated image (%s)", name,
+        return sy_fail(err, SY_ERR_INPUT, "%s: corrupt or truncated %s (%s)", name, _sy_format_name[hd.format],
                        stbi_failure_reason());
+    if (dw != w || dh != h) {
+        stbi_image_free(px);
+        return sy_fail(err, SY_ERR_INPUT, "%s: corrupt %s: its header says %dx%d, its data %dx%d", name,
+                       _sy_format_name[hd.format], w, h, dw, dh);
+    }
     int channels = want_channels ? want_channels : comp;
-    sy_status st = sy_image_alloc(out, w, h, channels, is16 ? 16 : 8, err);
+    st = sy_image_alloc(out, w, h, channels, is16 ? 16 : 8, err);
     if (st == SY_OK)
         memcpy(out->pixels, px, (size_t)w * (size_t)h * (size_t)channels * (is16 ? 2u : 1u));
     stbi_image_free(px);
@@ -80,16 +417,6 @@ sy_status sy_image_load(const char *path, int want_channels, sy_image *out, sy_e
     st = sy_image_load_memory(data, size, path, want_channels, out, err);
     sy_free(data);
     return st;
-}
-
-static uint32_t _sy_crc32(uint32_t crc, const unsigned char *p, size_t n)
-{
-    crc = ~crc;
-    while (n--) {
-        crc ^= *p++;
-        for (int k = 0; k < 8; k++) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
-    }
-    return ~crc;
 }
 
 static void _sy_put32(unsigned char *p, uint32_t v)

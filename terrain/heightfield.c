@@ -77,14 +77,17 @@ void terrain_free(terrain_heightfield *hf)
 
 static sy_status _terrain_load_image(const char *path, int *w, int *h, float **out01, sy_error *err)
 {
-    sy_image img;
-    sy_status st = sy_image_load(path, 1, &img, err);
+    void *data;
+    size_t size;
+    sy_status st = sy_file_read(path, &data, &size, err);
     if (st) return st;
-    st = _terrain_check_side(path, img.width, img.height, err);
-    if (st) {
-        sy_image_free(&img);
-        return st;
-    }
+    /* The sides from the header, before a byte is decoded. */
+    sy_image img;
+    st = sy_image_info_memory(data, size, path, &img, err);
+    if (st == SY_OK) st = _terrain_check_side(path, img.width, img.height, err);
+    if (st == SY_OK) st = sy_image_load_memory(data, size, path, 1, &img, err);
+    sy_free(data);
+    if (st) return st;
     size_t n = (size_t)img.width * (size_t)img.height;
     float *v = sy_malloc(n * sizeof(float));
     if (!v) {

@@ -388,12 +388,20 @@ expect_bad "text.asc:7: 'five' is not a number" render --terrain text.asc --out 
 expect_bad "absent.png: cannot open" render --terrain absent.png --out out.png
 expect_bad "heights.tif: unknown heightmap format" render --terrain heights.tif --out out.png
 
-# ---- heightmaps the fuzzer found (tests/data/fuzz): sizes bounded ----------------------
+# ---- heightmaps the fuzzer found (tests/data/fuzz): sizes bounded, images
+# checked from their header before decoding ------------------------------------------
 FUZZ=$DATA/../tests/data/fuzz
 expect_bad "asc-tiny-cellsize-hang-suggest-view.asc: cellsize 1e-44 makes the terrain 1e-44 x 1e-44 m; each side must be 1..1e7 m" \
     render --terrain "$FUZZ/asc-tiny-cellsize-hang-suggest-view.asc" --out out.png
 printf 'ncols 3\nnrows 3\nxllcorner 10\nyllcorner 89.9995\ncellsize 0.0001\n1 2 3\n4 5 6\n7 8 9\n' >pole.asc
 expect_bad "pole.asc: cellsize 0.0001 degrees at latitude 89.9997 makes the terrain" render --terrain pole.asc --out out.png
+expect_bad "png-tga-as-heightmap-6217x6168-64bytes.png: not a PNG file" \
+    render --terrain "$FUZZ/png-tga-as-heightmap-6217x6168-64bytes.png" --out out.png
+expect_bad "png-tga-4096x62473-decoded-before-side-check.png: not a PNG file" \
+    render --terrain "$FUZZ/png-tga-4096x62473-decoded-before-side-check.png" --out out.png
+expect_bad "png-4096x62473-sides-before-decoding.png: heightmap is 4096x62473; each side must be 2..16384" \
+    render --terrain "$FUZZ/png-4096x62473-sides-before-decoding.png" --out out.png
+expect_bad "stb-png-null-plus-zero-ub.png: corrupt PNG" render --terrain "$FUZZ/stb-png-null-plus-zero-ub.png" --out out.png
 
 # ---- signals: an interrupted run leaves no temporary, says so, and bench
 # reports the frames it measured ---------------------------------------------------

@@ -127,6 +127,32 @@ static int t_png_roundtrip(void)
     return 0;
 }
 
+static uint32_t test_crc32(const unsigned char *p, size_t n)
+{
+    uint32_t c = 0xffffffffu;
+    while (n--) {
+        c ^= *p++;
+        for (int k = 0; k < 8; k++) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+    }
+    return ~c;
+}
+
+static void put_be32(unsigned char *p, uint32_t v)
+{
+    p[0] = (unsigned char)(v >> 24), p[1] = (unsigned char)(v >> 16), p[2] = (unsigned char)(v >> 8);
+    p[3] = (unsigned char)v;
+}
+
+/* Writes one PNG chunk at p and returns the end of it. */
+static unsigned char *put_chunk(unsigned char *p, const char *type, const unsigned char *data, uint32_t n)
+{
+    put_be32(p, n);
+    memcpy(p + 4, type, 4);
+    if (n) memcpy(p + 8, data, n);
+    put_be32(p + 8 + n, test_crc32(p + 4, 4 + (size_t)n));
+    return p + 12 + n;
+}
+
 static int t_png_truncated_every_length(void)
 {
     sy_error e = {0};
@@ -150,8 +176,8 @@ static int t_png_truncated_every_length(void)
             CHECK(le.status == SY_ERR_INPUT && strstr(le.msg, "trunc.png"));
         }
     }
-    /* Dropping the final IEND chunk may still decode; anything shorter must not. */
-    CHECK(accepted <= 12);
+    /* Every cut is refused, even one that drops only the final IEND chunk. */
+    CHECK(accepted == 0);
     /* Corrupt bytes anywhere: never a crash. */
     unsigned char *c = data;
     for (size_t k = 8; k < size; k += 3) {
@@ -165,11 +191,291 @@ static int t_png_truncated_every_length(void)
     sy_free(data);
     /* A header asking for more than stb can count (16384^2, 16-bit RGBA)
      * is refused before decoding. */
-    unsigned char big[] = {0x89, 'P', 'N', 'G', 13, 10, 26, 10, 0, 0, 0, 13, 'I', 'H', 'D', 'R', 0, 0, 0x40, 0,
-                           0, 0, 0x40, 0, 16, 6, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 4, 'I', 'D', 'A', 'T', 0x78, 0x9c, 0, 0};
+    static const unsigned char ihdr[13] = {0, 0, 0x40, 0, 0, 0, 0x40, 0, 16, 6, 0, 0, 0};
+    static const unsigned char idat[8] = {0x78, 0x9c, 0x63, 0, 0, 0, 1, 0};
+    unsigned char big[8 + 25 + 20 + 12], *q = big;
+    memcpy(q, "\x89PNG\r\n\x1a\n", 8);
+    q = put_chunk(q + 8, "IHDR", ihdr, 13);
+    q = put_chunk(q, "IDAT", idat, 8);
+    q = put_chunk(q, "IEND", NULL, 0);
     sy_error be = {0};
     sy_image t;
     CHECK(sy_image_load_memory(big, sizeof big, "big.png", 0, &t, &be) == SY_ERR_INPUT && strstr(be.msg, "too large"));
+    return 0;
+}
+
+/* ---- image formats: the one the name says, whole, checked before decoding -- */
+
+/* Every prefix of a file is refused with an input error naming it. */
+static int refuses_every_cut(const unsigned char *data, size_t n, const char *name)
+{
+    int accepted = 0;
+    for (size_t len = 0; len < n; len++) {
+        sy_error e = {0};
+        sy_image t;
+        if (sy_image_load_memory(data, len, name, 0, &t, &e) == SY_OK) {
+            accepted++;
+            sy_image_free(&t);
+        } else if (e.status != SY_ERR_INPUT || !strstr(e.msg, name) || strchr(e.msg, '\n')) {
+            accepted++;
+        }
+    }
+    return accepted == 0;
+}
+
+/* A 5x5 grey PNG, and the same with an empty IDAT chunk before its data. */
+static int t_png_empty_idat(void)
+{
+    sy_error e = {0};
+    sy_image img, back;
+    REQUIRE(sy_image_alloc(&img, 5, 5, 1, 8, &e) == SY_OK);
+    for (int k = 0; k < 25; k++) ((uint8_t *)img.pixels)[k] = (uint8_t)(k * 10);
+    void *png;
+    size_t n;
+    REQUIRE(sy_image_encode_png(&img, &png, &n, &e) == SY_OK);
+    unsigned char *a = png, *b = malloc(n + 12);
+    REQUIRE(b && n > 33 && memcmp(a + 33 + 4, "IDAT", 4) == 0);
+    memcpy(b, a, 33); /* signature and IHDR */
+    put_be32(b + 33, 0);
+    memcpy(b + 37, "IDAT", 4);
+    put_be32(b + 41, test_crc32(b + 37, 4));
+    memcpy(b + 45, a + 33, n - 33);
+    /* stb would add the empty chunk's length to a null buffer (undefined
+     * behaviour, seen by sanitizer builds, which compile stb in). */
+    CHECK(sy_image_load_memory(b, n + 12, "empty-idat.png", 0, &back, &e) == SY_OK);
+    CHECK(back.width == 5 && back.height == 5 && back.channels == 1 && back.bits == 8);
+    if (back.pixels) CHECK(memcmp(back.pixels, img.pixels, 25) == 0);
+    sy_image_free(&back);
+    CHECK(refuses_every_cut(b, n + 12, "empty-idat.png"));
+    /* Only empty IDAT chunks: no image data. */
+    unsigned char only[8 + 25 + 12 + 12];
+    memcpy(only, b, 45);
+    memcpy(only + 45, a + n - 12, 12); /* IEND */
+    sy_error oe = {0};
+    CHECK(sy_image_load_memory(only, sizeof only, "only-empty.png", 0, &back, &oe) == SY_ERR_INPUT &&
+          strstr(oe.msg, "no image data"));
+    /* The fuzzer's file with that empty IDAT: refused before stb sees it. */
+    static const unsigned char fuzz[] = {0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48,
+                                         0x44, 0x52, 0x00, 0x00, 0x00, 0x05, 0x00, 0x00, 0x00, 0x05, 0x08, 0x00, 0x00, 0x00,
+                                         0x01, 0x00, 0x00, 0x00, 0x80, 0x00, 0x00, 0x00, 0x00, 0x49, 0x44, 0x41, 0x54, 0x78,
+                                         0x9e, 0x63, 0x60, 0x02, 0x00, 0xe3, 0x00, 0x00, 0x6d, 0x42, 0x60, 0x82};
+    sy_error fe = {0};
+    CHECK(sy_image_load_memory(fuzz, sizeof fuzz, "null-plus-zero.png", 0, &back, &fe) == SY_ERR_INPUT &&
+          strstr(fe.msg, "null-plus-zero.png: corrupt PNG"));
+    /* A critical chunk that fails its CRC is refused; an ancillary one is not checked. */
+    b[45 + 10] ^= 1; /* inside the real IDAT's data */
+    sy_error ce = {0};
+    CHECK(sy_image_load_memory(b, n + 12, "crc.png", 0, &back, &ce) == SY_ERR_INPUT && strstr(ce.msg, "CRC"));
+    memcpy(b, a, n);
+    memcpy(b + 37, "tEXt", 4); /* the empty chunk becomes an ancillary one with a wrong CRC */
+    memcpy(b + 45, a + 33, n - 33);
+    put_be32(b + 33, 0);
+    memcpy(b, a, 33);
+    CHECK(sy_image_load_memory(b, n + 12, "text.png", 0, &back, &e) == SY_OK);
+    sy_image_free(&back);
+    free(b);
+    sy_free(png);
+    sy_image_free(&img);
+    return 0;
+}
+
+/* The fuzzer's TGA files named .png: refused from the signature, before a
+ * byte of their claimed 6217x6168 and 4096x62473 pixels is decoded. */
+static const unsigned char tga_64[64] = {0x00, 0x00, 0x0a, 0x00, 0xff, 0xff, 0x00, 0x00, 0xff, 0xfc, 0xa6, 0x00, 0x49,
+                                         0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18,
+                                         0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18,
+                                         0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18,
+                                         0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18};
+static const unsigned char tga_26[26] = {0xb3, 0x00, 0x0a, 0x0a, 0x00, 0xff, 0x3f, 0x00, 0x00, 0xff, 0x01, 0x00, 0x00,
+                                         0x10, 0x09, 0xf4, 0x18, 0x00, 0xff, 0xfc, 0xa6, 0xfa, 0xff, 0x00, 0xff, 0x00};
+
+static int t_image_format_by_name(void)
+{
+    sy_image t;
+    const unsigned char *files[2] = {tga_64, tga_26};
+    size_t sizes[2] = {sizeof tga_64, sizeof tga_26};
+    for (int k = 0; k < 2; k++) {
+        sy_error e = {0}, ie = {0};
+        CHECK(sy_image_load_memory(files[k], sizes[k], "tga.png", 1, &t, &e) == SY_ERR_INPUT &&
+              strstr(e.msg, "tga.png: not a PNG file"));
+        CHECK(sy_image_info_memory(files[k], sizes[k], "tga.png", &t, &ie) == SY_ERR_INPUT);
+        /* Named for what they are, they are TGAs cut short: not padded out. */
+        sy_error te = {0};
+        CHECK_MSG(sy_image_load_memory(files[k], sizes[k], "cut.tga", 1, &t, &te) == SY_ERR_INPUT &&
+                      strstr(te.msg, "cut.tga: truncated TGA"),
+                  "%s", te.msg);
+        /* With no extension, the signature decides, and TGA has none. */
+        sy_error ne = {0};
+        CHECK(sy_image_load_memory(files[k], sizes[k], "*0", 1, &t, &ne) == SY_ERR_INPUT &&
+              strstr(ne.msg, "not a PNG, JPEG or BMP"));
+    }
+    /* A PNG is a PNG only under its own name, or under none. */
+    sy_error e = {0};
+    sy_image img;
+    REQUIRE(sy_image_alloc(&img, 3, 2, 1, 8, &e) == SY_OK);
+    void *png;
+    size_t n;
+    REQUIRE(sy_image_encode_png(&img, &png, &n, &e) == SY_OK);
+    sy_image_free(&img);
+    const char *wrong[] = {"a.jpg", "a.JPEG", "a.tga", "a.bmp"};
+    for (int k = 0; k < 4; k++) {
+        sy_error we = {0};
+        CHECK_MSG(sy_image_load_memory(png, n, wrong[k], 0, &t, &we) == SY_ERR_INPUT && strstr(we.msg, "not a"),
+                  "%s: %s", wrong[k], we.msg);
+    }
+    sy_error ue = {0};
+    CHECK(sy_image_load_memory(png, n, "a.gif", 0, &t, &ue) == SY_ERR_INPUT && strstr(ue.msg, "unsupported image format '.gif'"));
+    CHECK(sy_image_load_memory(png, n, "dir.v2/texture", 0, &t, &e) == SY_OK && t.width == 3);
+    sy_image_free(&t);
+    CHECK(sy_image_load_memory(png, n, "A.PNG", 0, &t, &e) == SY_OK && t.height == 2);
+    sy_image_free(&t);
+    sy_image info;
+    CHECK(sy_image_info_memory(png, n, "a.png", &info, &e) == SY_OK && info.width == 3 && info.height == 2 &&
+          info.channels == 1 && info.bits == 8 && info.pixels == NULL);
+    sy_free(png);
+    return 0;
+}
+
+static int t_image_tga_bmp_jpeg(void)
+{
+    sy_error e = {0};
+    sy_image t;
+    /* TGA, grey 3x2, rows from the top; then the same run-length coded. */
+    unsigned char tga[18 + 6] = {0, 0, 3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 3, 0, 2, 0, 8, 0x20, 10, 20, 30, 40, 50, 60};
+    unsigned char rle[18 + 6] = {0, 0, 11, 0, 0, 0, 0, 0, 0, 0, 0, 0, 3, 0, 2, 0, 8, 0x20, 0x82, 7, 0x02, 1, 2, 3};
+    static const unsigned char tga_px[6] = {10, 20, 30, 40, 50, 60}, rle_px[6] = {7, 7, 7, 1, 2, 3};
+    CHECK(sy_image_load_memory(tga, sizeof tga, "g.tga", 0, &t, &e) == SY_OK && t.width == 3 && t.height == 2 &&
+          t.channels == 1);
+    if (t.pixels) CHECK(memcmp(t.pixels, tga_px, 6) == 0);
+    sy_image_free(&t);
+    CHECK(sy_image_load_memory(rle, sizeof rle, "r.tga", 0, &t, &e) == SY_OK);
+    if (t.pixels) CHECK(memcmp(t.pixels, rle_px, 6) == 0);
+    sy_image_free(&t);
+    CHECK(refuses_every_cut(tga, sizeof tga, "g.tga"));
+    CHECK(refuses_every_cut(rle, sizeof rle, "r.tga"));
+
+    /* BMP, 24-bit 3x2, rows from the bottom padded to 4 bytes. */
+    unsigned char bmp[14 + 40 + 24] = {'B', 'M', 78, 0, 0, 0, 0, 0, 0, 0, 54, 0, 0, 0, 40, 0, 0, 0, 3, 0, 0, 0, 2, 0, 0, 0,
+                                       1, 0, 24, 0};
+    for (int k = 0; k < 24; k++) bmp[54 + k] = (unsigned char)(k + 1);
+    CHECK(sy_image_load_memory(bmp, sizeof bmp, "c.bmp", 0, &t, &e) == SY_OK && t.width == 3 && t.height == 2 &&
+          t.channels == 3);
+    /* The top row is the file's second; BGR becomes RGB. */
+    if (t.pixels) CHECK(((uint8_t *)t.pixels)[0] == 15 && ((uint8_t *)t.pixels)[2] == 13 && ((uint8_t *)t.pixels)[9] == 3);
+    sy_image_free(&t);
+    CHECK(refuses_every_cut(bmp, sizeof bmp, "c.bmp"));
+    /* A compression stb does not know, which it would read as none. */
+    bmp[30 + 3] = 0x90;
+    sy_error ce = {0};
+    CHECK(sy_image_load_memory(bmp, sizeof bmp, "z.bmp", 0, &t, &ce) == SY_ERR_INPUT &&
+          strstr(ce.msg, "z.bmp: unsupported BMP compression"));
+    bmp[30 + 3] = 0;
+
+    /* JPEG, grey 8x8 (written by stb_image_write). */
+    static const unsigned char jpg[] = {
+    0xff, 0xd8, 0xff, 0xe0, 0x00, 0x10, 0x4a, 0x46, 0x49, 0x46, 0x00, 0x01,
+    0x01, 0x00, 0x00, 0x01, 0x00, 0x01, 0x00, 0x00, 0xff, 0xdb, 0x00, 0x84,
+    0x00, 0x10, 0x0b, 0x0c, 0x0e, 0x0c, 0x0a, 0x10, 0x0e, 0x0d, 0x0e, 0x12,
+    0x11, 0x10, 0x13, 0x18, 0x28, 0x1a, 0x18, 0x16, 0x16, 0x18, 0x31, 0x23,
+    0x25, 0x1d, 0x28, 0x3a, 0x33, 0x3d, 0x3c, 0x39, 0x33, 0x38, 0x37, 0x40,
+    0x48, 0x5c, 0x4e, 0x40, 0x44, 0x57, 0x45, 0x37, 0x38, 0x50, 0x6d, 0x51,
+    0x57, 0x5f, 0x62, 0x67, 0x68, 0x67, 0x3e, 0x4d, 0x71, 0x79, 0x70, 0x64,
+    0x78, 0x5c, 0x65, 0x67, 0x63, 0x01, 0x11, 0x12, 0x12, 0x18, 0x15, 0x18,
+    0x2f, 0x1a, 0x1a, 0x2f, 0x63, 0x42, 0x38, 0x42, 0x63, 0x63, 0x63, 0x63,
+    0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63,
+    0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63,
+    0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63,
+    0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0x63, 0xff, 0xc0,
+    0x00, 0x11, 0x08, 0x00, 0x08, 0x00, 0x08, 0x03, 0x01, 0x22, 0x00, 0x02,
+    0x11, 0x01, 0x03, 0x11, 0x01, 0xff, 0xc4, 0x01, 0xa2, 0x00, 0x00, 0x01,
+    0x05, 0x01, 0x01, 0x01, 0x01, 0x01, 0x01, 0x00, 0x00, 0x00, 0x00, 0x00,
+    0x00, 0x00, 0x00, 0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07, 0x08, 0x09,
+    0x0a, 0x0b, 0x10, 0x00, 0x02, 0x01, 0x03, 0x03, 0x02, 0x04, 0x03, 0x05,
+    0x05, 0x04, 0x04, 0x00, 0x00, 0x01, 0x7d, 0x01, 0x02, 0x03, 0x00, 0x04,
+    0x11, 0x05, 0x12, 0x21, 0x31, 0x41, 0x06, 0x13, 0x51, 0x61, 0x07, 0x22,
+    0x71, 0x14, 0x32, 0x81, 0x91, 0xa1, 0x08, 0x23, 0x42, 0xb1, 0xc1, 0x15,
+    0x52, 0xd1, 0xf0, 0x24, 0x33, 0x62, 0x72, 0x82, 0x09, 0x0a, 0x16, 0x17,
+    0x18, 0x19, 0x1a, 0x25, 0x26, 0x27, 0x28, 0x29, 0x2a, 0x34, 0x35, 0x36,
+    0x37, 0x38, 0x39, 0x3a, 0x43, 0x44, 0x45, 0x46, 0x47, 0x48, 0x49, 0x4a,
+    0x53, 0x54, 0x55, 0x56, 0x57, 0x58, 0x59, 0x5a, 0x63, 0x64, 0x65, 0x66,
+    0x67, 0x68, 0x69, 0x6a, 0x73, 0x74, 0x75, 0x76, 0x77, 0x78, 0x79, 0x7a,
+    0x83, 0x84, 0x85, 0x86, 0x87, 0x88, 0x89, 0x8a, 0x92, 0x93, 0x94, 0x95,
+    0x96, 0x97, 0x98, 0x99, 0x9a, 0xa2, 0xa3, 0xa4, 0xa5, 0xa6, 0xa7, 0xa8,
+    0xa9, 0xaa, 0xb2, 0xb3, 0xb4, 0xb5, 0xb6, 0xb7, 0xb8, 0xb9, 0xba, 0xc2,
+    0xc3, 0xc4, 0xc5, 0xc6, 0xc7, 0xc8, 0xc9, 0xca, 0xd2, 0xd3, 0xd4, 0xd5,
+    0xd6, 0xd7, 0xd8, 0xd9, 0xda, 0xe1, 0xe2, 0xe3, 0xe4, 0xe5, 0xe6, 0xe7,
+    0xe8, 0xe9, 0xea, 0xf1, 0xf2, 0xf3, 0xf4, 0xf5, 0xf6, 0xf7, 0xf8, 0xf9,
+    0xfa, 0x01, 0x00, 0x03, 0x01, 0x01, 0x01, 0x01, 0x01, 0x01, 0x01, 0x01,
+    0x01, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x01, 0x02, 0x03, 0x04, 0x05,
+    0x06, 0x07, 0x08, 0x09, 0x0a, 0x0b, 0x11, 0x00, 0x02, 0x01, 0x02, 0x04,
+    0x04, 0x03, 0x04, 0x07, 0x05, 0x04, 0x04, 0x00, 0x01, 0x02, 0x77, 0x00,
+    0x01, 0x02, 0x03, 0x11, 0x04, 0x05, 0x21, 0x31, 0x06, 0x12, 0x41, 0x51,
+    0x07, 0x61, 0x71, 0x13, 0x22, 0x32, 0x81, 0x08, 0x14, 0x42, 0x91, 0xa1,
+    0xb1, 0xc1, 0x09, 0x23, 0x33, 0x52, 0xf0, 0x15, 0x62, 0x72, 0xd1, 0x0a,
+    0x16, 0x24, 0x34, 0xe1, 0x25, 0xf1, 0x17, 0x18, 0x19, 0x1a, 0x26, 0x27,
+    0x28, 0x29, 0x2a, 0x35, 0x36, 0x37, 0x38, 0x39, 0x3a, 0x43, 0x44, 0x45,
+    0x46, 0x47, 0x48, 0x49, 0x4a, 0x53, 0x54, 0x55, 0x56, 0x57, 0x58, 0x59,
+    0x5a, 0x63, 0x64, 0x65, 0x66, 0x67, 0x68, 0x69, 0x6a, 0x73, 0x74, 0x75,
+    0x76, 0x77, 0x78, 0x79, 0x7a, 0x82, 0x83, 0x84, 0x85, 0x86, 0x87, 0x88,
+    0x89, 0x8a, 0x92, 0x93, 0x94, 0x95, 0x96, 0x97, 0x98, 0x99, 0x9a, 0xa2,
+    0xa3, 0xa4, 0xa5, 0xa6, 0xa7, 0xa8, 0xa9, 0xaa, 0xb2, 0xb3, 0xb4, 0xb5,
+    0xb6, 0xb7, 0xb8, 0xb9, 0xba, 0xc2, 0xc3, 0xc4, 0xc5, 0xc6, 0xc7, 0xc8,
+    0xc9, 0xca, 0xd2, 0xd3, 0xd4, 0xd5, 0xd6, 0xd7, 0xd8, 0xd9, 0xda, 0xe2,
+    0xe3, 0xe4, 0xe5, 0xe6, 0xe7, 0xe8, 0xe9, 0xea, 0xf2, 0xf3, 0xf4, 0xf5,
+    0xf6, 0xf7, 0xf8, 0xf9, 0xfa, 0xff, 0xda, 0x00, 0x0c, 0x03, 0x01, 0x00,
+    0x02, 0x11, 0x03, 0x11, 0x00, 0x3f, 0x00, 0x48, 0x3c, 0x1d, 0xff, 0x00,
+    0x4c, 0xff, 0x00, 0x4a, 0x9f, 0xfe, 0x10, 0xef, 0xfa, 0x67, 0xfa, 0x57,
+    0x63, 0x05, 0x4f, 0x40, 0x1f, 0xff, 0xd9};
+    CHECK(sy_image_load_memory(jpg, sizeof jpg, "p.jpg", 1, &t, &e) == SY_OK && t.width == 8 && t.height == 8);
+    /* A smooth ramp: the first row rises across. */
+    if (t.pixels) CHECK(((uint8_t *)t.pixels)[7] > ((uint8_t *)t.pixels)[0] + 10);
+    sy_image_free(&t);
+    CHECK(refuses_every_cut(jpg, sizeof jpg, "p.jpg"));
+    unsigned char big[sizeof jpg];
+    size_t sof = 0, dht = 0;
+    for (size_t k = 2; k + 1 < sizeof jpg; k++) {
+        if (jpg[k] == 0xff && jpg[k + 1] == 0xc0 && !sof) sof = k;
+        if (jpg[k] == 0xff && jpg[k + 1] == 0xc4 && !dht) dht = k;
+    }
+    REQUIRE(sof && dht);
+    /* A frame of 15112x14344 over the same few bytes of data: stb would
+     * decode 650 MB of grey. */
+    memcpy(big, jpg, sizeof jpg);
+    big[sof + 5] = 14344 >> 8, big[sof + 6] = 14344 & 255, big[sof + 7] = 15112 >> 8, big[sof + 8] = 15112 & 255;
+    sy_error je = {0};
+    CHECK(sy_image_load_memory(big, sizeof big, "big.jpg", 0, &t, &je) == SY_ERR_INPUT &&
+          strstr(je.msg, "big.jpg: corrupt or truncated JPEG"));
+    /* A scan that names a Huffman table the file never defines. */
+    size_t sos = 0;
+    for (size_t k = 2; k + 1 < sizeof jpg && !sos; k++)
+        if (jpg[k] == 0xff && jpg[k + 1] == 0xda) sos = k;
+    REQUIRE(sos);
+    memcpy(big, jpg, sizeof jpg);
+    big[sos + 6] = 0x33;
+    sy_error ue = {0};
+    CHECK(sy_image_load_memory(big, sizeof big, "undef.jpg", 0, &t, &ue) == SY_ERR_INPUT &&
+          strstr(ue.msg, "undef.jpg: corrupt JPEG: the scan at byte"));
+    /* A Huffman table of more codes than stb has room for. */
+    memcpy(big, jpg, sizeof jpg);
+    big[dht + 5 + 15] = 250; /* codes of 16 bits */
+    sy_error he = {0};
+    CHECK(sy_image_load_memory(big, sizeof big, "huff.jpg", 0, &t, &he) == SY_ERR_INPUT &&
+          strstr(he.msg, "huff.jpg: corrupt JPEG: bad Huffman table"));
+    /* Corrupt bytes anywhere in each: never a crash. */
+    unsigned char *files[3] = {tga, bmp, NULL};
+    unsigned char jcopy[sizeof jpg];
+    memcpy(jcopy, jpg, sizeof jpg);
+    files[2] = jcopy;
+    size_t sizes[3] = {sizeof tga, sizeof bmp, sizeof jcopy};
+    const char *names[3] = {"x.tga", "x.bmp", "x.jpg"};
+    for (int f = 0; f < 3; f++)
+        for (size_t k = 0; k < sizes[f]; k++) {
+            unsigned char keep = files[f][k];
+            files[f][k] ^= 0xa5;
+            sy_error le = {0};
+            if (sy_image_load_memory(files[f], sizes[f], names[f], 0, &t, &le) == SY_OK) sy_image_free(&t);
+            files[f][k] = keep;
+        }
     return 0;
 }
 
@@ -248,5 +554,6 @@ static int t_parallel_for(void)
 }
 
 TEST_MAIN(TEST(t_error_first_wins), TEST(t_log_capture), TEST(t_rng), TEST(t_alloc_hooks),
-          TEST(t_png_roundtrip), TEST(t_png_truncated_every_length), TEST(t_atomic_write), TEST(t_paths),
+          TEST(t_png_roundtrip), TEST(t_png_truncated_every_length), TEST(t_png_empty_idat),
+          TEST(t_image_format_by_name), TEST(t_image_tga_bmp_jpeg), TEST(t_atomic_write), TEST(t_paths),
           TEST(t_parallel_for))
