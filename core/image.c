@@ -4,6 +4,23 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Sanitizer builds compile stb_image's decoders here, private to this file,
+ * so that what the sanitizers check includes the code that reads users'
+ * files (the shared libstb is not instrumented). */
+#if defined(__SANITIZE_ADDRESS__)
+#define SY_STB_IMAGE_HERE 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SY_STB_IMAGE_HERE 1
+#endif
+#endif
+#ifdef SY_STB_IMAGE_HERE
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+/* stb leaves functions this file does not call, and 2.27 declares one it
+ * never defines; GCC tells of them at the end of the file. */
+#pragma GCC diagnostic ignored "-Wunused-function"
+#endif
 #include <stb_image.h>
 #include <stb_image_write.h>
 
