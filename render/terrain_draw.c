@@ -254,7 +254,13 @@ static const char *_terrain_fs_main =
     "    for (int in_band = v_canopy.x > 0.0 ? 1 : 0; in_band > 0; in_band--) {\n"
     "        vec4 cn = textureGrad(u_canopy, uv, du, dv);\n"
     "        float seen = 1.0 - pow(1.0 - min(cn.a, 0.999), v_canopy.y);\n"
-    "        ground = mix(ground, cn.rgb * cn.rgb * CANOPY_RANGE, seen * v_canopy.x);\n"
+    /* The layer's texels hold a wood's mean; crowns lit on one side and
+     * dark on the other, and the gaps between them, make its grain: two
+     * octaves of noise at a crown's size, faded as the pixel outgrows a
+     * crown so the mean stays. */
+    "        float crowns = (vnoise(v_world.xz * 0.15) - 0.5) + 0.5 * (vnoise(v_world.xz * 0.3 + 17.0) - 0.5);\n"
+    "        vec3 wood = cn.rgb * cn.rgb * CANOPY_RANGE * max(1.0 + 2.0 * crowns * fade(px * 0.15), 0.0);\n"
+    "        ground = mix(ground, wood, seen * v_canopy.x);\n"
     "    }\n"
     "    o_color = vec4(to_display(mix(ground, v_air.rgb, v_air.a)), 1.0);\n"
     "}\n";
