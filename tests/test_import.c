@@ -742,7 +742,231 @@ static int t_embedded_texture(void)
     return 0;
 }
 
-/* ---- 5. weights from vertex colours ------------------------------------------ */
+/* ---- 5. hostile glTF files ------------------------------------------------------- */
+
+#define FUZZ_DIR SYLVA_SOURCE_DIR "/tests/data/fuzz/"
+
+/* One triangle in a GLB: positions (36 bytes) and indices (6, padded to 8). */
+static const char tri_json[] =
+    "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+    "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1,\"material\":0}]}],"
+    "\"materials\":[{\"name\":\"Bark\"}],\"buffers\":[{\"byteLength\":44}],"
+    "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":6}],"
+    "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,2,0]},"
+    "{\"bufferView\":1,\"componentType\":5123,\"count\":3,\"type\":\"SCALAR\"}]}";
+
+static void tri_bin(unsigned char bin[44])
+{
+    const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 2, 0};
+    const uint16_t idx[4] = {0, 1, 2, 0};
+    memcpy(bin, pos, 36);
+    memcpy(bin + 36, idx, 8);
+}
+
+static void put_u32(unsigned char *p, uint32_t v)
+{
+    for (int k = 0; k < 4; k++) p[k] = (unsigned char)(v >> (8 * k));
+}
+
+/* A GLB of that JSON (first `from` replaced by `to`) and the triangle's
+ * bytes; returns its size. */
+static size_t make_glb(unsigned char *out, const char *from, const char *to)
+{
+    char json[4096];
+    const char *at = from ? strstr(tri_json, from) : NULL;
+    if (from && !at) {
+        fprintf(stderr, "test: '%s' is not in the JSON\n", from);
+        test_failures++;
+    }
+    if (at) snprintf(json, sizeof json, "%.*s%s%s", (int)(at - tri_json), tri_json, to, at + strlen(from));
+    else snprintf(json, sizeof json, "%s", tri_json);
+    size_t jn = strlen(json);
+    while (jn % 4) json[jn++] = ' ';
+    size_t n = 12 + 8 + jn + 8 + 44;
+    memcpy(out, "glTF", 4);
+    put_u32(out + 4, 2);
+    put_u32(out + 8, (uint32_t)n);
+    put_u32(out + 12, (uint32_t)jn);
+    memcpy(out + 16, "JSON", 4);
+    memcpy(out + 20, json, jn);
+    put_u32(out + 20 + jn, 44);
+    memcpy(out + 24 + jn, "BIN\0", 4);
+    tri_bin(out + 28 + jn);
+    return n;
+}
+
+static int t_hostile_gltf(void)
+{
+    /* The fuzzer's crashers, refused by the checks before assimp sees them. */
+    static const struct {
+        const char *file, *want;
+    } crashers[] = {
+        {FUZZ_DIR "assimp-glb-segv-strcmp.glb", "accessors[1] has no componentType"},
+        {FUZZ_DIR "assimp-glb-20bytes-malloc-4GiB.glb", "the GLB header says 1008 bytes but the file has 20"},
+    };
+    for (size_t k = 0; k < 2; k++) {
+        imported r = import_path(crashers[k].file);
+        CHECK_MSG(r.st == SY_ERR_INPUT && strstr(r.err.msg, crashers[k].file) && strstr(r.err.msg, crashers[k].want),
+                  "%s", r.err.msg);
+        printf("  %s\n", r.err.msg);
+        release(&r);
+    }
+
+    unsigned char glb[8192];
+    const char *path = test_path("tri.glb");
+    size_t n = make_glb(glb, NULL, NULL);
+    REQUIRE(test_write(path, glb, n));
+    imported r = import_path(path);
+    CHECK_MSG(r.st == SY_OK, "%s", r.err.msg);
+    REQUIRE(r.st == SY_OK);
+    check_mesh(&r);
+    CHECK(veg_mesh_triangles(&r.mesh) == 1 && r.nmat == 1 && strcmp(r.mats[0].name, "Bark") == 0);
+    release(&r);
+
+    /* Each breaks one rule of the structure; the message says which. */
+    static const struct {
+        const char *from, *to, *want;
+    } bad[] = {
+        {"\"componentType\":5123,", "", "accessors[1] has no componentType"},
+        {"\"componentType\":5123", "\"componentType\":5124", "accessors[1].componentType 5124 is none of glTF's"},
+        {"\"type\":\"VEC3\"", "\"type\":\"VEC7\"", "accessors[0].type must be SCALAR"},
+        {"\"count\":3,\"type\":\"SCALAR\"", "\"count\":4,\"type\":\"SCALAR\"",
+         "accessors[1]: 4 elements of 2 bytes from byte 0 need more than bufferViews[1]'s 6 bytes"},
+        {"{\"bufferView\":1,\"componentType\":5123,\"count\":3,", "{\"componentType\":5123,\"count\":100000000,",
+         "accessors[1]: 100000000 elements and no bufferView"},
+        {"\"byteOffset\":36,\"byteLength\":6", "\"byteOffset\":40,\"byteLength\":6",
+         "bufferViews[1]: bytes 40..46 lie outside buffers[0]'s 44"},
+        {"\"byteLength\":44", "\"byteLength\":48", "buffers[0].byteLength is 48 but the binary chunk holds 44 bytes"},
+        {"\"POSITION\":0", "\"POSITION\":7", "attributes.POSITION is no index of the file's 2 accessors"},
+        {"\"material\":0", "\"material\":1", "material = 1, but the file has 1 materials"},
+        {"\"scene\":0", "\"scene\":3", "scene = 3, but the file has 1 scenes"},
+        {"\"nodes\":[{\"mesh\":0}]", "\"nodes\":[{\"mesh\":0,\"children\":[1]},{\"children\":[0]}]",
+         "is its own ancestor"},
+        {"\"nodes\":[{\"mesh\":0}]", "\"nodes\":[{\"mesh\":0,\"children\":[1]},{},{\"children\":[1]}]",
+         "nodes[1] is a child twice over"},
+        {"\"nodes\":[{\"mesh\":0}]", "\"nodes\":[{\"mesh\":0,\"children\":[0]}]", "nodes[0] is its own child"},
+        {"\"SCALAR\"}", "\"SCALAR\",\"sparse\":{\"count\":2,\"indices\":{\"bufferView\":1,\"byteOffset\":4,"
+         "\"componentType\":5123},\"values\":{\"bufferView\":1}}}",
+         "accessors[1].sparse.indices: 2 elements of 2 bytes from byte 4 need more than bufferViews[1]'s 6 bytes"},
+        {"\"version\":\"2.0\"", "\"generator\":\"x\"", "no asset.version"},
+        {"\"accessors\":[", "\"accessors\":{", "its JSON has"},
+        {"{\"name\":\"Bark\"}",
+         "{\"name\":\"Bark\",\"extras\":[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[["
+         "]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]}",
+         "nested too deep"},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        n = make_glb(glb, bad[k].from, bad[k].to);
+        REQUIRE(test_write(path, glb, n));
+        r = import_path(path);
+        CHECK_MSG(r.st == SY_ERR_INPUT && strstr(r.err.msg, path) && strstr(r.err.msg, bad[k].want), "case %zu: %s", k,
+                  r.err.msg);
+        release(&r);
+    }
+    /* A member name is read as a JSON reader reads it, escapes and all. */
+    n = make_glb(glb, "\"componentType\":5123", "\"\\u0063omponentType\":5123");
+    REQUIRE(test_write(path, glb, n));
+    r = import_path(path);
+    CHECK_MSG(r.st == SY_OK, "%s", r.err.msg);
+    release(&r);
+    n = make_glb(glb, "\"componentType\":5123", "\"\\u0063omponentTyp\":5123");
+    REQUIRE(test_write(path, glb, n));
+    r = import_path(path);
+    CHECK_MSG(r.st == SY_ERR_INPUT && strstr(r.err.msg, "accessors[1] has no componentType"), "%s", r.err.msg);
+    release(&r);
+
+    /* The container: its header and chunks against the file's size. */
+    size_t good = make_glb(glb, NULL, NULL);
+    static const struct {
+        int at;        /* byte to set (a little-endian u32), or -1 to add 4 bytes at the end */
+        uint32_t value;
+        const char *want;
+    } box[] = {
+        {4, 3, "GLB version 3"},
+        {8, 4000, "the GLB header says 4000 bytes but the file has"},
+        {12, 4000, "GLB chunk 0 at byte 12 says 4000 bytes but"},
+        {16, 0x4E4942, "the first GLB chunk is not JSON"},
+        {-1, 0, "a header of 4 bytes, not 8"},
+    };
+    for (size_t k = 0; k < sizeof box / sizeof box[0]; k++) {
+        n = make_glb(glb, NULL, NULL);
+        if (box[k].at >= 0) put_u32(glb + box[k].at, box[k].value);
+        else {
+            memset(glb + n, 0, 4);
+            n += 4;
+            put_u32(glb + 8, (uint32_t)n);
+        }
+        REQUIRE(test_write(path, glb, n));
+        r = import_path(path);
+        CHECK_MSG(r.st == SY_ERR_INPUT && strstr(r.err.msg, path) && strstr(r.err.msg, box[k].want), "case %zu: %s", k,
+                  r.err.msg);
+        release(&r);
+    }
+    /* Cut at every length: each a clean refusal, none reaches assimp. */
+    make_glb(glb, NULL, NULL);
+    int refused = 0;
+    for (size_t len = 0; len < good; len++) {
+        REQUIRE(test_write(path, glb, len));
+        r = import_path(path);
+        refused += r.st == SY_ERR_INPUT && (len < 4 || strstr(r.err.msg, "GLB"));
+        release(&r);
+    }
+    CHECK_MSG(refused == (int)good, "%d of %zu cut copies refused as GLB files", refused, good);
+    /* A GLB under another name is checked all the same: assimp finds it by its magic. */
+    const char *other = test_path("tri.model");
+    n = make_glb(glb, "\"componentType\":5123,", "");
+    REQUIRE(test_write(other, glb, n));
+    r = import_path(other);
+    CHECK_MSG(r.st == SY_ERR_INPUT && strstr(r.err.msg, "accessors[1] has no componentType"), "%s", r.err.msg);
+    release(&r);
+
+    /* .gltf text: buffers in data uris and in files beside it. */
+    unsigned char bin[44];
+    tri_bin(bin);
+    char b64bin[80], json[4096];
+    b64(bin, sizeof bin, b64bin);
+    static const struct {
+        const char *uri;
+        int bytes; /* written to the buffer file, -1 none */
+        const char *want; /* NULL: imports */
+    } text[] = {
+        {"data:application/octet-stream;base64,", -1, NULL},
+        {"data:application/octet-stream;base64,AAAA", -1, "buffers[0].byteLength is 44 but its data uri holds 3 bytes"},
+        {"tri data.bin", 44, NULL},
+        /* Decoded or not, as assimp versions differ: not refused by the checks. */
+        {"tri%20data.bin", 44, "?"},
+        {"tri data.bin", 40, "buffers[0].byteLength is 44 but "},
+        {"missing.bin", -1, "buffers[0].uri: cannot open "},
+    };
+    const char *gltf = test_path("tri.gltf"), *binfile = test_path("tri data.bin");
+    for (size_t k = 0; k < sizeof text / sizeof text[0]; k++) {
+        char uri[200];
+        snprintf(uri, sizeof uri, "%s%s", text[k].uri, strcmp(text[k].uri, "data:application/octet-stream;base64,") ? "" : b64bin);
+        char with_uri[300];
+        snprintf(with_uri, sizeof with_uri, "\"byteLength\":44,\"uri\":\"%s\"", uri);
+        const char *at = strstr(tri_json, "\"byteLength\":44");
+        snprintf(json, sizeof json, "%.*s%s%s", (int)(at - tri_json), tri_json, with_uri, at + strlen("\"byteLength\":44"));
+        REQUIRE(test_write(gltf, json, strlen(json)));
+        remove(binfile);
+        if (text[k].bytes >= 0) REQUIRE(test_write(binfile, bin, (size_t)text[k].bytes));
+        r = import_path(gltf);
+        if (!text[k].want) {
+            CHECK_MSG(r.st == SY_OK, "case %zu: %s", k, r.err.msg);
+            if (r.st == SY_OK) CHECK(veg_mesh_triangles(&r.mesh) == 1);
+        } else if (text[k].want[0] == '?') {
+            CHECK_MSG(r.st == SY_OK || (r.st == SY_ERR_INPUT && !strstr(r.err.msg, "buffers[0]")), "case %zu: %s", k,
+                      r.err.msg);
+        } else {
+            CHECK_MSG(r.st == SY_ERR_INPUT && strstr(r.err.msg, gltf) && strstr(r.err.msg, text[k].want), "case %zu: %s",
+                      k, r.err.msg);
+        }
+        release(&r);
+    }
+    remove(binfile);
+    return 0;
+}
+
+/* ---- 6. weights from vertex colours ------------------------------------------ */
 
 static int t_weight_channel(void)
 {
@@ -782,7 +1006,7 @@ static int t_weight_channel(void)
     return 0;
 }
 
-/* ---- 6. up axis, scale and the base ---------------------------------------------- */
+/* ---- 7. up axis, scale and the base ---------------------------------------------- */
 
 static int t_axes_and_scale(void)
 {
@@ -838,4 +1062,4 @@ static int t_axes_and_scale(void)
 }
 
 TEST_MAIN(TEST(t_birch_obj), TEST(t_birch_bindings), TEST(t_formats), TEST(t_broken_files), TEST(t_material_textures),
-          TEST(t_embedded_texture), TEST(t_weight_channel), TEST(t_axes_and_scale))
+          TEST(t_embedded_texture), TEST(t_hostile_gltf), TEST(t_weight_channel), TEST(t_axes_and_scale))

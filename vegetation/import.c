@@ -12,8 +12,11 @@
 #include <assert.h>
 #include <ctype.h>
 #include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 /* More than this is no plant an instanced forest can afford; refusing it
@@ -720,6 +723,786 @@ static sy_status _import_scene(_import_ctx *c, veg_mesh *out, sy_error *err)
     return st;
 }
 
+/* ---- glTF structure -------------------------------------------------------------- */
+
+/* assimp's glTF2 importer trusts the file: a GLB header whose chunk is
+ * longer than the file has it allocate that much (4 GiB for 20 bytes), an
+ * accessor without componentType crashes it, nesting deeper than its stack
+ * overflows it. A glTF file (.gltf JSON or .glb) is therefore checked here
+ * first against what the glTF 2.0 specification requires of its structure:
+ * the GLB container against the file's size, the JSON whole, and every
+ * index and byte range the importer follows. */
+
+#define _GL_MAX_DEPTH 64
+#define _GL_MAX_VALUES (1 << 20)
+
+enum { _J_NULL, _J_FALSE, _J_TRUE, _J_NUMBER, _J_STRING, _J_ARRAY, _J_OBJECT };
+
+typedef struct _jval {
+    int type;
+    int child, next, count; /* arrays and objects: first child, sibling, children */
+    const char *key;        /* a member's name, decoded (NULL in arrays) */
+    const char *str;        /* a string, decoded */
+    size_t len, key_len;
+    double num;
+} _jval;
+
+typedef struct _json {
+    const char *p, *start, *end;
+    _jval *v;
+    size_t n, cap;
+    char *text;       /* decoded strings, back to back */
+    size_t text_used; /* never more than the input's length */
+    const char *why;  /* the first error */
+    size_t at;        /* its byte offset */
+} _json;
+
+static int _j_fail(_json *j, const char *why)
+{
+    if (!j->why) {
+        j->why = why;
+        j->at = (size_t)(j->p - j->start);
+    }
+    return -1;
+}
+
+static void _j_space(_json *j)
+{
+    while (j->p < j->end && (*j->p == ' ' || *j->p == '\t' || *j->p == '\n' || *j->p == '\r')) j->p++;
+}
+
+static int _j_new(_json *j, int type)
+{
+    if (j->n >= _GL_MAX_VALUES) return _j_fail(j, "more JSON values than a plant model needs");
+    if (!sy_grow((void **)&j->v, &j->cap, j->n + 1, sizeof *j->v)) return _j_fail(j, "out of memory");
+    j->v[j->n] = (_jval){.type = type, .child = -1, .next = -1};
+    return (int)j->n++;
+}
+
+static int _j_hexdigit(char c)
+{
+    return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+}
+
+/* n hex digits at p. */
+static int _j_hex(const char *p, int n, unsigned *out)
+{
+    unsigned v = 0;
+    for (int k = 0; k < n; k++) {
+        int d = _j_hexdigit(p[k]);
+        if (d < 0) return 0;
+        v = v * 16 + (unsigned)d;
+    }
+    *out = v;
+    return 1;
+}
+
+/* A string at j->p (the opening quote), decoded as a JSON reader decodes it. */
+static int _j_string(_json *j, const char **out, size_t *out_len)
+{
+    j->p++;
+    char *dst = j->text + j->text_used, *d = dst;
+    for (;;) {
+        if (j->p >= j->end) return _j_fail(j, "a string without its closing quote");
+        unsigned char c = (unsigned char)*j->p;
+        if (c == '"') break;
+        if (c < 0x20) return _j_fail(j, "a control character in a string");
+        if (c != '\\') {
+            *d++ = (char)c;
+            j->p++;
+            continue;
+        }
+        if (j->end - j->p < 2) return _j_fail(j, "a string without its closing quote");
+        char e = j->p[1];
+        j->p += 2;
+        static const char escaped[] = "\"\\/bfnrt", meant[] = "\"\\/\b\f\n\r\t";
+        const char *plain = e ? strchr(escaped, e) : NULL;
+        if (plain) {
+            *d++ = meant[plain - escaped];
+            continue;
+        }
+        unsigned u, lo;
+        if (e != 'u' || j->end - j->p < 4 || !_j_hex(j->p, 4, &u)) return _j_fail(j, "a bad escape in a string");
+        j->p += 4;
+        if (u >= 0xD800 && u < 0xDC00 && j->end - j->p >= 6 && j->p[0] == '\\' && j->p[1] == 'u' &&
+            _j_hex(j->p + 2, 4, &lo) && lo >= 0xDC00 && lo < 0xE000) {
+            u = 0x10000 + ((u - 0xD800) << 10) + (lo - 0xDC00);
+            j->p += 6;
+        }
+        /* UTF-8 of at most 4 bytes from at least 6 of input: it fits. */
+        if (u < 0x80) *d++ = (char)u;
+        else if (u < 0x800) *d++ = (char)(0xC0 | u >> 6), *d++ = (char)(0x80 | (u & 63));
+        else if (u < 0x10000)
+            *d++ = (char)(0xE0 | u >> 12), *d++ = (char)(0x80 | (u >> 6 & 63)), *d++ = (char)(0x80 | (u & 63));
+        else
+            *d++ = (char)(0xF0 | u >> 18), *d++ = (char)(0x80 | (u >> 12 & 63)), *d++ = (char)(0x80 | (u >> 6 & 63)),
+            *d++ = (char)(0x80 | (u & 63));
+    }
+    j->p++;
+    *out = dst;
+    *out_len = (size_t)(d - dst);
+    *d++ = '\0';
+    j->text_used += (size_t)(d - dst);
+    return 0;
+}
+
+static int _j_number(_json *j, double *out)
+{
+    const char *s = j->p, *p = s, *e = j->end;
+    if (p < e && *p == '-') p++;
+    if (p < e && *p == '0') p++;
+    else if (p < e && *p >= '1' && *p <= '9')
+        while (p < e && *p >= '0' && *p <= '9') p++;
+    else return _j_fail(j, "not a JSON value");
+    if (p < e && *p == '.') {
+        if (++p >= e || *p < '0' || *p > '9') return _j_fail(j, "a bad number");
+        while (p < e && *p >= '0' && *p <= '9') p++;
+    }
+    if (p < e && (*p == 'e' || *p == 'E')) {
+        if (++p < e && (*p == '+' || *p == '-')) p++;
+        if (p >= e || *p < '0' || *p > '9') return _j_fail(j, "a bad number");
+        while (p < e && *p >= '0' && *p <= '9') p++;
+    }
+    char buf[64];
+    size_t n = (size_t)(p - s);
+    if (n >= sizeof buf) return _j_fail(j, "a number too long to be one a model needs");
+    memcpy(buf, s, n);
+    buf[n] = '\0';
+    *out = strtod(buf, NULL);
+    j->p = p;
+    return 0;
+}
+
+static int _j_value(_json *j, int depth)
+{
+    _j_space(j);
+    if (j->p >= j->end) return _j_fail(j, "the JSON ends early");
+    if (depth > _GL_MAX_DEPTH) return _j_fail(j, "JSON nested too deep");
+    char c = *j->p;
+    if (c == '{' || c == '[') {
+        int self = _j_new(j, c == '{' ? _J_OBJECT : _J_ARRAY), last = -1;
+        if (self < 0) return -1;
+        char close = c == '{' ? '}' : ']';
+        j->p++;
+        _j_space(j);
+        if (j->p < j->end && *j->p == close) {
+            j->p++;
+            return self;
+        }
+        for (;;) {
+            const char *key = NULL;
+            size_t key_len = 0;
+            if (close == '}') {
+                _j_space(j);
+                if (j->p >= j->end || *j->p != '"') return _j_fail(j, "an object member without a quoted name");
+                if (_j_string(j, &key, &key_len)) return -1;
+                _j_space(j);
+                if (j->p >= j->end || *j->p != ':') return _j_fail(j, "a member name without ':'");
+                j->p++;
+            }
+            int v = _j_value(j, depth + 1);
+            if (v < 0) return -1;
+            j->v[v].key = key;
+            j->v[v].key_len = key_len;
+            if (last < 0) j->v[self].child = v;
+            else j->v[last].next = v;
+            last = v;
+            j->v[self].count++;
+            _j_space(j);
+            if (j->p < j->end && *j->p == ',') {
+                j->p++;
+                continue;
+            }
+            if (j->p < j->end && *j->p == close) {
+                j->p++;
+                return self;
+            }
+            return _j_fail(j, close == '}' ? "an object without its closing '}'" : "an array without its closing ']'");
+        }
+    }
+    if (c == '"') {
+        int v = _j_new(j, _J_STRING);
+        if (v < 0) return -1;
+        const char *s;
+        size_t n;
+        if (_j_string(j, &s, &n)) return -1;
+        j->v[v].str = s;
+        j->v[v].len = n;
+        return v;
+    }
+    static const struct {
+        const char *word;
+        int type;
+    } words[] = {{"null", _J_NULL}, {"false", _J_FALSE}, {"true", _J_TRUE}};
+    for (size_t k = 0; k < 3; k++) {
+        size_t n = strlen(words[k].word);
+        if ((size_t)(j->end - j->p) >= n && memcmp(j->p, words[k].word, n) == 0) {
+            j->p += n;
+            return _j_new(j, words[k].type);
+        }
+    }
+    double num;
+    if (_j_number(j, &num)) return -1;
+    int v = _j_new(j, _J_NUMBER);
+    if (v >= 0) j->v[v].num = num;
+    return v;
+}
+
+/* Parses the whole text; trailing blanks (and the NULs some writers pad a
+ * GLB chunk with) may follow the value. */
+static int _j_parse(_json *j, const char *text, size_t n)
+{
+    *j = (_json){.p = text, .start = text, .end = text + n};
+    j->text = sy_malloc(n + 1);
+    if (!j->text) return _j_fail(j, "out of memory");
+    int root = _j_value(j, 0);
+    if (root < 0) return -1;
+    while (j->p < j->end && (*j->p == ' ' || *j->p == '\t' || *j->p == '\n' || *j->p == '\r' || *j->p == '\0')) j->p++;
+    if (j->p != j->end) return _j_fail(j, "text after the JSON value");
+    if (j->v[root].type != _J_OBJECT) return _j_fail(j, "the JSON is not an object");
+    return root;
+}
+
+static void _j_free(_json *j)
+{
+    sy_free(j->v);
+    sy_free(j->text);
+}
+
+/* The first member of that name, as JSON readers find it; -1 when none. */
+static int _j_get(const _json *j, int obj, const char *key)
+{
+    if (obj < 0 || j->v[obj].type != _J_OBJECT) return -1;
+    size_t n = strlen(key);
+    for (int c = j->v[obj].child; c >= 0; c = j->v[c].next)
+        if (j->v[c].key_len == n && memcmp(j->v[c].key, key, n) == 0) return c;
+    return -1;
+}
+
+/* The checks of one glTF file: the first failure is kept, with where. */
+typedef struct _gl_check {
+    const _json *j;
+    int root;
+    char where[96];
+    char why[200];
+    int failed;
+    int counts[16]; /* length of each top-level array, by _GL_* */
+    int *items[16]; /* and its elements */
+} _gl_check;
+
+enum { _GL_ACCESSORS, _GL_ANIMATIONS, _GL_BUFFERS, _GL_BUFFERVIEWS, _GL_CAMERAS, _GL_IMAGES, _GL_MATERIALS, _GL_MESHES,
+       _GL_NODES, _GL_SAMPLERS, _GL_SCENES, _GL_SKINS, _GL_TEXTURES, _GL_NARRAYS };
+static const char *const _gl_array_names[_GL_NARRAYS] = {
+    "accessors", "animations", "buffers", "bufferViews", "cameras", "images", "materials",
+    "meshes", "nodes", "samplers", "scenes", "skins", "textures"};
+
+static int _gl_fail(_gl_check *g, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static int _gl_fail(_gl_check *g, const char *fmt, ...)
+{
+    if (!g->failed) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(g->why, sizeof g->why, fmt, ap);
+        va_end(ap);
+        g->failed = 1;
+    }
+    return 0;
+}
+
+/* An integer member: 0 when it is absent (*out = dflt) or present and
+ * valid, else a failure. Values beyond 2^53 are no byte count of a file. */
+static int _gl_int(_gl_check *g, int obj, const char *key, int required, double lo, double hi, double dflt,
+                   double *out)
+{
+    int v = _j_get(g->j, obj, key);
+    *out = dflt;
+    if (v < 0) return required ? _gl_fail(g, "%s has no %s", g->where, key) : 1;
+    const _jval *x = &g->j->v[v];
+    if (x->type != _J_NUMBER || x->num != floor(x->num) || x->num < lo || x->num > hi)
+        return _gl_fail(g, "%s.%s must be an integer %.0f..%.0f", g->where, key, lo, hi);
+    *out = x->num;
+    return 1;
+}
+
+/* An index into a top-level array. */
+static int _gl_index(_gl_check *g, int obj, const char *key, int required, int target, double *out)
+{
+    double tmp;
+    if (!out) out = &tmp;
+    int v = _j_get(g->j, obj, key);
+    if (v < 0) {
+        *out = -1;
+        return required ? _gl_fail(g, "%s has no %s", g->where, key) : 1;
+    }
+    if (!_gl_int(g, obj, key, 1, 0, 2147483647.0, -1, out)) return 0;
+    if (*out >= g->counts[target])
+        return _gl_fail(g, "%s.%s = %.0f, but the file has %d %s", g->where, key, *out, g->counts[target],
+                        _gl_array_names[target]);
+    return 1;
+}
+
+/* Every element of an array member is an index into `target`. */
+static int _gl_index_list(_gl_check *g, int obj, const char *key, int target)
+{
+    int a = _j_get(g->j, obj, key);
+    if (a < 0) return 1;
+    if (g->j->v[a].type != _J_ARRAY) return _gl_fail(g, "%s.%s must be an array", g->where, key);
+    int k = 0;
+    for (int c = g->j->v[a].child; c >= 0; c = g->j->v[c].next, k++) {
+        const _jval *x = &g->j->v[c];
+        if (x->type != _J_NUMBER || x->num != floor(x->num) || x->num < 0 || x->num >= g->counts[target])
+            return _gl_fail(g, "%s.%s[%d] is no index of the file's %d %s", g->where, key, k, g->counts[target],
+                            _gl_array_names[target]);
+    }
+    return 1;
+}
+
+/* A texture reference ({"index": N}) of a material, where present. */
+static int _gl_texref(_gl_check *g, int obj, const char *key)
+{
+    int t = _j_get(g->j, obj, key);
+    if (t < 0) return 1;
+    size_t n = strlen(g->where);
+    snprintf(g->where + n, sizeof g->where - n, ".%s", key);
+    if (g->j->v[t].type != _J_OBJECT) return _gl_fail(g, "%s must be an object", g->where);
+    int ok = _gl_index(g, t, "index", 1, _GL_TEXTURES, NULL);
+    g->where[n] = '\0';
+    return ok;
+}
+
+static int _gl_component_size(double type)
+{
+    switch ((int)type) {
+    case 5120: case 5121: return 1; /* (unsigned) byte */
+    case 5122: case 5123: return 2; /* (unsigned) short */
+    case 5125: case 5126: return 4; /* unsigned int, float */
+    default: return 0;
+    }
+}
+
+static int _gl_type_components(const _jval *t)
+{
+    static const struct {
+        const char *name;
+        int n;
+    } types[] = {{"SCALAR", 1}, {"VEC2", 2}, {"VEC3", 3}, {"VEC4", 4}, {"MAT2", 4}, {"MAT3", 9}, {"MAT4", 16}};
+    if (t->type != _J_STRING) return 0;
+    for (size_t k = 0; k < sizeof types / sizeof types[0]; k++)
+        if (strcmp(t->str, types[k].name) == 0) return types[k].n;
+    return 0;
+}
+
+typedef struct _gl_view {
+    double length, stride;
+} _gl_view;
+
+/* `count` elements of `elem` bytes, `stride` apart (0: packed), from
+ * `offset` of buffer view `view` lie in it. */
+static int _gl_span(_gl_check *g, const _gl_view *v, double view, double stride, double offset, double count,
+                    double elem)
+{
+    if (stride <= 0) stride = elem;
+    if (offset + stride * (count - 1) + elem > v->length)
+        return _gl_fail(g, "%s: %.0f elements of %.0f bytes from byte %.0f need more than bufferViews[%.0f]'s %.0f bytes",
+                        g->where, count, elem, offset, view, v->length);
+    return 1;
+}
+
+static int _gl_accessors(_gl_check *g, const _gl_view *views)
+{
+    const _json *j = g->j;
+    for (int k = 0; k < g->counts[_GL_ACCESSORS]; k++) {
+        int a = g->items[_GL_ACCESSORS][k];
+        snprintf(g->where, sizeof g->where, "accessors[%d]", k);
+        double ctype, count, view, offset;
+        if (!_gl_int(g, a, "componentType", 1, 0, 1e9, 0, &ctype)) return 0;
+        int csize = _gl_component_size(ctype);
+        if (!csize) return _gl_fail(g, "%s.componentType %.0f is none of glTF's", g->where, ctype);
+        int t = _j_get(j, a, "type"), comps = t >= 0 ? _gl_type_components(&j->v[t]) : 0;
+        if (t < 0) return _gl_fail(g, "%s has no type", g->where);
+        if (!comps) return _gl_fail(g, "%s.type must be SCALAR, VEC2, VEC3, VEC4, MAT2, MAT3 or MAT4", g->where);
+        if (!_gl_int(g, a, "count", 1, 1, 9007199254740992.0, 0, &count) ||
+            !_gl_index(g, a, "bufferView", 0, _GL_BUFFERVIEWS, &view) ||
+            !_gl_int(g, a, "byteOffset", 0, 0, 9007199254740992.0, 0, &offset))
+            return 0;
+        double elem = (double)csize * comps;
+        /* Without a buffer view the importer makes `count` zeros. */
+        if (view < 0 && count > IMPORT_MAX_VERTICES)
+            return _gl_fail(g, "%s: %.0f elements and no bufferView; a plant has at most %u", g->where, count,
+                            IMPORT_MAX_VERTICES);
+        if (view >= 0 && !_gl_span(g, &views[(int)view], view, views[(int)view].stride, offset, count, elem)) return 0;
+        int sp = _j_get(j, a, "sparse");
+        if (sp < 0) continue;
+        snprintf(g->where, sizeof g->where, "accessors[%d].sparse", k);
+        double scount;
+        if (!_gl_int(g, sp, "count", 1, 1, count, 0, &scount)) return 0;
+        static const char *const parts[2] = {"indices", "values"};
+        for (int p = 0; p < 2; p++) {
+            int o = _j_get(j, sp, parts[p]);
+            snprintf(g->where, sizeof g->where, "accessors[%d].sparse.%s", k, parts[p]);
+            if (o < 0 || j->v[o].type != _J_OBJECT) return _gl_fail(g, "%s must be an object", g->where);
+            double sview, soff, sctype = 0;
+            if (!_gl_index(g, o, "bufferView", 1, _GL_BUFFERVIEWS, &sview) ||
+                !_gl_int(g, o, "byteOffset", 0, 0, 9007199254740992.0, 0, &soff) ||
+                (p == 0 && !_gl_int(g, o, "componentType", 1, 0, 1e9, 0, &sctype)))
+                return 0;
+            if (p == 0 && sctype != 5121 && sctype != 5123 && sctype != 5125)
+                return _gl_fail(g, "%s.componentType must be 5121, 5123 or 5125", g->where);
+            double selem = p == 0 ? (double)_gl_component_size(sctype) : elem;
+            /* Sparse data is packed: no stride of the view applies. */
+            if (!_gl_span(g, &views[(int)sview], sview, 0, soff, scount, selem)) return 0;
+        }
+    }
+    return 1;
+}
+
+/* Nodes form trees: no node has two parents, and no chain of children
+ * comes back to where it started (the importer recurses along them). */
+static int _gl_nodes(_gl_check *g)
+{
+    const _json *j = g->j;
+    int n = g->counts[_GL_NODES];
+    if (n == 0) return 1;
+    int *parent = sy_malloc(2 * (size_t)n * sizeof *parent), *state = parent + n;
+    if (!parent) return _gl_fail(g, "out of memory");
+    for (int k = 0; k < n; k++) parent[k] = -1, state[k] = 0;
+    int ok = 1;
+    for (int k = 0; k < n && ok; k++) {
+        int node = g->items[_GL_NODES][k];
+        snprintf(g->where, sizeof g->where, "nodes[%d]", k);
+        if (j->v[node].type != _J_OBJECT) {
+            ok = _gl_fail(g, "%s must be an object", g->where);
+            break;
+        }
+        ok = _gl_index(g, node, "mesh", 0, _GL_MESHES, NULL) && _gl_index(g, node, "camera", 0, _GL_CAMERAS, NULL) &&
+             _gl_index(g, node, "skin", 0, _GL_SKINS, NULL) && _gl_index_list(g, node, "children", _GL_NODES);
+        int ch = _j_get(j, node, "children");
+        for (int c = ch >= 0 ? j->v[ch].child : -1; ok && c >= 0; c = j->v[c].next) {
+            int child = (int)j->v[c].num;
+            if (child == k) ok = _gl_fail(g, "nodes[%d] is its own child", k);
+            else if (parent[child] >= 0)
+                ok = _gl_fail(g, "nodes[%d] is a child twice over (of nodes[%d] and nodes[%d])", child, parent[child], k);
+            else parent[child] = k;
+        }
+    }
+    /* Up from each node to a root, or to a node already known to reach
+     * one (state 2); meeting the walk itself (state 1) is a cycle. */
+    for (int k = 0; k < n && ok; k++) {
+        int p = k;
+        while (p >= 0 && state[p] == 0) state[p] = 1, p = parent[p];
+        if (p >= 0 && state[p] == 1) ok = _gl_fail(g, "nodes[%d] is its own ancestor", p);
+        for (int q = k; q >= 0 && state[q] == 1; q = parent[q]) state[q] = 2;
+    }
+    sy_free(parent);
+    return ok;
+}
+
+/* The GLB's binary chunk, for the buffer without a uri. */
+typedef struct _gl_bin {
+    int present;
+    size_t length;
+} _gl_bin;
+
+static size_t _gl_base64_bytes(const char *data, size_t n)
+{
+    while (n && data[n - 1] == '=') n--;
+    return n / 4 * 3 + (n % 4 >= 2 ? n % 4 - 1 : 0);
+}
+
+/* Percent escapes of a uri decoded, in place. */
+static void _gl_unescape(char *s)
+{
+    char *d = s;
+    for (const char *p = s; *p; p++) {
+        unsigned v;
+        if (p[0] == '%' && p[1] && p[2] && _j_hex(p + 1, 2, &v)) {
+            *d++ = (char)v;
+            p += 2;
+            continue;
+        }
+        *d++ = *p;
+    }
+    *d = '\0';
+}
+
+static long long _gl_file_size(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode) ? (long long)st.st_size : -1;
+}
+
+static int _gl_buffers(_gl_check *g, const char *path, const _gl_bin *bin, double *lengths)
+{
+    const _json *j = g->j;
+    for (int k = 0; k < g->counts[_GL_BUFFERS]; k++) {
+        int b = g->items[_GL_BUFFERS][k];
+        snprintf(g->where, sizeof g->where, "buffers[%d]", k);
+        if (!_gl_int(g, b, "byteLength", 1, 1, 9007199254740992.0, 0, &lengths[k])) return 0;
+        int u = _j_get(j, b, "uri");
+        if (u < 0) {
+            if (k != 0 || !bin->present) return _gl_fail(g, "%s has no uri and is not a GLB's binary chunk", g->where);
+            if (lengths[k] > (double)bin->length)
+                return _gl_fail(g, "%s.byteLength is %.0f but the binary chunk holds %zu bytes", g->where, lengths[k],
+                                bin->length);
+            continue;
+        }
+        const _jval *uri = &j->v[u];
+        if (uri->type != _J_STRING) return _gl_fail(g, "%s.uri must be a string", g->where);
+        if (strncmp(uri->str, "data:", 5) == 0) {
+            const char *comma = strchr(uri->str, ',');
+            if (!comma) return _gl_fail(g, "%s.uri is a data uri without ','", g->where);
+            if (comma - uri->str >= 7 && memcmp(comma - 7, ";base64", 7) == 0) {
+                size_t have = _gl_base64_bytes(comma + 1, strlen(comma + 1));
+                if (lengths[k] > (double)have)
+                    return _gl_fail(g, "%s.byteLength is %.0f but its data uri holds %zu bytes", g->where, lengths[k],
+                                    have);
+            }
+            continue;
+        }
+        /* A file beside the model, named as is or with its %XX decoded. */
+        char *file = sy_path_join_dir(path, uri->str), *plain = sy_strdup(uri->str);
+        if (!file || !plain) {
+            sy_free(file);
+            sy_free(plain);
+            return _gl_fail(g, "out of memory");
+        }
+        long long size = _gl_file_size(file);
+        _gl_unescape(plain);
+        char *decoded = size < 0 ? sy_path_join_dir(path, plain) : NULL;
+        if (decoded) size = _gl_file_size(decoded);
+        sy_free(decoded);
+        sy_free(plain);
+        int ok = 1;
+        if (size < 0) ok = _gl_fail(g, "%s.uri: cannot open %s", g->where, file);
+        else if ((double)size < lengths[k])
+            ok = _gl_fail(g, "%s.byteLength is %.0f but %s has %lld bytes", g->where, lengths[k], file, size);
+        sy_free(file);
+        if (!ok) return 0;
+    }
+    return 1;
+}
+
+static int _gl_check_json(_gl_check *g, const char *path, const _gl_bin *bin)
+{
+    const _json *j = g->j;
+    int root = g->root;
+    snprintf(g->where, sizeof g->where, "asset");
+    int asset = _j_get(j, root, "asset"), ver = _j_get(j, asset, "version");
+    if (ver < 0 || j->v[ver].type != _J_STRING) return _gl_fail(g, "no asset.version");
+    /* glTF 1.0 has another layout; assimp reads it with another importer. */
+    if (j->v[ver].str[0] != '2') return 1;
+    for (int a = 0; a < _GL_NARRAYS; a++) {
+        int v = _j_get(j, root, _gl_array_names[a]);
+        if (v < 0) continue;
+        if (j->v[v].type != _J_ARRAY) return _gl_fail(g, "%s must be an array", _gl_array_names[a]);
+        g->counts[a] = j->v[v].count;
+        g->items[a] = sy_malloc((size_t)g->counts[a] * sizeof *g->items[a] + 1);
+        if (!g->items[a]) return _gl_fail(g, "out of memory");
+        for (int c = j->v[v].child, k = 0; c >= 0; c = j->v[c].next, k++) {
+            if (j->v[c].type != _J_OBJECT) return _gl_fail(g, "%s[%d] must be an object", _gl_array_names[a], k);
+            g->items[a][k] = c;
+        }
+    }
+    double *lengths = sy_calloc((size_t)g->counts[_GL_BUFFERS] + 1, sizeof *lengths);
+    _gl_view *views = sy_calloc((size_t)g->counts[_GL_BUFFERVIEWS] + 1, sizeof *views);
+    if (!lengths || !views) {
+        sy_free(lengths);
+        sy_free(views);
+        return _gl_fail(g, "out of memory");
+    }
+    int ok = _gl_buffers(g, path, bin, lengths);
+    for (int k = 0; ok && k < g->counts[_GL_BUFFERVIEWS]; k++) {
+        int v = g->items[_GL_BUFFERVIEWS][k];
+        snprintf(g->where, sizeof g->where, "bufferViews[%d]", k);
+        double buf = 0, off = 0, len = 0;
+        ok = _gl_index(g, v, "buffer", 1, _GL_BUFFERS, &buf) &&
+             _gl_int(g, v, "byteOffset", 0, 0, 9007199254740992.0, 0, &off) &&
+             _gl_int(g, v, "byteLength", 1, 1, 9007199254740992.0, 0, &len) &&
+             _gl_int(g, v, "byteStride", 0, 4, 252, 0, &views[k].stride);
+        if (ok && off + len > lengths[(int)buf])
+            ok = _gl_fail(g, "%s: bytes %.0f..%.0f lie outside buffers[%.0f]'s %.0f", g->where, off, off + len,
+                          buf, lengths[(int)buf]);
+        views[k].length = len;
+    }
+    ok = ok && _gl_accessors(g, views);
+    sy_free(lengths);
+    sy_free(views);
+    for (int k = 0; ok && k < g->counts[_GL_MESHES]; k++) {
+        int m = g->items[_GL_MESHES][k], prims = _j_get(j, m, "primitives");
+        snprintf(g->where, sizeof g->where, "meshes[%d]", k);
+        if (prims < 0 || j->v[prims].type != _J_ARRAY || j->v[prims].count == 0)
+            return _gl_fail(g, "%s.primitives must be an array of at least one", g->where);
+        int p = 0;
+        for (int pr = j->v[prims].child; ok && pr >= 0; pr = j->v[pr].next, p++) {
+            snprintf(g->where, sizeof g->where, "meshes[%d].primitives[%d]", k, p);
+            int attrs = _j_get(j, pr, "attributes");
+            if (j->v[pr].type != _J_OBJECT || attrs < 0 || j->v[attrs].type != _J_OBJECT)
+                return _gl_fail(g, "%s needs an attributes object", g->where);
+            double mode;
+            ok = _gl_index(g, pr, "indices", 0, _GL_ACCESSORS, NULL) &&
+                 _gl_index(g, pr, "material", 0, _GL_MATERIALS, NULL) &&
+                 _gl_int(g, pr, "mode", 0, 0, 6, 4, &mode);
+            for (int at = j->v[attrs].child; ok && at >= 0; at = j->v[at].next) {
+                const _jval *x = &j->v[at];
+                if (x->type != _J_NUMBER || x->num != floor(x->num) || x->num < 0 || x->num >= g->counts[_GL_ACCESSORS])
+                    ok = _gl_fail(g, "%s.attributes.%s is no index of the file's %d accessors", g->where, x->key,
+                                  g->counts[_GL_ACCESSORS]);
+            }
+            int targets = _j_get(j, pr, "targets");
+            if (ok && targets >= 0 && j->v[targets].type != _J_ARRAY)
+                ok = _gl_fail(g, "%s.targets must be an array", g->where);
+            for (int t = targets >= 0 ? j->v[targets].child : -1; ok && t >= 0; t = j->v[t].next) {
+                if (j->v[t].type != _J_OBJECT) ok = _gl_fail(g, "%s.targets must hold objects", g->where);
+                for (int at = j->v[t].child; ok && at >= 0; at = j->v[at].next) {
+                    const _jval *x = &j->v[at];
+                    if (x->type != _J_NUMBER || x->num != floor(x->num) || x->num < 0 ||
+                        x->num >= g->counts[_GL_ACCESSORS])
+                        ok = _gl_fail(g, "%s.targets: %s is no index of the file's accessors", g->where, x->key);
+                }
+            }
+        }
+    }
+    ok = ok && _gl_nodes(g);
+    for (int k = 0; ok && k < g->counts[_GL_SCENES]; k++) {
+        snprintf(g->where, sizeof g->where, "scenes[%d]", k);
+        ok = _gl_index_list(g, g->items[_GL_SCENES][k], "nodes", _GL_NODES);
+    }
+    snprintf(g->where, sizeof g->where, "the file");
+    ok = ok && _gl_index(g, root, "scene", 0, _GL_SCENES, NULL);
+    for (int k = 0; ok && k < g->counts[_GL_MATERIALS]; k++) {
+        int m = g->items[_GL_MATERIALS][k], pbr = _j_get(j, m, "pbrMetallicRoughness");
+        snprintf(g->where, sizeof g->where, "materials[%d]", k);
+        ok = _gl_texref(g, m, "normalTexture") && _gl_texref(g, m, "occlusionTexture") &&
+             _gl_texref(g, m, "emissiveTexture");
+        if (ok && pbr >= 0) {
+            snprintf(g->where, sizeof g->where, "materials[%d].pbrMetallicRoughness", k);
+            ok = _gl_texref(g, pbr, "baseColorTexture") && _gl_texref(g, pbr, "metallicRoughnessTexture");
+        }
+    }
+    for (int k = 0; ok && k < g->counts[_GL_TEXTURES]; k++) {
+        int t = g->items[_GL_TEXTURES][k];
+        snprintf(g->where, sizeof g->where, "textures[%d]", k);
+        ok = _gl_index(g, t, "source", 0, _GL_IMAGES, NULL) && _gl_index(g, t, "sampler", 0, _GL_SAMPLERS, NULL);
+    }
+    for (int k = 0; ok && k < g->counts[_GL_IMAGES]; k++) {
+        snprintf(g->where, sizeof g->where, "images[%d]", k);
+        ok = _gl_index(g, g->items[_GL_IMAGES][k], "bufferView", 0, _GL_BUFFERVIEWS, NULL);
+    }
+    for (int k = 0; ok && k < g->counts[_GL_SKINS]; k++) {
+        int s = g->items[_GL_SKINS][k];
+        snprintf(g->where, sizeof g->where, "skins[%d]", k);
+        ok = _gl_index(g, s, "inverseBindMatrices", 0, _GL_ACCESSORS, NULL) &&
+             _gl_index(g, s, "skeleton", 0, _GL_NODES, NULL) && _gl_index_list(g, s, "joints", _GL_NODES);
+    }
+    for (int k = 0; ok && k < g->counts[_GL_ANIMATIONS]; k++) {
+        int an = g->items[_GL_ANIMATIONS][k];
+        int ch = _j_get(j, an, "channels"), sm = _j_get(j, an, "samplers");
+        snprintf(g->where, sizeof g->where, "animations[%d]", k);
+        if (ch < 0 || sm < 0 || j->v[ch].type != _J_ARRAY || j->v[sm].type != _J_ARRAY)
+            return _gl_fail(g, "%s needs channels and samplers arrays", g->where);
+        int nsm = j->v[sm].count, c = 0;
+        for (int s = j->v[sm].child; ok && s >= 0; s = j->v[s].next) {
+            if (j->v[s].type != _J_OBJECT) return _gl_fail(g, "%s.samplers must hold objects", g->where);
+            ok = _gl_index(g, s, "input", 1, _GL_ACCESSORS, NULL) && _gl_index(g, s, "output", 1, _GL_ACCESSORS, NULL);
+        }
+        for (int x = j->v[ch].child; ok && x >= 0; x = j->v[x].next, c++) {
+            snprintf(g->where, sizeof g->where, "animations[%d].channels[%d]", k, c);
+            double s;
+            int target = _j_get(j, x, "target");
+            if (j->v[x].type != _J_OBJECT || target < 0 || j->v[target].type != _J_OBJECT)
+                return _gl_fail(g, "%s needs a target object", g->where);
+            ok = _gl_int(g, x, "sampler", 1, 0, nsm - 1, 0, &s) && _gl_index(g, target, "node", 0, _GL_NODES, NULL);
+        }
+    }
+    return ok;
+}
+
+static uint32_t _gl_u32(const unsigned char *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+/* The whole check of a .gltf or .glb file (or any file that starts like a GLB). */
+static sy_status _import_gltf_check(const char *path, const unsigned char *data, size_t size, sy_error *err)
+{
+    const char *json = (const char *)data;
+    size_t json_len = size;
+    _gl_bin bin = {0};
+    if (size >= 4 && memcmp(data, "glTF", 4) == 0) {
+        if (size < 12) return sy_fail(err, SY_ERR_INPUT, "%s: a GLB file of %zu bytes; its header alone has 12", path, size);
+        uint32_t version = _gl_u32(data + 4), length = _gl_u32(data + 8);
+        if (version != 1 && version != 2)
+            return sy_fail(err, SY_ERR_INPUT, "%s: GLB version %u; glTF binaries are version 2 (or the older 1)", path,
+                           version);
+        if (length != size)
+            return sy_fail(err, SY_ERR_INPUT, "%s: the GLB header says %u bytes but the file has %zu", path, length, size);
+        if (version == 1) { /* header: magic, version, length, content length, format 0 (JSON) */
+            if (size < 20 || _gl_u32(data + 16) != 0 || _gl_u32(data + 12) > size - 20)
+                return sy_fail(err, SY_ERR_INPUT, "%s: a GLB 1 header whose JSON does not fit the file", path);
+            json = (const char *)data + 20;
+            json_len = _gl_u32(data + 12);
+        } else {
+            /* Chunks: length, type, data; the JSON first, then the binary one. */
+            size_t at = 12;
+            for (int chunk = 0; at < size; chunk++) {
+                if (size - at < 8)
+                    return sy_fail(err, SY_ERR_INPUT, "%s: GLB chunk %d at byte %zu: a header of %zu bytes, not 8", path,
+                                   chunk, at, size - at);
+                uint32_t clen = _gl_u32(data + at), type = _gl_u32(data + at + 4);
+                if (clen > size - at - 8)
+                    return sy_fail(err, SY_ERR_INPUT, "%s: GLB chunk %d at byte %zu says %u bytes but %zu follow", path,
+                                   chunk, at, clen, size - at - 8);
+                if (chunk == 0 && type != 0x4E4F534Au) /* "JSON" */
+                    return sy_fail(err, SY_ERR_INPUT, "%s: the first GLB chunk is not JSON", path);
+                if (chunk == 0) json = (const char *)data + at + 8, json_len = clen;
+                if (chunk == 1 && type == 0x004E4942u) bin.present = 1, bin.length = clen; /* "BIN\0" */
+                at += 8 + (size_t)clen;
+            }
+            if (at == 12) return sy_fail(err, SY_ERR_INPUT, "%s: a GLB file without chunks", path);
+        }
+    } else if (json_len >= 3 && memcmp(json, "\xEF\xBB\xBF", 3) == 0) {
+        json += 3, json_len -= 3;
+    }
+    _json j;
+    int root = _j_parse(&j, json, json_len);
+    sy_status st = SY_OK;
+    if (root < 0) {
+        st = sy_fail(err, strcmp(j.why, "out of memory") == 0 ? SY_ERR_RUNTIME : SY_ERR_INPUT,
+                     "%s: not a glTF file: its JSON has %s at byte %zu", path, j.why, j.at);
+    } else {
+        _gl_check g = {.j = &j, .root = root};
+        if (!_gl_check_json(&g, path, &bin))
+            st = sy_fail(err, strcmp(g.why, "out of memory") == 0 ? SY_ERR_RUNTIME : SY_ERR_INPUT,
+                         "%s: not a valid glTF file: %s", path, g.why);
+        for (int a = 0; a < _GL_NARRAYS; a++) sy_free(g.items[a]);
+    }
+    _j_free(&j);
+    return st;
+}
+
+/* A glTF file, by its name or by a GLB's magic whatever its name (assimp
+ * also tries its importers on content), is checked before assimp reads it. */
+static sy_status _import_gltf_file(const char *path, sy_error *err)
+{
+    char ext[8];
+    sy_path_ext(path, ext, sizeof ext);
+    int gltf = strcmp(ext, "gltf") == 0 || strcmp(ext, "glb") == 0;
+    if (!gltf) {
+        FILE *f = fopen(path, "rb");
+        unsigned char magic[4];
+        gltf = f && fread(magic, 1, 4, f) == 4 && memcmp(magic, "glTF", 4) == 0;
+        if (f) fclose(f);
+    }
+    if (!gltf) return SY_OK;
+    void *data;
+    size_t size;
+    sy_status st = sy_file_read(path, &data, &size, err);
+    if (st) return st;
+    st = _import_gltf_check(path, data, size, err);
+    sy_free(data);
+    return st;
+}
+
 sy_status veg_import(const veg_species_desc *desc, veg_mesh *out, veg_material **materials, int *material_count,
                      int *weights_set, sy_error *err)
 {
@@ -751,6 +1534,8 @@ sy_status veg_import(const veg_species_desc *desc, veg_mesh *out, veg_material *
         sy_status st = _import_obj_check(path, err);
         if (st) return st;
     }
+    sy_status gst = _import_gltf_file(path, err);
+    if (gst) return gst;
 
     struct aiPropertyStore *props = aiCreatePropertyStore();
     if (!props) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path);
