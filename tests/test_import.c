@@ -26,11 +26,12 @@ typedef struct imported {
     int weights_set;
 } imported;
 
-static imported import_desc(const veg_species_desc *d)
+static imported import_flags(const veg_species_desc *d, unsigned flags)
 {
     imported r = {0};
     r.weights_set = -1;
-    r.st = veg_import(d, &r.mesh, &r.mats, &r.nmat, &r.weights_set, &r.err);
+    r.st = flags ? veg_import_ex(d, flags, &r.mesh, &r.mats, &r.nmat, &r.weights_set, &r.err)
+                 : veg_import(d, &r.mesh, &r.mats, &r.nmat, &r.weights_set, &r.err);
     /* On failure nothing is left behind. */
     if (r.st != SY_OK) {
         CHECK(r.mesh.vertices == NULL && r.mesh.indices == NULL && r.mesh.submeshes == NULL);
@@ -40,6 +41,8 @@ static imported import_desc(const veg_species_desc *d)
     }
     return r;
 }
+
+static imported import_desc(const veg_species_desc *d) { return import_flags(d, 0); }
 
 static imported import_path(const char *path)
 {
@@ -53,6 +56,36 @@ static void release(imported *r)
     sy_free(r->mats);
     veg_mesh_free(&r->mesh);
     memset(r, 0, sizeof *r);
+}
+
+/* The child process hands back what an import in the caller's process
+ * makes: the same failure, or the same mesh and materials to the byte. */
+static void check_same(const imported *a, const imported *b, const char *what)
+{
+    CHECK_MSG(a->st == b->st && strcmp(a->err.msg, b->err.msg) == 0, "%s: %d '%s', but %d '%s'", what, a->st,
+              a->err.msg, b->st, b->err.msg);
+    if (a->st || b->st) return;
+    const veg_mesh *x = &a->mesh, *y = &b->mesh;
+    CHECK_MSG(x->vertex_count == y->vertex_count && x->index_count == y->index_count &&
+                  x->submesh_count == y->submesh_count && a->nmat == b->nmat && a->weights_set == b->weights_set,
+              "%s: counts differ", what);
+    if (x->vertex_count != y->vertex_count || x->index_count != y->index_count || x->submesh_count != y->submesh_count ||
+        a->nmat != b->nmat)
+        return;
+    CHECK(memcmp(x->vertices, y->vertices, x->vertex_count * sizeof *x->vertices) == 0);
+    CHECK(memcmp(x->indices, y->indices, x->index_count * sizeof *x->indices) == 0);
+    CHECK(memcmp(x->submeshes, y->submeshes, (size_t)x->submesh_count * sizeof *x->submeshes) == 0);
+    for (int k = 0; k < a->nmat; k++) {
+        const veg_material *m = &a->mats[k], *n = &b->mats[k];
+        CHECK(strcmp(m->name, n->name) == 0 && memcmp(m->color, n->color, sizeof m->color) == 0);
+        CHECK(m->alpha_cutout == n->alpha_cutout && m->two_sided == n->two_sided && m->foliage == n->foliage);
+        const veg_texture *t = &m->texture, *u = &n->texture;
+        CHECK(t->width == u->width && t->height == u->height && t->levels == u->levels);
+        if (t->width != u->width || t->height != u->height || t->levels != u->levels) continue;
+        size_t last = (size_t)(t->levels - 1), w = (size_t)t->width >> last, h = (size_t)t->height >> last;
+        size_t bytes = t->offset[last] + 4 * (w ? w : 1) * (h ? h : 1);
+        CHECK(memcmp(t->offset, u->offset, sizeof t->offset) == 0 && memcmp(t->pixels, u->pixels, bytes) == 0);
+    }
 }
 
 static const veg_texture_binding birch_bindings[] = {
@@ -433,11 +466,22 @@ static int t_formats(void)
 
 /* ---- 4. broken files ---------------------------------------------------- */
 
+/* Each broken copy is imported in this process, where a sanitizer sees the
+ * checks and assimp at work; every 32nd also through the child process,
+ * which must answer the same. */
 static int fuzz_one(const char *path, const void *data, size_t n, int *ok, int *bad)
 {
+    static unsigned calls;
     if (!test_write(path, data, n)) return 0;
     veg_species_desc d = {.model = path};
-    imported r = import_desc(&d);
+    imported r = import_flags(&d, VEG_IMPORT_IN_PROCESS);
+    if (calls++ % 32 == 0) {
+        imported c = import_desc(&d);
+        char what[64];
+        snprintf(what, sizeof what, "%zu bytes", n);
+        check_same(&r, &c, what);
+        release(&c);
+    }
     if (r.st == SY_OK) {
         (*ok)++;
         check_mesh(&r);
@@ -742,9 +786,20 @@ static int t_embedded_texture(void)
     return 0;
 }
 
-/* ---- 5. hostile glTF files ------------------------------------------------------- */
+/* ---- 5. hostile glTF files and the child process ----------------------------- */
 
 #define FUZZ_DIR SYLVA_SOURCE_DIR "/tests/data/fuzz/"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TEST_ASAN 1
+#endif
+#endif
+#ifndef TEST_ASAN
+#define TEST_ASAN 0
+#endif
 
 /* One triangle in a GLB: positions (36 bytes) and indices (6, padded to 8). */
 static const char tri_json[] =
@@ -907,7 +962,7 @@ static int t_hostile_gltf(void)
     int refused = 0;
     for (size_t len = 0; len < good; len++) {
         REQUIRE(test_write(path, glb, len));
-        r = import_path(path);
+        r = import_flags(&(veg_species_desc){.model = path}, VEG_IMPORT_IN_PROCESS);
         refused += r.st == SY_ERR_INPUT && (len < 4 || strstr(r.err.msg, "GLB"));
         release(&r);
     }
@@ -963,6 +1018,52 @@ static int t_hostile_gltf(void)
         release(&r);
     }
     remove(binfile);
+    return 0;
+}
+
+/* The child process: what it hands back, and how it dies. */
+static int t_isolation(void)
+{
+    /* The same import in this process and in the child, to the byte. */
+    veg_species_desc d = {.model = BIRCH, .textures = birch_bindings, .texture_count = 2};
+    imported a = import_flags(&d, VEG_IMPORT_IN_PROCESS), b = import_desc(&d);
+    REQUIRE(a.st == SY_OK);
+    check_same(&a, &b, "birch");
+    CHECK(a.mats[1].texture.width > 4); /* the bound textures, not white */
+    release(&a);
+    release(&b);
+    d = (veg_species_desc){.model = BIRCH, .textures = birch_bindings, .texture_count = 1, .weight_channel = "r"};
+    a = import_flags(&d, VEG_IMPORT_IN_PROCESS), b = import_desc(&d);
+    CHECK(a.st == SY_ERR_INPUT);
+    check_same(&a, &b, "birch without colours");
+    release(&a);
+    release(&b);
+
+    /* Past the checks, assimp meets the crashers themselves: it dies or
+     * runs out of its memory in the child, and the caller gets an input
+     * error naming the file instead of a crash or a 4 GiB allocation. */
+    static const char *const crashers[] = {FUZZ_DIR "assimp-glb-segv-strcmp.glb",
+                                           FUZZ_DIR "assimp-glb-20bytes-malloc-4GiB.glb"};
+    for (int k = 0; k < 2; k++) {
+        d = (veg_species_desc){.model = crashers[k]};
+        double t0 = sy_time_now();
+        imported r = import_flags(&d, VEG_IMPORT_NO_PRECHECK);
+        double took = sy_time_now() - t0;
+        /* Under AddressSanitizer an allocation past the child's limit ends
+         * it with the sanitizer's report and status 1, which the parent
+         * cannot tell from a finding in sylva's own code: a runtime error. */
+        int asan_limit = TEST_ASAN && k == 1 && r.st == SY_ERR_RUNTIME && strstr(r.err.msg, "ended with status 1");
+        CHECK_MSG((r.st == SY_ERR_INPUT || asan_limit) && strstr(r.err.msg, crashers[k]), "%s", r.err.msg);
+        CHECK_MSG(strstr(r.err.msg, "crashed") || strstr(r.err.msg, "cannot import the model") || asan_limit, "%s",
+                  r.err.msg);
+        CHECK_MSG(took < 30.0, "%.1f s", took);
+        printf("  unchecked, %.2f s: %s\n", took, r.err.msg);
+        release(&r);
+    }
+    /* This process is intact and still imports. */
+    a = import_path(BIRCH);
+    CHECK(a.st == SY_OK);
+    release(&a);
     return 0;
 }
 
@@ -1062,4 +1163,5 @@ static int t_axes_and_scale(void)
 }
 
 TEST_MAIN(TEST(t_birch_obj), TEST(t_birch_bindings), TEST(t_formats), TEST(t_broken_files), TEST(t_material_textures),
-          TEST(t_embedded_texture), TEST(t_hostile_gltf), TEST(t_weight_channel), TEST(t_axes_and_scale))
+          TEST(t_embedded_texture), TEST(t_hostile_gltf), TEST(t_isolation), TEST(t_weight_channel),
+          TEST(t_axes_and_scale))

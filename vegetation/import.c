@@ -11,18 +11,24 @@
 
 #include <assert.h>
 #include <ctype.h>
+#include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 /* More than this is no plant an instanced forest can afford; refusing it
  * early beats running out of memory in the LOD and upload steps. */
 #define IMPORT_MAX_TRIANGLES 4000000u
 #define IMPORT_MAX_VERTICES (3u * IMPORT_MAX_TRIANGLES)
+#define IMPORT_MAX_MATERIALS 4096
 
 /* Where the lowest share of vertices is averaged to find the trunk. */
 #define IMPORT_BASE_SHARE 0.05
@@ -689,6 +695,9 @@ static sy_status _import_scene(_import_ctx *c, veg_mesh *out, sy_error *err)
                        IMPORT_MAX_VERTICES);
     c->ndense = 0;
     for (unsigned m = 0; m < s->mNumMaterials; m++) c->dense[m] = c->mat_tris[m] ? c->ndense++ : -1;
+    if (c->ndense > IMPORT_MAX_MATERIALS)
+        return sy_fail(err, SY_ERR_INPUT, "%s: %d materials with triangles; a plant may have at most %d", c->path,
+                       c->ndense, IMPORT_MAX_MATERIALS);
 
     sy_status st = _import_check_bindings(c, err);
     if (st) return st;
@@ -1503,39 +1512,19 @@ static sy_status _import_gltf_file(const char *path, sy_error *err)
     return st;
 }
 
-sy_status veg_import(const veg_species_desc *desc, veg_mesh *out, veg_material **materials, int *material_count,
-                     int *weights_set, sy_error *err)
+/* The import itself, in whichever process runs it. */
+static sy_status _import_direct(const veg_species_desc *desc, int channel, unsigned flags, veg_mesh *out,
+                                veg_material **materials, int *material_count, sy_error *err)
 {
-    assert(desc && out && materials && material_count);
-    memset(out, 0, sizeof *out);
-    *materials = NULL;
-    *material_count = 0;
-    if (weights_set) *weights_set = 0;
     const char *path = desc->model;
-    if (!path || !path[0]) return sy_fail(err, SY_ERR_INPUT, "model: no file given");
-    if (!isfinite(desc->scale) || desc->scale < 0.0f)
-        return sy_fail(err, SY_ERR_INPUT, "%s: scale %g must be positive (0 for 1)", path, (double)desc->scale);
-    if (desc->up_axis < 0 || desc->up_axis > 2)
-        return sy_fail(err, SY_ERR_INPUT, "%s: up_axis %d must be 0 (from the file), 1 (y) or 2 (z)", path,
-                       desc->up_axis);
-    if (desc->texture_count < 0 || (desc->texture_count > 0 && !desc->textures))
-        return sy_fail(err, SY_ERR_INPUT, "%s: bad texture binding list", path);
-    _import_ctx c = {.desc = desc, .path = path, .channel = -1};
-    const char *wc = desc->weight_channel;
-    if (wc && wc[0]) {
-        static const char chans[] = "rgba";
-        const char *p = wc[1] ? NULL : strchr(chans, tolower((unsigned char)wc[0]));
-        if (!p) return sy_fail(err, SY_ERR_INPUT, "%s: weight_channel '%s' must be r, g, b or a", path, wc);
-        c.channel = (int)(p - chans);
-    }
-
+    _import_ctx c = {.desc = desc, .path = path, .channel = channel};
     char ext[8];
-    if (strcmp(sy_path_ext(path, ext, sizeof ext), "obj") == 0) {
-        sy_status st = _import_obj_check(path, err);
+    sy_status st = SY_OK;
+    if (!(flags & VEG_IMPORT_NO_PRECHECK)) {
+        if (strcmp(sy_path_ext(path, ext, sizeof ext), "obj") == 0) st = _import_obj_check(path, err);
+        if (!st) st = _import_gltf_file(path, err);
         if (st) return st;
     }
-    sy_status gst = _import_gltf_file(path, err);
-    if (gst) return gst;
 
     struct aiPropertyStore *props = aiCreatePropertyStore();
     if (!props) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path);
@@ -1551,11 +1540,11 @@ sy_status veg_import(const veg_species_desc *desc, veg_mesh *out, veg_material *
     aiSetImportPropertyInteger(props, AI_CONFIG_IMPORT_FBX_READ_CAMERAS, 0);
     aiSetImportPropertyInteger(props, AI_CONFIG_IMPORT_FBX_READ_LIGHTS, 0);
     /* v = 0 is the top row of our images (assimp's native v = 0 is the bottom). */
-    const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
+    const unsigned steps = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
                            aiProcess_PreTransformVertices | aiProcess_SortByPType | aiProcess_ValidateDataStructure |
                            aiProcess_FlipUVs;
     /* The C API catches what the importers throw and returns NULL. */
-    const struct aiScene *scene = aiImportFileExWithProperties(path, flags, NULL, props);
+    const struct aiScene *scene = aiImportFileExWithProperties(path, steps, NULL, props);
     aiReleasePropertyStore(props);
     if (!scene) {
         const char *why = aiGetErrorString();
@@ -1566,7 +1555,7 @@ sy_status veg_import(const veg_species_desc *desc, veg_mesh *out, veg_material *
         return sy_fail(err, SY_ERR_INPUT, "%s: cannot import the model: %s", path, why);
     }
     c.scene = scene;
-    sy_status st = _import_scene(&c, out, err);
+    st = _import_scene(&c, out, err);
     aiReleaseImport(scene);
     sy_free(c.mat_tris);
     sy_free(c.dense);
@@ -1578,6 +1567,330 @@ sy_status veg_import(const veg_species_desc *desc, veg_mesh *out, veg_material *
     }
     *materials = c.mats;
     *material_count = c.ndense;
-    if (weights_set) *weights_set = c.channel >= 0;
     return SY_OK;
 }
+
+/* ---- the import in a child process -------------------------------------------- */
+
+/* Checks catch the hostile files we know of, but assimp's importers are
+ * large and crash on others: a model file is imported in a child process
+ * that may die. It gets a memory budget (the process as forked plus
+ * IMPORT_MEMORY_BASE and IMPORT_MEMORY_PER_BYTE times the file), bounded
+ * CPU and wall time, and its crash signals left to kill it; it sends the
+ * finished mesh and materials back through a pipe, and the parent checks
+ * what it receives as it would check a file. A crash or a limit is an
+ * input error naming the model; a reply that is not whole, a runtime one. */
+
+#define IMPORT_MEMORY_BASE (3ull << 30)
+#define IMPORT_MEMORY_PER_BYTE 16ull
+#define IMPORT_CPU_SECONDS 300
+#define IMPORT_WALL_SECONDS 600
+
+#define _REPLY_MAGIC 0x53594d31u /* "SYM1" */
+
+typedef struct _import_reply {
+    uint32_t magic;
+    int32_t status;
+    uint32_t msg_len;
+    int32_t submesh_count, material_count;
+    uint64_t vertex_count, index_count;
+} _import_reply;
+
+static int _import_write(int fd, const void *p, size_t n)
+{
+    const char *c = p;
+    while (n) {
+        ssize_t w = write(fd, c, n);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) return 0;
+        c += w;
+        n -= (size_t)w;
+    }
+    return 1;
+}
+
+static int _import_read(int fd, void *p, size_t n)
+{
+    char *c = p;
+    while (n) {
+        ssize_t r = read(fd, c, n);
+        if (r < 0 && errno == EINTR) continue;
+        if (r <= 0) return 0;
+        c += r;
+        n -= (size_t)r;
+    }
+    return 1;
+}
+
+/* Bytes of a texture's whole mip chain, and its level offsets, as
+ * veg_texture_from_image lays them out; 0 for sizes no texture has. */
+static size_t _import_texture_bytes(int width, int height, int levels, size_t offset[16])
+{
+    if (width < 1 || height < 1 || width > 65536 || height > 65536 || levels < 1 || levels > 16) return 0;
+    int want = 1;
+    for (int w = width, h = height; (w > 1 || h > 1) && want < 16; want++) {
+        w = w > 1 ? w / 2 : 1;
+        h = h > 1 ? h / 2 : 1;
+    }
+    if (levels != want) return 0;
+    size_t total = 0;
+    for (int l = 0, w = width, h = height; l < levels; l++) {
+        offset[l] = total;
+        total += 4 * (size_t)w * (size_t)h;
+        w = w > 1 ? w / 2 : 1;
+        h = h > 1 ? h / 2 : 1;
+    }
+    return total;
+}
+
+static int _import_send(int fd, sy_status st, const sy_error *e, const veg_mesh *m, const veg_material *mats, int nmat)
+{
+    _import_reply r = {.magic = _REPLY_MAGIC, .status = (int32_t)st};
+    if (st) {
+        r.msg_len = (uint32_t)strlen(e->msg);
+        return _import_write(fd, &r, sizeof r) && _import_write(fd, e->msg, r.msg_len);
+    }
+    r.vertex_count = m->vertex_count;
+    r.index_count = m->index_count;
+    r.submesh_count = m->submesh_count;
+    r.material_count = nmat;
+    int ok = _import_write(fd, &r, sizeof r) && _import_write(fd, m->vertices, m->vertex_count * sizeof *m->vertices) &&
+             _import_write(fd, m->indices, m->index_count * sizeof *m->indices) &&
+             _import_write(fd, m->submeshes, (size_t)m->submesh_count * sizeof *m->submeshes) &&
+             _import_write(fd, mats, (size_t)nmat * sizeof *mats);
+    for (int k = 0; ok && k < nmat; k++) {
+        size_t offset[16];
+        const veg_texture *t = &mats[k].texture;
+        ok = _import_write(fd, t->pixels, _import_texture_bytes(t->width, t->height, t->levels, offset));
+    }
+    return ok;
+}
+
+/* Reads and checks the reply; on failure *mats and out are left empty. */
+static sy_status _import_receive(int fd, const char *path, veg_mesh *out, veg_material **mats, int *nmat, int *complete,
+                                 sy_error *err)
+{
+    _import_reply r;
+    *complete = 0;
+    if (!_import_read(fd, &r, sizeof r)) return SY_ERR_RUNTIME; /* the child died first: the caller says why */
+    if (r.magic != _REPLY_MAGIC) return sy_fail(err, SY_ERR_RUNTIME, "%s: the import process sent a bad reply", path);
+    if (r.status != SY_OK) {
+        char msg[sizeof err->msg];
+        uint32_t n = r.msg_len < sizeof msg - 1 ? r.msg_len : (uint32_t)sizeof msg - 1;
+        if ((r.status != SY_ERR_RUNTIME && r.status != SY_ERR_INPUT) || !_import_read(fd, msg, n))
+            return sy_fail(err, SY_ERR_RUNTIME, "%s: the import process sent a bad reply", path);
+        msg[n] = '\0';
+        *complete = 1;
+        return sy_fail(err, (sy_status)r.status, "%s", msg);
+    }
+    /* What a file could say, the reply cannot say either. */
+    if (r.vertex_count == 0 || r.vertex_count > IMPORT_MAX_VERTICES || r.index_count == 0 || r.index_count % 3 ||
+        r.index_count > 3ull * IMPORT_MAX_TRIANGLES || r.material_count < 1 || r.material_count > IMPORT_MAX_MATERIALS ||
+        r.submesh_count != r.material_count)
+        return sy_fail(err, SY_ERR_RUNTIME, "%s: the import process sent a bad reply", path);
+    sy_status st = SY_OK;
+    out->vertex_count = (size_t)r.vertex_count;
+    out->index_count = (size_t)r.index_count;
+    out->submesh_count = r.submesh_count;
+    out->vertices = sy_malloc(out->vertex_count * sizeof *out->vertices);
+    out->indices = sy_malloc(out->index_count * sizeof *out->indices);
+    out->submeshes = sy_malloc((size_t)out->submesh_count * sizeof *out->submeshes);
+    veg_material *m = sy_calloc((size_t)r.material_count, sizeof *m);
+    if (!out->vertices || !out->indices || !out->submeshes || !m)
+        st = sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path);
+    int ok = st == SY_OK && _import_read(fd, out->vertices, out->vertex_count * sizeof *out->vertices) &&
+             _import_read(fd, out->indices, out->index_count * sizeof *out->indices) &&
+             _import_read(fd, out->submeshes, (size_t)out->submesh_count * sizeof *out->submeshes) &&
+             _import_read(fd, m, (size_t)r.material_count * sizeof *m);
+    int got = 0;
+    for (int k = 0; ok && k < r.material_count; k++) {
+        veg_texture *t = &m[k].texture;
+        t->pixels = NULL;
+        got = k + 1;
+        size_t offset[16], bytes = _import_texture_bytes(t->width, t->height, t->levels, offset);
+        ok = bytes && memcmp(offset, t->offset, (size_t)t->levels * sizeof offset[0]) == 0;
+        if (ok && !(t->pixels = sy_malloc(bytes))) {
+            st = sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path);
+            ok = 0;
+        }
+        ok = ok && _import_read(fd, t->pixels, bytes);
+        m[k].name[sizeof m[k].name - 1] = '\0';
+    }
+    for (int k = got; k < r.material_count && m; k++) m[k].texture.pixels = NULL; /* never received */
+    uint64_t next = 0;
+    for (int s = 0; ok && s < out->submesh_count; s++) {
+        const veg_submesh *sm = &out->submeshes[s];
+        ok = sm->material == s && sm->first_index == next && sm->index_count > 0 && sm->index_count % 3 == 0;
+        next += sm->index_count;
+    }
+    ok = ok && next == out->index_count;
+    for (size_t k = 0; ok && k < out->index_count; k++) ok = out->indices[k] < out->vertex_count;
+    if (!ok || st) {
+        for (int k = 0; m && k < r.material_count; k++) veg_material_free(&m[k]);
+        sy_free(m);
+        veg_mesh_free(out);
+        memset(out, 0, sizeof *out);
+        return st ? st : sy_fail(err, SY_ERR_RUNTIME, "%s: the import process sent a bad reply", path);
+    }
+    *mats = m;
+    *nmat = r.material_count;
+    *complete = 1;
+    return SY_OK;
+}
+
+/* The limits of the child; best effort, as no limit is a worse failure
+ * than an import that runs without one. */
+static void _import_limit(const char *path)
+{
+    struct rlimit lim;
+    if (getrlimit(RLIMIT_CPU, &lim) == 0 && (lim.rlim_max == RLIM_INFINITY || lim.rlim_max > IMPORT_CPU_SECONDS)) {
+        lim.rlim_cur = lim.rlim_max = IMPORT_CPU_SECONDS;
+        setrlimit(RLIMIT_CPU, &lim);
+    }
+    alarm(IMPORT_WALL_SECONDS);
+    /* The address space the child starts with (a sanitizer's shadow, a GL
+     * driver's mappings) plus the budget. */
+    FILE *f = fopen("/proc/self/statm", "r");
+    unsigned long long pages = 0;
+    int have = f && fscanf(f, "%llu", &pages) == 1;
+    if (f) fclose(f);
+    struct stat st;
+    long page = sysconf(_SC_PAGESIZE);
+    if (!have || page <= 0) return;
+    unsigned long long file = stat(path, &st) == 0 && st.st_size > 0 ? (unsigned long long)st.st_size : 0;
+    unsigned long long budget = IMPORT_MEMORY_BASE + IMPORT_MEMORY_PER_BYTE * file;
+    unsigned long long want = pages * (unsigned long long)page + budget;
+    if (getrlimit(RLIMIT_AS, &lim) == 0 && (lim.rlim_cur == RLIM_INFINITY || lim.rlim_cur > want)) {
+        lim.rlim_cur = (rlim_t)want;
+        setrlimit(RLIMIT_AS, &lim);
+    }
+}
+
+static void _import_child(int fd, const veg_species_desc *desc, int channel, unsigned flags)
+{
+    /* A crash kills the child plainly; the parent's handlers (an
+     * interrupted run's clean-up, a sanitizer's report of a fault in an
+     * uninstrumented library) are not the child's to run. */
+    static const int sigs[] = {SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGABRT, SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGALRM, SIGXCPU};
+    for (size_t k = 0; k < sizeof sigs / sizeof sigs[0]; k++) signal(sigs[k], SIG_DFL);
+    _import_limit(desc->model);
+    veg_mesh m = {0};
+    veg_material *mats = NULL;
+    int nmat = 0;
+    sy_error e = {0};
+    sy_status st = _import_direct(desc, channel, flags, &m, &mats, &nmat, &e);
+    _exit(_import_send(fd, st, &e, &m, mats, nmat) ? 0 : 3);
+}
+
+static const char *_import_signal_name(int sig)
+{
+    switch (sig) {
+    case SIGSEGV: return "a segmentation fault";
+    case SIGBUS: return "a bus error";
+    case SIGILL: return "an illegal instruction";
+    case SIGFPE: return "an arithmetic fault";
+    case SIGABRT: return "an abort";
+    case SIGKILL: return "killed, perhaps for want of memory";
+    default: return "a signal";
+    }
+}
+
+static void _import_release(veg_mesh *out, veg_material **mats, int *nmat)
+{
+    for (int k = 0; *mats && k < *nmat; k++) veg_material_free(&(*mats)[k]);
+    sy_free(*mats);
+    *mats = NULL;
+    *nmat = 0;
+    veg_mesh_free(out);
+    memset(out, 0, sizeof *out);
+}
+
+static sy_status _import_isolated(const veg_species_desc *desc, int channel, unsigned flags, veg_mesh *out,
+                                  veg_material **mats, int *nmat, sy_error *err)
+{
+    const char *path = desc->model;
+    int fds[2];
+    if (pipe(fds) != 0) return sy_fail(err, SY_ERR_RUNTIME, "%s: cannot make a pipe to import it: %s", path, strerror(errno));
+    /* Whatever the child's libraries print must not carry a copy of this
+     * process's unwritten output with it. */
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid < 0) {
+        int e = errno;
+        close(fds[0]);
+        close(fds[1]);
+        return sy_fail(err, SY_ERR_RUNTIME, "%s: cannot start the import process: %s", path, strerror(e));
+    }
+    if (pid == 0) {
+        close(fds[0]);
+        _import_child(fds[1], desc, channel, flags);
+    }
+    close(fds[1]);
+    sy_error e = {0};
+    int complete;
+    sy_status st = _import_receive(fds[0], path, out, mats, nmat, &complete, &e);
+    close(fds[0]);
+    int killed = 0;
+    if (!complete && e.status) killed = kill(pid, SIGKILL) == 0; /* a bad reply: the child is of no more use */
+    int status = 0;
+    pid_t w;
+    while ((w = waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
+    }
+    /* A caller that lets children go unwaited (SIGCHLD ignored) still
+     * gets a reply that came whole. */
+    int reaped = w < 0 && errno == ECHILD;
+    if (complete && (reaped || (w == pid && WIFEXITED(status) && WEXITSTATUS(status) == 0)))
+        return st ? sy_fail(err, st, "%s", e.msg) : SY_OK;
+    _import_release(out, mats, nmat);
+    if (w == pid && WIFSIGNALED(status) && !(killed && WTERMSIG(status) == SIGKILL)) {
+        int sig = WTERMSIG(status);
+        if (sig == SIGXCPU || sig == SIGALRM)
+            return sy_fail(err, SY_ERR_INPUT, "%s: importing the model took more than %d s and was stopped", path,
+                           sig == SIGXCPU ? IMPORT_CPU_SECONDS : IMPORT_WALL_SECONDS);
+        return sy_fail(err, SY_ERR_INPUT, "%s: the model importer crashed on this file (%s, signal %d)", path,
+                       _import_signal_name(sig), sig);
+    }
+    if (e.status) return sy_fail(err, e.status, "%s", e.msg);
+    if (w == pid && WIFEXITED(status))
+        return sy_fail(err, SY_ERR_RUNTIME, "%s: the import process ended with status %d before it replied", path,
+                       WEXITSTATUS(status));
+    return sy_fail(err, SY_ERR_RUNTIME, "%s: the import process was lost", path);
+}
+
+sy_status veg_import(const veg_species_desc *desc, veg_mesh *out, veg_material **materials, int *material_count,
+                     int *weights_set, sy_error *err)
+{
+    return veg_import_ex(desc, 0, out, materials, material_count, weights_set, err);
+}
+
+sy_status veg_import_ex(const veg_species_desc *desc, unsigned flags, veg_mesh *out, veg_material **materials,
+                        int *material_count, int *weights_set, sy_error *err)
+{
+    assert(desc && out && materials && material_count);
+    memset(out, 0, sizeof *out);
+    *materials = NULL;
+    *material_count = 0;
+    if (weights_set) *weights_set = 0;
+    const char *path = desc->model;
+    if (!path || !path[0]) return sy_fail(err, SY_ERR_INPUT, "model: no file given");
+    if (!isfinite(desc->scale) || desc->scale < 0.0f)
+        return sy_fail(err, SY_ERR_INPUT, "%s: scale %g must be positive (0 for 1)", path, (double)desc->scale);
+    if (desc->up_axis < 0 || desc->up_axis > 2)
+        return sy_fail(err, SY_ERR_INPUT, "%s: up_axis %d must be 0 (from the file), 1 (y) or 2 (z)", path,
+                       desc->up_axis);
+    if (desc->texture_count < 0 || (desc->texture_count > 0 && !desc->textures))
+        return sy_fail(err, SY_ERR_INPUT, "%s: bad texture binding list", path);
+    int channel = -1;
+    const char *wc = desc->weight_channel;
+    if (wc && wc[0]) {
+        static const char chans[] = "rgba";
+        const char *p = wc[1] ? NULL : strchr(chans, tolower((unsigned char)wc[0]));
+        if (!p) return sy_fail(err, SY_ERR_INPUT, "%s: weight_channel '%s' must be r, g, b or a", path, wc);
+        channel = (int)(p - chans);
+    }
+    sy_status st = flags & VEG_IMPORT_IN_PROCESS ? _import_direct(desc, channel, flags, out, materials, material_count, err)
+                                                 : _import_isolated(desc, channel, flags, out, materials, material_count, err);
+    if (st == SY_OK && weights_set) *weights_set = channel >= 0;
+    return st;
+}
+

@@ -38,6 +38,16 @@ void veg_store_get_at(const veg_store *s, size_t cell, size_t index, veg_instanc
  * colour channel (desc->weight_channel). */
 sy_status veg_import(const veg_species_desc *desc, veg_mesh *out, veg_material **materials, int *material_count,
                      int *weights_set, sy_error *err);
+/* The import runs in a child process that may crash or hit its memory and
+ * time limits; before assimp sees a file, its structure is checked (OBJ
+ * indices, glTF/GLB containers, JSON and byte ranges). For tests:
+ * VEG_IMPORT_NO_PRECHECK skips the checks, so the child alone stands
+ * between a hostile file and the caller; VEG_IMPORT_IN_PROCESS imports
+ * without a child (a file that crashes assimp then crashes the caller),
+ * where a debugger or a sanitizer sees the whole import. */
+enum { VEG_IMPORT_NO_PRECHECK = 1u, VEG_IMPORT_IN_PROCESS = 2u };
+sy_status veg_import_ex(const veg_species_desc *desc, unsigned flags, veg_mesh *out, veg_material **materials,
+                        int *material_count, int *weights_set, sy_error *err);
 
 /* The built-in plants: their model-dependent defaults, and the plants. */
 void veg_builtin_defaults(veg_species_desc *desc);
