@@ -361,6 +361,26 @@ expect_bad "bad.glb" render --set species.g.model=bad.glb --species g --out out.
 expect_bad "Birch_Leafs" render --scene "$DATA/birch.ini" --set species.birch.texture.Birch_Leafs=x.png \
     --species birch --out out.png
 
+# ---- scene and model files the fuzzer found (tests/data/fuzz): long section
+# names refused, not merged; a user's data/default.ini is the user's; hostile
+# glTF files refused before assimp reads them ---------------------------------------
+MODELS=$DATA/../tests/data/fuzz
+expect_bad "ini-long-species-names-merged.ini:3: section [species.aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa...] is 69 characters long; a section name may have at most 49" \
+    scatter --scene "$MODELS/ini-long-species-names-merged.ini" --out out.csv
+mkdir -p edited/data
+sed -e 's/^\[species\.shrub\]/[species.bush]/' -e '/^\[species\.grass\]/,$d' "$DATA/default.ini" >edited/data/default.ini
+(cd edited && "$SYLVA" scatter --scene data/default.ini --set terrain.resolution=129 --out ../edited.csv) \
+    >stdout.txt 2>stderr.txt || fail "scatter --scene data/default.ini (an edited copy): $(cat stderr.txt)"
+checks=$((checks + 1))
+species=$(awk -F, 'NR > 1 { print $1 }' edited.csv 2>/dev/null | sort -u | tr '\n' ' ')
+[ "$species" = "broadleaf bush pine " ] || fail "an edited data/default.ini placed '$species', want its pine, broadleaf and bush"
+expect_bad "--set: $MODELS/assimp-glb-segv-strcmp.glb: not a valid glTF file: accessors[1] has no componentType" \
+    render --set species.g.model="$MODELS/assimp-glb-segv-strcmp.glb" --species g --out out.png
+cp "$MODELS/assimp-glb-20bytes-malloc-4GiB.glb" tiny.glb
+printf '[terrain]\nresolution = 65\n[species.tree]\nmodel = tiny.glb\n' >hostile.ini
+expect_bad "hostile.ini:4: tiny.glb: the GLB header says 1008 bytes but the file has 20" scatter --scene hostile.ini --out out.csv
+expect_bad "tiny.glb: the GLB header says 1008 bytes" render --scene hostile.ini --species tree --out out.png
+
 # ---- bad scene values ------------------------------------------------------------
 expect_bad "--set: terrain.size_x_m = 'nan'" render --set terrain.size_x_m=nan --out out.png
 expect_bad "terrain.size_z_m = '-5'" render --set terrain.size_z_m=-5 --out out.png
