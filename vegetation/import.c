@@ -1738,8 +1738,8 @@ static sy_status _import_receive(int fd, const char *path, veg_mesh *out, veg_ma
     return SY_OK;
 }
 
-/* The limits of the child; best effort, as no limit is a worse failure
- * than an import that runs without one. */
+/* The child's limits. Best effort: where one cannot be set, the import
+ * runs without it rather than not at all. */
 static void _import_limit(const char *path)
 {
     struct rlimit lim;
@@ -1770,9 +1770,16 @@ static void _import_child(int fd, const veg_species_desc *desc, int channel, uns
 {
     /* A crash kills the child plainly; the parent's handlers (an
      * interrupted run's clean-up, a sanitizer's report of a fault in an
-     * uninstrumented library) are not the child's to run. */
-    static const int sigs[] = {SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGABRT, SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGALRM, SIGXCPU};
-    for (size_t k = 0; k < sizeof sigs / sizeof sigs[0]; k++) signal(sigs[k], SIG_DFL);
+     * uninstrumented library) are not the child's to run. An interrupt the
+     * parent ignores, the child ignores too. */
+    static const int sigs[] = {SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGABRT, SIGPIPE, SIGALRM, SIGXCPU,
+                               SIGINT, SIGTERM, SIGHUP};
+    for (size_t k = 0; k < sizeof sigs / sizeof sigs[0]; k++) {
+        struct sigaction now;
+        int interrupt = sigs[k] == SIGINT || sigs[k] == SIGTERM || sigs[k] == SIGHUP;
+        if (interrupt && sigaction(sigs[k], NULL, &now) == 0 && now.sa_handler == SIG_IGN) continue;
+        signal(sigs[k], SIG_DFL);
+    }
     _import_limit(desc->model);
     veg_mesh m = {0};
     veg_material *mats = NULL;
@@ -1847,6 +1854,8 @@ static sy_status _import_isolated(const veg_species_desc *desc, int channel, uns
         if (sig == SIGXCPU || sig == SIGALRM)
             return sy_fail(err, SY_ERR_INPUT, "%s: importing the model took more than %d s and was stopped", path,
                            sig == SIGXCPU ? IMPORT_CPU_SECONDS : IMPORT_WALL_SECONDS);
+        if (sig == SIGINT || sig == SIGTERM || sig == SIGHUP)
+            return sy_fail(err, SY_ERR_RUNTIME, "%s: the import was interrupted (signal %d)", path, sig);
         return sy_fail(err, SY_ERR_INPUT, "%s: the model importer crashed on this file (%s, signal %d)", path,
                        _import_signal_name(sig), sig);
     }
