@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "test.h"
+#include "test_alloc.h"
 #include "test_util.h"
 
 typedef struct {
@@ -144,6 +145,53 @@ static int t_density_on_flat_ground(void)
     double want = 150.0 * 100.0; /* 100 ha */
     CHECK_MSG(fabs((double)veg_store_count(s) - want) <= 0.05 * want, "%zu plants, want %.0f", veg_store_count(s), want);
     veg_store_destroy(s);
+    free_world(&w);
+    return 0;
+}
+
+static int t_memory_follows_plants(void)
+{
+    /* A hundred plants over 100 km x 100 km: the spacing grid once took
+     * area / spacing^2 cells (3.3 GB here) and the tile plan every tile of
+     * every species; now what placement holds follows the plants (the
+     * store's cell tables, 29 MB here, are most of it). */
+    world w;
+    REQUIRE(make_world(&w, flat, 100000, 65));
+    w.rules[0].density_per_ha = 0.0001f;
+    w.rules[1].density_per_ha = 0.0002f;
+    veg_place_desc d = desc_of(&w, 5, 0, 2);
+    veg_store *s = NULL;
+    veg_place_stats ps;
+    sy_error e = {0};
+    test_alloc_begin((size_t)256 << 20);
+    sy_status st = veg_place(&d, &s, &ps, &e);
+    size_t plants = st == SY_OK ? veg_store_count(s) : 0;
+    size_t close = st == SY_OK ? close_pairs(s, w.rules, (const veg_species *const *)w.sp) : 1;
+    veg_store_destroy(s);
+    size_t peak = test_alloc_end();
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    CHECK_MSG(plants >= 200 && plants <= 400, "%zu plants, want about 300", plants);
+    CHECK(close == 0);
+    CHECK_MSG(peak < (size_t)48 << 20, "placing %zu plants took %zu bytes at most", plants, peak);
+    free_world(&w);
+
+    /* Some 100000 plants over 20 km x 20 km: the grid's blocks shrink to a
+     * few cells a side to stay within the plants' memory, and the spacing
+     * still holds across them (about a hundred candidates come too close). */
+    REQUIRE(make_world(&w, flat, 20000, 65));
+    w.rules[0].density_per_ha = 1.25f;
+    w.rules[1].density_per_ha = 1.25f;
+    d = desc_of(&w, 6, 0, 2);
+    test_alloc_begin((size_t)256 << 20);
+    st = veg_place(&d, &s, &ps, &e);
+    plants = st == SY_OK ? veg_store_count(s) : 0;
+    close = st == SY_OK ? close_pairs(s, w.rules, (const veg_species *const *)w.sp) : 1;
+    veg_store_destroy(s);
+    peak = test_alloc_end();
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    CHECK_MSG(plants > 90000 && plants < 110000, "%zu plants", plants);
+    CHECK(close == 0);
+    CHECK_MSG(peak < (size_t)64 << 20, "placing %zu plants took %zu bytes at most", plants, peak);
     free_world(&w);
     return 0;
 }
@@ -698,6 +746,6 @@ static int t_canopy(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_rules_surface_spacing), TEST(t_density_on_flat_ground), TEST(t_deterministic),
+TEST_MAIN(TEST(t_rules_surface_spacing), TEST(t_density_on_flat_ground), TEST(t_memory_follows_plants), TEST(t_deterministic),
           TEST(t_obstacle_blocks_or_carries), TEST(t_ground_cover), TEST(t_files), TEST(t_select),
           TEST(t_levels_by_pixels), TEST(t_whole_cells), TEST(t_canopy))

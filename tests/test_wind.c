@@ -430,7 +430,7 @@ static int t_front_history_is_bounded(void)
     /* The speed it quotes is enough, and the history at that limit stays
      * within its 2^23 ticks. */
     d.front_speed_mps = need;
-    test_alloc_begin();
+    test_alloc_begin(0);
     sy_error e2 = {0};
     sy_status st = wind_field_create(&d, &f, &e2);
     if (st == SY_OK) wind_field_tick(f);

@@ -1,5 +1,6 @@
 #include "veg_internal.h"
 
+#include <assert.h>
 #include <math.h>
 #include <string.h>
 
@@ -132,13 +133,21 @@ static void _attributes(const veg_rules *r, const veg_species *sp, uint64_t h, c
 
 /* ---- stored plants ---------------------------------------------------------------- */
 
+/* A (species slot, tile) that gets plants: how many, and its candidates
+ * first .. first + pool. Only these are kept, so a vast terrain with few
+ * plants costs a pass over its tiles, not memory for each. */
+typedef struct {
+    size_t first;
+    uint32_t tile, count, pool;
+    int slot;
+} _tile_job;
+
 typedef struct {
     const veg_place_desc *d;
     int tiles_x, tiles_z;
     float tile;
-    /* per (species slot, tile): plant count, first candidate, candidate count */
-    uint32_t *count, *pool;
-    size_t *first;
+    _tile_job *jobs; /* in (slot, tile) order */
+    size_t njobs;
     /* per candidate */
     float *xz, *y, *n, *u;
     uint32_t *geom;
@@ -167,15 +176,14 @@ static void _candidates(size_t begin, size_t end, int thread, void *user)
 {
     (void)thread;
     _job *j = user;
-    size_t tiles = (size_t)j->tiles_x * (size_t)j->tiles_z;
     for (size_t k = begin; k < end; k++) {
-        int slot = (int)(k / tiles), t = (int)(k % tiles);
+        const _tile_job *tj = &j->jobs[k];
         sy_rng r;
-        sy_rng_init(&r, _stream(j->d->seed, j->order[slot]), (uint64_t)t);
+        sy_rng_init(&r, _stream(j->d->seed, j->order[tj->slot]), (uint64_t)tj->tile);
         (void)sy_rng_u32(&r); /* the draw that made the count */
         float x0, z0, x1, z1;
-        _tile_rect(j, t, &x0, &z0, &x1, &z1);
-        for (size_t c = j->first[k]; c < j->first[k] + j->pool[k]; c++) {
+        _tile_rect(j, (int)tj->tile, &x0, &z0, &x1, &z1);
+        for (size_t c = tj->first; c < tj->first + tj->pool; c++) {
             j->xz[2 * c] = x0 + (x1 - x0) * sy_rng_float(&r);
             j->xz[2 * c + 1] = z0 + (z1 - z0) * sy_rng_float(&r);
             j->u[c] = sy_rng_float(&r);
@@ -188,12 +196,12 @@ static void _rules(size_t begin, size_t end, int thread, void *user)
 {
     (void)thread;
     _job *j = user;
-    size_t tiles = (size_t)j->tiles_x * (size_t)j->tiles_z;
     for (size_t k = begin; k < end; k++) {
-        int s = j->order[k / tiles];
+        const _tile_job *tj = &j->jobs[k];
+        int s = j->order[tj->slot];
         const veg_rules *r = &j->d->rules[s];
         int seed8 = (int)(_stream(j->d->seed, s) & 255u);
-        for (size_t c = j->first[k]; c < j->first[k] + j->pool[k]; c++) {
+        for (size_t c = tj->first; c < tj->first + tj->pool; c++) {
             float *n = j->n + 3 * c;
             /* On the ground the smooth normal, not the triangle's, judges slope. */
             if (j->geom[c] == TERRAIN_GEOM_GROUND) terrain_normal(j->d->terrain, j->xz[2 * c], j->xz[2 * c + 1], n);
@@ -203,11 +211,25 @@ static void _rules(size_t begin, size_t end, int thread, void *user)
     }
 }
 
-/* The spacing grid: plants placed so far, bucketed by position. */
+/* The spacing grid: plants placed so far, bucketed by position in cells
+ * as wide as the largest spacing. The cells are grouped in square blocks,
+ * and only blocks that hold a plant exist, found through an open-addressed
+ * hash: memory follows the plants, not the terrain's area. Blocks are as
+ * large as that allows (16 cells a side in a forest, where neighbouring
+ * cells then mostly share one; smaller where plants stand far apart). */
+typedef struct {
+    uint64_t key;  /* (bz << 32 | bx) + 1; 0: an empty slot */
+    int32_t block; /* its first head in `heads` */
+} _grid_slot;
+
 typedef struct {
     float cell;
-    int w, h;
-    int32_t *head;
+    int w, h;  /* cells across the terrain, for clamping */
+    int shift; /* a block is 1 << shift cells a side */
+    _grid_slot *slots;
+    size_t nslots, used; /* nslots a power of two, at most half used */
+    int32_t *heads;      /* a block's chain heads, row by row; -1: none */
+    size_t heads_cap;
     int32_t *next;
     float *pos;   /* x, z */
     float *trunk; /* trunk radius, scaled */
@@ -215,54 +237,125 @@ typedef struct {
     size_t n, cap;
 } _grid;
 
-static int _grid_free(const _grid *g, float x, float z, float spacing, float trunk)
+static size_t _grid_hash(const _grid *g, uint64_t key)
 {
-    int i = (int)(x / g->cell), k = (int)(z / g->cell);
-    float reach = fmaxf(spacing, trunk + g->max_trunk);
-    int span = (int)fminf(ceilf(reach / g->cell), (float)(g->w > g->h ? g->w : g->h));
-    int i0 = i - span < 0 ? 0 : i - span, i1 = i + span >= g->w ? g->w - 1 : i + span;
-    int k0 = k - span < 0 ? 0 : k - span, k1 = k + span >= g->h ? g->h - 1 : k + span;
-    for (int ck = k0; ck <= k1; ck++)
-        for (int ci = i0; ci <= i1; ci++) {
-            for (int32_t e = g->head[(size_t)ck * (size_t)g->w + (size_t)ci]; e >= 0; e = g->next[e]) {
+    return (size_t)((key * 0x9e3779b97f4a7c15ull) >> 32) & (g->nslots - 1);
+}
+
+/* The first head of block (bx, bz), or -1 where it holds no plant. */
+static int32_t _grid_block(const _grid *g, int bx, int bz)
+{
+    uint64_t key = ((uint64_t)(uint32_t)bz << 32 | (uint32_t)bx) + 1;
+    for (size_t i = _grid_hash(g, key);; i = (i + 1) & (g->nslots - 1)) {
+        if (g->slots[i].key == key) return g->slots[i].block;
+        if (!g->slots[i].key) return -1;
+    }
+}
+
+/* Whether no plant in cells [ca, cb] x [ra, rb] of the block whose first
+ * head is b and first cell (bx0, bz0) stands closer than the spacing. */
+static int _grid_block_clear(const _grid *g, int32_t b, int bx0, int bz0, int ca, int cb, int ra, int rb, float x,
+                             float z, float spacing, float trunk)
+{
+    for (int ck = ra; ck <= rb; ck++) {
+        const int32_t *row = g->heads + b + ((ck - bz0) << g->shift) - bx0;
+        for (int ci = ca; ci <= cb; ci++)
+            for (int32_t e = row[ci]; e >= 0; e = g->next[e]) {
                 float ex = g->pos[2 * e] - x, ez = g->pos[2 * e + 1] - z;
                 float need = fmaxf(spacing, g->trunk[e] + trunk);
                 if (ex * ex + ez * ez < need * need) return 0;
             }
-        }
+    }
     return 1;
 }
 
-static int _grid_add(_grid *g, float x, float z, float trunk)
+static int _grid_free(const _grid *g, float x, float z, float spacing, float trunk)
 {
-    if (g->n == g->cap) {
-        size_t cap = g->cap ? g->cap * 2 : 65536;
-        int32_t *nx = sy_realloc(g->next, cap * sizeof *nx);
-        if (nx) g->next = nx;
-        float *p = sy_realloc(g->pos, cap * 2 * sizeof *p);
-        if (p) g->pos = p;
-        float *t = sy_realloc(g->trunk, cap * sizeof *t);
-        if (t) g->trunk = t;
-        if (!nx || !p || !t || cap > (size_t)INT32_MAX) return 0;
-        g->cap = cap;
+    int i = (int)(x / g->cell), k = (int)(z / g->cell), sh = g->shift, side = 1 << sh;
+    float reach = fmaxf(spacing, trunk + g->max_trunk);
+    int span = (int)fminf(ceilf(reach / g->cell), (float)(g->w > g->h ? g->w : g->h));
+    int i0 = i - span < 0 ? 0 : i - span, i1 = i + span >= g->w ? g->w - 1 : i + span;
+    int k0 = k - span < 0 ? 0 : k - span, k1 = k + span >= g->h ? g->h - 1 : k + span;
+    if (i0 >> sh == i1 >> sh && k0 >> sh == k1 >> sh) { /* most often: one block */
+        int32_t b = _grid_block(g, i0 >> sh, k0 >> sh);
+        return b < 0 || _grid_block_clear(g, b, i0 >> sh << sh, k0 >> sh << sh, i0, i1, k0, k1, x, z, spacing, trunk);
     }
-    int i = (int)(x / g->cell), k = (int)(z / g->cell);
+    for (int bz = k0 >> sh; bz <= k1 >> sh; bz++) {
+        int bz0 = bz << sh, ra = bz0 > k0 ? bz0 : k0, rb = bz0 + side - 1 < k1 ? bz0 + side - 1 : k1;
+        for (int bx = i0 >> sh; bx <= i1 >> sh; bx++) {
+            int32_t b = _grid_block(g, bx, bz);
+            if (b < 0) continue;
+            int bx0 = bx << sh, ca = bx0 > i0 ? bx0 : i0, cb = bx0 + side - 1 < i1 ? bx0 + side - 1 : i1;
+            if (!_grid_block_clear(g, b, bx0, bz0, ca, cb, ra, rb, x, z, spacing, trunk)) return 0;
+        }
+    }
+    return 1;
+}
+
+/* The first head of block (bx, bz), made when it is new. */
+static int32_t _grid_block_make(_grid *g, int bx, int bz)
+{
+    uint64_t key = ((uint64_t)(uint32_t)bz << 32 | (uint32_t)bx) + 1;
+    size_t i = _grid_hash(g, key);
+    for (; g->slots[i].key; i = (i + 1) & (g->nslots - 1))
+        if (g->slots[i].key == key) return g->slots[i].block;
+    size_t cells = (size_t)1 << (2 * g->shift), first = g->used * cells;
+    assert(first + cells <= g->heads_cap && (g->used + 1) * 2 <= g->nslots);
+    for (size_t c = 0; c < cells; c++) g->heads[first + c] = -1;
+    g->slots[i] = (_grid_slot){key, (int32_t)first};
+    g->used++;
+    return (int32_t)first;
+}
+
+/* Room for `plants` at once, so nothing grows while placing: the plants
+ * themselves, a block for each (or for every block of the terrain, where
+ * that is fewer) and a hash at most half full. The blocks are the largest
+ * whose heads take at most 64 bytes a plant (or 1 MB in all). */
+static int _grid_reserve(_grid *g, size_t plants)
+{
+    size_t blocks = 0;
+    for (g->shift = 4;; g->shift--) {
+        size_t bw = ((size_t)g->w >> g->shift) + 1, bh = ((size_t)g->h >> g->shift) + 1;
+        blocks = bw * bh < plants ? bw * bh : plants;
+        size_t bytes = (blocks << (2 * g->shift)) * sizeof *g->heads;
+        if (g->shift == 0 || bytes <= 64 * plants || bytes <= ((size_t)1 << 20)) break;
+    }
+    size_t cells = blocks << (2 * g->shift), slots = 1024, cap = plants ? plants : 1;
+    while (slots < 2 * blocks + 2) slots *= 2;
+    if (cap > (size_t)INT32_MAX || cells > (size_t)INT32_MAX) return 0;
+    g->slots = sy_calloc(slots, sizeof *g->slots);
+    g->heads = sy_malloc((cells ? cells : 1) * sizeof *g->heads);
+    g->next = sy_malloc(cap * sizeof *g->next);
+    g->pos = sy_malloc(cap * 2 * sizeof *g->pos);
+    g->trunk = sy_malloc(cap * sizeof *g->trunk);
+    if (!g->slots || !g->heads || !g->next || !g->pos || !g->trunk) return 0;
+    g->nslots = slots;
+    g->heads_cap = cells;
+    g->cap = cap;
+    return 1;
+}
+
+static void _grid_add(_grid *g, float x, float z, float trunk)
+{
+    assert(g->n < g->cap);
+    int i = (int)(x / g->cell), k = (int)(z / g->cell), mask = (1 << g->shift) - 1;
     i = i < 0 ? 0 : (i >= g->w ? g->w - 1 : i);
     k = k < 0 ? 0 : (k >= g->h ? g->h - 1 : k);
-    size_t c = (size_t)k * (size_t)g->w + (size_t)i;
+    int32_t b = _grid_block_make(g, i >> g->shift, k >> g->shift);
+    int32_t *head = &g->heads[b + ((k & mask) << g->shift) + (i & mask)];
     g->pos[2 * g->n] = x;
     g->pos[2 * g->n + 1] = z;
     g->trunk[g->n] = trunk;
     g->max_trunk = fmaxf(g->max_trunk, trunk);
-    g->next[g->n] = g->head[c];
-    g->head[c] = (int32_t)g->n;
+    g->next[g->n] = *head;
+    *head = (int32_t)g->n;
     g->n++;
-    return 1;
 }
 
 static void _grid_free_all(_grid *g)
 {
-    sy_free(g->head);
+    sy_free(g->slots);
+    sy_free(g->heads);
     sy_free(g->next);
     sy_free(g->pos);
     sy_free(g->trunk);
@@ -317,19 +410,12 @@ sy_status veg_place(const veg_place_desc *d, veg_store **out, veg_place_stats *s
     _job j = {.d = d, .tile = tile, .order = order, .stored = stored};
     j.tiles_x = (int)ceilf(hf->size_x / tile);
     j.tiles_z = (int)ceilf(hf->size_z / tile);
-    size_t tiles = (size_t)j.tiles_x * (size_t)j.tiles_z, jobs = tiles * (size_t)stored;
-    j.count = sy_calloc(jobs ? jobs : 1, sizeof *j.count);
-    j.pool = sy_calloc(jobs ? jobs : 1, sizeof *j.pool);
-    j.first = sy_calloc(jobs + 1, sizeof *j.first);
-    if (!j.count || !j.pool || !j.first) {
-        st = sy_fail(err, SY_ERR_RUNTIME, "out of memory planning %zu tiles", tiles);
-        goto done;
-    }
+    size_t tiles = (size_t)j.tiles_x * (size_t)j.tiles_z, jobs = tiles * (size_t)stored, jobs_cap = 0;
     /* Plants per tile: the density over its area, rounded by the tile's
      * own stream; a pool of candidates large enough for spacing retries. */
-    size_t total = 0;
+    size_t total = 0, most = 0; /* candidates, and plants at most */
     for (size_t k = 0; k < jobs; k++) {
-        int s = order[k / tiles];
+        int slot = (int)(k / tiles), s = order[slot];
         sy_rng r;
         sy_rng_init(&r, _stream(d->seed, s), (uint64_t)(k % tiles));
         float x0, z0, x1, z1;
@@ -341,12 +427,17 @@ sy_status veg_place(const veg_place_desc *d, veg_store **out, veg_place_stats *s
                          d->species[s]->name, (double)d->rules[s].density_per_ha, (double)hf->size_x, (double)hf->size_z);
             goto done;
         }
-        j.count[k] = (uint32_t)whole + ((double)sy_rng_u32(&r) / 4294967296.0 < want - whole ? 1u : 0u);
-        j.pool[k] = j.count[k] ? j.count[k] * 2 + 8 : 0;
-        j.first[k] = total;
-        total += j.pool[k];
+        uint32_t count = (uint32_t)whole + ((double)sy_rng_u32(&r) / 4294967296.0 < want - whole ? 1u : 0u);
+        if (!count) continue;
+        if (!sy_grow((void **)&j.jobs, &jobs_cap, j.njobs + 1, sizeof *j.jobs)) {
+            st = sy_fail(err, SY_ERR_RUNTIME, "out of memory planning %zu tiles", j.njobs + 1);
+            goto done;
+        }
+        j.jobs[j.njobs++] = (_tile_job){.first = total, .tile = (uint32_t)(k % tiles), .count = count,
+                                        .pool = count * 2 + 8, .slot = slot};
+        total += count * 2 + 8;
+        most += count;
     }
-    j.first[jobs] = total;
     j.xz = sy_malloc((total ? total : 1) * 2 * sizeof(float));
     j.y = sy_malloc((total ? total : 1) * sizeof(float));
     j.n = sy_malloc((total ? total : 1) * 3 * sizeof(float));
@@ -358,11 +449,11 @@ sy_status veg_place(const veg_place_desc *d, veg_store **out, veg_place_stats *s
         st = sy_fail(err, SY_ERR_RUNTIME, "out of memory for %zu placement candidates", total);
         goto done;
     }
-    sy_parallel_for(jobs, 4, d->threads, _candidates, &j);
+    sy_parallel_for(j.njobs, 4, d->threads, _candidates, &j);
     double t1 = sy_time_now();
     terrain_raycast_down(d->rt, total, j.xz, j.y, j.n, j.geom, d->threads);
     double t2 = sy_time_now();
-    sy_parallel_for(jobs, 4, d->threads, _rules, &j);
+    sy_parallel_for(j.njobs, 4, d->threads, _rules, &j);
     double t3 = sy_time_now();
     stats->candidates = total;
     stats->rays = total;
@@ -371,20 +462,19 @@ sy_status veg_place(const veg_place_desc *d, veg_store **out, veg_place_stats *s
     float grid_cell = 1.0f;
     for (int k = 0; k < stored; k++) grid_cell = fmaxf(grid_cell, d->rules[order[k]].min_spacing_m);
     _grid g = {.cell = grid_cell, .w = (int)ceilf(hf->size_x / grid_cell) + 1, .h = (int)ceilf(hf->size_z / grid_cell) + 1};
-    g.head = sy_malloc((size_t)g.w * (size_t)g.h * sizeof *g.head);
-    if (!g.head) {
-        st = sy_fail(err, SY_ERR_RUNTIME, "out of memory for the spacing grid");
+    if (!_grid_reserve(&g, most)) {
+        st = sy_fail(err, SY_ERR_RUNTIME, "out of memory for the spacing grid of %zu plants", most);
         goto done;
     }
-    for (size_t c = 0; c < (size_t)g.w * (size_t)g.h; c++) g.head[c] = -1;
     veg_instance batch[256];
     int nb = 0;
-    for (size_t k = 0; k < jobs && st == SY_OK; k++) {
-        int s = order[k / tiles];
+    for (size_t k = 0; k < j.njobs && st == SY_OK; k++) {
+        const _tile_job *tj = &j.jobs[k];
+        int s = order[tj->slot];
         const veg_rules *r = &d->rules[s];
         const veg_species *sp = d->species[s];
         uint32_t used = 0;
-        for (size_t c = j.first[k]; c < j.first[k] + j.pool[k] && used < j.count[k]; c++) {
+        for (size_t c = tj->first; c < tj->first + tj->pool && used < tj->count; c++) {
             if (!j.pass[c]) {
                 used++; /* this ground is not for this species */
                 continue;
@@ -393,10 +483,7 @@ sy_status veg_place(const veg_place_desc *d, veg_store **out, veg_place_stats *s
             _attributes(r, sp, j.hash[c], j.n + 3 * c, &v);
             float x = j.xz[2 * c], z = j.xz[2 * c + 1], trunk = sp->trunk_radius * v.scale;
             if (!_grid_free(&g, x, z, r->min_spacing_m, trunk)) continue;
-            if (!_grid_add(&g, x, z, trunk)) {
-                st = sy_fail(err, SY_ERR_RUNTIME, "out of memory placing plants");
-                break;
-            }
+            _grid_add(&g, x, z, trunk);
             used++;
             v.pos[0] = x, v.pos[1] = j.y[c], v.pos[2] = z;
             v.species = s;
@@ -420,7 +507,7 @@ sy_status veg_place(const veg_place_desc *d, veg_store **out, veg_place_stats *s
     stats->t_store = t5 - t4;
     stats->placed = veg_store_count(store);
 done:
-    sy_free(j.count), sy_free(j.pool), sy_free(j.first), sy_free(j.xz), sy_free(j.y), sy_free(j.n), sy_free(j.u);
+    sy_free(j.jobs), sy_free(j.xz), sy_free(j.y), sy_free(j.n), sy_free(j.u);
     sy_free(j.geom), sy_free(j.pass), sy_free(j.hash);
     if (st) {
         veg_store_destroy(store);
