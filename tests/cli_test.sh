@@ -318,6 +318,12 @@ if ./lowmem.sh --version >/dev/null 2>&1; then
         fail "the frame bound says no size: $(cat stderr.txt)"
     checks=$((checks + 1))
     SYLVA=$full_sylva
+    # A few plants on a 100 km terrain: placement's memory follows the
+    # plants (its spacing grid once took 3.3 GB here).
+    printf '[terrain]\nsize_x_m = 100000\nresolution = 65\n[wind]\ncell_m = 1000\n[species.pine]\nmodel = builtin:pine\ndensity_per_ha = 0.0001\n' >vast.ini
+    ./lowmem.sh scatter --scene vast.ini --out vast.csv >stdout.txt 2>stderr.txt || fail "scatter on 100 km: $(cat stderr.txt)"
+    [ "$(wc -l <vast.csv)" -gt 50 ] || fail "scatter on 100 km placed $(wc -l <vast.csv) lines"
+    checks=$((checks + 1))
 fi
 
 # ---- bad usage ---------------------------------------------------------------
