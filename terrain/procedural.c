@@ -44,7 +44,8 @@ static void _progress_at(_progress *p, double fraction)
 {
     double now = sy_time_now();
     if (now < p->next || fraction >= 1.0) return; /* the end has its own line */
-    sy_log(SY_LOG_INFO, "terrain %dx%d: %s %.0f%% (%.1f s)", p->w, p->h, p->stage, 100.0 * fraction, now - p->start);
+    sy_log(SY_LOG_INFO, "terrain %dx%d: %s %d%% (%.1f s)", p->w, p->h, p->stage, (int)(100.0 * fraction),
+           now - p->start);
     p->said = 1;
     p->next = now + 5.0;
 }
