@@ -69,6 +69,8 @@ static void _frame_state(const render_world *w, const render_camera *cam, const 
     float above = cam->eye[1] - terrain_height(hf, cam->eye[0], cam->eye[2]);
     float near_m = glm_clamp(0.25f * above, 0.2f, 50.0f);
     render_frame_light(frame, extent, fs);
+    /* From high above, the ground below stays in sight. */
+    fs->fog_end = fmaxf(fs->fog_end, 2.0f * (cam->eye[1] - hf->h_min));
     /* Nothing is drawn past the haze: the far plane culls it. */
     float far_m = fminf(fmaxf(3.0f * extent, 4.0f * (hf->h_max - hf->h_min)), fs->fog_end);
     glm_perspective(fov_y, (float)frame->width / (float)frame->height, near_m, far_m, proj);
