@@ -744,28 +744,42 @@ static float _select_lods(render_terrain *t, const render_frame_state *fs, const
         hi *= 2.0f;
         terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, hi, t->lod);
     } while (_visible_triangles(t, nvisible) > budget && hi < 4096.0f);
+    int at_hi = 1; /* t->lod holds the LODs for hi */
     while (hi > 1.05f * lo) {
         float mid = 0.5f * (lo + hi);
         terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, mid, t->lod);
-        if (_visible_triangles(t, nvisible) > budget) lo = mid;
-        else hi = mid;
+        at_hi = _visible_triangles(t, nvisible) <= budget;
+        if (at_hi) hi = mid;
+        else lo = mid;
     }
-    terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, hi, t->lod);
+    if (!at_hi) terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, hi, t->lod);
     return hi;
 }
 
-static float _box_distance(const render_terrain *t, size_t k, const float eye[3])
+/* Chunk k's bounding box in metres. */
+static void _chunk_box(const render_terrain *t, size_t k, float lo[3], float hi[3])
 {
     const terrain_chunks *c = t->chunks;
     const terrain_heightfield *hf = t->hf;
+    int cx = (int)(k % (size_t)c->chunks_x), cz = (int)(k / (size_t)c->chunks_x);
+    int i1 = (cx + 1) * c->chunk_quads, j1 = (cz + 1) * c->chunk_quads;
+    i1 = i1 < hf->width - 1 ? i1 : hf->width - 1;
+    j1 = j1 < hf->height - 1 ? j1 : hf->height - 1;
     float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
-    float x0 = (float)((int)(k % (size_t)c->chunks_x) * c->chunk_quads) * dx;
-    float z0 = (float)((int)(k / (size_t)c->chunks_x) * c->chunk_quads) * dz;
-    float x1 = fminf(x0 + (float)c->chunk_quads * dx, hf->size_x), z1 = fminf(z0 + (float)c->chunk_quads * dz, hf->size_z);
-    float bx = fmaxf(fmaxf(x0 - eye[0], 0.0f), eye[0] - x1);
-    float bz = fmaxf(fmaxf(z0 - eye[2], 0.0f), eye[2] - z1);
-    float by = fmaxf(fmaxf(c->bounds[2 * k] - eye[1], 0.0f), eye[1] - c->bounds[2 * k + 1]);
-    return bx * bx + by * by + bz * bz;
+    lo[0] = (float)(cx * c->chunk_quads) * dx, lo[1] = c->bounds[2 * k], lo[2] = (float)(cz * c->chunk_quads) * dz;
+    hi[0] = (float)i1 * dx, hi[1] = c->bounds[2 * k + 1], hi[2] = (float)j1 * dz;
+}
+
+/* Squared distance from the eye to chunk k's box. */
+static float _box_distance(const render_terrain *t, size_t k, const float eye[3])
+{
+    float lo[3], hi[3], d2 = 0.0f;
+    _chunk_box(t, k, lo, hi);
+    for (int a = 0; a < 3; a++) {
+        float d = fmaxf(fmaxf(lo[a] - eye[a], 0.0f), eye[a] - hi[a]);
+        d2 += d * d;
+    }
+    return d2;
 }
 
 static int _near_cmp(const void *a, const void *b)
@@ -783,20 +797,13 @@ static GLuint _chunk_vao(const render_terrain *t, size_t k)
 void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const render_frame_desc *frame,
                          float fov_y, render_stats *stats)
 {
-    const terrain_chunks *c = t->chunks;
     const terrain_heightfield *hf = t->hf;
-    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
     size_t nvisible = 0;
-    for (int cz = 0; cz < c->chunks_z; cz++)
-        for (int cx = 0; cx < c->chunks_x; cx++) {
-            size_t k = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
-            int i1 = (cx + 1) * c->chunk_quads, j1 = (cz + 1) * c->chunk_quads;
-            i1 = i1 < hf->width - 1 ? i1 : hf->width - 1;
-            j1 = j1 < hf->height - 1 ? j1 : hf->height - 1;
-            float lo[3] = {(float)(cx * c->chunk_quads) * dx, c->bounds[2 * k], (float)(cz * c->chunk_quads) * dz};
-            float hi[3] = {(float)i1 * dx, c->bounds[2 * k + 1], (float)j1 * dz};
-            if (sy_box_in_planes((const float(*)[4])fs->planes, lo, hi)) t->visible[nvisible++] = k;
-        }
+    for (size_t k = 0; k < t->nchunks; k++) {
+        float lo[3], hi[3];
+        _chunk_box(t, k, lo, hi);
+        if (sy_box_in_planes((const float(*)[4])fs->planes, lo, hi)) t->visible[nvisible++] = k;
+    }
     float err_px = 0.0f;
     if (frame->full_detail) memset(t->lod, 0, t->nchunks * sizeof(int));
     else err_px = _select_lods(t, fs, frame, fov_y, nvisible);
