@@ -147,7 +147,7 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
         return sy_fail(err, SY_ERR_INPUT, "plant selection: %d species for a store of %d", species_count,
                        store ? veg_store_species_count(store) : 0);
     veg_lod_policy policy = policy_in ? *policy_in : (veg_lod_policy){0};
-    if (policy.all_lod0) policy.lod0_px = 1e-30f, policy.canopy_px = -1.0f, policy.min_px = 1e-30f;
+    if (policy.all_lod0) policy.lod0_px = 1e-30f, policy.min_px = 1e-30f; /* and no canopy: veg_canopy_band */
     veg_lod_policy_defaults(&policy);
     float max_d = view->max_distance > 0 ? view->max_distance : INFINITY;
     size_t buckets = (size_t)species_count * VEG_MAX_VARIANTS * VEG_LODS;
