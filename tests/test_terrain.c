@@ -208,24 +208,31 @@ static int t_loader_asc(void)
     return 0;
 }
 
-/* Every bad input: an input error naming the file, on one line. */
-static void expect_bad(const char *name, const void *data, size_t n, terrain_desc d, const char *why)
+/* Writes `name` and loads it, which must be refused: an input error naming
+ * the file, on one line, leaving no terrain. The message is in *e. */
+static void load_refused(const char *name, const void *data, size_t n, terrain_desc d, const char *why, sy_error *e)
 {
     const char *p = test_path(name);
     if (!test_write(p, data, n)) {
         CHECK(0);
         return;
     }
-    sy_error e = {0};
     terrain_heightfield hf;
     d.source = p;
-    sy_status st = terrain_load(&d, &hf, &e);
+    sy_status st = terrain_load(&d, &hf, e);
     CHECK_MSG(st == SY_ERR_INPUT, "%s: status %d", why, (int)st);
-    CHECK_MSG(strstr(e.msg, name) != NULL, "%s: message '%s' does not name the file", why, e.msg);
-    CHECK(strchr(e.msg, '\n') == NULL);
+    CHECK_MSG(strstr(e->msg, name) != NULL, "%s: message '%s' does not name the file", why, e->msg);
+    CHECK(strchr(e->msg, '\n') == NULL);
     CHECK(hf.h == NULL);
     if (st == SY_OK) terrain_free(&hf);
-    remove(p);
+}
+
+/* Every bad input: an input error naming the file, on one line. */
+static void expect_bad(const char *name, const void *data, size_t n, terrain_desc d, const char *why)
+{
+    sy_error e = {0};
+    load_refused(name, data, n, d, why, &e);
+    remove(test_path(name));
 }
 
 static int t_bad_inputs(void)
@@ -316,20 +323,9 @@ static int t_bad_inputs(void)
  * names the file and what set the size. */
 static void expect_size_refused(const char *name, const void *data, size_t n, terrain_desc d, const char *want)
 {
-    const char *p = test_path(name);
-    if (!test_write(p, data, n)) {
-        CHECK(0);
-        return;
-    }
     sy_error e = {0};
-    terrain_heightfield hf;
-    d.source = p;
-    sy_status st = terrain_load(&d, &hf, &e);
-    CHECK_MSG(st == SY_ERR_INPUT && strstr(e.msg, name) && strstr(e.msg, want) && strstr(e.msg, "1..1e7") &&
-                  !strchr(e.msg, '\n'),
-              "%s: status %d, '%s'", name, (int)st, e.msg);
-    CHECK(hf.h == NULL);
-    if (st == SY_OK) terrain_free(&hf);
+    load_refused(name, data, n, d, name, &e);
+    CHECK_MSG(strstr(e.msg, want) && strstr(e.msg, "1..1e7"), "%s: '%s'", name, e.msg);
 }
 
 static int t_sizes_bounded(void)
