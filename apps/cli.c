@@ -275,10 +275,6 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
             st = scene_place(&s->scene, 0, &ps, err);
             if (st == SY_OK) sy_log(SY_LOG_INFO, "placed %zu plants (%.2f s)", ps.placed, sy_time_now() - tp);
         }
-        if (st == SY_OK) {
-            veg_place_desc pd = scene_place_desc(&s->scene);
-            st = veg_ground_cache_create(&pd, s->scene.store, 32.0f, &s->ground, err);
-        }
         if (st) {
             cli_session_close(s);
             return st;
@@ -310,7 +306,7 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
 void cli_frame_plants(cli_session *s, render_frame_desc *frame)
 {
     frame->plants = s->scene.store;
-    frame->ground = s->ground;
+    frame->ground = s->scene.ground;
     frame->wind = s->scene.wind;
     frame->lod_scale = s->scene.lod_scale;
     frame->visibility_m = s->scene.visibility_m;
@@ -320,7 +316,6 @@ void cli_session_close(cli_session *s)
 {
     render_world_destroy(s->world);
     render_context_destroy(s->ctx);
-    veg_ground_cache_destroy(s->ground);
     scene_free(&s->scene);
     memset(s, 0, sizeof *s);
 }

@@ -63,7 +63,6 @@ typedef struct cli_session {
     scene scene;
     render_context *ctx;
     render_world *world;
-    veg_ground_cache *ground;
 } cli_session;
 
 /* The frame's plant inputs from a session, its plant LOD scale

@@ -138,11 +138,12 @@ static sy_status _create_one(render_context *ctx, render_backend b, const render
         ctx->backend = RENDER_BACKEND_AUTO;
         return st;
     }
-    if (!render_gl_load(proc)) {
+    if (!render_gl_fill(&ctx->gl, proc)) {
         _destroy_backend(ctx);
         ctx->backend = RENDER_BACKEND_AUTO;
         return sy_fail(err, SY_ERR_RUNTIME, "%s: OpenGL 3.3 core functions missing", render_backend_name(b));
     }
+    render_gl_bind(&ctx->gl);
     const char *r = (const char *)rgl.GetString(GL_RENDERER);
     snprintf(ctx->renderer, sizeof ctx->renderer, "%s", r ? r : "unknown");
     /* Multisampling costs a software rasteriser about three times the frame;
@@ -196,7 +197,9 @@ static void _release(render_context *ctx)
 void render_context_destroy(render_context *ctx)
 {
     if (!ctx) return;
+    const render_gl_table *prev = render_gl_bind(&ctx->gl);
     _release(ctx);
+    render_gl_bind(prev == &ctx->gl ? NULL : prev);
     sy_free(ctx);
 }
 
@@ -221,6 +224,7 @@ void render_context_size(const render_context *ctx, int *width, int *height)
 
 void render_context_begin_frame(render_context *ctx)
 {
+    render_gl_bind(&ctx->gl);
     if (ctx->backend == RENDER_BACKEND_WINDOW) {
         /* Follow the window's size; a minimised window keeps the old one. */
         int w, h;
@@ -239,6 +243,7 @@ void render_context_begin_frame(render_context *ctx)
 void render_window_swap(render_context *ctx)
 {
     if (ctx->backend != RENDER_BACKEND_WINDOW) return;
+    render_gl_bind(&ctx->gl);
     rgl.BindFramebuffer(GL_READ_FRAMEBUFFER, ctx->fbo);
     rgl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
     rgl.BlitFramebuffer(0, 0, ctx->width, ctx->height, 0, 0, ctx->width, ctx->height, GL_COLOR_BUFFER_BIT,
@@ -253,6 +258,7 @@ sy_status render_context_read(render_context *ctx, sy_image *out, sy_error *err)
     render_context_size(ctx, &w, &h);
     sy_status st = sy_image_alloc(out, w, h, 4, 8, err);
     if (st) return st;
+    render_gl_bind(&ctx->gl);
     if (ctx->resolve_fbo) {
         rgl.BindFramebuffer(GL_READ_FRAMEBUFFER, ctx->fbo);
         rgl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, ctx->resolve_fbo);
@@ -286,6 +292,6 @@ sy_status render_context_read(render_context *ctx, sy_image *out, sy_error *err)
 
 void render_context_finish(render_context *ctx)
 {
-    (void)ctx;
+    render_gl_bind(&ctx->gl);
     rgl.Finish();
 }

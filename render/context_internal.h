@@ -14,6 +14,7 @@ struct render_context {
     GLuint fbo, color_rb, depth_rb;
     GLuint resolve_fbo, resolve_rb;
     void *impl; /* the backend's own state */
+    render_gl_table gl; /* this context's GL functions */
 };
 
 sy_status _render_egl_create(render_context *ctx, sy_error *err);

@@ -647,6 +647,7 @@ static void _view_policy(const render_frame_state *fs, const render_frame_desc *
      * ground cover as far as usual; the baselines cull nothing either. */
     policy->all_lod0 = brute || frame->full_detail;
     veg_lod_policy_defaults(policy);
+    if (fs->no_canopy) policy->canopy_px = -1.0f;
     if (brute) {
         for (int p = 0; p < 6; p++)
             view->planes[p][0] = view->planes[p][1] = view->planes[p][2] = 0.0f, view->planes[p][3] = 1.0f;

@@ -1,14 +1,22 @@
-/* Private to render/: the one GL function table, filled by render_gl_load
- * from the current context's GetProcAddress. Call GL as rgl.Clear(...). */
+/* Private to render/: GL function tables, each filled from one context's
+ * GetProcAddress. Code calls GL as rgl.Clear(...), through the table bound
+ * on the calling thread: a context binds its own while it is used, a world
+ * its own (taken from the context it was made in) inside each of its
+ * calls, so worlds in different contexts, or in a host's, never share one. */
 #ifndef SYLVA_RENDER_GL_H
 #define SYLVA_RENDER_GL_H
 
 #include <GL/glcorearb.h>
 
+#include "render/render.h"
+
 #define RENDER_GL_FUNCS(X)                                                            \
     X(PFNGLGETERRORPROC, GetError)                                                    \
     X(PFNGLGETSTRINGPROC, GetString)                                                  \
     X(PFNGLGETINTEGERVPROC, GetIntegerv)                                              \
+    X(PFNGLGETFLOATVPROC, GetFloatv)                                                  \
+    X(PFNGLGETBOOLEANVPROC, GetBooleanv)                                              \
+    X(PFNGLISENABLEDPROC, IsEnabled)                                                  \
     X(PFNGLCLEARPROC, Clear)                                                          \
     X(PFNGLCLEARCOLORPROC, ClearColor)                                                \
     X(PFNGLCLEARDEPTHPROC, ClearDepth)                                                \
@@ -107,7 +115,18 @@ typedef struct render_gl_table {
 #undef RENDER_GL_FIELD
 } render_gl_table;
 
-extern render_gl_table rgl;
+/* The table this thread calls through; never NULL (an empty table before
+ * any is bound). */
+extern _Thread_local const render_gl_table *render_gl_current;
+#define rgl (*render_gl_current)
+/* Fills a table from get_proc; 0 (with the missing function logged) when
+ * a GL 3.3 core function is missing. */
+int render_gl_fill(render_gl_table *t, render_gl_proc (*get_proc)(const char *name));
+/* Binds a table on this thread and returns the one bound before, for the
+ * caller to bind again when it is done. */
+const render_gl_table *render_gl_bind(const render_gl_table *t);
+/* Whether a table has been filled. */
+int render_gl_filled(const render_gl_table *t);
 
 /* Private helpers shared inside render/. */
 /* Compiles and links a program from the pieces of each stage's source, in

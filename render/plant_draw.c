@@ -295,15 +295,21 @@ size_t render_plant_draw_instanced(render_plant *p, GLuint program, int variant,
 
 static void _text(render_plant *p, float x, float y, float scale, const char *msg, int width, int height)
 {
-    static char buf[60000];
+    enum { BUF_BYTES = 60000, QUAD_BYTES = 4 * 16 };
     char copy[256];
     snprintf(copy, sizeof copy, "%s", msg);
-    int quads = stb_easy_font_print(0, 0, copy, NULL, buf, sizeof buf);
+    char *buf = sy_malloc(BUF_BYTES);
+    float *tri = sy_malloc((size_t)(BUF_BYTES / QUAD_BYTES) * 6 * 2 * sizeof(float));
+    if (!buf || !tri) {
+        sy_free(buf);
+        sy_free(tri);
+        return;
+    }
+    int quads = stb_easy_font_print(0, 0, copy, NULL, buf, BUF_BYTES);
     /* stb gives quads of 4 vertices of (x, y, z, colour); make triangles. */
-    static float tri[6 * 2 * 1500];
     int n = 0;
-    for (int q = 0; q < quads && q < 1500; q++) {
-        const float *v = (const float *)(buf + (size_t)q * 4 * 16);
+    for (int q = 0; q < quads; q++) {
+        const float *v = (const float *)(buf + (size_t)q * QUAD_BYTES);
         const int order[6] = {0, 1, 2, 0, 2, 3};
         for (int k = 0; k < 6; k++) {
             const float *c = (const float *)((const char *)v + order[k] * 16);
@@ -328,6 +334,8 @@ static void _text(render_plant *p, float x, float y, float scale, const char *ms
     rgl.DrawArrays(GL_TRIANGLES, 0, n / 2);
     rgl.Enable(GL_DEPTH_TEST);
     rgl.BindVertexArray(0);
+    sy_free(buf);
+    sy_free(tri);
 }
 
 /* A neutral ground under the sheet's plant: a square of the plant program

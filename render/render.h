@@ -11,7 +11,17 @@
  * Depends on: core, terrain, vegetation, wind; GLFW, EGL, OSMesa and cglm privately.
  *
  * To draw into a game's own context, skip render_context_* and call
- * render_gl_load with the game's GetProcAddress, then render_world_*.
+ * render_gl_load with the game's GetProcAddress, then render_world_*:
+ * render_world_draw_view draws with the game's own view and projection
+ * into whatever framebuffer and viewport it has bound, and puts back every
+ * piece of GL state it changes (see there).
+ *
+ * Threads: a context, and every world made in it, belong to the thread
+ * the context is current on; GL calls go through the function table of the
+ * context (render_context_*) or of the world (render_world_*) being used,
+ * so worlds in different contexts never share functions. Nothing here
+ * keeps state across threads; render_window_available may be called from
+ * any one thread before windows are made.
  */
 #ifndef SYLVA_RENDER_H
 #define SYLVA_RENDER_H
@@ -79,9 +89,11 @@ void render_window_poll(render_context *ctx, render_input *out);
 void render_window_swap(render_context *ctx);
 void render_window_set_title(render_context *ctx, const char *title);
 
-/* Fills the GL function table from a GetProcAddress; contexts made by
- * render_context_create do this themselves. Returns 0 when a GL 3.3 core
- * function is missing. */
+/* Fills this thread's GL function table from the GetProcAddress of the
+ * context current on it, for worlds made afterwards on this thread (each
+ * keeps a copy); contexts made by render_context_create carry their own
+ * table and need none of this. Returns 0 when a GL 3.3 core function is
+ * missing. */
 typedef void (*render_gl_proc)(void);
 int render_gl_load(render_gl_proc (*get_proc)(const char *name));
 
@@ -134,16 +146,50 @@ typedef struct render_stats {
 
 typedef struct render_world render_world;
 
-/* Needs a current context. The heightfield and chunks are referenced, not
- * copied: keep them alive while the world lives. */
+/* Needs a current context (made by render_context_create, or a host's with
+ * render_gl_load called); the world keeps that context's GL functions and
+ * must be used with it current. The heightfield and chunks are
+ * referenced, not copied: keep them alive while the world lives. */
 sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunks *chunks,
                               render_world **out, sy_error *err);
 void render_world_destroy(render_world *w);
 /* The species the world draws (their order is the store's species index):
  * uploads meshes and textures and bakes their impostors. */
 sy_status render_world_set_plants(render_world *w, const veg_species *const *species, int count, sy_error *err);
+/* The whole frame from a camera: sets the viewport to frame->width x
+ * frame->height, clears, and draws terrain, plants and sky. */
 void render_world_draw(render_world *w, const render_camera *cam, const render_frame_desc *frame,
                        render_stats *stats);
+
+/* What render_world_draw_view draws. */
+enum {
+    RENDER_DRAW_CLEAR = 1 << 0,   /* clear colour and depth first */
+    RENDER_DRAW_TERRAIN = 1 << 1, /* the ground, with the far forest as its canopy layer */
+    RENDER_DRAW_PLANTS = 1 << 2,  /* the plants (frame->plants, ->ground); without the terrain
+                                     there is no canopy layer and impostors go on to the haze */
+    RENDER_DRAW_SKY = 1 << 3,     /* the sky, where the depth buffer is still clear */
+    RENDER_DRAW_ALL = 15
+};
+
+/* Draws `what` with a host's own camera: `view` and `proj` are column-major
+ * OpenGL matrices (as cglm or GLM make them; any perspective projection,
+ * its far plane culls), into the bound draw framebuffer and the current
+ * viewport, whose size frame->width x frame->height must give (levels of
+ * detail follow pixels). Depth is tested against, and written into, what
+ * the host drew before; the host may draw after, with the same matrices.
+ * GL state: sylva sets what it needs (blend, stencil test off; colour and
+ * depth writes, depth test GL_LESS, fill on) and puts back on return the
+ * program, vertex array, GL_ARRAY_BUFFER, active texture and the 2D
+ * textures of units 0..3, the draw, read and renderbuffer bindings, the
+ * viewport, depth test/function/writes, cull face, blend, stencil and
+ * scissor tests, colour writes, polygon mode, clear colour and depth, and
+ * the pack and unpack alignment. render_world_set_plants does likewise. */
+void render_world_draw_view(render_world *w, const float view[16], const float proj[16],
+                            const render_frame_desc *frame, unsigned what, render_stats *stats);
+/* The view and projection render_world_draw uses for a camera over `hf`,
+ * for a width x height picture (its far plane at frame's visibility). */
+void render_camera_matrices(const render_camera *cam, const terrain_heightfield *hf, int width, int height,
+                            const render_frame_desc *frame, float view[16], float proj[16]);
 
 /* ---- plants ------------------------------------------------------------------- */
 

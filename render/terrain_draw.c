@@ -869,7 +869,11 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     rgl.BindVertexArray(0);
 }
 
-GLuint render_terrain_light_texture(const render_terrain *t) { return t->light_tex; }
+GLuint render_terrain_light_texture(render_terrain *t, const render_frame_state *fs)
+{
+    _bake_light(t, fs->sun_dir);
+    return t->light_tex;
+}
 
 void render_terrain_set_canopy(render_terrain *t, GLuint tex, const float band[2])
 {

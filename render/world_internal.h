@@ -19,6 +19,7 @@ typedef struct render_frame_state {
     float fog_end;      /* metres from the eye where the haze closes; the far plane */
     float planes[6][4]; /* frustum planes, inside where dot(p, (x,1)) >= 0 */
     float px_per_m;     /* pixels a metre covers a metre away: height / (2 tan(fov_y / 2)) */
+    int no_canopy;      /* no canopy layer is drawn (a host's own ground): impostors go on to the haze */
 } render_frame_state;
 
 /* Sun, sky and fog of a frame; the fog takes about a third of the light
@@ -47,7 +48,9 @@ void render_terrain_destroy(render_terrain *t);
 void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const render_frame_desc *frame,
                          float fov_y, render_stats *stats);
 
-GLuint render_terrain_light_texture(const render_terrain *t);
+/* The ground's sun and sky visibility for this frame's sun (the plants
+ * are lit by it), baked now if the ground has not been drawn with it. */
+GLuint render_terrain_light_texture(render_terrain *t, const render_frame_state *fs);
 /* The forest's canopy layer for the coming draws (0: none), blended over the
  * ground across `band` (metres from the eye). */
 void render_terrain_set_canopy(render_terrain *t, GLuint tex, const float band[2]);

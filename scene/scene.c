@@ -871,6 +871,7 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
 void scene_free(scene *s)
 {
     if (!s) return;
+    veg_ground_cache_destroy(s->ground);
     veg_store_destroy(s->store);
     terrain_rt_destroy(s->rt);
     for (int k = 0; k < s->species_count; k++) {
@@ -900,6 +901,15 @@ veg_place_desc scene_place_desc(const scene *s)
     };
 }
 
+/* The ground cover of the stored plants' scene, made around the eye. */
+static sy_status _make_ground(scene *s, sy_error *err)
+{
+    veg_ground_cache_destroy(s->ground);
+    s->ground = NULL;
+    veg_place_desc pd = scene_place_desc(s);
+    return veg_ground_cache_create(&pd, s->store, 32.0f, &s->ground, err);
+}
+
 sy_status scene_place(scene *s, int threads, veg_place_stats *stats, sy_error *err)
 {
     if (s->species_count == 0) return sy_fail(err, SY_ERR_INPUT, "the scene has no [species.NAME] to place");
@@ -911,7 +921,8 @@ sy_status scene_place(scene *s, int threads, veg_place_stats *stats, sy_error *e
     d.threads = threads;
     veg_store_destroy(s->store);
     s->store = NULL;
-    return veg_place(&d, &s->store, stats, err);
+    sy_status st = veg_place(&d, &s->store, stats, err);
+    return st ? st : _make_ground(s, err);
 }
 
 uint64_t scene_fingerprint(const scene *s)
@@ -964,5 +975,20 @@ sy_status scene_load_instances(scene *s, const char *path, sy_error *err)
         }
     veg_store_destroy(s->store);
     s->store = store;
-    return SY_OK;
+    return _make_ground(s, err);
+}
+
+sy_status scene_open(const char *path, const char *const *sets, int set_count, scene *out, sy_error *err)
+{
+    memset(out, 0, sizeof *out);
+    scene_config *cfg = NULL;
+    sy_status st = scene_config_create(&cfg, err);
+    if (st == SY_OK && path) st = scene_config_load_file(cfg, path, err);
+    for (int k = 0; st == SY_OK && k < set_count; k++) st = scene_config_set(cfg, sets[k], "set", err);
+    if (st == SY_OK) st = scene_build(cfg, out, err);
+    scene_config_destroy(cfg);
+    veg_place_stats ps;
+    if (st == SY_OK && out->species_count > 0) st = scene_place(out, 0, &ps, err);
+    if (st) scene_free(out);
+    return st;
 }

@@ -80,17 +80,26 @@ typedef struct scene {
     float visibility_m;    /* scene.visibility_m, where the haze closes; 0: unset */
     terrain_rt *rt;        /* made by scene_place */
     veg_store *store;      /* stored plants: scene_place or scene_load_instances */
+    veg_ground_cache *ground; /* ground cover around the eye, made with the store */
 } scene;
+
+/* The whole scene in one call: the settings of the scene file at `path`
+ * (NULL: the built-in default scene) with `sets` ("section.key=value")
+ * applied over them, built, and its plants placed. Free with scene_free.
+ * Errors name the file and line, or the set, of the value at fault. */
+sy_status scene_open(const char *path, const char *const *sets, int set_count, scene *out, sy_error *err);
 
 /* Terrain, chunks, wind and species (with their rules and masks); plants
  * are placed separately. */
 sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err);
 void scene_free(scene *s);
-/* Places the stored plants (trees, shrubs) into s->store. */
+/* Places the stored plants (trees, shrubs) into s->store, and makes the
+ * ground cover's cache (s->ground) for them. */
 sy_status scene_place(scene *s, int threads, veg_place_stats *stats, sy_error *err);
 /* The placement descriptor of the scene (ground cover is made from it). */
 veg_place_desc scene_place_desc(const scene *s);
-/* Loads stored plants from a .svi or .csv file instead of placing them. */
+/* Loads stored plants from a .svi or .csv file instead of placing them
+ * (and makes s->ground likewise). */
 sy_status scene_load_instances(scene *s, const char *path, sy_error *err);
 /* What a .svi file must match: the terrain and the species' names. */
 uint64_t scene_fingerprint(const scene *s);

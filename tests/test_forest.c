@@ -14,7 +14,6 @@
 
 typedef struct {
     scene sc;
-    veg_ground_cache *ground;
     render_context *ctx;
     render_world *world;
 } forest;
@@ -26,7 +25,6 @@ static void close_forest(void)
 {
     render_world_destroy(F.world);
     render_context_destroy(F.ctx);
-    veg_ground_cache_destroy(F.ground);
     scene_free(&F.sc);
 }
 
@@ -46,9 +44,8 @@ static forest *get_forest(void)
         return NULL;
     }
     scene_config_destroy(cfg);
-    veg_place_desc pd = scene_place_desc(&F.sc);
     render_context_desc cd = {.width = W, .height = H, .samples = 4}; /* as stills are drawn */
-    if (veg_ground_cache_create(&pd, F.sc.store, 32.0f, &F.ground, &e) || render_context_create(&cd, &F.ctx, &e) ||
+    if (render_context_create(&cd, &F.ctx, &e) ||
         render_world_create(&F.sc.terrain, &F.sc.chunks, &F.world, &e) ||
         render_world_set_plants(F.world, (const veg_species *const *)F.sc.species, F.sc.species_count, &e)) {
         fprintf(stderr, "forest: %s\n", e.msg);
@@ -68,7 +65,7 @@ static int draw(forest *f, const render_camera *cam, int full, int plants, sy_im
 {
     render_frame_desc fd = {.width = W, .height = H, .full_detail = full, .sun_azimuth_deg = 205, .sun_elevation_deg = 34,
                             .lod_scale = lod_factor * 720.0f / H};
-    if (plants) fd.plants = f->sc.store, fd.ground = f->ground;
+    if (plants) fd.plants = f->sc.store, fd.ground = f->sc.ground;
     render_context_begin_frame(f->ctx);
     render_world_draw(f->world, cam, &fd, st);
     sy_error e = {0};
