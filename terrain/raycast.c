@@ -291,3 +291,42 @@ float terrain_raycast_down1(const terrain_rt *rt, float x, float z, uint32_t *ou
     if (out_geom) *out_geom = geom;
     return y;
 }
+
+int terrain_raycast(const terrain_rt *rt, const float origin[3], const float dir[3], float max_dist,
+                    terrain_hit *out)
+{
+    memset(out, 0, sizeof *out);
+    out->geom = TERRAIN_GEOM_NONE;
+    float len = sqrtf(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    if (!(len > 0.0f) || !isfinite(len) || !(max_dist > 0.0f) || !isfinite(origin[0] + origin[1] + origin[2]))
+        return 0;
+    unsigned modes = _rt_modes_enter();
+    struct RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    struct RTCRayHit rh;
+    memset(&rh, 0, sizeof rh);
+    rh.ray.org_x = origin[0];
+    rh.ray.org_y = origin[1];
+    rh.ray.org_z = origin[2];
+    rh.ray.dir_x = dir[0] / len;
+    rh.ray.dir_y = dir[1] / len;
+    rh.ray.dir_z = dir[2] / len;
+    rh.ray.tfar = max_dist;
+    rh.ray.mask = 0xffffffffu;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(rt->scene, &ctx, &rh);
+    _rt_modes_leave(modes);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return 0;
+    float n[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+    float nl = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    /* Facing the ray, whichever way the primitive was wound. */
+    float facing = n[0] * rh.ray.dir_x + n[1] * rh.ray.dir_y + n[2] * rh.ray.dir_z > 0.0f ? -1.0f : 1.0f;
+    out->dist = rh.ray.tfar;
+    for (int k = 0; k < 3; k++) {
+        out->point[k] = origin[k] + rh.ray.tfar * dir[k] / len;
+        out->normal[k] = nl > 0.0f ? facing * n[k] / nl : (k == 1 ? 1.0f : 0.0f);
+    }
+    out->geom = rh.hit.geomID;
+    return 1;
+}

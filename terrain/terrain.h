@@ -134,6 +134,19 @@ void terrain_raycast_down(const terrain_rt *rt, size_t n, const float *xz, float
 /* One ray per call, for comparison in benchmarks and tests. */
 float terrain_raycast_down1(const terrain_rt *rt, float x, float z, uint32_t *out_geom);
 
+/* A ray in any direction (need not be unit length) against the ground and
+ * the obstacles, up to max_dist metres: 1 and the nearest hit (its point,
+ * distance, unit normal facing the ray, geometry id), or 0 on a miss or a
+ * degenerate ray. Safe to call from many threads once committed. */
+typedef struct terrain_hit {
+    float point[3];
+    float dist;
+    float normal[3];
+    uint32_t geom; /* TERRAIN_GEOM_GROUND or an obstacle's id; TERRAIN_GEOM_NONE on a miss */
+} terrain_hit;
+int terrain_raycast(const terrain_rt *rt, const float origin[3], const float dir[3], float max_dist,
+                    terrain_hit *out);
+
 /* ---- chunked meshes with levels of detail -------------------------------- */
 
 typedef struct terrain_chunks {

@@ -501,6 +501,23 @@ static int t_raycast_obstacle(void)
     CHECK(terrain_rt_add_mesh(rt, roof, 4, bad_idx, 3, TERRAIN_OBSTACLE_BLOCKS, &id, &be) == SY_ERR_INPUT);
     CHECK(terrain_rt_geometry_flags(rt, id) == TERRAIN_OBSTACLE_BLOCKS);
     CHECK(terrain_rt_geometry_flags(rt, TERRAIN_GEOM_GROUND) == TERRAIN_OBSTACLE_CARRIES);
+    /* Rays in any direction: a slanting one meets the ground where the
+     * height query says, one under the roof sees its underside, one
+     * pointing away or of no length meets nothing. */
+    terrain_hit hit;
+    const float from[3] = {5, 80, 60}, slant[3] = {0.5f, -1, 0.3f};
+    REQUIRE(terrain_raycast(rt, from, slant, 1000, &hit));
+    CHECK(hit.geom == TERRAIN_GEOM_GROUND);
+    CHECK_NEAR(hit.point[1], terrain_height(&hf, hit.point[0], hit.point[2]), 0.05);
+    CHECK(hit.normal[1] > 0.5f && hit.dist > 0);
+    const float below[3] = {30, 10, 30}, up[3] = {0, 3, 0}, none[3] = {0, 0, 0};
+    REQUIRE(terrain_raycast(rt, below, up, 1000, &hit));
+    CHECK(hit.geom == id);
+    CHECK_NEAR(hit.dist, 30, 1e-3);
+    CHECK_NEAR(hit.normal[1], -1, 1e-5);
+    CHECK(!terrain_raycast(rt, from, up, 1000, &hit) && hit.geom == TERRAIN_GEOM_NONE);
+    CHECK(!terrain_raycast(rt, from, none, 1000, &hit));
+    CHECK(!terrain_raycast(rt, from, slant, 1.0f, &hit)); /* too short to reach */
     terrain_rt_destroy(rt);
     terrain_free(&hf);
     return 0;
