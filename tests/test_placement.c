@@ -513,6 +513,26 @@ static int t_select(void)
     bad.pos[0] = 10.0f, bad.color = NAN;
     CHECK(veg_store_add(s, &bad, 1, &e) == SY_ERR_INPUT);
     REQUIRE(veg_store_finish(s, &e) == SY_OK);
+    /* The gameplay queries over the same row: pines 10 m apart along z = 500. */
+    size_t idx[16];
+    CHECK(veg_store_query_box(s, 95, 490, 305, 510, idx, 16) == 21);
+    CHECK(veg_store_query_box(s, 95, 490, 305, 510, NULL, 0) == 21);
+    CHECK(veg_store_query_box(s, 95, 501, 305, 510, idx, 16) == 0);
+    CHECK(veg_store_query_box(s, 305, 510, 95, 490, idx, 16) == 0); /* inverted: empty */
+    size_t inside = 0;
+    for (size_t k = 0; k < 16; k++) {
+        veg_instance v;
+        veg_store_get(s, idx[k], &v);
+        inside += v.pos[0] >= 95 && v.pos[0] <= 305 && fabsf(v.pos[2] - 500.0f) < 0.01f;
+    }
+    CHECK(inside == 16);
+    size_t near = veg_store_nearest(s, 333, 497, 50, -1);
+    REQUIRE(near != SIZE_MAX);
+    veg_instance nv;
+    veg_store_get(s, near, &nv);
+    CHECK_NEAR(nv.pos[0], 330, 0.01);
+    CHECK(veg_store_nearest(s, 333, 497, 50, 1) == SIZE_MAX); /* no shrubs */
+    CHECK(veg_store_nearest(s, 333, 600, 50, -1) == SIZE_MAX); /* none within reach */
     veg_view view = {.eye = {0.0f, 12.0f, 500.0f}, .lod_scale = 1.0f};
     for (int p = 0; p < 6; p++) view.planes[p][3] = 1.0f; /* everything inside */
     view.planes[0][0] = 1.0f, view.planes[0][3] = -300.0f; /* but x >= 300 */

@@ -1,6 +1,7 @@
 #include "veg_internal.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 /* Each frame: cells out of the frustum or past the canopy distance are
@@ -429,4 +430,59 @@ const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float 
     }
     *count = c->nout;
     return c->out;
+}
+
+/* ---- gameplay queries ------------------------------------------------------- */
+
+/* The cells a rectangle touches, clamped to the store; 0 when it misses. */
+static int _cell_span(const veg_store *s, float x0, float z0, float x1, float z1, int span[4])
+{
+    if (!(x0 <= x1 && z0 <= z1) || !veg_store_count(s)) return 0;
+    float cell = veg_store_cell_size(s);
+    int nx = veg_store_cells_x(s), nz = veg_store_cells_z(s);
+    span[0] = _cell_of(x0, cell, (float)(nx - 1));
+    span[1] = _cell_of(z0, cell, (float)(nz - 1));
+    span[2] = _cell_of(x1, cell, (float)(nx - 1));
+    span[3] = _cell_of(z1, cell, (float)(nz - 1));
+    return 1;
+}
+
+size_t veg_store_query_box(const veg_store *s, float x0, float z0, float x1, float z1, size_t *out, size_t cap)
+{
+    int span[4];
+    if (!_cell_span(s, x0, z0, x1, z1, span)) return 0;
+    size_t found = 0;
+    for (int cz = span[1]; cz <= span[3]; cz++)
+        for (int cx = span[0]; cx <= span[2]; cx++) {
+            size_t first, count;
+            veg_store_cell(s, cx, cz, &first, &count);
+            for (size_t k = first; k < first + count; k++) {
+                veg_instance v;
+                veg_store_get(s, k, &v);
+                if (v.pos[0] < x0 || v.pos[0] > x1 || v.pos[2] < z0 || v.pos[2] > z1) continue;
+                if (out && found < cap) out[found] = k;
+                found++;
+            }
+        }
+    return found;
+}
+
+size_t veg_store_nearest(const veg_store *s, float x, float z, float radius, int species)
+{
+    int span[4];
+    if (!(radius >= 0.0f) || !_cell_span(s, x - radius, z - radius, x + radius, z + radius, span)) return SIZE_MAX;
+    size_t best = SIZE_MAX;
+    float best_d2 = radius * radius;
+    for (int cz = span[1]; cz <= span[3]; cz++)
+        for (int cx = span[0]; cx <= span[2]; cx++) {
+            size_t first, count;
+            veg_store_cell(s, cx, cz, &first, &count);
+            for (size_t k = first; k < first + count; k++) {
+                veg_instance v;
+                veg_store_get(s, k, &v);
+                float dx = v.pos[0] - x, dz = v.pos[2] - z, d2 = dx * dx + dz * dz;
+                if ((species < 0 || v.species == species) && d2 <= best_d2) best = k, best_d2 = d2;
+            }
+        }
+    return best;
 }

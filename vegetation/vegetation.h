@@ -211,6 +211,14 @@ void veg_store_get(const veg_store *s, size_t index, veg_instance *out);
 int veg_store_species_count(const veg_store *s);
 const veg_store_species *veg_store_species_info(const veg_store *s, int index);
 size_t veg_store_bytes(const veg_store *s); /* memory held, all included */
+/* Gameplay queries (collision, harvesting, AI), read-only and safe from
+ * many threads. The stored plants whose base lies in [x0, x1] x [z0, z1]
+ * (metres): their indices go to out, up to cap (out may be NULL); returns
+ * how many there are in all, so a second call can size the array. */
+size_t veg_store_query_box(const veg_store *s, float x0, float z0, float x1, float z1, size_t *out, size_t cap);
+/* The index of the stored plant nearest (x, z) within radius metres, of
+ * one species (species < 0: any), or SIZE_MAX when there is none. */
+size_t veg_store_nearest(const veg_store *s, float x, float z, float radius, int species);
 
 /* CSV: species,x,y,z,yaw_deg,scale with a header; values as stored. */
 sy_status veg_store_write_csv(const veg_store *s, const char *path, sy_error *err);
