@@ -4,7 +4,8 @@
  * tests can capture, a seeded PCG32 random generator whose streams can be
  * split per tile, allocation hooks, image (PNG, JPEG, TGA, BMP) and whole-file
  * IO with atomic writes (temporary file + rename, so a failure never leaves
- * a partial file), a monotonic clock and a small parallel-for.
+ * a partial file), numbers in text the same in every locale, a monotonic
+ * clock and a small parallel-for.
  * What it does not: anything about terrain, plants, wind or drawing.
  * Depends on: libc, pthreads, stb_image / stb_image_write.
  */
@@ -160,6 +161,28 @@ void sy_atomic_remove_temporaries(void);
 const char *sy_path_ext(const char *path, char *buf, size_t bufsize);
 /* Directory part of path joined with rel (rel returned as is when absolute). */
 char *sy_path_join_dir(const char *path_in_dir, const char *rel);
+
+/* ---- text whatever the locale ------------------------------------------- */
+
+/* A game that links sylva may set a locale (setlocale, or uselocale on a
+ * thread) whose decimal separator is a comma, yet scene files, .asc grids,
+ * CSV files and the messages that name allowed values all write 0.5. These
+ * read and write numbers as the "C" locale does, whatever locale is set:
+ * '.' for the decimal point, no digit grouping. Each call switches its own
+ * thread, and only for its own length, to one "C" locale made once
+ * (newlocale/uselocale, never setlocale), so they are thread-safe and leave
+ * the program's and every thread's locale as they were; errno is what the
+ * wrapped libc call left. Otherwise they behave as strtod, vsnprintf and
+ * vfprintf. sy_fail's and sy_log's messages are formatted through them. */
+double sy_strtod(const char *s, char **end);
+int sy_snprintf(char *buf, size_t size, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+int sy_vsnprintf(char *buf, size_t size, const char *fmt, va_list ap);
+int sy_fprintf(FILE *fp, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* ASCII letters and digits, and ASCII lower case, in every locale (in a
+ * Turkish one tolower('I') is a dotless i; an 8-bit one takes 'ç' for a
+ * letter): for names and keywords that files spell in ASCII. */
+int sy_ascii_isalnum(int c);
+int sy_ascii_tolower(int c);
 
 /* ---- culling -------------------------------------------------------------- */
 

@@ -7,7 +7,9 @@ sy_status sy_failv(sy_error *err, sy_status st, const char *fmt, va_list ap)
 {
     if (!err || err->status != SY_OK) return st;
     err->status = st;
-    vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+    /* Numbers as the files spell them: a range a message names is one the
+     * user can type back, whatever the program's locale. */
+    sy_vsnprintf(err->msg, sizeof err->msg, fmt, ap);
     /* Keep the promise of one line even when a message quotes user text. */
     for (char *c = err->msg; *c; c++)
         if (*c == '\n' || *c == '\r') *c = ' ';

@@ -1,8 +1,8 @@
 #include "core/core.h"
 
-#include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <locale.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
@@ -171,7 +171,7 @@ const char *sy_path_ext(const char *path, char *buf, size_t bufsize)
     size_t i = 0;
     if (dot && dot != base) {
         for (const char *c = dot + 1; *c && i + 1 < bufsize; c++)
-            buf[i++] = (char)tolower((unsigned char)*c);
+            buf[i++] = (char)sy_ascii_tolower((unsigned char)*c);
     }
     if (bufsize) buf[i] = '\0';
     return buf;
@@ -189,3 +189,81 @@ char *sy_path_join_dir(const char *path_in_dir, const char *rel)
     memcpy(out + dir, rel, strlen(rel) + 1);
     return out;
 }
+
+/* ---- text whatever the locale ------------------------------------------------ */
+
+/* One "C" locale for the process, made at first use. Two threads that both
+ * make one keep the first; should none be had (newlocale may run out of
+ * memory), a call goes on in its thread's locale and the next one tries
+ * again. */
+static _Atomic(locale_t) _c_locale;
+
+static locale_t _c_locale_get(void)
+{
+    locale_t c = atomic_load(&_c_locale);
+    if (c) return c;
+    c = newlocale(LC_ALL_MASK, "C", (locale_t)0);
+    if (!c) return (locale_t)0;
+    locale_t none = (locale_t)0;
+    if (!atomic_compare_exchange_strong(&_c_locale, &none, c)) {
+        freelocale(c);
+        c = none;
+    }
+    return c;
+}
+
+/* Switches the calling thread to the "C" locale; returns what to give
+ * _c_end to put back the thread's own (the global one included). */
+static locale_t _c_begin(void)
+{
+    locale_t c = _c_locale_get();
+    return c ? uselocale(c) : (locale_t)0;
+}
+
+static void _c_end(locale_t old)
+{
+    if (!old) return;
+    int e = errno;
+    uselocale(old);
+    errno = e;
+}
+
+double sy_strtod(const char *s, char **end)
+{
+    locale_t old = _c_begin();
+    double v = strtod(s, end);
+    _c_end(old);
+    return v;
+}
+
+int sy_vsnprintf(char *buf, size_t size, const char *fmt, va_list ap)
+{
+    locale_t old = _c_begin();
+    int n = vsnprintf(buf, size, fmt, ap);
+    _c_end(old);
+    return n;
+}
+
+int sy_snprintf(char *buf, size_t size, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int n = sy_vsnprintf(buf, size, fmt, ap);
+    va_end(ap);
+    return n;
+}
+
+int sy_fprintf(FILE *fp, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    locale_t old = _c_begin();
+    int n = vfprintf(fp, fmt, ap);
+    _c_end(old);
+    va_end(ap);
+    return n;
+}
+
+int sy_ascii_isalnum(int c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
+
+int sy_ascii_tolower(int c) { return c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c; }

@@ -22,7 +22,7 @@ void sy_log(sy_log_level level, const char *fmt, ...)
     char msg[1024];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
+    sy_vsnprintf(msg, sizeof msg, fmt, ap); /* numbers as in errors and files */
     va_end(ap);
     if (_sy_log.fn) {
         _sy_log.fn(level, msg, _sy_log.user);

@@ -144,7 +144,7 @@ static int _parse_double(const char *text, double *out)
 {
     char *end;
     errno = 0;
-    double v = strtod(text, &end);
+    double v = sy_strtod(text, &end);
     if (end == text || *end != '\0' || errno == ERANGE || !isfinite(v)) return 0;
     *out = v;
     return 1;
@@ -253,7 +253,7 @@ static sy_status _assign(scene_config *cfg, const char *section, const char *key
     if (strncmp(section, "species.", 8) == 0) {
         const char *name = section + 8;
         int ok = name[0] != '\0' && strlen(name) <= 64;
-        for (const char *c = name; *c; c++) ok &= isalnum((unsigned char)*c) || *c == '_' || *c == '-';
+        for (const char *c = name; *c; c++) ok &= sy_ascii_isalnum((unsigned char)*c) || *c == '_' || *c == '-';
         if (!ok)
             return sy_fail(err, SY_ERR_INPUT, "%s: species name '%s': use 1..64 letters, digits, '_' or '-'", where,
                            name);
@@ -566,7 +566,7 @@ const char *scene_config_where(const scene_config *cfg, const char *section, con
 static double _num(const scene_config *cfg, const char *section, const char *key)
 {
     const char *v = scene_config_get(cfg, section, key);
-    return v && strcmp(v, "auto") != 0 ? strtod(v, NULL) : 0.0;
+    return v && strcmp(v, "auto") != 0 ? sy_strtod(v, NULL) : 0.0;
 }
 
 /* A seed; "auto" (or unset) takes the scene's seed. */
@@ -788,8 +788,8 @@ static sy_status _rules(const scene_config *cfg, int index, scene *sc, sy_error 
     /* An altitude range given on one side only is open on the other. */
     const char *amin = scene_config_get(cfg, section, "altitude_min_m"), *amax = scene_config_get(cfg, section, "altitude_max_m");
     if (amin || amax) {
-        r.altitude_min_m = amin ? (float)strtod(amin, NULL) : -1e9f;
-        r.altitude_max_m = amax ? (float)strtod(amax, NULL) : 1e9f;
+        r.altitude_min_m = amin ? (float)sy_strtod(amin, NULL) : -1e9f;
+        r.altitude_max_m = amax ? (float)sy_strtod(amax, NULL) : 1e9f;
     }
     const char *mask = scene_config_get(cfg, section, "mask");
     if (mask) {

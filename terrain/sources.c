@@ -156,7 +156,7 @@ static int _asc_number(const char *b, const char *e, double *out)
     tok[n] = '\0';
     char *stop;
     errno = 0;
-    double v = strtod(tok, &stop);
+    double v = sy_strtod(tok, &stop);
     if (stop != tok + n || errno == ERANGE || !isfinite(v)) return 0;
     *out = v;
     return 1;

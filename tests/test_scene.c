@@ -1,6 +1,12 @@
 #include "scene/scene.h"
 
+#include <ctype.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <locale.h>
+#include <spawn.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 
 #include "test.h"
 #include "test_util.h"
@@ -339,5 +345,253 @@ static int t_user_default_ini(void)
     return 0;
 }
 
+/* ---- a game's locale ------------------------------------------------------
+ * A game may call setlocale(LC_ALL, "") in a locale whose decimal separator
+ * is a comma; sylva's files still say "0.5". A fresh system has no such
+ * locale installed, so one is built with localedef into a scratch folder
+ * and found through LOCPATH. */
+
+extern char **environ;
+
+static char locale_dir[256];
+
+static void rm_tree(const char *path)
+{
+    struct stat st;
+    if (lstat(path, &st) != 0) return;
+    if (S_ISDIR(st.st_mode)) {
+        DIR *d = opendir(path);
+        struct dirent *e;
+        char p[1024];
+        while (d && (e = readdir(d)))
+            if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0) {
+                snprintf(p, sizeof p, "%s/%s", path, e->d_name);
+                rm_tree(p);
+            }
+        if (d) closedir(d);
+    }
+    remove(path);
+}
+
+static void locale_dir_cleanup(void) { rm_tree(locale_dir); }
+
+/* Switches the process to the locale `input`.`charmap` (de_DE and UTF-8),
+ * an installed one or else one localedef builds; 0 with the reason in why
+ * when there is none to be had. */
+static int locale_switch(const char *input, const char *charmap, char *why, size_t why_size)
+{
+    char name[64];
+    snprintf(name, sizeof name, "%s.%s", input, charmap);
+    if (setlocale(LC_ALL, name)) return 1;
+    if (!locale_dir[0]) {
+        const char *tmp = getenv("TMPDIR");
+        snprintf(locale_dir, sizeof locale_dir, "%s/sylva-locale-XXXXXX", tmp && tmp[0] ? tmp : "/tmp");
+        if (!mkdtemp(locale_dir)) {
+            snprintf(why, why_size, "mkdtemp %s: %s", locale_dir, strerror(errno));
+            locale_dir[0] = '\0';
+            return 0;
+        }
+        atexit(locale_dir_cleanup);
+    }
+    char out[400], log[400];
+    snprintf(out, sizeof out, "%s/%s", locale_dir, name);
+    snprintf(log, sizeof log, "%s/%s.log", locale_dir, name);
+    char *argv[] = {"localedef", "-c", "-i", (char *)input, "-f", (char *)charmap, out, NULL};
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, log, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    pid_t pid;
+    int rc = posix_spawnp(&pid, "localedef", &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) {
+        snprintf(why, why_size, "%s is not installed and localedef cannot be run: %s", name, strerror(rc));
+        return 0;
+    }
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    /* localedef exits 1 after mere warnings, so the proof is the locale. */
+    const char *old = getenv("LOCPATH");
+    char saved[512] = "";
+    if (old) snprintf(saved, sizeof saved, "%s", old);
+    setenv("LOCPATH", locale_dir, 1);
+    int ok = setlocale(LC_ALL, name) != NULL;
+    if (old) setenv("LOCPATH", saved, 1);
+    else unsetenv("LOCPATH");
+    if (ok) return 1;
+    char said[200] = "";
+    FILE *f = fopen(log, "r");
+    if (f) {
+        if (!fgets(said, sizeof said, f)) said[0] = '\0';
+        fclose(f);
+    }
+    said[strcspn(said, "\n")] = '\0';
+    snprintf(why, why_size, "%s is not installed and localedef -i %s -f %s made none (exit status %d%s%s)", name, input,
+             charmap, WIFEXITED(status) ? WEXITSTATUS(status) : -1, said[0] ? ": " : "", said);
+    return 0;
+}
+
+static int comma_checks(void)
+{
+    /* The process really writes and reads numbers with a comma now. */
+    char probe[32];
+    snprintf(probe, sizeof probe, "%.1f", 0.5);
+    REQUIRE(strcmp(localeconv()->decimal_point, ",") == 0 && strcmp(probe, "0,5") == 0);
+    REQUIRE(strtod("0,5", NULL) == 0.5);
+
+    /* (a) A setting from a flag and from a scene file line. */
+    sy_error e = {0};
+    scene_config *cfg;
+    sy_status st = scene_config_create(&cfg, &e); /* the built-in scene has fractions too */
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    if (st) return 0;
+    const int cols = 41, rows = 21;
+    char *asc = malloc(16384);
+    REQUIRE(asc);
+    size_t n = (size_t)snprintf(asc, 16384, "ncols %d\nnrows %d\nxllcorner 0.0\nyllcorner 0.0\ncellsize 0.5\n"
+                                            "NODATA_value -9999.5\n", cols, rows);
+    for (int j = 0; j < rows; j++)
+        for (int i = 0; i < cols; i++)
+            n += (size_t)snprintf(asc + n, 16384 - n, "%d.25%c", 100 + i + j, i + 1 < cols ? ' ' : '\n');
+    int wrote = test_write(test_path("comma.asc"), asc, n);
+    free(asc);
+    REQUIRE(wrote);
+    const char *ini = "[scene]\nlod_scale = 1.5\n[terrain]\nsource = comma.asc\n[wind]\nspeed_max = 7.25\n"
+                      "noise_amount = 0.25\n[species.fir]\nmodel = builtin:pine\nlength = 2.5\nscale_min = 0.75\n"
+                      "scale_max = 1.25\naltitude_min_m = 100.5\n";
+    const char *path = test_path("comma.ini");
+    REQUIRE(test_write(path, ini, strlen(ini)));
+    CHECK_MSG(scene_config_load_file(cfg, path, &e) == SY_OK, "%s", e.msg);
+    sy_error_clear(&e);
+    CHECK_MSG(scene_config_set(cfg, "wind.speed_min=0.5", "--set", &e) == SY_OK, "%s", e.msg);
+    const wind_field_desc *w = scene_config_wind(cfg);
+    CHECK(w->gust.speed_min == 0.5f && w->gust.speed_max == 7.25f && w->noise_amount == 0.25f);
+    CHECK(w->species_count == 1 && w->species[0].length == 2.5f);
+    /* The decimal point is a point in every locale, and messages say so. */
+    sy_error ce = {0};
+    CHECK(scene_config_set(cfg, "wind.speed_min=0,5", "--set", &ce) == SY_ERR_INPUT);
+    CHECK_MSG(strcmp(ce.msg, "--set: wind.speed_min = '0,5': must be a number 0..100") == 0, "%s", ce.msg);
+    sy_error_clear(&ce);
+    CHECK(scene_config_set(cfg, "scene.lod_scale=0.01", "--set", &ce) == SY_ERR_INPUT);
+    CHECK_MSG(strcmp(ce.msg, "--set: scene.lod_scale = '0.01': must be a number 0.05..20") == 0, "%s", ce.msg);
+
+    /* (b) The .asc header's cellsize 0.5 and its fractional heights. */
+    scene sc;
+    sy_error_clear(&e);
+    st = scene_build(cfg, &sc, &e);
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    if (st == SY_OK) {
+        CHECK(sc.terrain.width == cols && sc.terrain.height == rows);
+        CHECK_NEAR(sc.terrain.size_x, 20.0, 1e-5);
+        CHECK_NEAR(sc.terrain.size_z, 10.0, 1e-5);
+        CHECK_NEAR(terrain_sample(&sc.terrain, 0, 0), 100.25, 1e-4);
+        CHECK_NEAR(terrain_sample(&sc.terrain, 40, 20), 160.25, 1e-4);
+        CHECK_NEAR(terrain_height(&sc.terrain, 10.0f, 5.0f), 130.25, 1e-3); /* 0.5 m a sample */
+        CHECK(sc.lod_scale == 1.5f && sc.species_count == 1);
+        CHECK(sc.rules[0].altitude_min_m == 100.5f && sc.rules[0].scale_min == 0.75f);
+
+        /* (c) A CSV of instances written and read back keeps its fractions. */
+        veg_store_species table = {"fir", 0.75f, 1.25f};
+        veg_store *s, *back = NULL;
+        REQUIRE(veg_store_create(20, 10, 8, &table, 1, &s, &e) == SY_OK);
+        veg_instance in[2] = {{.pos = {3.25f, 101.5f, 7.75f}, .yaw_deg = 33.5f, .scale = 0.875f},
+                              {.pos = {17.125f, 140.25f, 2.5f}, .yaw_deg = 270.25f, .scale = 1.125f}};
+        CHECK(veg_store_add(s, in, 2, &e) == SY_OK && veg_store_finish(s, &e) == SY_OK);
+        const char *csv = test_path("comma.csv");
+        CHECK_MSG(veg_store_write_csv(s, csv, &e) == SY_OK, "%s", e.msg);
+        void *text;
+        size_t size;
+        if (sy_file_read(csv, &text, &size, &e) == SY_OK) {
+            CHECK_MSG(strstr(text, "\nfir,3.2500,") != NULL, "%s", (char *)text);
+            sy_free(text);
+        }
+        /* A file from elsewhere, with points, reads as it says. */
+        const char *ext_csv = test_path("points.csv");
+        const char *rows_text = "species,x,y,z,yaw_deg,scale\nfir,3.25,101.5,7.75,33.5,0.875\n";
+        REQUIRE(test_write(ext_csv, rows_text, strlen(rows_text)));
+        CHECK_MSG(veg_store_read_csv(ext_csv, 20, 10, 8, &table, 1, &back, &e) == SY_OK, "%s", e.msg);
+        if (back) {
+            veg_instance v;
+            veg_store_get(back, 0, &v);
+            CHECK(veg_store_count(back) == 1);
+            CHECK_NEAR(v.pos[0], 3.25, 1e-3);
+            CHECK_NEAR(v.pos[1], 101.5, 1e-3);
+            CHECK_NEAR(v.pos[2], 7.75, 1e-3);
+            CHECK_NEAR(v.yaw_deg, 33.5, 0.1);
+            CHECK_NEAR(v.scale, 0.875, 0.005);
+            veg_store_destroy(back);
+            back = NULL;
+        }
+        CHECK_MSG(scene_load_instances(&sc, csv, &e) == SY_OK, "%s", e.msg);
+        CHECK_MSG(veg_store_read_csv(csv, 20, 10, 8, &table, 1, &back, &e) == SY_OK, "%s", e.msg);
+        CHECK(sc.store && veg_store_count(sc.store) == 2);
+        for (size_t k = 0; back && k < veg_store_count(back) && k < 2; k++) {
+            veg_instance v, a;
+            veg_store_get(back, k, &v);
+            veg_store_get(s, k, &a);
+            CHECK_NEAR(v.pos[0], a.pos[0], 1e-3);
+            CHECK_NEAR(v.pos[1], a.pos[1], 1e-3);
+            CHECK_NEAR(v.pos[2], a.pos[2], 1e-3);
+            CHECK_NEAR(v.yaw_deg, a.yaw_deg, 0.1);
+            CHECK_NEAR(v.scale, a.scale, 0.005);
+            CHECK(a.pos[0] != floorf(a.pos[0]) && v.pos[0] != floorf(v.pos[0]));
+        }
+        veg_store_destroy(back);
+        veg_store_destroy(s);
+        scene_free(&sc);
+    }
+    scene_config_destroy(cfg);
+    /* sylva switched only for its own calls: the process is as it was. */
+    snprintf(probe, sizeof probe, "%.1f", 0.5);
+    CHECK(strcmp(localeconv()->decimal_point, ",") == 0 && strcmp(probe, "0,5") == 0);
+    return 0;
+}
+
+static int t_comma_locale(void)
+{
+    char saved[256], why[512];
+    snprintf(saved, sizeof saved, "%s", setlocale(LC_ALL, NULL));
+    if (!locale_switch("de_DE", "UTF-8", why, sizeof why)) {
+        printf("skip t_comma_locale: no locale with a decimal comma: %s\n", why);
+        return 77;
+    }
+    comma_checks();
+    CHECK(setlocale(LC_ALL, saved) != NULL);
+    return 0;
+}
+
+/* Turkish lower-cases 'I' to a dotless i, and an 8-bit locale takes 'ç'
+ * for a letter: names and extensions stay ASCII words in any locale. */
+static int t_turkish_locale(void)
+{
+    char saved[256], why[512];
+    snprintf(saved, sizeof saved, "%s", setlocale(LC_ALL, NULL));
+    if (!locale_switch("tr_TR", "ISO-8859-9", why, sizeof why)) {
+        printf("skip t_turkish_locale: %s\n", why);
+        return 77;
+    }
+    char ext[8];
+    if (tolower('I') == 'i' || !isalnum(0xE7)) {
+        CHECK_MSG(0, "tr_TR.ISO-8859-9 has tolower('I') = %#x, isalnum(0xE7) = %d", (unsigned)tolower('I'),
+                  isalnum(0xE7));
+    } else {
+        CHECK(strcmp(sy_path_ext("forest/PINES.SVI", ext, sizeof ext), "svi") == 0);
+        sy_error e = {0};
+        scene_config *cfg;
+        sy_status st = scene_config_create(&cfg, &e);
+        CHECK_MSG(st == SY_OK, "%s", e.msg);
+        if (st == SY_OK) {
+            sy_error ne = {0};
+            CHECK(scene_config_set(cfg, "species.\xE7\x61m.model=builtin:pine", "--set", &ne) == SY_ERR_INPUT);
+            CHECK_MSG(strstr(ne.msg, "species name '\xE7\x61m': use 1..64 letters, digits, '_' or '-'"), "%s", ne.msg);
+            CHECK_MSG(scene_config_set(cfg, "species.CAM.flutter=0.5", "--set", &e) == SY_OK, "%s", e.msg);
+            scene_config_destroy(cfg);
+        }
+    }
+    CHECK(setlocale(LC_ALL, saved) != NULL);
+    return 0;
+}
+
 TEST_MAIN(TEST(t_wind_and_species), TEST(t_default_scene), TEST(t_set_and_files), TEST(t_errors_name_file_and_line), TEST(t_build),
-          TEST(t_long_names), TEST(t_user_default_ini))
+          TEST(t_long_names), TEST(t_user_default_ini), TEST(t_comma_locale), TEST(t_turkish_locale))

@@ -10,7 +10,6 @@
 #include <assimp/scene.h>
 
 #include <assert.h>
-#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -51,7 +50,7 @@ static int _import_has_ci(const char *hay, const char *needle)
     size_t n = strlen(needle);
     for (const char *h = hay; *h; h++) {
         size_t k = 0;
-        while (k < n && h[k] && tolower((unsigned char)h[k]) == tolower((unsigned char)needle[k])) k++;
+        while (k < n && h[k] && sy_ascii_tolower(h[k]) == sy_ascii_tolower(needle[k])) k++;
         if (k == n) return 1;
     }
     return 0;
@@ -877,7 +876,7 @@ static int _j_number(_json *j, double *out)
     if (n >= sizeof buf) return _j_fail(j, "a number too long to be one a model needs");
     memcpy(buf, s, n);
     buf[n] = '\0';
-    *out = strtod(buf, NULL);
+    *out = sy_strtod(buf, NULL);
     j->p = p;
     return 0;
 }
@@ -1011,7 +1010,7 @@ static int _gl_fail(_gl_check *g, const char *fmt, ...)
     if (!g->failed) {
         va_list ap;
         va_start(ap, fmt);
-        vsnprintf(g->why, sizeof g->why, fmt, ap);
+        sy_vsnprintf(g->why, sizeof g->why, fmt, ap);
         va_end(ap);
         g->failed = 1;
     }
@@ -1893,7 +1892,7 @@ sy_status veg_import_ex(const veg_species_desc *desc, unsigned flags, veg_mesh *
     const char *wc = desc->weight_channel;
     if (wc && wc[0]) {
         static const char chans[] = "rgba";
-        const char *p = wc[1] ? NULL : strchr(chans, tolower((unsigned char)wc[0]));
+        const char *p = wc[1] ? NULL : strchr(chans, sy_ascii_tolower((unsigned char)wc[0]));
         if (!p) return sy_fail(err, SY_ERR_INPUT, "%s: weight_channel '%s' must be r, g, b or a", path, wc);
         channel = (int)(p - chans);
     }

@@ -277,8 +277,8 @@ sy_status veg_store_write_csv(const veg_store *s, const char *path, sy_error *er
         for (size_t k = s->first[c]; k < s->first[c + 1]; k++) {
             veg_instance v;
             veg_store_get_at(s, c, k, &v);
-            fprintf(af.fp, "%s,%.4f,%.4f,%.4f,%.3f,%.5f\n", s->species[v.species].name, (double)v.pos[0],
-                    (double)v.pos[1], (double)v.pos[2], (double)v.yaw_deg, (double)v.scale);
+            sy_fprintf(af.fp, "%s,%.4f,%.4f,%.4f,%.3f,%.5f\n", s->species[v.species].name, (double)v.pos[0],
+                       (double)v.pos[1], (double)v.pos[2], (double)v.yaw_deg, (double)v.scale);
         }
     return sy_atomic_commit(&af, err);
 }
@@ -287,7 +287,7 @@ static int _num(const char **p, double *out)
 {
     char *end;
     errno = 0;
-    double v = strtod(*p, &end);
+    double v = sy_strtod(*p, &end);
     if (end == *p || errno == ERANGE || !isfinite(v) || (*end != ',' && *end != '\n' && *end != '\r' && *end != '\0'))
         return 0;
     *out = v;
