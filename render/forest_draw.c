@@ -39,7 +39,7 @@ struct render_forest {
     GLuint canopy_tex;
     veg_canopy canopy;
     const veg_store *canopy_of;
-    size_t canopy_count;
+    uint64_t canopy_revision;
     float canopy_sun[3];
     float canopy_band[2];
     float *group_row; /* the last, partial row of the wind groups */
@@ -567,13 +567,13 @@ static void _common_uniforms(render_forest *f, GLuint p, const render_frame_stat
 static void _make_canopy(render_forest *f, const veg_store *store, const terrain_heightfield *hf,
                          const render_frame_state *fs)
 {
-    int same_store = f->canopy_of == store && f->canopy_count == veg_store_count(store);
+    int same_store = f->canopy_of == store && f->canopy_revision == veg_store_revision(store);
     if (same_store && memcmp(f->canopy_sun, fs->sun_dir, sizeof f->canopy_sun) == 0) return;
     sy_error err = {0};
     if (!same_store) {
         veg_canopy_free(&f->canopy);
         f->canopy_of = store;
-        f->canopy_count = veg_store_count(store);
+        f->canopy_revision = veg_store_revision(store);
         float texel = fmaxf(4.0f, fmaxf(hf->size_x, hf->size_z) / 2048.0f);
         float (*rgb)[3] = sy_malloc((size_t)f->count * sizeof *rgb);
         if (rgb) {

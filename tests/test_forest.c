@@ -231,4 +231,76 @@ static int t_no_pops(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_no_pops))
+/* Trees felled at run time vanish from every level, the far field's
+ * canopy layer included, even when as many are planted elsewhere (the
+ * count unchanged): the world that drew the forest before draws exactly
+ * what a world made after the change draws. */
+static int t_felled_trees_vanish(void)
+{
+    forest *f = get_forest();
+    REQUIRE(f);
+    sy_error e = {0};
+    /* A copy of the forest's store to fell in, through a .svi file. */
+    const veg_store *orig = f->sc.store;
+    veg_store_species table[SCENE_MAX_SPECIES];
+    int ns = veg_store_species_count(orig);
+    for (int k = 0; k < ns; k++) table[k] = *veg_store_species_info(orig, k);
+    const char *path = test_path("forest.svi");
+    veg_store *s;
+    REQUIRE(veg_store_write_svi(orig, 1, path, &e) == SY_OK && veg_store_read_svi(path, 1, table, ns, &s, &e) == SY_OK);
+    /* The ridge view with the levels ten times nearer, so the canopy
+     * layer covers much of the picture. */
+    render_camera cam[3];
+    views(f, cam);
+    render_frame_desc fd = {.width = W, .height = H, .sun_azimuth_deg = 205, .sun_elevation_deg = 34,
+                            .lod_scale = 0.1f * 720.0f / H, .plants = s, .ground = f->sc.ground};
+    sy_image before = {0}, after = {0}, fresh = {0};
+    render_stats st;
+    render_context_begin_frame(f->ctx);
+    render_world_draw(f->world, &cam[2], &fd, &st);
+    REQUIRE(render_context_read(f->ctx, &before, &e) == SY_OK);
+    /* Fell every plant in the half of the land the view looks over (the
+     * view looks south-east), and plant as many in the other half. */
+    size_t n = veg_store_count(s), *gone = malloc(n * sizeof *gone), ngone = 0;
+    veg_instance *planted = malloc(n * sizeof *planted);
+    REQUIRE(gone && planted);
+    size_t nplanted = 0;
+    for (size_t k = 0; k < n; k++) {
+        veg_instance v;
+        veg_store_get(s, k, &v);
+        if (v.pos[0] + v.pos[2] > 1024.0f) gone[ngone++] = k;
+        else planted[nplanted++] = v;
+    }
+    REQUIRE(ngone > 100 && nplanted > 0);
+    /* The new ones a metre west of standing ones, as many as were felled. */
+    for (size_t k = 0; k < ngone; k++) {
+        planted[k] = planted[k % nplanted];
+        planted[k].pos[0] = fmaxf(planted[k].pos[0] - 1.0f, 0.0f);
+    }
+    REQUIRE(veg_store_remove(s, gone, ngone, &e) == SY_OK);
+    REQUIRE(veg_store_add(s, planted, ngone, &e) == SY_OK && veg_store_finish(s, &e) == SY_OK);
+    CHECK(veg_store_count(s) == n);
+    free(gone);
+    free(planted);
+    render_context_begin_frame(f->ctx);
+    render_world_draw(f->world, &cam[2], &fd, &st);
+    REQUIRE(render_context_read(f->ctx, &after, &e) == SY_OK);
+    render_world *w2 = NULL;
+    REQUIRE(render_world_create(&f->sc.terrain, &f->sc.chunks, &w2, &e) == SY_OK &&
+            render_world_set_plants(w2, (const veg_species *const *)f->sc.species, f->sc.species_count, &e) == SY_OK);
+    render_context_begin_frame(f->ctx);
+    render_world_draw(w2, &cam[2], &fd, &st);
+    REQUIRE(render_context_read(f->ctx, &fresh, &e) == SY_OK);
+    double change = mad(&before, &after), stale = mad(&after, &fresh);
+    printf("felled %zu plants: the picture changed by %.2f/255; against a fresh world %.3f/255\n", ngone, change, stale);
+    CHECK_MSG(change > 1.5, "felling changed the picture by only %.2f/255", change);
+    CHECK_MSG(stale == 0.0, "the world that drew the forest before draws %.3f/255 off a fresh one", stale);
+    render_world_destroy(w2);
+    sy_image_free(&before);
+    sy_image_free(&after);
+    sy_image_free(&fresh);
+    veg_store_destroy(s);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_no_pops), TEST(t_felled_trees_vanish))

@@ -533,6 +533,28 @@ static int t_select(void)
     CHECK_NEAR(nv.pos[0], 330, 0.01);
     CHECK(veg_store_nearest(s, 333, 497, 50, 1) == SIZE_MAX); /* no shrubs */
     CHECK(veg_store_nearest(s, 333, 600, 50, -1) == SIZE_MAX); /* none within reach */
+    /* Felled at run time, planted again, and kept through a .svi file. */
+    uint64_t rev = veg_store_revision(s);
+    size_t twice[2] = {near, near}, bad_index = 1000;
+    REQUIRE(veg_store_remove(s, twice, 2, &e) == SY_OK);
+    CHECK(veg_store_count(s) == 98 && veg_store_revision(s) != rev);
+    size_t after = veg_store_nearest(s, 333, 497, 50, -1);
+    REQUIRE(after != SIZE_MAX);
+    veg_store_get(s, after, &nv);
+    CHECK(fabsf(nv.pos[0] - 330) > 5);
+    CHECK(veg_store_remove(s, &bad_index, 1, &e) == SY_ERR_INPUT && veg_store_count(s) == 98);
+    veg_instance planted = {{333.0f, 10.0f, 497.0f}, 0.0f, 1.0f, {0, 0}, 0, 1, 0.5f, 0.5f};
+    REQUIRE(veg_store_add(s, &planted, 1, &e) == SY_OK && veg_store_finish(s, &e) == SY_OK);
+    CHECK(veg_store_count(s) == 99);
+    const char *kept_path = test_path("felled.svi");
+    veg_store *kept;
+    REQUIRE(veg_store_write_svi(s, 7, kept_path, &e) == SY_OK && veg_store_read_svi(kept_path, 7, table, 2, &kept, &e) == SY_OK);
+    CHECK(veg_store_count(kept) == 99 && veg_store_query_box(kept, 325, 490, 335, 505, idx, 16) == 1);
+    size_t here = veg_store_nearest(kept, 333, 497, 1, 0);
+    REQUIRE(here != SIZE_MAX);
+    veg_store_get(kept, here, &nv);
+    CHECK_NEAR(nv.pos[0], 333, 0.01);
+    veg_store_destroy(kept);
     veg_view view = {.eye = {0.0f, 12.0f, 500.0f}, .lod_scale = 1.0f};
     for (int p = 0; p < 6; p++) view.planes[p][3] = 1.0f; /* everything inside */
     view.planes[0][0] = 1.0f, view.planes[0][3] = -300.0f; /* but x >= 300 */

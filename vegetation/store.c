@@ -31,6 +31,7 @@ struct veg_store {
     size_t count;
     uint32_t *first;      /* cells + 1 prefix sums */
     float *base, *step;   /* per cell: height quantisation */
+    uint64_t revision;    /* counts the changes of the stored plants */
 };
 
 sy_status veg_store_create(float size_x, float size_z, float cell_m, const veg_store_species *species,
@@ -203,8 +204,49 @@ sy_status veg_store_finish(veg_store *s, sy_error *err)
     sy_free(s->staged);
     s->staged = NULL;
     s->nstaged = s->capstaged = 0;
+    s->revision++;
     return SY_OK;
 }
+
+static int _by_index(const void *a, const void *b)
+{
+    size_t x = *(const size_t *)a, y = *(const size_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+sy_status veg_store_remove(veg_store *s, const size_t *indices, size_t n, sy_error *err)
+{
+    if (s->nstaged) return sy_fail(err, SY_ERR_INPUT, "instance store: plants added and not finished");
+    for (size_t k = 0; k < n; k++)
+        if (indices[k] >= s->count)
+            return sy_fail(err, SY_ERR_INPUT, "instance store: no plant %zu to remove (%zu stored)", indices[k], s->count);
+    if (!n) return SY_OK;
+    size_t *gone = sy_malloc(n * sizeof *gone);
+    veg_instance *keep = sy_malloc((s->count ? s->count : 1) * sizeof *keep);
+    if (!gone || !keep) {
+        sy_free(gone);
+        sy_free(keep);
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory removing %zu plants", n);
+    }
+    memcpy(gone, indices, n * sizeof *gone);
+    qsort(gone, n, sizeof *gone, _by_index);
+    size_t nc = (size_t)s->cells_x * (size_t)s->cells_z, kept = 0, g = 0;
+    for (size_t c = 0; c < nc; c++)
+        for (size_t k = s->first[c]; k < s->first[c + 1]; k++) {
+            while (g < n && gone[g] < k) g++;
+            if (g < n && gone[g] == k) continue;
+            veg_store_get_at(s, c, k, &keep[kept++]);
+        }
+    sy_free(gone);
+    /* What is left, placed again as if just added. */
+    sy_free(s->staged);
+    s->staged = keep;
+    s->nstaged = s->capstaged = kept;
+    s->count = 0;
+    return veg_store_finish(s, err);
+}
+
+uint64_t veg_store_revision(const veg_store *s) { return s->revision; }
 
 size_t veg_store_count(const veg_store *s) { return s->count; }
 int veg_store_cells_x(const veg_store *s) { return s->cells_x; }

@@ -195,9 +195,19 @@ typedef struct veg_store_species {
 sy_status veg_store_create(float size_x, float size_z, float cell_m, const veg_store_species *species,
                            int species_count, veg_store **out, sy_error *err);
 void veg_store_destroy(veg_store *s);
-/* Adds instances (any order); they are sorted into cells by veg_store_finish. */
+/* Adds instances (any order); they are sorted into cells by veg_store_finish.
+ * A finished store takes more the same way: add, then finish again (a
+ * tree planted at run time; indices of stored plants may change). */
 sy_status veg_store_add(veg_store *s, const veg_instance *in, size_t n, sy_error *err);
 sy_status veg_store_finish(veg_store *s, sy_error *err);
+/* Removes stored plants by index (a felled tree), in any order, repeats
+ * allowed; the rest keep their order within each cell but not their
+ * indices. The renderer sees the change at the next frame, on every level
+ * and in the far field. Not while plants are added and not finished. */
+sy_status veg_store_remove(veg_store *s, const size_t *indices, size_t n, sy_error *err);
+/* Changes with every finish and removal: what was made from the store
+ * (a canopy layer, a cache) is out of date when it differs. */
+uint64_t veg_store_revision(const veg_store *s);
 
 size_t veg_store_count(const veg_store *s);
 int veg_store_cells_x(const veg_store *s);
