@@ -39,8 +39,15 @@ pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(CGLM REQUIRED IMPORTED_TARGET cglm)
 pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_library(MATH_LIBRARY m REQUIRED)
+
+# stb: headers only. Every stb implementation sylva uses is compiled inside
+# it, private (core/image.c, terrain/terrain_perlin.c,
+# vegetation/veg_perlin.c); the shared libstb is never linked, so a
+# program's own stb can never meet sylva's.
+pkg_check_modules(STB REQUIRED stb)
+add_library(sylva_stb_headers INTERFACE)
+target_include_directories(sylva_stb_headers SYSTEM INTERFACE ${STB_INCLUDE_DIRS})
 
 # A module exposes exactly one header, <module>/<module>.h. Only that copy is
 # put on the include path of the module and of whatever links it, so a module
@@ -58,14 +65,14 @@ sylva_module(core
   SOURCES core/error.c core/log.c core/rng.c core/alloc.c core/image.c
           core/file.c core/thread.c core/frustum.c
   LINKS ${MATH_LIBRARY} Threads::Threads
-  PRIVATE_LINKS PkgConfig::STB)
+  PRIVATE_LINKS sylva_stb_headers)
 
 sylva_module(terrain
   SOURCES terrain/heightfield.c terrain/sources.c terrain/procedural.c
           terrain/sample.c terrain/raycast.c terrain/chunks.c terrain/view.c
-          terrain/lighting.c
+          terrain/lighting.c terrain/terrain_perlin.c
   LINKS core
-  PRIVATE_LINKS embree PkgConfig::STB)
+  PRIVATE_LINKS embree sylva_stb_headers)
 
 add_custom_command(
   OUTPUT ${CMAKE_BINARY_DIR}/generated/scene_default_ini.c
@@ -84,9 +91,9 @@ target_compile_options(wind PRIVATE -fno-math-errno -fno-trapping-math)
 sylva_module(vegetation
   SOURCES vegetation/mesh.c vegetation/texture.c vegetation/import.c vegetation/builtin.c
           vegetation/lod.c vegetation/species.c vegetation/store.c vegetation/placement.c vegetation/select.c
-          vegetation/canopy.c
+          vegetation/canopy.c vegetation/veg_perlin.c
   LINKS core terrain
-  PRIVATE_LINKS meshoptimizer::meshoptimizer PkgConfig::ASSIMP PkgConfig::STB)
+  PRIVATE_LINKS meshoptimizer::meshoptimizer PkgConfig::ASSIMP sylva_stb_headers)
 
 sylva_module(scene
   SOURCES scene/scene.c ${CMAKE_BINARY_DIR}/generated/scene_default_ini.c
@@ -99,7 +106,7 @@ sylva_module(render
           render/terrain_draw.c render/sky.c render/frame.c render/plant_draw.c
           render/forest_draw.c
   LINKS core terrain vegetation wind
-  PRIVATE_LINKS glfw PkgConfig::EGL PkgConfig::OSMESA PkgConfig::CGLM PkgConfig::STB)
+  PRIVATE_LINKS glfw PkgConfig::EGL PkgConfig::OSMESA PkgConfig::CGLM sylva_stb_headers)
 
 add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c
   apps/cmd_wind.c apps/cmd_scatter.c apps/cmd_bench.c apps/frame_target.c)

@@ -4,31 +4,26 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Sanitizer builds compile stb_image's decoders here, private to this file,
- * so that what the sanitizers check includes the code that reads users'
- * files (the shared libstb is not instrumented). */
-#if defined(__SANITIZE_ADDRESS__)
-#define SY_STB_IMAGE_HERE 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define SY_STB_IMAGE_HERE 1
-#endif
-#endif
-#ifdef SY_STB_IMAGE_HERE
+/* stb_image and stb_image_write are compiled here, static to this file:
+ * sylva exports none of their names (a program with its own stb links
+ * beside it, shared or static), and sanitizer builds check the code that
+ * reads users' files along with ours. Only the formats sy_image_load
+ * accepts are compiled in; nothing here reads or writes through stdio. */
 #define STB_IMAGE_STATIC
 #define STB_IMAGE_IMPLEMENTATION
+#define STBI_ONLY_PNG
+#define STBI_ONLY_JPEG
+#define STBI_ONLY_TGA
+#define STBI_ONLY_BMP
+#define STBI_NO_STDIO
+#define STB_IMAGE_WRITE_STATIC
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#define STBI_WRITE_NO_STDIO
 /* stb leaves functions this file does not call, and 2.27 declares one it
  * never defines; GCC tells of them at the end of the file. */
 #pragma GCC diagnostic ignored "-Wunused-function"
-#endif
 #include <stb_image.h>
 #include <stb_image_write.h>
-
-/* Defined in the stb library but only declared inside its implementation. */
-extern unsigned char *stbi_zlib_compress(unsigned char *data, int data_len, int *out_len,
-                                         int quality);
-extern unsigned char *stbi_write_png_to_mem(const unsigned char *pixels, int stride_bytes, int x,
-                                            int y, int n, int *out_len);
 
 void sy_image_free(sy_image *img)
 {

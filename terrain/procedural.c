@@ -3,7 +3,7 @@
 #include <math.h>
 #include <string.h>
 
-#include <stb_perlin.h>
+#include "terrain_perlin.h"
 
 /* The built-in landscape, in metres so it keeps its scale at any size:
  * broad hills from domain-warped fBm, ridged multifractal mountains where a

@@ -4,7 +4,7 @@
 #include <math.h>
 #include <string.h>
 
-#include <stb_perlin.h>
+#include "veg_perlin.h"
 
 /* Placement of stored plants, in stages:
  * 1. per (species, tile): a count of plants from the density, and a pool of
