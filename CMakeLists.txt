@@ -7,6 +7,11 @@ endif()
 
 option(SYLVA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SYLVA_WERROR "Treat warnings as errors" OFF)
+# The backends: AUTO builds each one whose package is found (and says so);
+# ON insists on it, OFF leaves it out. See cmake/backends.cmake.
+set(SYLVA_WITH_GLFW AUTO CACHE STRING "Build the GLFW window backend: AUTO, ON or OFF")
+set(SYLVA_WITH_EGL AUTO CACHE STRING "Build the headless EGL backend: AUTO, ON or OFF")
+set(SYLVA_WITH_OSMESA AUTO CACHE STRING "Build the headless OSMesa backend: AUTO, ON or OFF")
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -31,15 +36,13 @@ add_compile_definitions(_POSIX_C_SOURCE=200809L)
 
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
-find_package(glfw3 3.3 REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(meshoptimizer REQUIRED)
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(CGLM REQUIRED IMPORTED_TARGET cglm)
 pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 find_library(MATH_LIBRARY m REQUIRED)
+include(cmake/backends.cmake)
 
 # stb: headers only. Every stb implementation sylva uses is compiled inside
 # it, private (core/image.c, terrain/terrain_perlin.c,
@@ -106,7 +109,10 @@ sylva_module(render
           render/terrain_draw.c render/sky.c render/frame.c render/plant_draw.c
           render/forest_draw.c
   LINKS core terrain vegetation wind
-  PRIVATE_LINKS glfw PkgConfig::EGL PkgConfig::OSMESA PkgConfig::CGLM sylva_stb_headers)
+  PRIVATE_LINKS ${SYLVA_BACKEND_LINKS} PkgConfig::CGLM sylva_stb_headers)
+# A backend left out still compiles: its entry points say so and fail.
+target_compile_definitions(render PRIVATE SYLVA_HAVE_GLFW=${SYLVA_HAVE_GLFW}
+                           SYLVA_HAVE_EGL=${SYLVA_HAVE_EGL} SYLVA_HAVE_OSMESA=${SYLVA_HAVE_OSMESA})
 
 add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c
   apps/cmd_wind.c apps/cmd_scatter.c apps/cmd_bench.c apps/frame_target.c)

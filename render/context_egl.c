@@ -3,6 +3,11 @@
  * goes into framebuffer objects, so no EGL surface is needed. */
 #include "context_internal.h"
 
+#ifndef SYLVA_HAVE_EGL
+#define SYLVA_HAVE_EGL 1
+#endif
+
+#if SYLVA_HAVE_EGL
 #include <string.h>
 
 #include <EGL/egl.h>
@@ -116,3 +121,21 @@ void _render_egl_destroy(render_context *ctx)
 }
 
 render_gl_proc _render_egl_proc(const char *name) { return (render_gl_proc)eglGetProcAddress(name); }
+
+#else /* built without EGL: creating a context says so */
+
+sy_status _render_egl_create(render_context *ctx, sy_error *err)
+{
+    (void)ctx;
+    return sy_fail(err, SY_ERR_INPUT, "this sylva was built without EGL (SYLVA_WITH_EGL=OFF)");
+}
+
+void _render_egl_destroy(render_context *ctx) { (void)ctx; }
+
+render_gl_proc _render_egl_proc(const char *name)
+{
+    (void)name;
+    return NULL;
+}
+
+#endif

@@ -4,6 +4,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifndef SYLVA_HAVE_GLFW
+#define SYLVA_HAVE_GLFW 1
+#endif
+
+#if SYLVA_HAVE_GLFW
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
@@ -152,3 +157,45 @@ void render_window_set_title(render_context *ctx, const char *title)
     _glfw *g = ctx->impl;
     if (g) glfwSetWindowTitle(g->win, title);
 }
+
+#else /* built without GLFW: no window can be opened, and creating one says so */
+
+int render_window_available(void) { return 0; }
+
+sy_status _render_glfw_create(render_context *ctx, const render_context_desc *desc, sy_error *err)
+{
+    (void)ctx;
+    (void)desc;
+    return sy_fail(err, SY_ERR_INPUT, "this sylva was built without GLFW (SYLVA_WITH_GLFW=OFF)");
+}
+
+void _render_glfw_destroy(render_context *ctx) { (void)ctx; }
+
+render_gl_proc _render_glfw_proc(const char *name)
+{
+    (void)name;
+    return NULL;
+}
+
+void _render_glfw_size(const render_context *ctx, int *w, int *h)
+{
+    *w = ctx->width;
+    *h = ctx->height;
+}
+
+void render_window_poll(render_context *ctx, render_input *out)
+{
+    (void)ctx;
+    memset(out, 0, sizeof *out);
+    out->quit = 1;
+}
+
+void _render_glfw_swap(render_context *ctx) { (void)ctx; }
+
+void render_window_set_title(render_context *ctx, const char *title)
+{
+    (void)ctx;
+    (void)title;
+}
+
+#endif

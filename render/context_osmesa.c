@@ -3,6 +3,11 @@
  * cannot give a context. */
 #include "context_internal.h"
 
+#ifndef SYLVA_HAVE_OSMESA
+#define SYLVA_HAVE_OSMESA 1
+#endif
+
+#if SYLVA_HAVE_OSMESA
 #include <GL/osmesa.h>
 
 typedef struct {
@@ -47,3 +52,21 @@ void _render_osmesa_destroy(render_context *ctx)
 }
 
 render_gl_proc _render_osmesa_proc(const char *name) { return (render_gl_proc)OSMesaGetProcAddress(name); }
+
+#else /* built without OSMesa: creating a context says so */
+
+sy_status _render_osmesa_create(render_context *ctx, sy_error *err)
+{
+    (void)ctx;
+    return sy_fail(err, SY_ERR_INPUT, "this sylva was built without OSMesa (SYLVA_WITH_OSMESA=OFF)");
+}
+
+void _render_osmesa_destroy(render_context *ctx) { (void)ctx; }
+
+render_gl_proc _render_osmesa_proc(const char *name)
+{
+    (void)name;
+    return NULL;
+}
+
+#endif
