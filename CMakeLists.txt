@@ -27,10 +27,13 @@ if(SYLVA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
-  # Linked into every program of a sanitizer build (see the file).
+  # Linked into every program of a sanitizer build (see the file); from
+  # below the libraries on, since an archive that carried it would give
+  # libsylva.so one copy per module.
   add_library(sanitize_keep_loaded OBJECT cmake/sanitize_keep_loaded.c)
-  link_libraries(sanitize_keep_loaded)
 endif()
+# Every module goes into libsylva.so too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # POSIX for rename, fsync, pthreads, clock_gettime.
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 
@@ -52,12 +55,18 @@ pkg_check_modules(STB REQUIRED stb)
 add_library(sylva_stb_headers INTERFACE)
 target_include_directories(sylva_stb_headers SYSTEM INTERFACE ${STB_INCLUDE_DIRS})
 
+# sylva_version(), the library's own version (declared in sylva.h).
+configure_file(cmake/sylva_version.c.in ${CMAKE_BINARY_DIR}/generated/sylva_version.c @ONLY)
+
 # A module exposes exactly one header, <module>/<module>.h. Only that copy is
 # put on the include path of the module and of whatever links it, so a module
 # that includes a header it may not use fails to compile.
 function(sylva_module name)
   cmake_parse_arguments(M "" "" "SOURCES;LINKS;PRIVATE_LINKS" ${ARGN})
   add_library(${name} STATIC ${M_SOURCES})
+  # Position-independent for libsylva.so, yet free to inline the module's
+  # own functions into each other (nothing interposes them).
+  target_compile_options(${name} PRIVATE -fno-semantic-interposition)
   set(pub ${CMAKE_BINARY_DIR}/public/${name})
   configure_file(${CMAKE_SOURCE_DIR}/${name}/${name}.h ${pub}/${name}/${name}.h COPYONLY)
   target_include_directories(${name} PUBLIC ${pub})
@@ -66,7 +75,7 @@ endfunction()
 
 sylva_module(core
   SOURCES core/error.c core/log.c core/rng.c core/alloc.c core/image.c
-          core/file.c core/thread.c core/frustum.c
+          core/file.c core/thread.c core/frustum.c ${CMAKE_BINARY_DIR}/generated/sylva_version.c
   LINKS ${MATH_LIBRARY} Threads::Threads
   PRIVATE_LINKS sylva_stb_headers)
 
@@ -114,6 +123,14 @@ sylva_module(render
 target_compile_definitions(render PRIVATE SYLVA_HAVE_GLFW=${SYLVA_HAVE_GLFW}
                            SYLVA_HAVE_EGL=${SYLVA_HAVE_EGL} SYLVA_HAVE_OSMESA=${SYLVA_HAVE_OSMESA})
 
+# The installable library: libsylva.so, libsylva.a, include/sylva/, the
+# CMake package and sylva.pc (see the file).
+include(cmake/package.cmake)
+
+if(SYLVA_SANITIZE)
+  link_libraries(sanitize_keep_loaded)
+endif()
+
 add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c
   apps/cmd_wind.c apps/cmd_scatter.c apps/cmd_bench.c apps/frame_target.c)
 target_link_libraries(sylva PRIVATE scene render)
@@ -131,3 +148,6 @@ add_executable(bench_wind bench/bench_wind.c)
 target_link_libraries(bench_wind PRIVATE wind)
 add_executable(bench_scatter bench/bench_scatter.c)
 target_link_libraries(bench_scatter PRIVATE vegetation)
+
+install(TARGETS sylva RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+sylva_summary()
