@@ -59,3 +59,33 @@ sylva_test(test_vegetation SOURCES test_vegetation.c LINKS vegetation LABELS log
 sylva_test(test_placement SOURCES test_placement.c LINKS vegetation LABELS logic)
 sylva_test(test_import SOURCES test_import.c LINKS vegetation PkgConfig::ASSIMP LABELS logic)
 target_compile_definitions(test_import PRIVATE SYLVA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The headers as installed (include/sylva/, made by the build) compile as
+# C++11, pedantic, and link against libsylva.so as a C++ program would.
+include(CheckLanguage)
+check_language(CXX)
+if(CMAKE_CXX_COMPILER)
+  enable_language(CXX)
+  add_executable(test_cxx test_cxx.cpp)
+  set_target_properties(test_cxx PROPERTIES CXX_STANDARD 11 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+  target_compile_options(test_cxx PRIVATE -Wall -Wextra -pedantic -Werror)
+  target_link_libraries(test_cxx PRIVATE sylva::sylva)
+  add_dependencies(test_cxx sylva_headers)
+  add_test(NAME test_cxx COMMAND test_cxx)
+  set_tests_properties(test_cxx PROPERTIES SKIP_RETURN_CODE 77 LABELS "logic;install")
+else()
+  message(STATUS "sylva: no C++ compiler: test_cxx is not built")
+endif()
+
+# Installs the build into a prefix inside the build tree and builds
+# examples/ against it with CMake (sylva::sylva, sylva::sylva_static) and
+# with pkg-config (shared, --static), running every program. Not in
+# sanitizer builds: their libraries need the sanitizer runtimes loaded
+# first, so uninstrumented programs built as a user would cannot run
+# against them, and what this test checks (the package) is the same there.
+if(NOT SYLVA_SANITIZE)
+  add_test(NAME install
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_INSTALL_LIBDIR} ${CMAKE_COMMAND} ${CMAKE_C_COMPILER})
+  set_tests_properties(install PROPERTIES LABELS "install" SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
