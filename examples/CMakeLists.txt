@@ -24,7 +24,7 @@ function(sylva_example name)
   cmake_parse_arguments(E "" "" "PKG" ${ARGN})
   add_executable(${name} ${name}.c)
   target_compile_options(${name} PRIVATE -Wall -Wextra -pedantic)
-  target_link_libraries(${name} PRIVATE ${SYLVA_LINK})
+  target_link_libraries(${name} PRIVATE ${SYLVA_LINK} m) # the programs' own sinf, fmaxf...
   if(E_PKG)
     find_package(PkgConfig REQUIRED)
     pkg_check_modules(${name}_deps REQUIRED IMPORTED_TARGET ${E_PKG})
@@ -38,3 +38,5 @@ file(WRITE ${CMAKE_BINARY_DIR}/examples.txt "")
 
 # One line per program:
 sylva_example(terrain_query)
+sylva_example(own_context PKG egl cglm)
+sylva_example(own_renderer PKG egl cglm)

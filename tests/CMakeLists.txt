@@ -38,12 +38,21 @@ sylva_test(test_render SOURCES test_render.c LINKS scene render LABELS image)
 sylva_test_needs(test_render ALL EGL OSMESA)
 sylva_test(test_forest SOURCES test_forest.c LINKS scene render LABELS image)
 sylva_test_needs(test_forest ANY EGL OSMESA)
+# sylva in a host's own EGL context (examples/host_gl.h), through the
+# headers as installed.
+if(SYLVA_HAVE_EGL)
+  sylva_test(test_host SOURCES test_host.c LINKS scene render PkgConfig::EGL LABELS image)
+  target_include_directories(test_host PRIVATE ${SYLVA_INCLUDE_DIR} ${CMAKE_SOURCE_DIR}/examples)
+  add_dependencies(test_host sylva_headers)
+endif()
 
 # Command-line tests drive the built program on generated inputs.
 add_executable(make_inputs make_inputs.c)
 target_link_libraries(make_inputs PRIVATE core)
 add_executable(pnginfo pnginfo.c)
 target_link_libraries(pnginfo PRIVATE core)
+add_executable(pngdiff pngdiff.c)
+target_link_libraries(pngdiff PRIVATE core)
 add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:sylva>
                           $<TARGET_FILE:make_inputs> $<TARGET_FILE:pnginfo> ${CMAKE_SOURCE_DIR}/data)
 set_tests_properties(cli PROPERTIES LABELS "cli;image")
@@ -86,6 +95,6 @@ endif()
 if(NOT SYLVA_SANITIZE)
   add_test(NAME install
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
-                   ${CMAKE_INSTALL_LIBDIR} ${CMAKE_COMMAND} ${CMAKE_C_COMPILER})
+                   ${CMAKE_INSTALL_LIBDIR} ${CMAKE_COMMAND} ${CMAKE_C_COMPILER} $<TARGET_FILE:pngdiff>)
   set_tests_properties(install PROPERTIES LABELS "install" SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()

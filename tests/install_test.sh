@@ -4,13 +4,16 @@
 # libsylva.so, then examples/ built against the prefix four ways and every
 # program run: CMake with sylva::sylva and with sylva::sylva_static, and cc
 # with `pkg-config --cflags --libs sylva`, shared and --static.
-# usage: install_test.sh BUILD_DIR SOURCE_DIR LIBDIR CMAKE CC
+# Last, the picture of examples/own_context (the program's own context and
+# camera, sylva drawing into it) against `sylva render` of the same view.
+# usage: install_test.sh BUILD_DIR SOURCE_DIR LIBDIR CMAKE CC PNGDIFF
 set -u
 BUILD=$1
 SRC=$2
 LIBDIR=$3
 CMAKE=$4
 CC=$5
+PNGDIFF=$6
 work=$BUILD/install-test
 fail() { echo "FAIL: $*"; exit 1; }
 rm -rf "$work" && mkdir -p "$work" || exit 1
@@ -89,16 +92,33 @@ mkdir -p "$b"
 while read -r name pkgs; do
     echo "pkg-config, $name:"
     # shellcheck disable=SC2086
-    "$CC" $flags -o "$b/$name" "$SRC/examples/$name.c" $(pkg-config --cflags --libs sylva $pkgs) \
+    "$CC" $flags -o "$b/$name" "$SRC/examples/$name.c" $(pkg-config --cflags --libs sylva $pkgs) -lm \
         -Wl,-rpath,"$lib" >"$log" 2>&1 || { cat "$log"; fail "cc $name.c \$(pkg-config --cflags --libs sylva $pkgs)"; }
     readelf -d "$b/$name" | grep -q 'NEEDED.*libsylva\.so\.0' || fail "$name does not need libsylva.so.0"
     run "$name (shared)" "$b/$name"
     # The linker takes libsylva.so when both are there: ask for the archive.
     static_libs=$(pkg-config --static --libs sylva $pkgs | sed 's/-lsylva\( \|$\)/-l:libsylva.a\1/')
     # shellcheck disable=SC2086
-    "$CC" $flags -o "$b/$name-static" "$SRC/examples/$name.c" $(pkg-config --cflags sylva $pkgs) $static_libs \
+    "$CC" $flags -o "$b/$name-static" "$SRC/examples/$name.c" $(pkg-config --cflags sylva $pkgs) $static_libs -lm \
         >"$log" 2>&1 || { cat "$log"; fail "cc $name.c \$(pkg-config --static --libs sylva $pkgs)"; }
     readelf -d "$b/$name-static" | grep -q 'NEEDED.*libsylva' && fail "$name-static needs libsylva.so"
     run "$name (static)" "$b/$name-static"
 done <"$work/cmake-sylva/examples.txt"
+# -- a host's context and camera draw what sylva draws ----------------------
+# The same default scene, view, sun and size; the two differ only in their
+# near planes (and so in depth precision where plants meet the ground).
+oc=$work/cmake-sylva/own_context
+if [ -x "$oc" ]; then
+    (cd "$work" && "$oc" --no-cube --width 320 --height 180 --out own.png) >"$log" 2>&1
+    rc=$?
+    if [ "$rc" -eq 77 ]; then
+        echo "own_context against sylva render: skipped (no EGL here)"
+    else
+        [ "$rc" -eq 0 ] || { cat "$log"; fail "own_context --no-cube"; }
+        (cd "$work" && "$prefix/bin/sylva" render --backend egl --width 320 --height 180 --out sylva.png) >"$log" 2>&1 ||
+            { cat "$log"; fail "sylva render"; }
+        mad=$("$PNGDIFF" "$work/own.png" "$work/sylva.png" 2.0) || fail "own_context differs from sylva render by $mad/255"
+        echo "own_context against sylva render: $mad/255"
+    fi
+fi
 echo "install test passed"

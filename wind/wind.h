@@ -129,7 +129,12 @@ typedef struct wind_field wind_field;
 /* What the renderer uploads: one per group, 16 bytes. The tree bends by
  * `angle` (radians, times each vertex's blend) about the horizontal axis
  * (axis_x, axis_z): perpendicular to the lean in smooth mode so tops move
- * downwind, the wind direction itself in seed mode (the article's axis). */
+ * downwind, the wind direction itself in seed mode (the article's axis).
+ * Exactly, for a vertex p (plant space, placed and scaled, base at the
+ * origin) of blend weight w (veg_vertex.weight: 1 at the base), with R(a)
+ * the rotation by a about the axis: smooth mode p' = R((1 - w) angle) p;
+ * seed mode p' = mix(R(angle) p, p, w). A program with its own renderer
+ * applies the same to its vertices (examples/own_renderer.c). */
 typedef struct wind_group_state {
     float axis_x, axis_z;
     float angle;
