@@ -32,6 +32,12 @@
 /* Where the lowest share of vertices is averaged to find the trunk. */
 #define IMPORT_BASE_SHARE 0.05
 
+/* veg_import_triangles: every mesh in one, no materials, the file's own
+ * origin kept. Beside the public VEG_IMPORT_* flags, private to this file. */
+#define _IMPORT_GEOMETRY 0x100u
+/* Its meshes come back through the same reply checks as a plant's. */
+_Static_assert(VEG_TRIANGLES_MAX <= IMPORT_MAX_TRIANGLES, "a mesh's reply must pass the plants' reply checks");
+
 typedef struct _import_ctx {
     const veg_species_desc *desc;
     const char *path;                /* desc->model, for messages */
@@ -41,6 +47,8 @@ typedef struct _import_ctx {
     int ndense;
     veg_material *mats;
     int channel;                     /* -1 none, else 0..3 of the vertex colour */
+    unsigned flags;
+    size_t max_tris;                 /* refused above this, before the mesh is built */
 } _import_ctx;
 
 /* ---- small helpers -------------------------------------------------------- */
@@ -686,14 +694,18 @@ static sy_status _import_scene(_import_ctx *c, veg_mesh *out, sy_error *err)
         verts += me->mNumVertices;
     }
     if (tris == 0) return sy_fail(err, SY_ERR_INPUT, "%s: no triangles", c->path);
-    if (tris > IMPORT_MAX_TRIANGLES)
-        return sy_fail(err, SY_ERR_INPUT, "%s: %zu triangles; a plant may have at most %u", c->path, tris,
-                       IMPORT_MAX_TRIANGLES);
-    if (verts > IMPORT_MAX_VERTICES)
-        return sy_fail(err, SY_ERR_INPUT, "%s: %zu vertices; a plant may have at most %u", c->path, verts,
-                       IMPORT_MAX_VERTICES);
+    int geometry = (c->flags & _IMPORT_GEOMETRY) != 0;
+    const char *what = geometry ? "the mesh" : "a plant";
+    if (tris > c->max_tris)
+        return sy_fail(err, SY_ERR_INPUT, "%s: %zu triangles; %s may have at most %zu", c->path, tris, what,
+                       c->max_tris);
+    if (verts > 3 * c->max_tris)
+        return sy_fail(err, SY_ERR_INPUT, "%s: %zu vertices; %s may have at most %zu", c->path, verts, what,
+                       3 * c->max_tris);
     c->ndense = 0;
-    for (unsigned m = 0; m < s->mNumMaterials; m++) c->dense[m] = c->mat_tris[m] ? c->ndense++ : -1;
+    /* Geometry alone: one material, so every mesh merges into one. */
+    for (unsigned m = 0; m < s->mNumMaterials; m++) c->dense[m] = c->mat_tris[m] ? (geometry ? 0 : c->ndense++) : -1;
+    if (geometry) c->ndense = 1;
     if (c->ndense > IMPORT_MAX_MATERIALS)
         return sy_fail(err, SY_ERR_INPUT, "%s: %d materials with triangles; a plant may have at most %d", c->path,
                        c->ndense, IMPORT_MAX_MATERIALS);
@@ -710,7 +722,17 @@ static sy_status _import_scene(_import_ctx *c, veg_mesh *out, sy_error *err)
 
     c->mats = sy_calloc((size_t)c->ndense, sizeof *c->mats);
     if (!c->mats) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", c->path);
-    for (unsigned m = 0; m < s->mNumMaterials; m++) {
+    if (geometry) {
+        /* A plain white material: the reply carries one, and nothing reads it. */
+        sy_image white = {0};
+        snprintf(c->mats[0].name, sizeof c->mats[0].name, "mesh");
+        c->mats[0].color[0] = c->mats[0].color[1] = c->mats[0].color[2] = 1.0f;
+        st = _import_white(&white, err);
+        if (!st) st = veg_texture_from_image(&white, 0, &c->mats[0].texture, err);
+        sy_image_free(&white);
+        if (st) return st;
+    }
+    for (unsigned m = 0; m < s->mNumMaterials && !geometry; m++) {
         if (c->dense[m] < 0) continue;
         st = _import_material(c, s->mMaterials[m], m, &c->mats[c->dense[m]], err);
         if (st) return st;
@@ -725,7 +747,7 @@ static sy_status _import_scene(_import_ctx *c, veg_mesh *out, sy_error *err)
         st = _import_mesh(c, &x, me, &b, err);
     }
     if (!st && b.nomem) st = sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory building the mesh", c->path);
-    if (!st) st = _import_place_base(&b, c->path, err);
+    if (!st && !geometry) st = _import_place_base(&b, c->path, err);
     if (!st) st = vb_finish(&b, c->ndense, out, err);
     vb_free(&b);
     return st;
@@ -1512,11 +1534,11 @@ static sy_status _import_gltf_file(const char *path, sy_error *err)
 }
 
 /* The import itself, in whichever process runs it. */
-static sy_status _import_direct(const veg_species_desc *desc, int channel, unsigned flags, veg_mesh *out,
+static sy_status _import_direct(const veg_species_desc *desc, int channel, unsigned flags, size_t max_tris, veg_mesh *out,
                                 veg_material **materials, int *material_count, sy_error *err)
 {
     const char *path = desc->model;
-    _import_ctx c = {.desc = desc, .path = path, .channel = channel};
+    _import_ctx c = {.desc = desc, .path = path, .channel = channel, .flags = flags, .max_tris = max_tris};
     char ext[8];
     sy_status st = SY_OK;
     if (!(flags & VEG_IMPORT_NO_PRECHECK)) {
@@ -1765,7 +1787,7 @@ static void _import_limit(const char *path)
     }
 }
 
-static void _import_child(int fd, const veg_species_desc *desc, int channel, unsigned flags)
+static void _import_child(int fd, const veg_species_desc *desc, int channel, unsigned flags, size_t max_tris)
 {
     /* A crash kills the child plainly; the parent's handlers (an
      * interrupted run's clean-up, a sanitizer's report of a fault in an
@@ -1784,7 +1806,7 @@ static void _import_child(int fd, const veg_species_desc *desc, int channel, uns
     veg_material *mats = NULL;
     int nmat = 0;
     sy_error e = {0};
-    sy_status st = _import_direct(desc, channel, flags, &m, &mats, &nmat, &e);
+    sy_status st = _import_direct(desc, channel, flags, max_tris, &m, &mats, &nmat, &e);
     _exit(_import_send(fd, st, &e, &m, mats, nmat) ? 0 : 3);
 }
 
@@ -1811,8 +1833,8 @@ static void _import_release(veg_mesh *out, veg_material **mats, int *nmat)
     memset(out, 0, sizeof *out);
 }
 
-static sy_status _import_isolated(const veg_species_desc *desc, int channel, unsigned flags, veg_mesh *out,
-                                  veg_material **mats, int *nmat, sy_error *err)
+static sy_status _import_isolated(const veg_species_desc *desc, int channel, unsigned flags, size_t max_tris,
+                                  veg_mesh *out, veg_material **mats, int *nmat, sy_error *err)
 {
     const char *path = desc->model;
     int fds[2];
@@ -1829,7 +1851,7 @@ static sy_status _import_isolated(const veg_species_desc *desc, int channel, uns
     }
     if (pid == 0) {
         close(fds[0]);
-        _import_child(fds[1], desc, channel, flags);
+        _import_child(fds[1], desc, channel, flags, max_tris);
     }
     close(fds[1]);
     sy_error e = {0};
@@ -1896,9 +1918,53 @@ sy_status veg_import_ex(const veg_species_desc *desc, unsigned flags, veg_mesh *
         if (!p) return sy_fail(err, SY_ERR_INPUT, "%s: weight_channel '%s' must be r, g, b or a", path, wc);
         channel = (int)(p - chans);
     }
-    sy_status st = flags & VEG_IMPORT_IN_PROCESS ? _import_direct(desc, channel, flags, out, materials, material_count, err)
-                                                 : _import_isolated(desc, channel, flags, out, materials, material_count, err);
+    sy_status st = flags & VEG_IMPORT_IN_PROCESS
+                       ? _import_direct(desc, channel, flags, IMPORT_MAX_TRIANGLES, out, materials, material_count, err)
+                       : _import_isolated(desc, channel, flags, IMPORT_MAX_TRIANGLES, out, materials, material_count, err);
     if (st == SY_OK && weights_set) *weights_set = channel >= 0;
     return st;
+}
+
+sy_status veg_import_triangles(const char *path, int up_axis, size_t max_triangles, veg_triangles *out, sy_error *err)
+{
+    assert(out);
+    memset(out, 0, sizeof *out);
+    if (!path || !path[0]) return sy_fail(err, SY_ERR_INPUT, "model: no file given");
+    if (up_axis < 0 || up_axis > 2)
+        return sy_fail(err, SY_ERR_INPUT, "%s: up_axis %d must be 0 (from the file), 1 (y) or 2 (z)", path, up_axis);
+    if (max_triangles == 0 || max_triangles > VEG_TRIANGLES_MAX) max_triangles = VEG_TRIANGLES_MAX;
+    /* Said plainly here, rather than in assimp's words from the child. */
+    FILE *f = fopen(path, "rb");
+    if (!f) return sy_fail(err, SY_ERR_INPUT, "%s: cannot open the model: %s", path, strerror(errno));
+    fclose(f);
+    const veg_species_desc desc = {.model = path, .up_axis = up_axis};
+    veg_mesh m = {0};
+    veg_material *mats = NULL;
+    int nmat = 0;
+    sy_status st = _import_isolated(&desc, -1, _IMPORT_GEOMETRY, max_triangles, &m, &mats, &nmat, err);
+    for (int k = 0; mats && k < nmat; k++) veg_material_free(&mats[k]);
+    sy_free(mats);
+    if (st) return st;
+    out->xyz = sy_malloc(m.vertex_count * 3 * sizeof *out->xyz);
+    out->indices = sy_malloc(m.index_count * sizeof *out->indices);
+    if (!out->xyz || !out->indices) {
+        veg_mesh_free(&m);
+        veg_triangles_free(out);
+        return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path);
+    }
+    for (size_t k = 0; k < m.vertex_count; k++) memcpy(out->xyz + 3 * k, m.vertices[k].pos, 3 * sizeof *out->xyz);
+    memcpy(out->indices, m.indices, m.index_count * sizeof *out->indices);
+    out->vertex_count = m.vertex_count;
+    out->index_count = m.index_count;
+    veg_mesh_free(&m);
+    return SY_OK;
+}
+
+void veg_triangles_free(veg_triangles *t)
+{
+    if (!t) return;
+    sy_free(t->xyz);
+    sy_free(t->indices);
+    memset(t, 0, sizeof *t);
 }
 

@@ -9,6 +9,7 @@
  * horizontal distance term, a fast flutter weight, or a vertex colour
  * channel); and levels of detail (LOD1 reduced with meshoptimizer, leaf
  * cards thinned with area compensation; the impostor's bounds and views).
+ * Through the same import, the bare triangles of a model for obstacles.
  * What it does not: draw (render/ uploads these arrays) or place plants.
  * Depends on: core, terrain (placement), meshoptimizer, assimp. Pendulum
  * parameters are plain numbers here; scene/ hands them to wind/.
@@ -135,6 +136,27 @@ sy_status veg_species_create(const veg_species_desc *desc, veg_species **out, sy
 void veg_species_destroy(veg_species *s);
 /* Names of the built-in models, NULL-terminated. */
 const char *const *veg_builtin_names(void);
+
+/* ---- the triangles of a model that is no plant ------------------------------ */
+
+/* For obstacles (rocks, buildings) that plants grow around or on: the
+ * triangles of a model file, imported as a species' model is (checked
+ * first, then read through assimp in a child process with memory and time
+ * limits) and turned to metres with y up the same way (up_axis 0: from the
+ * file, 1: y, 2: z), but with every mesh merged into one, no materials or
+ * textures, and the file's own origin kept (nothing is moved to a base).
+ * A file of more than max_triangles triangles (0 or more than
+ * VEG_TRIANGLES_MAX: VEG_TRIANGLES_MAX) is an input error, found before the
+ * mesh is built. Free with veg_triangles_free (NULL or empty: a no-op). */
+#define VEG_TRIANGLES_MAX 4000000
+typedef struct veg_triangles {
+    float *xyz;          /* vertex_count positions, x y z each */
+    size_t vertex_count;
+    uint32_t *indices;   /* 3 per triangle */
+    size_t index_count;
+} veg_triangles;
+sy_status veg_import_triangles(const char *path, int up_axis, size_t max_triangles, veg_triangles *out, sy_error *err);
+void veg_triangles_free(veg_triangles *t);
 
 /* ---- blend weights (exposed for custom meshes and tests) --------------------- */
 
