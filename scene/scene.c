@@ -11,11 +11,16 @@
 
 /* Every setting a scene may hold is one row of this table: its section,
  * its key, how its text is read and the range it must lie in. Sections
- * named "species.NAME" all follow the "species" rows. Values are kept as
+ * named "species.NAME" all follow the "species" rows, and those named
+ * "obstacle.NAME" the "obstacle" rows. Values are kept as
  * text with the place they came from, and turned into descriptors on
  * demand, so an error found late can still name its file and line. */
 
-typedef enum { _K_PATH, _K_SIZE, _K_HEIGHT, _K_U64, _K_U64_AUTO, _K_INT, _K_FLOAT, _K_FLOAT_AUTO, _K_CHOICE } _key_kind;
+typedef enum {
+    _K_PATH, _K_SIZE, _K_HEIGHT, _K_U64, _K_U64_AUTO, _K_INT, _K_FLOAT, _K_FLOAT_AUTO, _K_CHOICE,
+    _K_POSITION, /* x, y, z in metres; y may be auto */
+    _K_SCALE3    /* one number, or three (x, y, z), each in lo..hi */
+} _key_kind;
 
 typedef struct {
     const char *section;
@@ -84,6 +89,12 @@ static const _key_def _keys[] = {
     {"species", "yaw_max_deg", _K_FLOAT, -360, 720, NULL},
     {"species", "align_to_normal", _K_FLOAT, 0, 1, NULL},
     {"species", "on_obstacles", _K_CHOICE, 0, 0, "yes|no"},
+    {"obstacle", "model", _K_PATH, 0, 0, NULL},
+    {"obstacle", "up_axis", _K_CHOICE, 0, 0, "auto|y|z"},
+    {"obstacle", "position", _K_POSITION, 0, 0, NULL},
+    {"obstacle", "yaw_deg", _K_FLOAT, -360, 360, NULL},
+    {"obstacle", "scale", _K_SCALE3, 1e-3, 1e6, NULL},
+    {"obstacle", "mode", _K_CHOICE, 0, 0, "blocks|carries"},
 };
 #define _NKEYS (sizeof _keys / sizeof _keys[0])
 
@@ -104,7 +115,10 @@ struct scene_config {
 
 static const char *_template(const char *section)
 {
-    return strncmp(section, "species.", 8) == 0 ? "species" : section;
+    if (strncmp(section, "species.", 8) == 0) return "species";
+    if (strncmp(section, "obstacle.", 9) == 0) return "obstacle";
+    /* A bare [obstacle] would be no obstacle at all: not a section. */
+    return strcmp(section, "obstacle") == 0 ? "" : section;
 }
 
 static const _key_def *_key_def_of(const char *section, const char *key)
@@ -150,6 +164,30 @@ static int _parse_double(const char *text, double *out)
     return 1;
 }
 
+static int _blank(char c) { return c == ' ' || c == '\t'; }
+
+/* Comma-separated numbers, at most `max`; where bit k of auto_ok is set,
+ * item k may be "auto" (read as NAN). Returns how many were read, or -1
+ * when an item is no finite number or there are too many. */
+static int _parse_list(const char *text, double *out, int max, unsigned auto_ok)
+{
+    for (int n = 0;; text++) {
+        const char *comma = strchr(text, ',');
+        size_t len = comma ? (size_t)(comma - text) : strlen(text);
+        while (len && _blank(*text)) text++, len--;
+        while (len && _blank(text[len - 1])) len--;
+        char item[64];
+        if (n == max || len == 0 || len >= sizeof item) return -1;
+        memcpy(item, text, len);
+        item[len] = '\0';
+        if (((auto_ok >> n) & 1u) && strcmp(item, "auto") == 0) out[n] = NAN;
+        else if (!_parse_double(item, &out[n])) return -1;
+        n++;
+        if (!comma) return n;
+        text = comma;
+    }
+}
+
 /* Checks a value against its key's rules; on success *canon holds the text
  * to store (a resolved path for paths). */
 static sy_status _check(const _key_def *d, const char *section, const char *key, const char *value,
@@ -160,6 +198,9 @@ static sy_status _check(const _key_def *d, const char *section, const char *key,
     switch (d->kind) {
     case _K_PATH:
         if (!value[0]) return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s is empty", where, section, key);
+        if (strcmp(d->section, "obstacle") == 0 && strncmp(value, "builtin:", 8) == 0 && strcmp(value, "builtin:box") != 0)
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': the built-in obstacle is builtin:box; others are model files",
+                           where, section, key, value);
         if (base && strcmp(value, "procedural") != 0 && strncmp(value, "builtin:", 8) != 0) {
             *canon = sy_path_join_dir(base, value);
             if (!*canon) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
@@ -207,6 +248,22 @@ static sy_status _check(const _key_def *d, const char *section, const char *key,
                            value, d->lo, d->hi);
         break;
     }
+    case _K_POSITION: {
+        double p[3];
+        if (_parse_list(value, p, 3, 2u) != 3 || fabs(p[0]) > 1e7 || fabs(p[2]) > 1e7 || fabs(p[1]) > 1e6)
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be x, y, z in metres (x and z within +-1e7, "
+                           "y within +-1e6 or auto)", where, section, key, value);
+        break;
+    }
+    case _K_SCALE3: {
+        double f[3];
+        int n = _parse_list(value, f, 3, 0u), ok = n == 1 || n == 3;
+        for (int k = 0; k < n && ok; k++) ok = f[k] >= d->lo && f[k] <= d->hi;
+        if (!ok)
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be one number %g..%g, or three (x, y, z)", where,
+                           section, key, value, d->lo, d->hi);
+        break;
+    }
     case _K_CHOICE: {
         size_t n = strlen(value);
         int ok = 0;
@@ -248,15 +305,17 @@ static sy_status _assign(scene_config *cfg, const char *section, const char *key
     if (before && before->gen == cfg->gen)
         return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s is set twice (first at %s)", where, section, key, before->where);
     if (!_section_known(section))
-        return sy_fail(err, SY_ERR_INPUT, "%s: unknown section [%s] (known: [scene], [terrain], [wind], [species.NAME])", where,
-                       section);
-    if (strncmp(section, "species.", 8) == 0) {
-        const char *name = section + 8;
+        return sy_fail(err, SY_ERR_INPUT,
+                       "%s: unknown section [%s] (known: [scene], [terrain], [wind], [species.NAME], [obstacle.NAME])",
+                       where, section);
+    int species = strncmp(section, "species.", 8) == 0;
+    if (species || strncmp(section, "obstacle.", 9) == 0) {
+        const char *name = section + (species ? 8 : 9);
         int ok = name[0] != '\0' && strlen(name) <= 64;
         for (const char *c = name; *c; c++) ok &= sy_ascii_isalnum((unsigned char)*c) || *c == '_' || *c == '-';
         if (!ok)
-            return sy_fail(err, SY_ERR_INPUT, "%s: species name '%s': use 1..64 letters, digits, '_' or '-'", where,
-                           name);
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s name '%s': use 1..64 letters, digits, '_' or '-'", where,
+                           species ? "species" : "obstacle", name);
     }
     const _key_def *d = _key_def_of(section, key);
     if (!d) {
@@ -300,6 +359,9 @@ static sy_status _assign(scene_config *cfg, const char *section, const char *key
 /* ---- INI text through inih, one line at a time so errors know their line */
 
 enum { _MAX_LINE = 4096 };
+/* Every section a scene may hold and some: past it, a header given twice
+ * is still refused where it sets a key twice. */
+enum { _MAX_SECTIONS = 16 + SCENE_MAX_SPECIES + SCENE_MAX_OBSTACLES };
 
 typedef struct {
     scene_config *cfg;
@@ -310,8 +372,8 @@ typedef struct {
     int too_long;
     int bad_header; /* the line of a section header that is wrong */
     const char *why; /* what is wrong; NULL: given twice */
-    char sections[80][72]; /* headers seen, to refuse one given twice */
-    int section_line[80];
+    char sections[_MAX_SECTIONS][72]; /* headers seen, to refuse one given twice */
+    int section_line[_MAX_SECTIONS];
     int nsections;
     char dup_name[72];
     int dup_first;
@@ -347,7 +409,7 @@ static void _ini_header(_ini_state *s, const char *line, size_t len)
             memcpy(s->dup_name, s->sections[k], n + 1);
             return;
         }
-    if (s->nsections < 80) {
+    if (s->nsections < _MAX_SECTIONS) {
         memcpy(s->sections[s->nsections], p + 1, n);
         s->sections[s->nsections][n] = '\0';
         s->section_line[s->nsections++] = s->line;
@@ -532,11 +594,13 @@ sy_status scene_config_set(scene_config *cfg, const char *assignment, const char
     const char *dot = strchr(assignment, '.');
     if (!eq || !dot || dot > eq || dot == assignment || dot + 1 == eq)
         return sy_fail(err, SY_ERR_INPUT, "%s '%s': expected section.key=value", where, assignment);
-    /* "species.NAME.key": the section takes two parts. */
-    if ((size_t)(dot - assignment) == 7 && strncmp(assignment, "species", 7) == 0) {
+    /* "species.NAME.key" and "obstacle.NAME.key": the section takes two parts. */
+    size_t first = (size_t)(dot - assignment);
+    if ((first == 7 && strncmp(assignment, "species", 7) == 0) || (first == 8 && strncmp(assignment, "obstacle", 8) == 0)) {
         const char *dot2 = strchr(dot + 1, '.');
         if (!dot2 || dot2 > eq || dot2 == dot + 1 || dot2 + 1 == eq)
-            return sy_fail(err, SY_ERR_INPUT, "%s '%s': expected species.NAME.key=value", where, assignment);
+            return sy_fail(err, SY_ERR_INPUT, "%s '%s': expected %.*s.NAME.key=value", where, assignment, (int)first,
+                           assignment);
         dot = dot2;
     }
     char section[128], key[256];
@@ -810,6 +874,166 @@ static sy_status _rules(const scene_config *cfg, int index, scene *sc, sy_error 
     return SY_OK;
 }
 
+/* ---- obstacles ------------------------------------------------------------ */
+
+/* builtin:box, the unit cube on its floor: x, z in -0.5..0.5, y in 0..1;
+ * triangles counter-clockwise seen from outside. */
+static const float _box_xyz[8 * 3] = {
+    -0.5f, 0.0f, -0.5f, 0.5f, 0.0f, -0.5f, 0.5f, 0.0f, 0.5f, -0.5f, 0.0f, 0.5f,
+    -0.5f, 1.0f, -0.5f, 0.5f, 1.0f, -0.5f, 0.5f, 1.0f, 0.5f, -0.5f, 1.0f, 0.5f,
+};
+static const uint32_t _box_idx[12 * 3] = {
+    0, 1, 2, 0, 2, 3, /* floor */
+    4, 6, 5, 4, 7, 6, /* roof */
+    0, 4, 5, 0, 5, 1, /* north */
+    1, 5, 6, 1, 6, 2, /* east */
+    2, 6, 7, 2, 7, 3, /* south */
+    3, 7, 4, 3, 4, 0, /* west */
+};
+
+/* A model file imported once however many obstacles use it. */
+typedef struct {
+    const char *model;
+    int up_axis;
+    veg_triangles t;
+} _obstacle_model;
+
+static uint64_t _fnv(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *c = p;
+    for (size_t k = 0; k < n; k++) h = (h ^ c[k]) * 1099511628211ull;
+    return h;
+}
+
+/* The entry that opens each [obstacle.NAME] section, in the order they
+ * first appear; returns how many there are. */
+static int _obstacle_sections(const scene_config *cfg, size_t *first)
+{
+    int n = 0;
+    for (size_t k = 0; k < cfg->n; k++) {
+        if (strncmp(cfg->e[k].section, "obstacle.", 9) != 0) continue;
+        int seen = 0;
+        for (int j = n - 1; j >= 0 && !seen; j--) seen = strcmp(cfg->e[first[j]].section, cfg->e[k].section) == 0;
+        if (!seen) first[n++] = k;
+    }
+    return n;
+}
+
+/* One obstacle: its triangles scaled, turned about +y, moved, and added
+ * to the raycast scene. */
+static sy_status _obstacle(const scene_config *cfg, const char *section, const char *where, scene *sc,
+                           _obstacle_model *models, int *model_count, size_t *total, sy_error *err)
+{
+    const terrain_heightfield *hf = &sc->terrain;
+    const char *model = scene_config_get(cfg, section, "model");
+    const char *pos = scene_config_get(cfg, section, "position");
+    if (!model)
+        return sy_fail(err, SY_ERR_INPUT, "%s: [%s] has no model (builtin:box or a model file)", where, section);
+    if (!pos)
+        return sy_fail(err, SY_ERR_INPUT, "%s: [%s] has no position (x, y, z in metres; y may be auto)", where,
+                       section);
+    double p[3], f[3] = {1.0, 1.0, 1.0};
+    _parse_list(pos, p, 3, 2u); /* checked when it was set */
+    if (!(p[0] >= 0.0 && p[0] <= (double)hf->size_x && p[2] >= 0.0 && p[2] <= (double)hf->size_z))
+        return sy_fail(err, SY_ERR_INPUT, "%s: %s.position = '%s': x, z = %g, %g is off the terrain (x 0..%g, z 0..%g)",
+                       scene_config_where(cfg, section, "position"), section, pos, p[0], p[2], (double)hf->size_x,
+                       (double)hf->size_z);
+    const char *scale = scene_config_get(cfg, section, "scale");
+    if (scale && _parse_list(scale, f, 3, 0u) == 1) f[1] = f[2] = f[0];
+    const char *mode = scene_config_get(cfg, section, "mode");
+    const char *up = scene_config_get(cfg, section, "up_axis");
+    int flags = mode && strcmp(mode, "carries") == 0 ? TERRAIN_OBSTACLE_CARRIES : TERRAIN_OBSTACLE_BLOCKS;
+    int up_axis = up && strcmp(up, "y") == 0 ? 1 : up && strcmp(up, "z") == 0 ? 2 : 0;
+
+    const float *xyz = _box_xyz;
+    const uint32_t *idx = _box_idx;
+    size_t nv = 8, ni = 36;
+    if (strcmp(model, "builtin:box") != 0) {
+        int m = 0;
+        while (m < *model_count && (strcmp(models[m].model, model) != 0 || models[m].up_axis != up_axis)) m++;
+        if (m == *model_count) {
+            sy_error local = {0};
+            models[m] = (_obstacle_model){.model = model, .up_axis = up_axis};
+            sy_status st = veg_import_triangles(model, up_axis, SCENE_MAX_OBSTACLE_TRIANGLES, &models[m].t, &local);
+            if (st)
+                return sy_fail(err, st, "%s: %s.model: %s", scene_config_where(cfg, section, "model"), section,
+                               local.msg);
+            (*model_count)++;
+        }
+        xyz = models[m].t.xyz, idx = models[m].t.indices;
+        nv = models[m].t.vertex_count, ni = models[m].t.index_count;
+    }
+    size_t tris = ni / 3;
+    if (tris > SCENE_MAX_OBSTACLE_TRIANGLES_TOTAL - *total)
+        return sy_fail(err, SY_ERR_INPUT, "%s: %s.model: its %zu triangles bring the obstacles to %zu; a scene's "
+                       "obstacles may have at most %d triangles in all", scene_config_where(cfg, section, "model"),
+                       section, tris, *total + tris, SCENE_MAX_OBSTACLE_TRIANGLES_TOTAL);
+    *total += tris;
+
+    float *w = sy_malloc(3 * nv * sizeof *w);
+    if (!w) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", section);
+    double yaw = _num(cfg, section, "yaw_deg") * (3.14159265358979323846 / 180.0);
+    double c = cos(yaw), s = sin(yaw), low = INFINITY;
+    for (size_t k = 0; k < nv; k++) low = fmin(low, (double)xyz[3 * k + 1] * f[1]);
+    /* On the ground as the rays see it: the terrain's triangles. */
+    double ty = isnan(p[1]) ? (double)terrain_height_tri(hf, (float)p[0], (float)p[2]) - low : p[1];
+    scene_obstacle *o = &sc->obstacles[sc->obstacle_count];
+    snprintf(o->name, sizeof o->name, "%s", section + 9);
+    o->flags = flags;
+    o->triangles = tris;
+    for (int a = 0; a < 3; a++) o->bounds_min[a] = INFINITY, o->bounds_max[a] = -INFINITY;
+    for (size_t k = 0; k < nv; k++) {
+        /* Plants' yaw turns the same way: x toward -z. */
+        double x = (double)xyz[3 * k] * f[0], y = (double)xyz[3 * k + 1] * f[1], z = (double)xyz[3 * k + 2] * f[2];
+        float *v = w + 3 * k;
+        v[0] = (float)(c * x + s * z + p[0]);
+        v[1] = (float)(y + ty);
+        v[2] = (float)(-s * x + c * z + p[2]);
+        for (int a = 0; a < 3; a++) {
+            o->bounds_min[a] = fminf(o->bounds_min[a], v[a]);
+            o->bounds_max[a] = fmaxf(o->bounds_max[a], v[a]);
+        }
+    }
+    uint64_t h = _fnv(1469598103934665603ull, &flags, sizeof flags);
+    h = _fnv(h, w, 3 * nv * sizeof *w);
+    o->fingerprint = _fnv(h, idx, ni * sizeof *idx);
+    sy_error local = {0};
+    sy_status st = terrain_rt_add_mesh(sc->rt, w, nv, idx, ni, flags, &o->geom, &local);
+    sy_free(w);
+    if (st) return sy_fail(err, st, "%s: %s.model: %s", scene_config_where(cfg, section, "model"), section, local.msg);
+    sc->obstacle_count++;
+    return SY_OK;
+}
+
+static sy_status _obstacles(const scene_config *cfg, scene *sc, sy_error *err)
+{
+    size_t *first = sy_malloc((cfg->n ? cfg->n : 1) * sizeof *first);
+    if (!first) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    int n = _obstacle_sections(cfg, first);
+    sy_status st = SY_OK;
+    if (n > SCENE_MAX_OBSTACLES) {
+        const _entry *e = &cfg->e[first[SCENE_MAX_OBSTACLES]];
+        st = sy_fail(err, SY_ERR_INPUT, "%s: [%s] is obstacle %d; a scene holds at most %d", e->where, e->section,
+                     SCENE_MAX_OBSTACLES + 1, SCENE_MAX_OBSTACLES);
+    }
+    _obstacle_model *models = NULL;
+    int model_count = 0;
+    if (st == SY_OK && n > 0) {
+        sc->obstacles = sy_calloc((size_t)n, sizeof *sc->obstacles);
+        models = sy_calloc((size_t)n, sizeof *models);
+        if (!sc->obstacles || !models) st = sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+        if (st == SY_OK) st = terrain_rt_create(&sc->terrain, TERRAIN_RT_GRID, &sc->rt, err);
+    }
+    size_t total = 0;
+    for (int k = 0; k < n && st == SY_OK; k++)
+        st = _obstacle(cfg, cfg->e[first[k]].section, cfg->e[first[k]].where, sc, models, &model_count, &total, err);
+    if (st == SY_OK && n > 0) terrain_rt_commit(sc->rt);
+    for (int m = 0; m < model_count; m++) veg_triangles_free(&models[m].t);
+    sy_free(models);
+    sy_free(first);
+    return st;
+}
+
 sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
 {
     memset(out, 0, sizeof *out);
@@ -864,6 +1088,7 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
             st = _rules(cfg, k, out, err);
         }
     }
+    if (st == SY_OK) st = _obstacles(cfg, out, err);
     if (st) scene_free(out);
     return st;
 }
@@ -881,6 +1106,7 @@ void scene_free(scene *s)
     sy_free(s->species);
     sy_free(s->rules);
     sy_free(s->masks);
+    sy_free(s->obstacles);
     wind_field_destroy(s->wind);
     terrain_chunks_free(&s->chunks);
     terrain_free(&s->terrain);
@@ -937,6 +1163,9 @@ uint64_t scene_fingerprint(const scene *s)
     for (size_t k = 0; k < sizeof dims; k++) h = (h ^ p[k]) * 1099511628211ull;
     for (int k = 0; k < s->species_count; k++)
         for (const char *c = s->species[k]->name; *c; c++) h = (h ^ (unsigned char)*c) * 1099511628211ull;
+    /* Plants placed around obstacles belong to those obstacles. */
+    for (int k = 0; k < s->obstacle_count; k++)
+        h = _fnv(h, &s->obstacles[k].fingerprint, sizeof s->obstacles[k].fingerprint);
     return sy_hash64(h);
 }
 

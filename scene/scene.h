@@ -66,6 +66,48 @@ sy_status scene_species_create(const scene_config *cfg, int index, veg_species *
 /* The most [species.NAME] sections a scene may hold: placement's limit. */
 #define SCENE_MAX_SPECIES 64
 
+/* ---- obstacles -------------------------------------------------------------
+ * Rocks, buildings, walls: meshes that keep plants off (and from under)
+ * them, or carry plants on them (a roof garden, moss on a boulder). One
+ * [obstacle.NAME] section each (NAME as for species), in any number up to
+ * SCENE_MAX_OBSTACLES:
+ *   model = builtin:box, or a model file (.obj .gltf .glb .fbx .3ds .x ...),
+ *           relative to the scene file. builtin:box is the unit cube
+ *           x, z in -0.5..0.5, y in 0..1: its origin is the middle of its
+ *           floor, and scale gives its size in metres. A model keeps the
+ *           origin it has in its file, in metres (FBX units converted).
+ *   up_axis = auto | y | z: the model's up axis (auto: from the file)
+ *   position = x, y, z in metres, x and z on the terrain; y = auto stands
+ *           the mesh's lowest point on the ground at (x, z) (the ground as
+ *           placement sees it; on a slope the uphill side sinks into it)
+ *   yaw_deg = -360..360, a turn about +y as plants' yaw turns them
+ *           (counter-clockwise seen from above); default 0
+ *   scale = one factor, or three (x, y, z), each 0.001..1e6; default 1
+ *   mode = blocks (default: nothing grows on or under it) | carries
+ *           (plants grow on it where their rules allow; a species with
+ *           on_obstacles = no still keeps off)
+ * Each is scaled, then turned, then moved. model and position are needed.
+ * A model may have at most SCENE_MAX_OBSTACLE_TRIANGLES triangles and all
+ * obstacles together SCENE_MAX_OBSTACLE_TRIANGLES_TOTAL (a model used
+ * twice counts twice); more is an input error, not an attempt.
+ * scene_build loads them, puts them in place and adds them to the scene's
+ * raycast scene (s->rt, made there when the scene has any), so placement,
+ * ground cover and terrain_raycast all see them. They are not drawn: a
+ * program that shows them draws them itself, from the same files. */
+#define SCENE_MAX_OBSTACLES 1024
+#define SCENE_MAX_OBSTACLE_TRIANGLES 1000000
+#define SCENE_MAX_OBSTACLE_TRIANGLES_TOTAL 4000000
+
+typedef struct scene_obstacle {
+    char name[65];          /* the NAME of [obstacle.NAME] */
+    int flags;              /* TERRAIN_OBSTACLE_BLOCKS or TERRAIN_OBSTACLE_CARRIES */
+    float bounds_min[3];    /* the world-space box of its triangles, as placed */
+    float bounds_max[3];
+    uint32_t geom;          /* its geometry id in the scene's rt */
+    size_t triangles;
+    uint64_t fingerprint;   /* of its placed triangles and mode: part of scene_fingerprint */
+} scene_obstacle;
+
 typedef struct scene {
     terrain_heightfield terrain;
     terrain_chunks chunks;
@@ -78,9 +120,11 @@ typedef struct scene {
     float cell_m, tile_m;  /* scene.cell_m, scene.tile_m */
     float lod_scale;       /* scene.lod_scale, the plant LOD distances' factor; 0: unset */
     float visibility_m;    /* scene.visibility_m, where the haze closes; 0: unset */
-    terrain_rt *rt;        /* made by scene_place */
+    terrain_rt *rt;        /* with obstacles: made by scene_build; else by scene_place */
     veg_store *store;      /* stored plants: scene_place or scene_load_instances */
     veg_ground_cache *ground; /* ground cover around the eye, made with the store */
+    scene_obstacle *obstacles; /* in scene order; in rt from scene_build on */
+    int obstacle_count;
 } scene;
 
 /* The whole scene in one call: the settings of the scene file at `path`
@@ -89,8 +133,8 @@ typedef struct scene {
  * Errors name the file and line, or the set, of the value at fault. */
 sy_status scene_open(const char *path, const char *const *sets, int set_count, scene *out, sy_error *err);
 
-/* Terrain, chunks, wind and species (with their rules and masks); plants
- * are placed separately. */
+/* Terrain, chunks, wind, species (with their rules and masks) and the
+ * obstacles, added to s->rt; plants are placed separately. */
 sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err);
 void scene_free(scene *s);
 /* Places the stored plants (trees, shrubs) into s->store, and makes the
@@ -101,7 +145,9 @@ veg_place_desc scene_place_desc(const scene *s);
 /* Loads stored plants from a .svi or .csv file instead of placing them
  * (and makes s->ground likewise). */
 sy_status scene_load_instances(scene *s, const char *path, sy_error *err);
-/* What a .svi file must match: the terrain and the species' names. */
+/* What a .svi file must match: the terrain, the species' names and the
+ * obstacles (a scene without obstacles has the fingerprint it had before
+ * there were any). */
 uint64_t scene_fingerprint(const scene *s);
 
 #endif

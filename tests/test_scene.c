@@ -199,6 +199,386 @@ static int t_wind_and_species(void)
     return 0;
 }
 
+/* ---- obstacles from the scene file ------------------------------------------ */
+
+/* A small flat-ish terrain under a dense shrub that is stored (not ground
+ * cover), so every plant can be looked at. */
+#define OBSTACLE_GROUND                                                                                          \
+    "[terrain]\nsize_x_m = 256\nsize_z_m = 256\nresolution = 129\nheight_max_m = 20\n"                          \
+    "[species.bush]\nmodel = builtin:shrub\nkind = shrub\ndensity_per_ha = 1500\nmin_spacing_m = 1.5\n"       \
+    "slope_max_deg = 60\ncluster = 0\n"
+
+/* Loads `text` as the file `name` in the scratch folder and builds it;
+ * places its plants when `place`. */
+static sy_status obstacle_scene(const char *text, const char *name, int place, scene *sc, sy_error *e)
+{
+    memset(sc, 0, sizeof *sc);
+    const char *path = test_path(name);
+    if (!test_write(path, text, strlen(text))) return sy_fail(e, SY_ERR_RUNTIME, "cannot write %s", path);
+    scene_config *cfg;
+    sy_status st = scene_config_create(&cfg, e);
+    if (st) return st;
+    st = scene_config_load_file(cfg, path, e);
+    if (st == SY_OK) st = scene_build(cfg, sc, e);
+    scene_config_destroy(cfg);
+    if (st == SY_OK && place) {
+        veg_place_stats ps;
+        st = scene_place(sc, 0, &ps, e);
+        if (st) scene_free(sc);
+    }
+    return st;
+}
+
+/* Stored plants by where their base lies in the frame of a square of
+ * half-side `half` about (cx, cz), turned by yaw_deg as obstacles turn:
+ * well inside it (half - 0.1), and in the ring from half + 1 to 2 half.
+ * The heights of those inside go to *ylo, *yhi. */
+static void count_around(const scene *sc, float cx, float cz, float yaw_deg, float half, size_t *inside, size_t *ring,
+                         float *ylo, float *yhi)
+{
+    double c = cos(yaw_deg * 3.14159265358979 / 180.0), s = sin(yaw_deg * 3.14159265358979 / 180.0);
+    *inside = *ring = 0;
+    *ylo = INFINITY, *yhi = -INFINITY;
+    for (size_t k = 0; sc->store && k < veg_store_count(sc->store); k++) {
+        veg_instance v;
+        veg_store_get(sc->store, k, &v);
+        double dx = v.pos[0] - cx, dz = v.pos[2] - cz;
+        double lx = c * dx - s * dz, lz = s * dx + c * dz; /* back into the square's frame */
+        double m = fmax(fabs(lx), fabs(lz));
+        if (m < half - 0.1) {
+            (*inside)++;
+            *ylo = fminf(*ylo, v.pos[1]), *yhi = fmaxf(*yhi, v.pos[1]);
+        } else if (m > half + 1.0 && m < 2.0 * half) {
+            (*ring)++;
+        }
+    }
+}
+
+static const char *const barn_text = OBSTACLE_GROUND "[obstacle.barn]\nmodel = builtin:box ; a 40 x 40 m barn\n"
+                                                     "position = 128, auto, 128\nyaw_deg = 30\nscale = 40, 10, 40\n";
+
+static int t_obstacle_blocks(void)
+{
+    sy_error e = {0};
+    scene sc;
+    /* Without the barn its ground is planted like the rest. */
+    REQUIRE(obstacle_scene(OBSTACLE_GROUND, "open.ini", 1, &sc, &e) == SY_OK);
+    size_t inside, ring, open_inside;
+    float ylo, yhi;
+    count_around(&sc, 128, 128, 30, 20, &open_inside, &ring, &ylo, &yhi);
+    CHECK_MSG(open_inside > 150, "%zu plants where the barn would stand", open_inside);
+    CHECK(sc.obstacle_count == 0 && sc.obstacles == NULL);
+    uint64_t open_fingerprint = scene_fingerprint(&sc);
+    scene_free(&sc);
+
+    sy_status st = obstacle_scene(barn_text, "barn.ini", 0, &sc, &e);
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    if (st) return 0;
+    REQUIRE(sc.obstacle_count == 1 && sc.rt);
+    const scene_obstacle *o = &sc.obstacles[0];
+    CHECK(strcmp(o->name, "barn") == 0 && o->flags == TERRAIN_OBSTACLE_BLOCKS && o->triangles == 12);
+    CHECK(o->geom != TERRAIN_GEOM_GROUND && o->geom != TERRAIN_GEOM_NONE);
+    CHECK(terrain_rt_geometry_flags(sc.rt, o->geom) == TERRAIN_OBSTACLE_BLOCKS);
+    /* Standing on the ground at its position, 10 m tall, turned 30 degrees. */
+    float ground = terrain_height_tri(&sc.terrain, 128, 128), reach = 20.0f * (cosf(0.5235988f) + sinf(0.5235988f));
+    CHECK_NEAR(o->bounds_min[1], ground, 1e-3);
+    CHECK_NEAR(o->bounds_max[1], ground + 10.0f, 1e-3);
+    CHECK_NEAR(o->bounds_min[0], 128.0f - reach, 1e-3);
+    CHECK_NEAR(o->bounds_max[0], 128.0f + reach, 1e-3);
+    CHECK_NEAR(o->bounds_min[2], 128.0f - reach, 1e-3);
+    CHECK_NEAR(o->bounds_max[2], 128.0f + reach, 1e-3);
+    uint32_t g = TERRAIN_GEOM_NONE;
+    CHECK_NEAR(terrain_raycast_down1(sc.rt, 128, 128, &g), ground + 10.0f, 1e-3);
+    CHECK(g == o->geom);
+    /* Its corner (19.5, 19.5 in its own frame) is under its roof; the
+     * corner of the square turned the other way is open ground. */
+    for (int turn = 1; turn >= -1; turn -= 2) {
+        double a = turn * 3.14159265358979 / 6.0, c = cos(a), s = sin(a);
+        float x = 128.0f + (float)(19.5 * (c + s)), z = 128.0f + (float)(19.5 * (c - s));
+        float y = terrain_raycast_down1(sc.rt, x, z, &g);
+        if (turn > 0) {
+            CHECK(g == o->geom);
+            CHECK_NEAR(y, ground + 10.0f, 1e-3);
+        } else {
+            CHECK(g == TERRAIN_GEOM_GROUND);
+            CHECK_NEAR(y, terrain_height_tri(&sc.terrain, x, z), 1e-3);
+        }
+    }
+
+    veg_place_stats ps;
+    REQUIRE(scene_place(&sc, 0, &ps, &e) == SY_OK);
+    count_around(&sc, 128, 128, 30, 20, &inside, &ring, &ylo, &yhi);
+    CHECK_MSG(inside == 0, "%zu plants inside the barn's walls", inside);
+    /* The ring around it (0.46 ha) is planted as densely as anywhere. */
+    CHECK_MSG(ring > 0.7 * 1500 * (80.0 * 80.0 - 42.0 * 42.0) / 1e4, "%zu plants around the barn", ring);
+    /* A .svi is the barn's: it loads here, not into the scene without it. */
+    CHECK(scene_fingerprint(&sc) != open_fingerprint);
+    const char *svi = test_path("barn.svi");
+    REQUIRE(veg_store_write_svi(sc.store, scene_fingerprint(&sc), svi, &e) == SY_OK);
+    size_t placed = veg_store_count(sc.store);
+    CHECK_MSG(scene_load_instances(&sc, svi, &e) == SY_OK && veg_store_count(sc.store) == placed, "%s", e.msg);
+    scene_free(&sc);
+    REQUIRE(obstacle_scene(OBSTACLE_GROUND, "open.ini", 0, &sc, &e) == SY_OK);
+    CHECK(sc.rt == NULL); /* a scene without obstacles makes its rt when it places */
+    sy_error le = {0};
+    CHECK(scene_load_instances(&sc, svi, &le) == SY_ERR_INPUT);
+    scene_free(&sc);
+    return 0;
+}
+
+static int t_obstacle_carries(void)
+{
+    char text[1024];
+    snprintf(text, sizeof text, "%smode = carries\n", barn_text);
+    sy_error e = {0};
+    scene sc;
+    sy_status st = obstacle_scene(text, "roof.ini", 1, &sc, &e);
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    if (st) return 0;
+    REQUIRE(sc.obstacle_count == 1);
+    CHECK(sc.obstacles[0].flags == TERRAIN_OBSTACLE_CARRIES);
+    float top = terrain_height_tri(&sc.terrain, 128, 128) + 10.0f;
+    CHECK_NEAR(sc.obstacles[0].bounds_max[1], top, 1e-3);
+    size_t inside, ring;
+    float ylo, yhi;
+    count_around(&sc, 128, 128, 30, 20, &inside, &ring, &ylo, &yhi);
+    /* The roof (0.16 ha) is planted, every plant on it at its height. */
+    CHECK_MSG(inside > 0.7 * 1500 * 0.16, "%zu plants on the roof", inside);
+    CHECK_NEAR(ylo, top, 0.02);
+    CHECK_NEAR(yhi, top, 0.02);
+    CHECK(ring > 0.7 * 1500 * (80.0 * 80.0 - 42.0 * 42.0) / 1e4);
+    scene_free(&sc);
+    /* A species that keeps off obstacles keeps off this one too. */
+    snprintf(text, sizeof text, "%son_obstacles = no\n%smode = carries\n", OBSTACLE_GROUND,
+             barn_text + strlen(OBSTACLE_GROUND));
+    e = (sy_error){0};
+    st = obstacle_scene(text, "roof.ini", 1, &sc, &e);
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    if (st) return 0;
+    count_around(&sc, 128, 128, 30, 20, &inside, &ring, &ylo, &yhi);
+    CHECK_MSG(inside == 0 && ring > 300, "%zu on the roof, %zu around", inside, ring);
+    scene_free(&sc);
+    return 0;
+}
+
+/* A box 30 x 5 x 12 m whose origin is a corner: the origin is kept. */
+static const char wall_obj[] = "# a wall\no wall\nv 0 0 0\nv 30 0 0\nv 30 0 12\nv 0 0 12\n"
+                               "v 0 5 0\nv 30 5 0\nv 30 5 12\nv 0 5 12\n"
+                               "f 1 2 3 4\nf 5 8 7 6\nf 1 5 6 2\nf 2 6 7 3\nf 3 7 8 4\nf 4 8 5 1\n";
+
+static int t_obstacle_model(void)
+{
+    char dir[600], model[700];
+    snprintf(dir, sizeof dir, "%s/models", test_dir());
+    snprintf(model, sizeof model, "%s/wall.obj", dir);
+    REQUIRE(mkdir(dir, 0700) == 0);
+    REQUIRE(test_write(model, wall_obj, strlen(wall_obj)));
+    sy_error e = {0};
+    /* The mesh as the file has it, every face a triangle or two. */
+    veg_triangles t;
+    CHECK_MSG(veg_import_triangles(model, 0, 0, &t, &e) == SY_OK, "%s", e.msg);
+    CHECK(t.index_count == 36 && t.vertex_count >= 8);
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t k = 0; k < t.vertex_count; k++)
+        for (size_t a = 0; a < 3; a++) lo[a] = fminf(lo[a], t.xyz[3 * k + a]), hi[a] = fmaxf(hi[a], t.xyz[3 * k + a]);
+    CHECK(lo[0] == 0 && lo[1] == 0 && lo[2] == 0 && hi[0] == 30 && hi[1] == 5 && hi[2] == 12);
+    for (size_t k = 0; k < t.index_count; k++) CHECK(t.indices[k] < t.vertex_count);
+    veg_triangles_free(&t);
+    veg_triangles_free(&t);
+    /* z up: the file's 12 m of z become the height. */
+    CHECK(veg_import_triangles(model, 2, 0, &t, &e) == SY_OK);
+    for (size_t k = 0; k < t.vertex_count; k++) CHECK(t.xyz[3 * k + 1] >= 0.0f && t.xyz[3 * k + 1] <= 12.0f);
+    veg_triangles_free(&t);
+    sy_error be = {0};
+    CHECK(veg_import_triangles(model, 0, 11, &t, &be) == SY_ERR_INPUT);
+    CHECK_MSG(strstr(be.msg, "wall.obj: 12 triangles; the mesh may have at most 11"), "%s", be.msg);
+    CHECK(t.xyz == NULL && t.indices == NULL);
+
+    /* Two walls of one file, relative to the scene file, one turned. */
+    const char *text = OBSTACLE_GROUND "[obstacle.wall]\nmodel = models/wall.obj\nposition = 60, auto, 60\n"
+                                       "[obstacle.wall-2]\nmodel = models/wall.obj\nposition = 150, 3.5, 150\n"
+                                       "yaw_deg = 90\nscale = 1, 2, 1\nmode = carries\n";
+    scene sc;
+    sy_status st = obstacle_scene(text, "walls.ini", 1, &sc, &e);
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    if (st == SY_OK) {
+        REQUIRE(sc.obstacle_count == 2);
+        const scene_obstacle *a = &sc.obstacles[0], *b = &sc.obstacles[1];
+        CHECK(strcmp(a->name, "wall") == 0 && strcmp(b->name, "wall-2") == 0 && a->geom != b->geom);
+        CHECK(a->triangles == 12 && a->flags == TERRAIN_OBSTACLE_BLOCKS && b->flags == TERRAIN_OBSTACLE_CARRIES);
+        CHECK_NEAR(a->bounds_min[0], 60, 1e-4);
+        CHECK_NEAR(a->bounds_max[0], 90, 1e-4);
+        CHECK_NEAR(a->bounds_min[2], 60, 1e-4);
+        CHECK_NEAR(a->bounds_max[2], 72, 1e-4);
+        CHECK_NEAR(a->bounds_min[1], terrain_height_tri(&sc.terrain, 60, 60), 1e-3);
+        /* Turned 90 degrees, x toward -z: x 150..162, z 120..150; 10 m tall from y 3.5. */
+        CHECK_NEAR(b->bounds_min[0], 150, 1e-3);
+        CHECK_NEAR(b->bounds_max[0], 162, 1e-3);
+        CHECK_NEAR(b->bounds_min[2], 120, 1e-3);
+        CHECK_NEAR(b->bounds_max[2], 150, 1e-3);
+        CHECK_NEAR(b->bounds_min[1], 3.5, 1e-4);
+        CHECK_NEAR(b->bounds_max[1], 13.5, 1e-4);
+        size_t inside = 0, near = 0;
+        for (size_t k = 0; k < veg_store_count(sc.store); k++) {
+            veg_instance v;
+            veg_store_get(sc.store, k, &v);
+            inside += v.pos[0] > 60.1f && v.pos[0] < 89.9f && v.pos[2] > 60.1f && v.pos[2] < 71.9f;
+            near += v.pos[0] > 40 && v.pos[0] < 110 && v.pos[2] > 40 && v.pos[2] < 92 &&
+                    !(v.pos[0] > 59 && v.pos[0] < 91 && v.pos[2] > 59 && v.pos[2] < 73);
+        }
+        CHECK_MSG(inside == 0 && near > 0.7 * 1500 * (70.0 * 52.0 - 32.0 * 14.0) / 1e4, "%zu inside, %zu near",
+                  inside, near);
+        scene_free(&sc);
+    }
+    remove(model);
+    rmdir(dir);
+    return 0;
+}
+
+/* An error found when the scene is built, in one line naming the place. */
+static void expect_build_error(const char *text, const char *want1, const char *want2)
+{
+    sy_error e = {0};
+    scene sc;
+    sy_status st = obstacle_scene(text, "bad.ini", 0, &sc, &e);
+    CHECK_MSG(st == SY_ERR_INPUT, "status %d: %s", (int)st, e.msg);
+    if (st == SY_OK) scene_free(&sc);
+    CHECK_MSG(strstr(e.msg, want1) && strstr(e.msg, want2), "'%s' lacks '%s' / '%s'", e.msg, want1, want2);
+    CHECK(strchr(e.msg, '\n') == NULL);
+}
+
+static int t_obstacle_errors(void)
+{
+    /* Values, as they are read. */
+    expect_file_error("[obstacle.a]\nposition = 1, 2\n", "bad.ini:2", "obstacle.a.position = '1, 2'");
+    expect_file_error("[obstacle.a]\nposition = 1, 2, 3, 4\n", "bad.ini:2", "x, y, z in metres");
+    expect_file_error("[obstacle.a]\nposition = 1, nan, 3\n", "bad.ini:2", "obstacle.a.position");
+    expect_file_error("[obstacle.a]\nposition = auto, 0, 3\n", "bad.ini:2", "obstacle.a.position");
+    expect_file_error("[obstacle.a]\nposition = 1,, 3\n", "bad.ini:2", "obstacle.a.position");
+    expect_file_error("[obstacle.a]\nposition = 1e8, auto, 3\n", "bad.ini:2", "+-1e7");
+    expect_file_error("[obstacle.a]\nposition = 1, 2e6, 3\n", "bad.ini:2", "+-1e6");
+    expect_file_error("[obstacle.a]\nposition = 1 m, 2, 3\n", "bad.ini:2", "obstacle.a.position");
+    expect_file_error("[obstacle.a]\n\nyaw_deg = 400\n", "bad.ini:3", "-360..360");
+    expect_file_error("[obstacle.a]\nyaw_deg = inf\n", "bad.ini:2", "obstacle.a.yaw_deg");
+    expect_file_error("[obstacle.a]\nscale = 0\n", "bad.ini:2", "0.001..1e+06, or three");
+    expect_file_error("[obstacle.a]\nscale = 1, 2\n", "bad.ini:2", "obstacle.a.scale");
+    expect_file_error("[obstacle.a]\nscale = 1, -2, 1\n", "bad.ini:2", "obstacle.a.scale");
+    expect_file_error("[obstacle.a]\nmode = floats\n", "bad.ini:2", "blocks|carries");
+    expect_file_error("[obstacle.a]\nup_axis = x\n", "bad.ini:2", "auto|y|z");
+    expect_file_error("[obstacle.a]\ncolour = red\n", "bad.ini:2", "unknown key 'colour' in [obstacle.a]");
+    expect_file_error("[obstacle.a]\nmodel = builtin:rock\n", "bad.ini:2", "builtin:box");
+    expect_file_error("[obstacle.a]\nmodel =\n", "bad.ini:2", "obstacle.a.model is empty");
+    expect_file_error("[obstacle]\nmodel = builtin:box\n", "bad.ini:2", "unknown section [obstacle]");
+    expect_file_error("[obstacle.b@rn]\nmodel = builtin:box\n", "bad.ini:2", "obstacle name 'b@rn'");
+    expect_file_error("[obstacle.a]\nmodel = builtin:box\n[obstacle.a]\n", "bad.ini:3", "again");
+    expect_file_error("[obstacle.a]\nmode = blocks\nmode = carries\n", "bad.ini:3", "set twice");
+
+    /* The scene as a whole, when it is built. */
+    expect_build_error(OBSTACLE_GROUND "[obstacle.a]\nposition = 5, auto, 5\n", "bad.ini:", "[obstacle.a] has no model");
+    expect_build_error(OBSTACLE_GROUND "[obstacle.a]\nmodel = builtin:box\n", "bad.ini:", "[obstacle.a] has no position");
+    expect_build_error(OBSTACLE_GROUND "[obstacle.a]\nmodel = builtin:box\nposition = 300, auto, 5\n", "bad.ini:15",
+                       "obstacle.a.position = '300, auto, 5': x, z = 300, 5 is off the terrain (x 0..256, z 0..256)");
+    expect_build_error(OBSTACLE_GROUND "[obstacle.a]\nmodel = builtin:box\nposition = 5, auto, -0.5\n", "bad.ini:15",
+                       "off the terrain");
+    expect_build_error(OBSTACLE_GROUND "[obstacle.a]\nmodel = absent.obj\nposition = 5, auto, 5\n", "bad.ini:14",
+                       "obstacle.a.model: ");
+    expect_build_error(OBSTACLE_GROUND "[obstacle.a]\nmodel = absent.obj\nposition = 5, auto, 5\n", "absent.obj",
+                       "cannot open the model");
+    const char *not_a_model = test_path("words.obj");
+    REQUIRE(test_write(not_a_model, "no model here\n", 14));
+    expect_build_error(OBSTACLE_GROUND "[obstacle.a]\nmodel = words.obj\nposition = 5, auto, 5\n", "bad.ini:14",
+                       "words.obj");
+    /* More obstacles than a scene holds: the first one too many is named. */
+    size_t cap = 64 * (SCENE_MAX_OBSTACLES + 2);
+    char *many = malloc(cap);
+    REQUIRE(many);
+    size_t n = (size_t)snprintf(many, cap, "%s", OBSTACLE_GROUND);
+    for (int k = 0; k <= SCENE_MAX_OBSTACLES; k++)
+        n += (size_t)snprintf(many + n, cap - n, "[obstacle.o%d]\nmodel = builtin:box\nposition = %d, auto, 9\n", k,
+                              k % 256);
+    char line[64];
+    /* The ground takes 12 lines; each obstacle's first key is on its second. */
+    snprintf(line, sizeof line, "bad.ini:%d: [obstacle.o%d]", 14 + 3 * SCENE_MAX_OBSTACLES, SCENE_MAX_OBSTACLES);
+    expect_build_error(many, line, "is obstacle 1025; a scene holds at most 1024");
+    /* ... and as many as it holds are built. */
+    char *last = strstr(many, "[obstacle.o1024]");
+    REQUIRE(last);
+    *last = '\0';
+    sy_error e = {0};
+    scene sc;
+    sy_status st = obstacle_scene(many, "many.ini", 0, &sc, &e);
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    if (st == SY_OK) {
+        CHECK(sc.obstacle_count == SCENE_MAX_OBSTACLES && sc.obstacles[SCENE_MAX_OBSTACLES - 1].geom == SCENE_MAX_OBSTACLES);
+        scene_free(&sc);
+    }
+    free(many);
+    /* A model of more triangles than an obstacle may have is refused
+     * whole, before its mesh is built (3 vertices, 8 bytes a triangle). */
+    const char *huge = test_path("huge.obj");
+    FILE *f = fopen(huge, "wb");
+    REQUIRE(f);
+    fputs("v 0 0 0\nv 1 0 0\nv 0 0 1\n", f);
+    for (int k = 0; k <= SCENE_MAX_OBSTACLE_TRIANGLES; k++) fputs("f 1 2 3\n", f);
+    fclose(f);
+    char want[96];
+    snprintf(want, sizeof want, "huge.obj: %d triangles; the mesh may have at most %d", SCENE_MAX_OBSTACLE_TRIANGLES + 1,
+             SCENE_MAX_OBSTACLE_TRIANGLES);
+    expect_build_error(OBSTACLE_GROUND "[obstacle.a]\nmodel = huge.obj\nposition = 5, auto, 5\n",
+                       "bad.ini:14: obstacle.a.model: ", want);
+    remove(huge);
+
+    /* From flags: obstacle.NAME.key, paths relative to the working folder. */
+    scene_config *cfg;
+    REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
+    CHECK_MSG(scene_config_set(cfg, "obstacle.gate.model=builtin:box", "--set", &e) == SY_OK, "%s", e.msg);
+    CHECK(scene_config_set(cfg, "obstacle.gate.position=10,auto,10", "--set", &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "obstacle.gate.scale=4", "--set", &e) == SY_OK);
+    CHECK(strcmp(scene_config_get(cfg, "obstacle.gate", "position"), "10,auto,10") == 0);
+    CHECK(scene_config_set(cfg, "obstacle.gate.model=gate.obj", "--set", &e) == SY_OK);
+    CHECK(strcmp(scene_config_get(cfg, "obstacle.gate", "model"), "gate.obj") == 0);
+    const char *bad_sets[] = {"obstacle.gate.mode=open", "obstacle.position=1,2,3", "obstacle..mode=blocks",
+                              "obstacle.gate.scale=1,1", "obstacle.gate.yaw_deg=nan"};
+    for (size_t k = 0; k < sizeof bad_sets / sizeof bad_sets[0]; k++) {
+        sy_error se = {0};
+        CHECK_MSG(scene_config_set(cfg, bad_sets[k], "--set", &se) == SY_ERR_INPUT, "%s", bad_sets[k]);
+        CHECK_MSG(strstr(se.msg, "--set") && !strchr(se.msg, '\n'), "%s", se.msg);
+    }
+    sy_error se = {0};
+    CHECK(scene_config_set(cfg, "obstacle.position=1,2,3", "--set", &se) == SY_ERR_INPUT);
+    CHECK_MSG(strstr(se.msg, "expected obstacle.NAME.key=value"), "%s", se.msg);
+    scene_config_destroy(cfg);
+    return 0;
+}
+
+/* The default scene, which has no obstacles, places what it placed before
+ * obstacles could be given: the count and a hash of every stored plant
+ * (and the scene's fingerprint, which .svi files carry), as measured on
+ * Debian 12 on x86-64 before the change. */
+static int t_default_scene_unchanged(void)
+{
+    sy_error e = {0};
+    scene sc;
+    sy_status st = scene_open(NULL, NULL, 0, &sc, &e);
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    if (st) return 0;
+    CHECK(sc.obstacle_count == 0 && sc.obstacles == NULL);
+    uint64_t h = 1469598103934665603ull;
+    size_t n = veg_store_count(sc.store);
+    for (size_t k = 0; k < n; k++) {
+        veg_instance v;
+        veg_store_get(sc.store, k, &v);
+        const unsigned char *p = (const unsigned char *)&v;
+        for (size_t b = 0; b < sizeof v; b++) h = (h ^ p[b]) * 1099511628211ull;
+    }
+    CHECK_MSG(n == 81270, "%zu plants", n);
+    CHECK_MSG(h == 0xda83e4c42fd55686ull, "plants hash to %016llx", (unsigned long long)h);
+    CHECK_MSG(scene_fingerprint(&sc) == 0xfbe43f7afbcb7c52ull, "fingerprint %016llx",
+              (unsigned long long)scene_fingerprint(&sc));
+    scene_free(&sc);
+    return 0;
+}
+
 /* inih keeps a section name in a fixed buffer and cuts the rest; a cut name
  * is refused, so two long species never become one. */
 static int t_long_names(void)
@@ -594,4 +974,5 @@ static int t_turkish_locale(void)
 }
 
 TEST_MAIN(TEST(t_wind_and_species), TEST(t_default_scene), TEST(t_set_and_files), TEST(t_errors_name_file_and_line), TEST(t_build),
-          TEST(t_long_names), TEST(t_user_default_ini), TEST(t_comma_locale), TEST(t_turkish_locale))
+          TEST(t_long_names), TEST(t_user_default_ini), TEST(t_comma_locale), TEST(t_turkish_locale), TEST(t_obstacle_blocks),
+          TEST(t_obstacle_carries), TEST(t_obstacle_model), TEST(t_obstacle_errors), TEST(t_default_scene_unchanged))
