@@ -6,6 +6,10 @@
 
 #include "gl.h"
 
+/* Shared between the files of the module only: kept out of the shared
+ * library's exported names. */
+#pragma GCC visibility push(hidden)
+
 struct render_context {
     render_backend backend;
     int width, height, samples;
@@ -30,5 +34,7 @@ void _render_glfw_destroy(render_context *ctx);
 render_gl_proc _render_glfw_proc(const char *name);
 void _render_glfw_size(const render_context *ctx, int *w, int *h);
 void _render_glfw_swap(render_context *ctx);
+
+#pragma GCC visibility pop
 
 #endif

@@ -10,6 +10,10 @@
 
 #include "render/render.h"
 
+/* Shared between the files of the module only: kept out of the shared
+ * library's exported names. */
+#pragma GCC visibility push(hidden)
+
 #define RENDER_GL_FUNCS(X)                                                            \
     X(PFNGLGETERRORPROC, GetError)                                                    \
     X(PFNGLGETSTRINGPROC, GetString)                                                  \
@@ -133,5 +137,7 @@ int render_gl_filled(const render_gl_table *t);
  * order, each list ending with NULL. */
 GLuint render_program(const char *name, const char *const *vs, const char *const *fs, sy_error *err);
 GLint render_uniform(GLuint program, const char *name);
+
+#pragma GCC visibility pop
 
 #endif

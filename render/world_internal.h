@@ -6,6 +6,10 @@
 
 #include "gl.h"
 
+/* Shared between the files of the module only: kept out of the shared
+ * library's exported names. */
+#pragma GCC visibility push(hidden)
+
 /* Lighting and view state of one frame, shared by the sky and terrain passes. */
 typedef struct render_frame_state {
     float view_proj[16];
@@ -89,5 +93,7 @@ extern const char *render_plant_air_glsl;
 extern const char *render_plant_light_glsl;
 extern const char *render_plant_material_glsl;
 extern const char *render_plant_vertex_glsl;
+
+#pragma GCC visibility pop
 
 #endif

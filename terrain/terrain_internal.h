@@ -4,9 +4,15 @@
 
 #include "terrain/terrain.h"
 
+/* Shared between the files of the module only: kept out of the shared
+ * library's exported names. */
+#pragma GCC visibility push(hidden)
+
 /* Fills w * h samples in 0..1 of a landscape covering size_x by size_z metres
  * whose heights will span relief_m metres (erosion needs true slopes). */
 sy_status terrain_procedural(int w, int h, float size_x, float size_z, float relief_m, uint64_t seed,
                              int threads, float *out01, sy_error *err);
+
+#pragma GCC visibility pop
 
 #endif

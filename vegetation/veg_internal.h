@@ -5,6 +5,10 @@
 
 #include "vegetation/vegetation.h"
 
+/* Shared between the files of the module only: kept out of the shared
+ * library's exported names. */
+#pragma GCC visibility push(hidden)
+
 /* Triangles are collected with a material each; vb_finish sorts them into
  * one submesh per material. A failed allocation sets `nomem` and later
  * calls do nothing, so builders check once at the end. */
@@ -57,5 +61,7 @@ sy_status veg_builtin_create(const veg_species_desc *desc, veg_species *s, sy_er
  * thinned with area compensation. */
 sy_status veg_lod_reduce(const veg_mesh *lod0, const veg_material *materials, float ratio, uint64_t seed,
                          veg_mesh *out, sy_error *err);
+
+#pragma GCC visibility pop
 
 #endif
