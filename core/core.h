@@ -8,6 +8,11 @@
  * clock and a small parallel-for.
  * What it does not: anything about terrain, plants, wind or drawing.
  * Depends on: libc, pthreads, stb_image / stb_image_write.
+ *
+ * Threads: every function may run on any thread for objects that thread
+ * owns. The log callback and level and the allocation hooks are settings of
+ * the process: set them before other threads use sylva; the log callback is
+ * then called from whichever thread logs, so it must be thread-safe.
  */
 #ifndef SYLVA_CORE_H
 #define SYLVA_CORE_H

@@ -9,6 +9,10 @@
  *
  * Relative paths in a scene file are relative to that file's folder; paths
  * given with --set are relative to the working directory.
+ *
+ * Threads: a config and a scene belong to one thread at a time while they
+ * are built or changed; what a built scene holds then follows the rules of
+ * its modules (terrain, wind, vegetation).
  */
 #ifndef SYLVA_SCENE_H
 #define SYLVA_SCENE_H

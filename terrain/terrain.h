@@ -16,6 +16,11 @@
  * heightmap image). Each grid quad is split into two triangles along the
  * diagonal from (i+1, j) to (i, j+1), the same split Embree uses for grids,
  * so the drawn surface and the raycast surface are one surface.
+ *
+ * Threads: a heightfield, its chunks and a committed ray scene are only
+ * read once made, so any number of threads may query them at once (height,
+ * normal, raycasts); making, adding obstacles and committing must not run
+ * beside a query.
  */
 #ifndef SYLVA_TERRAIN_H
 #define SYLVA_TERRAIN_H

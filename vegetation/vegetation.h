@@ -15,6 +15,12 @@
  * parameters are plain numbers here; scene/ hands them to wind/.
  *
  * Plant space: metres, y up, the base of the trunk at the origin.
+ *
+ * Threads: species are only read once made, and any number of threads and
+ * worlds may share them. A store takes many readers at once (get, the
+ * queries, veg_select with a selection each) or one writer alone (add,
+ * finish, remove). A ground cache makes cells as they are gathered: one
+ * thread at a time. veg_place runs on threads of its own.
  */
 #ifndef SYLVA_VEGETATION_H
 #define SYLVA_VEGETATION_H

@@ -15,6 +15,9 @@
  * Directions are compass bearings in degrees clockwise from north (the way
  * the wind blows toward); as vectors, x points east and z south. An arc
  * runs clockwise from dir_min to dir_max.
+ *
+ * Threads: advancing or ticking a field changes it and belongs to one thread;
+ * between advances any number of threads may sample it and read its groups.
  */
 #ifndef SYLVA_WIND_H
 #define SYLVA_WIND_H
