@@ -281,8 +281,9 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
         }
     }
     st = render_context_create(&cd, &s->ctx, err);
-    if (st == SY_ERR_INPUT && err) {
-        /* The only input a context takes from the line is its size. */
+    if (st == SY_ERR_INPUT && err && render_backend_built(cd.backend)) {
+        /* Beside a backend this build left out (whose message says so),
+         * the only input a context takes from the line is its size. */
         char msg[sizeof err->msg];
         snprintf(msg, sizeof msg, "%s", err->msg);
         sy_error_clear(err);

@@ -3,6 +3,27 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The build's backends (SYLVA_WITH_*); a build without the options has all. */
+#ifndef SYLVA_HAVE_EGL
+#define SYLVA_HAVE_EGL 1
+#endif
+#ifndef SYLVA_HAVE_OSMESA
+#define SYLVA_HAVE_OSMESA 1
+#endif
+#ifndef SYLVA_HAVE_GLFW
+#define SYLVA_HAVE_GLFW 1
+#endif
+
+int render_backend_built(render_backend b)
+{
+    switch (b) {
+    case RENDER_BACKEND_EGL: return SYLVA_HAVE_EGL;
+    case RENDER_BACKEND_OSMESA: return SYLVA_HAVE_OSMESA;
+    case RENDER_BACKEND_WINDOW: return SYLVA_HAVE_GLFW;
+    default: return SYLVA_HAVE_EGL || SYLVA_HAVE_OSMESA;
+    }
+}
+
 const char *render_backend_name(render_backend b)
 {
     switch (b) {

@@ -56,6 +56,9 @@ sy_status render_context_create(const render_context_desc *desc, render_context 
 void render_context_destroy(render_context *ctx);
 render_backend render_context_backend(const render_context *ctx);
 const char *render_backend_name(render_backend b);
+/* Whether this build has the backend (SYLVA_WITH_EGL and the like); for
+ * RENDER_BACKEND_AUTO, whether it has any headless one. */
+int render_backend_built(render_backend b);
 /* GL_RENDERER of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)". */
 const char *render_context_renderer(const render_context *ctx);
 /* Whether GL runs on a software rasteriser (llvmpipe and the like). */
