@@ -8,8 +8,11 @@
 #ifndef SYLVA_EXAMPLE_HOST_GL_H
 #define SYLVA_EXAMPLE_HOST_GL_H
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
+
+#include <cglm/cglm.h>
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
@@ -81,7 +84,7 @@ static struct {
 #undef HOST_GL_FIELD
 } hgl;
 
-static int host_gl_load(render_gl_proc (*get_proc)(const char *name))
+static inline int host_gl_load(render_gl_proc (*get_proc)(const char *name))
 {
 #define HOST_GL_GET(type, name)                                        \
     if (!(hgl.name = (type)get_proc("gl" #name))) {                     \
@@ -91,6 +94,42 @@ static int host_gl_load(render_gl_proc (*get_proc)(const char *name))
     HOST_GL_FUNCS(HOST_GL_GET)
 #undef HOST_GL_GET
     return 1;
+}
+
+/* ---- the program's camera ----------------------------------------------- */
+
+/* A yaw/pitch camera (`cam`: x, y, z, yaw, pitch; NULL: sylva's suggested
+ * view of the terrain) as the program's own column-major view and
+ * projection matrices, and its eye and view direction. */
+typedef struct host_camera {
+    float eye[3], dir[3], yaw_deg;
+    float view[16], proj[16], view_proj[16];
+} host_camera;
+
+static inline void host_camera_make(host_camera *c, const terrain_heightfield *hf, const float *cam, int width, int height)
+{
+    float pitch;
+    if (cam) {
+        memcpy(c->eye, cam, 3 * sizeof(float));
+        c->yaw_deg = cam[3], pitch = cam[4];
+    } else {
+        terrain_view v;
+        terrain_suggest_view(hf, &v);
+        memcpy(c->eye, v.eye, sizeof c->eye);
+        c->yaw_deg = v.yaw_deg, pitch = v.pitch_deg;
+    }
+    float yaw = glm_rad(c->yaw_deg), p = glm_rad(pitch);
+    vec3 eye = {c->eye[0], c->eye[1], c->eye[2]}, dir = {sinf(yaw) * cosf(p), sinf(p), -cosf(yaw) * cosf(p)},
+         target, up = {0, 1, 0};
+    memcpy(c->dir, dir, sizeof c->dir);
+    glm_vec3_add(eye, dir, target);
+    mat4 view, proj, vp;
+    glm_lookat(eye, target, up, view);
+    glm_perspective(glm_rad(50.0f), (float)width / (float)height, 0.5f, 3000.0f, proj);
+    glm_mat4_mul(proj, view, vp);
+    memcpy(c->view, view, sizeof c->view);
+    memcpy(c->proj, proj, sizeof c->proj);
+    memcpy(c->view_proj, vp, sizeof c->view_proj);
 }
 
 /* ---- a headless context, as a game's window would give it ---------------- */
@@ -103,10 +142,10 @@ typedef struct host_headless {
     GLuint resolve, resolve_color;
 } host_headless;
 
-static render_gl_proc host_egl_proc(const char *name) { return (render_gl_proc)eglGetProcAddress(name); }
+static inline render_gl_proc host_egl_proc(const char *name) { return (render_gl_proc)eglGetProcAddress(name); }
 
 /* Mesa's surfaceless platform: a GL 3.3 core context with no window. */
-static int host_headless_open(host_headless *h, int width, int height)
+static inline int host_headless_open(host_headless *h, int width, int height)
 {
     memset(h, 0, sizeof *h);
     h->width = width;
@@ -152,7 +191,7 @@ static int host_headless_open(host_headless *h, int width, int height)
 }
 
 /* The frame drawn so far, top row first, into `img` (8-bit RGBA). */
-static int host_headless_read(host_headless *h, sy_image *img)
+static inline int host_headless_read(host_headless *h, sy_image *img)
 {
     sy_error err = {0};
     if (sy_image_alloc(img, h->width, h->height, 4, 8, &err)) return 0;
@@ -169,7 +208,26 @@ static int host_headless_read(host_headless *h, sy_image *img)
     return hgl.GetError() == GL_NO_ERROR;
 }
 
-static void host_headless_close(host_headless *h)
+/* The frame as a PNG at `path`, written whole or not at all. */
+static inline int host_headless_write_png(host_headless *h, const char *path, sy_error *err)
+{
+    sy_image img = {0};
+    void *png = NULL;
+    size_t size = 0;
+    sy_atomic_file af;
+    int ok = host_headless_read(h, &img) && sy_image_encode_png(&img, &png, &size, err) == SY_OK &&
+             sy_atomic_open(&af, path, err) == SY_OK;
+    if (ok) {
+        ok = fwrite(png, 1, size, af.fp) == size;
+        if (ok) ok = sy_atomic_commit(&af, err) == SY_OK;
+        else sy_atomic_abort(&af);
+    }
+    sy_free(png);
+    sy_image_free(&img);
+    return ok;
+}
+
+static inline void host_headless_close(host_headless *h)
 {
     if (h->ctx && hgl.DeleteFramebuffers) {
         GLuint fbos[2] = {h->fbo, h->resolve}, rbs[3] = {h->color, h->depth, h->resolve_color};

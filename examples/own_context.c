@@ -144,7 +144,7 @@ static float *ground_grid(const terrain_heightfield *hf, int cells, int *vertice
 
 /* Where the view's centre line meets the ground (marching the height
  * query), or 200 m ahead when it does not within 3 km. */
-static void ground_ahead(const terrain_heightfield *hf, const vec3 eye, const vec3 dir, vec3 out)
+static void ground_ahead(const terrain_heightfield *hf, const float eye[3], const float dir[3], vec3 out)
 {
     float t = 200.0f;
     for (float s = 1.0f; s < 3000.0f; s += 1.0f) {
@@ -216,27 +216,15 @@ int main(int argc, char **argv)
 
     /* 3. The program's camera: given, or sylva's suggestion for the terrain. */
     const terrain_heightfield *hf = &sc.terrain;
-    vec3 eye;
-    float yaw, pitch;
-    if (have_camera) {
-        eye[0] = cam[0], eye[1] = cam[1], eye[2] = cam[2], yaw = cam[3], pitch = cam[4];
-    } else {
-        terrain_view v;
-        terrain_suggest_view(hf, &v);
-        eye[0] = v.eye[0], eye[1] = v.eye[1], eye[2] = v.eye[2], yaw = v.yaw_deg, pitch = v.pitch_deg;
-    }
-    vec3 dir = {sinf(glm_rad(yaw)) * cosf(glm_rad(pitch)), sinf(glm_rad(pitch)),
-                -cosf(glm_rad(yaw)) * cosf(glm_rad(pitch))},
-         target, up = {0, 1, 0};
-    glm_vec3_add(eye, dir, target);
-    mat4 view, proj, vp;
-    glm_lookat(eye, target, up, view);
-    glm_perspective(glm_rad(50.0f), (float)width / (float)height, 0.5f, 3000.0f, proj);
-    glm_mat4_mul(proj, view, vp);
+    host_camera c;
+    host_camera_make(&c, hf, have_camera ? cam : NULL, width, height);
+    const float *view = c.view, *proj = c.proj;
+    mat4 vp;
+    memcpy(vp, c.view_proj, sizeof vp);
 
     /* 4. The frame. The sun as `sylva render` puts it, so the two agree. */
     render_frame_desc frame = {.width = width, .height = height,
-                               .sun_azimuth_deg = fmodf(yaw + 135.0f, 360.0f), .sun_elevation_deg = 32.0f,
+                               .sun_azimuth_deg = fmodf(c.yaw_deg + 135.0f, 360.0f), .sun_elevation_deg = 32.0f,
                                .plants = sc.store, .ground = sc.ground, .wind = sc.wind,
                                .lod_scale = sc.lod_scale, .visibility_m = sc.visibility_m};
     host_mesh box = {0}, plane = {0};
@@ -256,17 +244,17 @@ int main(int argc, char **argv)
         hgl.ClearColor(0.5f, 0.6f, 0.7f, 1.0f);
         hgl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         mesh_draw(&plane, vp, (const float[3]){0.42f, 0.40f, 0.34f});
-        render_world_draw_view(world, (const float *)view, (const float *)proj, &frame, RENDER_DRAW_PLANTS, &stats);
+        render_world_draw_view(world, view, proj, &frame, RENDER_DRAW_PLANTS, &stats);
     } else {
-        render_world_draw_view(world, (const float *)view, (const float *)proj, &frame,
+        render_world_draw_view(world, view, proj, &frame,
                                RENDER_DRAW_CLEAR | RENDER_DRAW_TERRAIN | RENDER_DRAW_PLANTS, &stats);
     }
     if (cube) {
         /* Where the eye looks, standing on the ground the height query
          * gives, and big enough to be seen from there. */
         vec3 at;
-        ground_ahead(hf, eye, dir, at);
-        float size = fmaxf(2.0f, 0.025f * glm_vec3_distance(eye, at));
+        ground_ahead(hf, c.eye, c.dir, at);
+        float size = fmaxf(2.0f, 0.025f * glm_vec3_distance(c.eye, at));
         mat4 model, mvp;
         glm_translate_make(model, (vec3){at[0], at[1] + 0.5f * size, at[2]});
         glm_scale_uni(model, size);
@@ -274,27 +262,15 @@ int main(int argc, char **argv)
         mesh_draw(&box, mvp, (const float[3]){0.85f, 0.25f, 0.15f});
     }
     /* sylva's sky where neither drew. */
-    render_world_draw_view(world, (const float *)view, (const float *)proj, &frame, RENDER_DRAW_SKY, NULL);
+    render_world_draw_view(world, view, proj, &frame, RENDER_DRAW_SKY, NULL);
     printf("own_context: %zu terrain triangles, %zu plants (%zu LOD0, %zu LOD1, %zu impostors)%s\n",
            stats.terrain_triangles, stats.plants[0] + stats.plants[1] + stats.plants[2], stats.plants[0],
            stats.plants[1], stats.plants[2], cube ? ", and a cube" : "");
 
     /* 5. The picture, written whole or not at all. */
-    sy_image img = {0};
-    void *png = NULL;
-    size_t size = 0;
-    sy_atomic_file af;
-    ok = ok && host_headless_read(&host, &img) && sy_image_encode_png(&img, &png, &size, &err) == SY_OK &&
-         sy_atomic_open(&af, out, &err) == SY_OK;
-    if (ok) {
-        ok = fwrite(png, 1, size, af.fp) == size;
-        if (ok) ok = sy_atomic_commit(&af, &err) == SY_OK;
-        else sy_atomic_abort(&af);
-    }
+    ok = ok && host_headless_write_png(&host, out, &err);
     if (ok) printf("own_context: wrote %s\n", out);
     else fprintf(stderr, "own_context: %s\n", err.msg[0] ? err.msg : "drawing failed");
-    sy_free(png);
-    sy_image_free(&img);
     mesh_destroy(&box);
     mesh_destroy(&plane);
     render_world_destroy(world);

@@ -222,29 +222,15 @@ int main(int argc, char **argv)
     wind_field_advance(sc.wind, time_s);
 
     /* The program's camera and matrices. */
-    const terrain_heightfield *hf = &sc.terrain;
-    vec3 eye;
-    float yaw, pitch;
-    if (have_camera) {
-        eye[0] = cam[0], eye[1] = cam[1], eye[2] = cam[2], yaw = cam[3], pitch = cam[4];
-    } else {
-        terrain_view v;
-        terrain_suggest_view(hf, &v);
-        eye[0] = v.eye[0], eye[1] = v.eye[1], eye[2] = v.eye[2], yaw = v.yaw_deg, pitch = v.pitch_deg;
-    }
-    vec3 dir = {sinf(glm_rad(yaw)) * cosf(glm_rad(pitch)), sinf(glm_rad(pitch)),
-                -cosf(glm_rad(yaw)) * cosf(glm_rad(pitch))},
-         target, up = {0, 1, 0};
-    glm_vec3_add(eye, dir, target);
-    mat4 view, proj, vp;
-    glm_lookat(eye, target, up, view);
-    glm_perspective(glm_rad(50.0f), (float)width / (float)height, 0.5f, 3000.0f, proj);
-    glm_mat4_mul(proj, view, vp);
+    host_camera c;
+    host_camera_make(&c, &sc.terrain, have_camera ? cam : NULL, width, height);
+    mat4 vp;
+    memcpy(vp, c.view_proj, sizeof vp);
 
     /* 1. Which plants, at which level: sylva's selection, from the
      * program's own frustum and its pixels per metre. */
-    veg_view vv = {.eye = {eye[0], eye[1], eye[2]}, .lod_scale = sc.lod_scale,
-                   .px_per_m = 0.5f * (float)height * proj[1][1]};
+    veg_view vv = {.eye = {c.eye[0], c.eye[1], c.eye[2]}, .lod_scale = sc.lod_scale,
+                   .px_per_m = 0.5f * (float)height * c.proj[5]}; /* proj[1][1] */
     vec4 planes[6];
     glm_frustum_planes(vp, planes);
     memcpy(vv.planes, planes, sizeof vv.planes);
@@ -253,7 +239,7 @@ int main(int argc, char **argv)
     policy.canopy_px = -1.0f; /* no canopy layer here: the forest goes on to the haze */
     size_t nground = 0;
     const veg_instance *ground =
-        veg_ground_cache_gather(sc.ground, eye[0], eye[2], veg_ground_reach(&policy, &vv), &nground);
+        veg_ground_cache_gather(sc.ground, c.eye[0], c.eye[2], veg_ground_reach(&policy, &vv), &nground);
     veg_selection sel = {0};
     if (veg_select(sc.store, (const veg_species *const *)sc.species, sc.species_count, &vv, &policy, ground, nground,
                    group_of, sc.wind, &sel, &err)) {
@@ -324,21 +310,9 @@ int main(int argc, char **argv)
            drawn[0] + drawn[1] + drawn[2], drawn[0], drawn[1], drawn[2]);
 
     /* 3. The picture, written whole or not at all. */
-    sy_image img = {0};
-    void *png = NULL;
-    size_t size = 0;
-    sy_atomic_file af;
-    ok = ok && host_headless_read(&host, &img) && sy_image_encode_png(&img, &png, &size, &err) == SY_OK &&
-         sy_atomic_open(&af, out, &err) == SY_OK;
-    if (ok) {
-        ok = fwrite(png, 1, size, af.fp) == size;
-        if (ok) ok = sy_atomic_commit(&af, &err) == SY_OK;
-        else sy_atomic_abort(&af);
-    }
+    ok = ok && host_headless_write_png(&host, out, &err);
     if (ok) printf("own_renderer: wrote %s\n", out);
     else fprintf(stderr, "own_renderer: %s\n", err.msg[0] ? err.msg : "drawing failed");
-    sy_free(png);
-    sy_image_free(&img);
     free(inst);
     free(plants);
     veg_selection_free(&sel);
