@@ -341,5 +341,105 @@ static int t_plain_data_agrees(void)
     return 0;
 }
 
+/* The height query agrees with the ground sylva draws: pixels of a frame
+ * of bare terrain, taken back to the world through the host's depth buffer
+ * and matrices, lie on terrain_height within the drawn mesh's error (its
+ * pixel error at that distance) and the depth buffer's own steps. */
+static int t_height_query_matches_the_drawn_ground(void)
+{
+    REQUIRE(setup());
+    render_world *w = make_world();
+    REQUIRE(w);
+    render_camera cam = view_of();
+    render_frame_desc f = {.width = W, .height = H, .sun_azimuth_deg = 200, .sun_elevation_deg = 35};
+    float view[16], proj[16];
+    render_camera_matrices(&cam, &sc.terrain, W, H, &f, view, proj);
+    render_stats st;
+    hgl.Viewport(0, 0, W, H);
+    render_world_draw_view(w, view, proj, &f, RENDER_DRAW_CLEAR | RENDER_DRAW_TERRAIN, &st);
+    /* The multisampled depth, resolved into a plain buffer the host reads. */
+    GLuint fbo, depth;
+    hgl.GenFramebuffers(1, &fbo);
+    hgl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    hgl.GenRenderbuffers(1, &depth);
+    hgl.BindRenderbuffer(GL_RENDERBUFFER, depth);
+    hgl.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_DEPTH_COMPONENT24, W, H);
+    hgl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    REQUIRE(hgl.CheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE);
+    hgl.BindFramebuffer(GL_READ_FRAMEBUFFER, host.fbo);
+    hgl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+    hgl.BlitFramebuffer(0, 0, W, H, 0, 0, W, H, GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    hgl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+    float *z = malloc((size_t)W * H * sizeof *z);
+    REQUIRE(z);
+    hgl.PixelStorei(GL_PACK_ALIGNMENT, 4);
+    hgl.ReadPixels(0, 0, W, H, GL_DEPTH_COMPONENT, GL_FLOAT, z);
+    CHECK(hgl.GetError() == GL_NO_ERROR);
+    hgl.BindFramebuffer(GL_FRAMEBUFFER, host.fbo);
+    hgl.DeleteFramebuffers(1, &fbo);
+    hgl.DeleteRenderbuffers(1, &depth);
+    /* The inverse of proj * view, by cofactors: plain C as a host has it. */
+    double m[16], inv[16];
+    for (int c = 0; c < 4; c++)
+        for (int r = 0; r < 4; r++) {
+            double sum = 0;
+            for (int k = 0; k < 4; k++) sum += (double)proj[k * 4 + r] * view[c * 4 + k];
+            m[c * 4 + r] = sum;
+        }
+    for (int i = 0; i < 16; i++) {
+        int r = i % 4, c = i / 4; /* inv[c][r] = cofactor of m[r][c] / det */
+        double sub[9];
+        int n = 0;
+        for (int cc = 0; cc < 4; cc++)
+            for (int rr = 0; rr < 4; rr++)
+                if (cc != r && rr != c) sub[n++] = m[cc * 4 + rr];
+        double det3 = sub[0] * (sub[4] * sub[8] - sub[5] * sub[7]) - sub[3] * (sub[1] * sub[8] - sub[2] * sub[7]) +
+                      sub[6] * (sub[1] * sub[5] - sub[2] * sub[4]);
+        inv[i] = ((r + c) % 2 ? -1.0 : 1.0) * det3;
+    }
+    double det = 0;
+    for (int k = 0; k < 4; k++) det += m[k * 4] * inv[k];
+    REQUIRE(fabs(det) > 0);
+    for (int k = 0; k < 16; k++) inv[k] /= det;
+    size_t seen = 0, off = 0;
+    double worst = 0;
+    float px_per_m = 0.5f * (float)H * proj[5];
+    for (int y = 2; y < H; y += 5)
+        for (int x = 2; x < W; x += 5) {
+            float d = z[(size_t)y * W + (size_t)x];
+            if (!(d < 1.0f)) continue; /* sky */
+            double ndc[4] = {(x + 0.5) / W * 2 - 1, (y + 0.5) / H * 2 - 1, 2.0 * d - 1, 1}, p[4] = {0, 0, 0, 0};
+            for (int r = 0; r < 4; r++)
+                for (int k = 0; k < 4; k++) p[r] += inv[k * 4 + r] * ndc[k];
+            double wx = p[0] / p[3], wy = p[1] / p[3], wz = p[2] / p[3];
+            if (wx < 0 || wz < 0 || wx > sc.terrain.size_x || wz > sc.terrain.size_z) continue;
+            double dist = sqrt((wx - cam.eye[0]) * (wx - cam.eye[0]) + (wy - cam.eye[1]) * (wy - cam.eye[1]) +
+                               (wz - cam.eye[2]) * (wz - cam.eye[2]));
+            /* The mesh may stand off the full-detail ground by its pixel
+             * error; a depth step at that distance moves the point along
+             * the ray; and the sample the depth came from may lie anywhere
+             * in the pixel, whose patch of ground grows as the view grazes
+             * it, and rises with the slope across it. */
+            float n[3];
+            terrain_normal(&sc.terrain, (float)wx, (float)wz, n);
+            double ray[3] = {(wx - cam.eye[0]) / dist, (wy - cam.eye[1]) / dist, (wz - cam.eye[2]) / dist};
+            double facing = fmax(fabs(ray[0] * n[0] + ray[1] * n[1] + ray[2] * n[2]), 0.05);
+            double rise = sqrt(n[0] * n[0] + n[2] * n[2]) / fmax(n[1], 0.05);
+            double pixel_m = dist / px_per_m;
+            double allowed = st.terrain_error_px * pixel_m + pixel_m / facing * rise + 4e-7 * dist * dist + 0.05;
+            double dy = fabs(wy - terrain_height(&sc.terrain, (float)wx, (float)wz));
+            worst = fmax(worst, dy / allowed);
+            off += dy > allowed;
+            seen++;
+        }
+    printf("height query against the drawn ground: %zu pixels, %zu off, worst %.2f of the allowance (error %.2f px)\n",
+           seen, off, worst, (double)st.terrain_error_px);
+    CHECK_MSG(seen > (size_t)(W / 5) * (H / 5) / 3, "only %zu ground pixels", seen);
+    CHECK_MSG(off == 0, "%zu of %zu pixels off the height query (worst %.2fx)", off, seen, worst);
+    free(z);
+    render_world_destroy(w);
+    return 0;
+}
+
 TEST_MAIN(TEST(t_host_state_is_kept), TEST(t_views_and_worlds_agree), TEST(t_plants_over_a_host_ground),
-          TEST(t_plain_data_agrees))
+          TEST(t_plain_data_agrees), TEST(t_height_query_matches_the_drawn_ground))
