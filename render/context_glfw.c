@@ -44,21 +44,58 @@ static void _on_scroll(GLFWwindow *win, double dx, double dy)
     g->scroll += dy;
 }
 
+/* A host may run GLFW itself: sylva never terminates a GLFW it did not
+ * start, and keeps it up while any of its own windows is open. GLFW runs
+ * on the main thread only, so these need no lock. */
+static int _windows;     /* sylva's windows open */
+static int _started_it;  /* sylva's glfwInit started GLFW */
+
+/* Whether GLFW is initialised (by the host, or by sylva's open windows),
+ * asked without disturbing the host's error callback. */
+static int _glfw_up(void)
+{
+    GLFWerrorfun prev = glfwSetErrorCallback(NULL);
+    glfwGetError(NULL);
+    glfwGetTime(); /* GLFW_NOT_INITIALIZED before glfwInit */
+    int up = glfwGetError(NULL) != GLFW_NOT_INITIALIZED;
+    glfwSetErrorCallback(prev);
+    return up;
+}
+
+/* glfwInit with sylva's error message, the host's callback put back after. */
+static int _glfw_start(void)
+{
+    int was_up = _glfw_up();
+    _glfw_error[0] = '\0';
+    GLFWerrorfun prev = glfwSetErrorCallback(_on_error);
+    int ok = glfwInit();
+    glfwSetErrorCallback(prev);
+    if (ok && !was_up && _windows == 0) _started_it = 1;
+    return ok;
+}
+
+static void _glfw_stop(void)
+{
+    if (_windows == 0 && _started_it) {
+        glfwTerminate();
+        _started_it = 0;
+    }
+}
+
 int render_window_available(void)
 {
     const char *x = getenv("DISPLAY"), *wl = getenv("WAYLAND_DISPLAY");
     if ((!x || !x[0]) && (!wl || !wl[0])) return 0;
-    glfwSetErrorCallback(_on_error);
-    if (!glfwInit()) return 0;
-    glfwTerminate();
+    if (_glfw_up()) return 1;
+    if (!_glfw_start()) return 0;
+    _glfw_stop();
     return 1;
 }
 
 sy_status _render_glfw_create(render_context *ctx, const render_context_desc *desc, sy_error *err)
 {
-    _glfw_error[0] = '\0';
-    glfwSetErrorCallback(_on_error);
-    if (!glfwInit()) return sy_fail(err, SY_ERR_RUNTIME, "window: %s", _glfw_error);
+    if (!_glfw_start()) return sy_fail(err, SY_ERR_RUNTIME, "window: %s", _glfw_error);
+    GLFWerrorfun host_callback = glfwSetErrorCallback(_on_error);
     glfwDefaultWindowHints();
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
@@ -69,17 +106,19 @@ sy_status _render_glfw_create(render_context *ctx, const render_context_desc *de
     glfwWindowHint(GLFW_VISIBLE, desc->hidden ? GLFW_FALSE : GLFW_TRUE);
     GLFWwindow *win = glfwCreateWindow(ctx->width, ctx->height, desc->title ? desc->title : "sylva",
                                        NULL, NULL);
+    glfwSetErrorCallback(host_callback);
     if (!win) {
-        glfwTerminate();
+        _glfw_stop();
         return sy_fail(err, SY_ERR_RUNTIME, "window: cannot open a %dx%d OpenGL 3.3 window: %s",
                        ctx->width, ctx->height, _glfw_error);
     }
     _glfw *g = sy_calloc(1, sizeof *g);
     if (!g) {
         glfwDestroyWindow(win);
-        glfwTerminate();
+        _glfw_stop();
         return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     }
+    _windows++;
     g->win = win;
     glfwSetWindowUserPointer(win, g);
     glfwSetKeyCallback(win, _on_key);
@@ -95,7 +134,8 @@ void _render_glfw_destroy(render_context *ctx)
     _glfw *g = ctx->impl;
     if (!g) return;
     glfwDestroyWindow(g->win);
-    glfwTerminate();
+    _windows--;
+    _glfw_stop();
     sy_free(g);
     ctx->impl = NULL;
 }

@@ -57,8 +57,12 @@ add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FI
                           $<TARGET_FILE:make_inputs> $<TARGET_FILE:pnginfo> ${CMAKE_SOURCE_DIR}/data)
 set_tests_properties(cli PROPERTIES LABELS "cli;image")
 sylva_test_needs(cli ALL EGL OSMESA)
+if(SYLVA_HAVE_GLFW)
+  add_executable(glfw_host glfw_host.c)
+  target_link_libraries(glfw_host PRIVATE render glfw)
+endif()
 add_test(NAME window COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/window_test.sh $<TARGET_FILE:sylva>
-                             $<TARGET_FILE:pnginfo>)
+                             $<TARGET_FILE:pnginfo> $<$<BOOL:${SYLVA_HAVE_GLFW}>:$<TARGET_FILE:glfw_host>>)
 set_tests_properties(window PROPERTIES LABELS "cli;image" SKIP_RETURN_CODE 77)
 sylva_test_needs(window ALL GLFW)
 sylva_test(test_apps SOURCES test_apps.c ${CMAKE_SOURCE_DIR}/apps/explore_camera.c ${CMAKE_SOURCE_DIR}/apps/frame_target.c

@@ -1,10 +1,12 @@
 #!/bin/sh
 # The explorer's window path under a virtual X server: it opens a GL 3.3
 # window, draws frames and saves the last one. Skipped (77) without xvfb-run.
-# usage: window_test.sh SYLVA PNGINFO
+# Last, a host running GLFW itself keeps it (glfw_host).
+# usage: window_test.sh SYLVA PNGINFO GLFW_HOST
 set -u
 SYLVA=$1
 PNGINFO=$2
+GLFW_HOST=$3
 command -v xvfb-run >/dev/null 2>&1 || { echo "xvfb-run not installed: skipped"; exit 77; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -36,4 +38,5 @@ grep -q "explore: interrupted after [1-9][0-9]* frames" stderr.txt || { echo "FA
 # Bad flags in the explorer are input errors too.
 xvfb-run -a "$SYLVA" explore --screenshot nodir/x.png >/dev/null 2>err.txt
 [ $? -eq 2 ] || { echo "FAIL: explore with an unwritable screenshot path"; exit 1; }
+xvfb-run -a "$GLFW_HOST" || { echo "FAIL: sylva's window disturbed a host's GLFW"; exit 1; }
 echo "window test passed: $info"
