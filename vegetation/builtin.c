@@ -341,7 +341,7 @@ static void _tube(_grow *g, const v3 *spine, const float *radius, int n, int sid
             v3 p = v3_add(spine[i], v3_scale(nrm, radius[i]));
             veg_vertex vx = _vtx(p, nrm, (float)s / (float)sides, -v_acc, flutter_base + (flutter_tip - flutter_base) * t,
                                  phase, _ao(g, p) * 0.9f);
-            uint32_t id = vb_vertex(g->b, &vx);
+            uint32_t id = veg_build_vertex(g->b, &vx);
             if (i == 0 && s == 0) first = id;
         }
     }
@@ -349,8 +349,8 @@ static void _tube(_grow *g, const v3 *spine, const float *radius, int n, int sid
     for (int i = 0; i < n; i++)
         for (int s = 0; s < sides; s++) {
             uint32_t a = first + (uint32_t)i * ring + (uint32_t)s, b = a + 1, c = a + ring, d = c + 1;
-            vb_tri(g->b, a, b, d, material);
-            vb_tri(g->b, a, d, c, material);
+            veg_build_tri(g->b, a, b, d, material);
+            veg_build_tri(g->b, a, d, c, material);
         }
 }
 
@@ -378,10 +378,10 @@ static void _card(_grow *g, v3 base, v3 up, v3 across, float width, float height
         v3 n = v3_norm(v3_lerp(face, v3_norm(out), normal_bend));
         float fl = flutter * (k < 2 ? 0.4f : 1.0f);
         veg_vertex vx = _vtx(corners[k], n, uv[k][0], uv[k][1], fl, phase, _ao(g, corners[k]));
-        id[k] = vb_vertex(g->b, &vx);
+        id[k] = veg_build_vertex(g->b, &vx);
     }
-    vb_tri(g->b, id[0], id[1], id[2], material);
-    vb_tri(g->b, id[0], id[2], id[3], material);
+    veg_build_tri(g->b, id[0], id[1], id[2], material);
+    veg_build_tri(g->b, id[0], id[2], id[3], material);
 }
 
 /* A spine from p along dir, bending toward `pull` (gravity or light) by
@@ -712,8 +712,8 @@ sy_status veg_builtin_create(const veg_species_desc *desc, veg_species *s, sy_er
         else if (b->kind == VEG_SHRUB) _shrub(&g, height, &tr, &cr);
         else if (strcmp(b->name, "builtin:pine") == 0) _pine(&g, height, &tr, &cr);
         else _broadleaf(&g, height, &tr, &cr);
-        st = vb_finish(&bld, 2, &s->lod[v][0], err);
-        vb_free(&bld);
+        st = veg_build_finish(&bld, 2, &s->lod[v][0], err);
+        veg_build_free(&bld);
         trunk = fmaxf(trunk, tr);
         crown = fmaxf(crown, cr);
     }

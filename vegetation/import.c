@@ -512,11 +512,11 @@ static sy_status _import_mesh(const _import_ctx *c, const _import_xform *x, cons
                     v.weight = isfinite(w) ? fminf(fmaxf(w, 0.0f), 1.0f) : 1.0f;
                     v.flutter = 0.0f;
                 }
-                remap[vi] = vb_vertex(b, &v);
+                remap[vi] = veg_build_vertex(b, &v);
             }
             t[i] = remap[vi];
         }
-        if (!st) vb_tri(b, t[0], t[1], t[2], mat);
+        if (!st) veg_build_tri(b, t[0], t[1], t[2], mat);
     }
     sy_free(remap);
     return st;
@@ -748,8 +748,8 @@ static sy_status _import_scene(_import_ctx *c, veg_mesh *out, sy_error *err)
     }
     if (!st && b.nomem) st = sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory building the mesh", c->path);
     if (!st && !geometry) st = _import_place_base(&b, c->path, err);
-    if (!st) st = vb_finish(&b, c->ndense, out, err);
-    vb_free(&b);
+    if (!st) st = veg_build_finish(&b, c->ndense, out, err);
+    veg_build_free(&b);
     return st;
 }
 

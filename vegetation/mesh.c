@@ -3,7 +3,7 @@
 #include <math.h>
 #include <string.h>
 
-uint32_t vb_vertex(veg_build *b, const veg_vertex *v)
+uint32_t veg_build_vertex(veg_build *b, const veg_vertex *v)
 {
     if (b->nomem || !sy_grow((void **)&b->v, &b->capv, b->nv + 1, sizeof *b->v) || b->nv >= UINT32_MAX) {
         b->nomem = 1;
@@ -13,7 +13,7 @@ uint32_t vb_vertex(veg_build *b, const veg_vertex *v)
     return (uint32_t)b->nv++;
 }
 
-void vb_tri(veg_build *b, uint32_t a, uint32_t c, uint32_t d, int material)
+void veg_build_tri(veg_build *b, uint32_t a, uint32_t c, uint32_t d, int material)
 {
     if (b->nomem || !sy_grow((void **)&b->tri_mat, &b->capt, b->ntri + 1, sizeof *b->tri_mat) ||
         !sy_grow((void **)&b->idx, &b->capi, 3 * (b->ntri + 1), sizeof *b->idx)) {
@@ -27,7 +27,7 @@ void vb_tri(veg_build *b, uint32_t a, uint32_t c, uint32_t d, int material)
     b->ntri++;
 }
 
-sy_status vb_finish(veg_build *b, int material_count, veg_mesh *out, sy_error *err)
+sy_status veg_build_finish(veg_build *b, int material_count, veg_mesh *out, sy_error *err)
 {
     memset(out, 0, sizeof *out);
     if (b->nomem) return sy_fail(err, SY_ERR_RUNTIME, "out of memory building a plant mesh");
@@ -56,7 +56,7 @@ sy_status vb_finish(veg_build *b, int material_count, veg_mesh *out, sy_error *e
     return SY_OK;
 }
 
-void vb_free(veg_build *b)
+void veg_build_free(veg_build *b)
 {
     sy_free(b->v);
     sy_free(b->idx);

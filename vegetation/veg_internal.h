@@ -9,7 +9,7 @@
  * library's exported names. */
 #pragma GCC visibility push(hidden)
 
-/* Triangles are collected with a material each; vb_finish sorts them into
+/* Triangles are collected with a material each; veg_build_finish sorts them into
  * one submesh per material. A failed allocation sets `nomem` and later
  * calls do nothing, so builders check once at the end. */
 typedef struct veg_build {
@@ -21,10 +21,10 @@ typedef struct veg_build {
     int nomem;
 } veg_build;
 
-uint32_t vb_vertex(veg_build *b, const veg_vertex *v);
-void vb_tri(veg_build *b, uint32_t a, uint32_t c, uint32_t d, int material);
-sy_status vb_finish(veg_build *b, int material_count, veg_mesh *out, sy_error *err);
-void vb_free(veg_build *b);
+uint32_t veg_build_vertex(veg_build *b, const veg_vertex *v);
+void veg_build_tri(veg_build *b, uint32_t a, uint32_t c, uint32_t d, int material);
+sy_status veg_build_finish(veg_build *b, int material_count, veg_mesh *out, sy_error *err);
+void veg_build_free(veg_build *b);
 
 void veg_mesh_free(veg_mesh *m);
 sy_status veg_mesh_copy(const veg_mesh *src, veg_mesh *dst, sy_error *err);
