@@ -108,9 +108,6 @@ struct scene_config {
     _entry *e;
     size_t n, cap;
     unsigned gen;
-    terrain_desc terrain; /* caches of the text, rebuilt on demand */
-    wind_field_desc wind;
-    wind_pendulum_params *pendulums;
 };
 
 static const char *_template(const char *section)
@@ -551,7 +548,6 @@ void scene_config_destroy(scene_config *cfg)
     if (!cfg) return;
     _clear(cfg);
     sy_free(cfg->e);
-    sy_free(cfg->pendulums);
     sy_free(cfg);
 }
 
@@ -644,10 +640,9 @@ static uint64_t _u64(const scene_config *cfg, const char *section, const char *k
     return strtoull(v, NULL, 10);
 }
 
-const terrain_desc *scene_config_terrain(const scene_config *cfg)
+terrain_desc scene_config_terrain(const scene_config *cfg)
 {
-    scene_config *c = (scene_config *)cfg; /* the descriptor is a cache of the text */
-    c->terrain = (terrain_desc){
+    return (terrain_desc){
         .source = scene_config_get(cfg, "terrain", "source"),
         .size_x_m = (float)_num(cfg, "terrain", "size_x_m"),
         .size_z_m = (float)_num(cfg, "terrain", "size_z_m"),
@@ -658,7 +653,6 @@ const terrain_desc *scene_config_terrain(const scene_config *cfg)
         .raw_width = (int)_num(cfg, "terrain", "raw_width"),
         .raw_height = (int)_num(cfg, "terrain", "raw_height"),
     };
-    return &c->terrain;
 }
 
 int scene_config_species_count(const scene_config *cfg)
@@ -776,13 +770,12 @@ sy_status scene_species_create(const scene_config *cfg, int index, veg_species *
     return SY_OK;
 }
 
-const wind_field_desc *scene_config_wind(const scene_config *cfg)
+wind_field_desc scene_config_wind(const scene_config *cfg, wind_pendulum_params *pendulums)
 {
-    scene_config *c = (scene_config *)cfg; /* the descriptor is a cache of the text */
     /* In the file 0 means none; in the descriptor, negative does. */
     float noise = (float)_num(cfg, "wind", "noise_amount"), exposure = (float)_num(cfg, "wind", "exposure");
     const char *pendulum = scene_config_get(cfg, "wind", "pendulum");
-    c->wind = (wind_field_desc){
+    wind_field_desc w = {
         .gust = {.speed_min = (float)_num(cfg, "wind", "speed_min"),
                  .speed_max = (float)_num(cfg, "wind", "speed_max"),
                  .inc_min = (float)_num(cfg, "wind", "inc_min"),
@@ -799,14 +792,13 @@ const wind_field_desc *scene_config_wind(const scene_config *cfg)
         .pendulum = pendulum && strcmp(pendulum, "seed") == 0 ? WIND_PENDULUM_SEED : WIND_PENDULUM_SMOOTH,
     };
     int ns = scene_config_species_count(cfg);
-    sy_free(c->pendulums);
-    c->pendulums = ns > 0 ? sy_calloc((size_t)ns, sizeof *c->pendulums) : NULL;
-    if (c->pendulums) {
-        for (int s = 0; s < ns; s++) c->pendulums[s] = scene_config_species_pendulum(cfg, s);
-        c->wind.species = c->pendulums;
-        c->wind.species_count = ns;
+    if (pendulums && ns > 0) {
+        if (ns > SCENE_MAX_SPECIES) ns = SCENE_MAX_SPECIES;
+        for (int s = 0; s < ns; s++) pendulums[s] = scene_config_species_pendulum(cfg, s);
+        w.species = pendulums;
+        w.species_count = ns;
     }
-    return &c->wind;
+    return w;
 }
 
 /* A cross-key check that failed in a module names the file and line of the
@@ -1042,7 +1034,8 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
     out->tile_m = (float)_num(cfg, "scene", "tile_m");
     out->lod_scale = (float)_num(cfg, "scene", "lod_scale");
     out->visibility_m = (float)_num(cfg, "scene", "visibility_m");
-    const terrain_desc *td = scene_config_terrain(cfg);
+    terrain_desc tdesc = scene_config_terrain(cfg);
+    const terrain_desc *td = &tdesc;
     if (!(td->height_max_m > td->height_min_m))
         return sy_fail(err, SY_ERR_INPUT, "%s: terrain.height_max_m = %g must be above height_min_m = %g",
                        scene_config_where(cfg, "terrain", "height_max_m"), (double)td->height_max_m,
@@ -1054,7 +1047,8 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
     if (st) return _locate(cfg, "terrain", st, &local, err);
     st = terrain_chunks_create(&out->terrain, 0, &out->chunks, err);
     if (st == SY_OK) {
-        wind_field_desc wd = *scene_config_wind(cfg);
+        wind_pendulum_params pendulums[SCENE_MAX_SPECIES];
+        wind_field_desc wd = scene_config_wind(cfg, pendulums);
         wd.heights = out->terrain.h;
         wd.heights_w = out->terrain.width;
         wd.heights_h = out->terrain.height;

@@ -42,12 +42,13 @@ sy_status scene_config_load_text(scene_config *cfg, const char *text, const char
 sy_status scene_config_set(scene_config *cfg, const char *assignment, const char *where,
                            sy_error *err);
 
-/* The terrain settings, with paths resolved; valid while cfg lives and
- * until the next call. */
-const terrain_desc *scene_config_terrain(const scene_config *cfg);
-/* The wind settings with one pendulum per species (no terrain heights:
- * scene_build adds them); valid likewise. */
-const wind_field_desc *scene_config_wind(const scene_config *cfg);
+/* The terrain settings, with paths resolved (its strings stay valid while
+ * cfg is unchanged). Reading a config never changes it. */
+terrain_desc scene_config_terrain(const scene_config *cfg);
+/* The wind settings (no terrain heights: scene_build adds them), with one
+ * pendulum per species written to `pendulums` (room for SCENE_MAX_SPECIES;
+ * NULL: none), at which the descriptor points. */
+wind_field_desc scene_config_wind(const scene_config *cfg, wind_pendulum_params *pendulums);
 /* The value of section.key as text, or NULL when unset. */
 const char *scene_config_get(const scene_config *cfg, const char *section, const char *key);
 /* Where section.key was set ("file:line" or the flag), or "scene". */

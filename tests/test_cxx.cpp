@@ -123,8 +123,8 @@ static int t_scene()
     REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
     CHECK(scene_config_species_count(cfg) >= 1);
     CHECK(scene_config_set(cfg, "terrain.size_x_m=512", "--set", &e) == SY_OK);
-    const terrain_desc *td = scene_config_terrain(cfg);
-    CHECK(td && td->size_x_m == 512.0f);
+    const terrain_desc td = scene_config_terrain(cfg);
+    CHECK(td.size_x_m == 512.0f);
     sy_error bad = {};
     CHECK(scene_config_set(cfg, "no_such_section.key=1", "--set", &bad) == SY_ERR_INPUT);
     scene_config_destroy(cfg);

@@ -16,7 +16,8 @@ static int t_default_scene(void)
     sy_error e = {0};
     scene_config *cfg;
     REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
-    const terrain_desc *t = scene_config_terrain(cfg);
+    terrain_desc td = scene_config_terrain(cfg);
+    const terrain_desc *t = &td;
     CHECK(strcmp(t->source, "procedural") == 0);
     CHECK(t->size_x_m == 0 && t->size_z_m == 0); /* auto */
     CHECK(t->height_max_m == 350.0f && t->resolution == 1025 && t->seed == 1);
@@ -41,14 +42,15 @@ static int t_set_and_files(void)
     CHECK(scene_config_set(cfg, "terrain.height_max_m=1500", "--set", &e) == SY_OK);
     CHECK(scene_config_set(cfg, "terrain.size_x_m=20000", "--set", &e) == SY_OK);
     CHECK(scene_config_set(cfg, "terrain.seed=18446744073709551615", "--set", &e) == SY_OK);
-    const terrain_desc *t = scene_config_terrain(cfg);
+    terrain_desc td = scene_config_terrain(cfg);
+    const terrain_desc *t = &td;
     CHECK(t->height_max_m == 1500.0f && t->size_x_m == 20000.0f && t->seed == UINT64_MAX);
 
     const char *ini = "; a scene\n[terrain]\nsource = maps/dem.png\nheight_max_m = 800 ; inline comment\n";
     const char *path = test_path("scene.ini");
     REQUIRE(test_write(path, ini, strlen(ini)));
     REQUIRE(scene_config_load_file(cfg, path, &e) == SY_OK);
-    t = scene_config_terrain(cfg);
+    td = scene_config_terrain(cfg);
     char want[600];
     snprintf(want, sizeof want, "%s/maps/dem.png", test_dir());
     CHECK_MSG(strcmp(t->source, want) == 0, "source %s", t->source); /* relative to the scene file */
@@ -56,7 +58,7 @@ static int t_set_and_files(void)
     CHECK(t->size_x_m == 0.0f); /* a file replaces earlier overrides; omitted keys keep defaults */
     CHECK(t->resolution == 1025);
     CHECK(scene_config_set(cfg, "terrain.source=here.png", "--set", &e) == SY_OK);
-    CHECK(strcmp(scene_config_terrain(cfg)->source, "here.png") == 0); /* flags: relative to cwd */
+    CHECK(strcmp(scene_config_terrain(cfg).source, "here.png") == 0); /* flags: relative to cwd */
     scene_config_destroy(cfg);
     return 0;
 }
@@ -143,7 +145,9 @@ static int t_wind_and_species(void)
     sy_error e = {0};
     scene_config *cfg;
     REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
-    const wind_field_desc *w = scene_config_wind(cfg);
+    wind_pendulum_params pendulums[SCENE_MAX_SPECIES];
+    wind_field_desc wdesc = scene_config_wind(cfg, pendulums);
+    const wind_field_desc *w = &wdesc;
     CHECK(w->gust.speed_min == 1.0f && w->gust.speed_max == 12.0f && w->gust.volatility == 600.0f);
     CHECK(w->gust.dir_min_deg == 315.0f && w->gust.dir_max_deg == 45.0f && w->cell_m == 32.0f);
     CHECK(w->front_speed_mps == 0.0f && w->pendulum == WIND_PENDULUM_SMOOTH);
@@ -158,7 +162,7 @@ static int t_wind_and_species(void)
     CHECK(scene_config_set(cfg, "species.oak.damping=0.9", "--set", &e) == SY_OK);
     CHECK(scene_config_set(cfg, "species.oak.model=builtin:broadleaf", "--set", &e) == SY_OK);
     CHECK(scene_config_set(cfg, "species.pine.damping=0.95", "--set", &e) == SY_OK);
-    w = scene_config_wind(cfg);
+    wdesc = scene_config_wind(cfg, pendulums);
     CHECK(w->pendulum == WIND_PENDULUM_SEED && w->noise_amount < 0.0f); /* 0 in a file: none */
     REQUIRE(scene_config_species_count(cfg) == 5 && w->species_count == 5);
     CHECK(strcmp(scene_config_species_name(cfg, 4), "oak") == 0);
@@ -180,7 +184,7 @@ static int t_wind_and_species(void)
     REQUIRE(test_write(path, ini, strlen(ini)));
     REQUIRE(scene_config_load_file(cfg, path, &e) == SY_OK);
     CHECK(scene_config_species_count(cfg) == 1 && strcmp(scene_config_species_name(cfg, 0), "birch") == 0);
-    CHECK(scene_config_wind(cfg)->gust.speed_max == 30.0f);
+    CHECK(scene_config_wind(cfg, NULL).gust.speed_max == 30.0f);
     CHECK_MSG(strstr(scene_config_where(cfg, "wind", "speed_max"), "birch.ini:4") != NULL, "%s",
               scene_config_where(cfg, "wind", "speed_max"));
     /* Cross-key errors from the wind module name the line. */
@@ -654,7 +658,7 @@ static int t_long_names(void)
     snprintf(ini, sizeof ini, "\xEF\xBB\xBF[terrain]\nresolution = 65\n");
     REQUIRE(test_write(path, ini, strlen(ini)));
     CHECK_MSG(scene_config_load_file(cfg, path, &e) == SY_OK, "%s", e.msg);
-    CHECK(scene_config_terrain(cfg)->resolution == 65);
+    CHECK(scene_config_terrain(cfg).resolution == 65);
     snprintf(ini, sizeof ini, "\xEF\xBB\xBFseed = 5\n");
     REQUIRE(test_write(path, ini, strlen(ini)));
     sy_error_clear(&e);
@@ -845,7 +849,9 @@ static int comma_checks(void)
     CHECK_MSG(scene_config_load_file(cfg, path, &e) == SY_OK, "%s", e.msg);
     sy_error_clear(&e);
     CHECK_MSG(scene_config_set(cfg, "wind.speed_min=0.5", "--set", &e) == SY_OK, "%s", e.msg);
-    const wind_field_desc *w = scene_config_wind(cfg);
+    wind_pendulum_params pendulums[SCENE_MAX_SPECIES];
+    wind_field_desc wdesc = scene_config_wind(cfg, pendulums);
+    const wind_field_desc *w = &wdesc;
     CHECK(w->gust.speed_min == 0.5f && w->gust.speed_max == 7.25f && w->noise_amount == 0.25f);
     CHECK(w->species_count == 1 && w->species[0].length == 2.5f);
     /* The decimal point is a point in every locale, and messages say so. */
