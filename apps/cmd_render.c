@@ -97,7 +97,7 @@ int cmd_render(int argc, char **argv, int first)
     cli_frame_plants(&s, &frame);
     /* --time: the wind as it stands that many seconds in, run at its fixed tick. */
     if (s.scene.wind) {
-        for (long t = 0; t < lrintf(o.time_s * WIND_TICK_HZ); t++) wind_field_tick(s.scene.wind);
+        wind_field_run(s.scene.wind, (uint64_t)lrintf(o.time_s * WIND_TICK_HZ));
         frame.time_s = o.time_s;
     }
     render_stats stats = {0};

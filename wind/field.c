@@ -39,8 +39,6 @@ struct wind_field {
     /* what the renderer reads, cell-major, made on demand */
     wind_group_state *groups;
     double accum; /* seconds not yet run as ticks */
-    uint64_t groups_tick;
-    int groups_valid;
     float lattice[_NOISE_N * _NOISE_N];
 };
 
@@ -118,6 +116,8 @@ static double _ceil3(double v)
     double m = pow(10.0, floor(log10(v)) - 2.0);
     return ceil(v / m) * m;
 }
+
+static void _refresh_groups(wind_field *f);
 
 sy_status wind_field_create(const wind_field_desc *desc, wind_field **out, sy_error *err)
 {
@@ -264,6 +264,7 @@ sy_status wind_field_create(const wind_field_desc *desc, wind_field **out, sy_er
     for (int k = 0; k < _NOISE_N * _NOISE_N; k++) f->lattice[k] = sy_rng_range(&r, -1.0f, 1.0f);
     f->desc.heights = NULL; /* not kept */
     f->desc.species = NULL;
+    _refresh_groups(f);
     *out = f;
     return SY_OK;
 }
@@ -293,7 +294,7 @@ static void _smooth_groups(size_t n, const wind_pendulum_params *prm, const floa
     }
 }
 
-void wind_field_tick(wind_field *f)
+static void _step(wind_field *f)
 {
     wind_gust_step(&f->gust);
     uint64_t t = f->gust.tick;
@@ -340,8 +341,39 @@ void wind_field_tick(wind_field *f)
             _smooth_groups(n, &prm, f->speed, f->dir_x, f->dir_z, a0, a1, v0, v1);
         }
     }
-    f->groups_valid = 0;
 }
+
+/* What the renderer reads, made by the writer after each run of ticks so
+ * that readers never write. */
+static void _refresh_groups(wind_field *f)
+{
+    size_t n = f->ncells;
+    for (size_t c = 0; c < n; c++)
+        for (int s = 0; s < f->species_count; s++) {
+            size_t k = (size_t)s * n + c;
+            wind_group_state *g = &f->groups[c * (size_t)f->species_count + (size_t)s];
+            g->speed = f->speed[c];
+            if (f->mode == WIND_PENDULUM_SEED) {
+                g->axis_x = f->dir_x[c];
+                g->axis_z = f->dir_z[c];
+                g->angle = f->p0[k];
+            } else {
+                float lx = f->p0[k], lz = f->p1[k], len = sqrtf(lx * lx + lz * lz);
+                /* Rotating +angle about (lz, -lx)/len moves the top toward the lean. */
+                g->axis_x = len > 1e-9f ? lz / len : f->dir_z[c];
+                g->axis_z = len > 1e-9f ? -lx / len : -f->dir_x[c];
+                g->angle = len;
+            }
+        }
+}
+
+void wind_field_run(wind_field *f, uint64_t ticks)
+{
+    for (uint64_t t = 0; t < ticks; t++) _step(f);
+    if (ticks) _refresh_groups(f);
+}
+
+void wind_field_tick(wind_field *f) { wind_field_run(f, 1); }
 
 int wind_field_advance(wind_field *f, float dt)
 {
@@ -353,9 +385,9 @@ int wind_field_advance(wind_field *f, float dt)
     if (f->accum > 2.0) f->accum = 2.0;
     while (f->accum >= 1.0 / WIND_TICK_HZ) {
         f->accum -= 1.0 / WIND_TICK_HZ;
-        wind_field_tick(f);
         ticks++;
     }
+    wind_field_run(f, (uint64_t)ticks);
     return ticks;
 }
 
@@ -434,29 +466,4 @@ wind_pendulum wind_field_pendulum(const wind_field *f, size_t group)
     return p;
 }
 
-const wind_group_state *wind_field_groups(const wind_field *f)
-{
-    wind_field *m = (wind_field *)f; /* the array is a cache of the state */
-    if (m->groups_valid && m->groups_tick == f->gust.tick) return f->groups;
-    size_t n = f->ncells;
-    for (size_t c = 0; c < n; c++)
-        for (int s = 0; s < f->species_count; s++) {
-            size_t k = (size_t)s * n + c;
-            wind_group_state *g = &m->groups[c * (size_t)f->species_count + (size_t)s];
-            g->speed = f->speed[c];
-            if (f->mode == WIND_PENDULUM_SEED) {
-                g->axis_x = f->dir_x[c];
-                g->axis_z = f->dir_z[c];
-                g->angle = f->p0[k];
-            } else {
-                float lx = f->p0[k], lz = f->p1[k], len = sqrtf(lx * lx + lz * lz);
-                /* Rotating +angle about (lz, -lx)/len moves the top toward the lean. */
-                g->axis_x = len > 1e-9f ? lz / len : f->dir_z[c];
-                g->axis_z = len > 1e-9f ? -lx / len : -f->dir_x[c];
-                g->angle = len;
-            }
-        }
-    m->groups_tick = f->gust.tick;
-    m->groups_valid = 1;
-    return f->groups;
-}
+const wind_group_state *wind_field_groups(const wind_field *f) { return f->groups; }

@@ -157,6 +157,8 @@ void wind_field_destroy(wind_field *f);
  * the ticks run. */
 int wind_field_advance(wind_field *f, float dt);
 void wind_field_tick(wind_field *f);
+/* `ticks` ticks at once (a warm-up), the groups' state made once at the end. */
+void wind_field_run(wind_field *f, uint64_t ticks);
 uint64_t wind_field_ticks(const wind_field *f);
 const wind_gust *wind_field_gust(const wind_field *f);
 
