@@ -38,5 +38,5 @@ file(WRITE ${CMAKE_BINARY_DIR}/examples.txt "")
 
 # One line per program:
 sylva_example(terrain_query)
-sylva_example(own_context PKG egl cglm)
+sylva_example(own_context PKG egl cglm glfw3)
 sylva_example(own_renderer PKG egl cglm)

@@ -1,14 +1,19 @@
 /* sylva draws; the program owns everything else.
  *
- * The program makes its own GL context (headless here, through EGL; a game
- * has its window's), hands sylva the context's GetProcAddress, builds a
- * world from a scene file with one call, and each frame draws sylva's
- * terrain and forest with its own view and projection, then its own object
- * (a cube standing on the terrain, placed with the height query) with depth
- * working between the two, then sylva's sky behind both.
+ * The program makes its own GL context (its own GLFW window with --window,
+ * else a headless EGL one), hands sylva the context's GetProcAddress,
+ * builds a world from a scene file with one call, and each frame draws
+ * sylva's terrain and forest with its own view and projection, then its
+ * own object (a cube standing on the terrain, placed with the height
+ * query) with depth working between the two, then sylva's sky behind both.
  *
  *   own_context [--scene F.ini] [--out F.png] [--width W --height H]
  *               [--camera X,Y,Z,YAW,PITCH] [--no-cube] [--plants-only]
+ *               [--window [--frames N]]
+ *
+ * Headless, it draws one frame into F.png (default own_context.png). In a
+ * window it turns slowly on the spot, the wind blowing, until Esc or the
+ * window closes (or N frames).
  *
  * --plants-only draws the forest over the program's own ground (a coarse
  * mesh of the same heightfield, drawn with the cube's shader) instead of
@@ -17,6 +22,9 @@
 #include <stdlib.h>
 
 #include <cglm/cglm.h>
+
+#define GLFW_INCLUDE_NONE /* the GL declarations come from host_gl.h */
+#include <GLFW/glfw3.h>
 
 #include "host_gl.h"
 
@@ -161,19 +169,72 @@ static void ground_ahead(const terrain_heightfield *hf, const float eye[3], cons
 
 /* ---- the program ------------------------------------------------------------ */
 
+typedef struct app {
+    scene sc;
+    render_world *world;
+    host_mesh box, ground;
+    int cube, plants_only, width, height;
+} app;
+
+/* One frame into the bound framebuffer, from the program's camera. */
+static void draw_frame(app *a, const host_camera *c, float time_s, render_stats *stats)
+{
+    const terrain_heightfield *hf = &a->sc.terrain;
+    mat4 vp;
+    memcpy(vp, c->view_proj, sizeof vp);
+    /* The sun as `sylva render` puts it, so the two agree. */
+    render_frame_desc frame = {.width = a->width, .height = a->height,
+                               .sun_azimuth_deg = fmodf(c->yaw_deg + 135.0f, 360.0f), .sun_elevation_deg = 32.0f,
+                               .plants = a->sc.store, .ground = a->sc.ground, .wind = a->sc.wind, .time_s = time_s,
+                               .lod_scale = a->sc.lod_scale, .visibility_m = a->sc.visibility_m};
+    hgl.Viewport(0, 0, a->width, a->height);
+    hgl.Enable(GL_DEPTH_TEST);
+    hgl.DepthFunc(GL_LESS);
+    if (a->plants_only) {
+        /* The program's own ground first; the forest stands on its depth. */
+        hgl.ClearColor(0.5f, 0.6f, 0.7f, 1.0f);
+        hgl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        mesh_draw(&a->ground, vp, (const float[3]){0.42f, 0.40f, 0.34f});
+        render_world_draw_view(a->world, c->view, c->proj, &frame, RENDER_DRAW_PLANTS, stats);
+    } else {
+        render_world_draw_view(a->world, c->view, c->proj, &frame,
+                               RENDER_DRAW_CLEAR | RENDER_DRAW_TERRAIN | RENDER_DRAW_PLANTS, stats);
+    }
+    if (a->cube) {
+        /* Where the eye looks, standing on the ground the height query
+         * gives, and big enough to be seen from there. */
+        vec3 at;
+        ground_ahead(hf, c->eye, c->dir, at);
+        float size = fmaxf(2.0f, 0.025f * glm_vec3_distance((float *)c->eye, at));
+        mat4 model, mvp;
+        glm_translate_make(model, (vec3){at[0], at[1] + 0.5f * size, at[2]});
+        glm_scale_uni(model, size);
+        glm_mat4_mul(vp, model, mvp);
+        mesh_draw(&a->box, mvp, (const float[3]){0.85f, 0.25f, 0.15f});
+    }
+    /* sylva's sky where neither drew. */
+    render_world_draw_view(a->world, c->view, c->proj, &frame, RENDER_DRAW_SKY, NULL);
+}
+
+static render_gl_proc glfw_proc(const char *name) { return (render_gl_proc)glfwGetProcAddress(name); }
+
 int main(int argc, char **argv)
 {
     const char *scene_path = NULL, *out = "own_context.png";
-    int width = 640, height = 360, cube = 1, plants_only = 0, have_camera = 0;
+    int have_camera = 0, window = 0;
+    long frames = 0;
     float cam[5] = {0};
+    app a = {.cube = 1, .width = 640, .height = 360};
     for (int i = 1; i < argc; i++) {
         int more = i + 1 < argc;
         if (!strcmp(argv[i], "--scene") && more) scene_path = argv[++i];
         else if (!strcmp(argv[i], "--out") && more) out = argv[++i];
-        else if (!strcmp(argv[i], "--width") && more) width = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--height") && more) height = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--no-cube")) cube = 0;
-        else if (!strcmp(argv[i], "--plants-only")) plants_only = 1;
+        else if (!strcmp(argv[i], "--width") && more) a.width = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--height") && more) a.height = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--frames") && more) frames = atol(argv[++i]);
+        else if (!strcmp(argv[i], "--no-cube")) a.cube = 0;
+        else if (!strcmp(argv[i], "--plants-only")) a.plants_only = 1;
+        else if (!strcmp(argv[i], "--window")) window = 1;
         else if (!strcmp(argv[i], "--camera") && more &&
                  sscanf(argv[++i], "%f,%f,%f,%f,%f", &cam[0], &cam[1], &cam[2], &cam[3], &cam[4]) == 5)
             have_camera = 1;
@@ -182,14 +243,32 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    if (width < 16 || height < 16 || width > 4096 || height > 4096) {
-        fprintf(stderr, "own_context: --width/--height must be 16..4096\n");
+    if (a.width < 16 || a.height < 16 || a.width > 4096 || a.height > 4096 || frames < 0) {
+        fprintf(stderr, "own_context: --width/--height must be 16..4096, --frames 0 or more\n");
         return 2;
     }
 
     /* 1. The program's own context, and sylva's GL functions from it. */
-    host_headless host;
-    if (!host_headless_open(&host, width, height) || !render_gl_load(host_egl_proc)) {
+    host_headless host = {0};
+    GLFWwindow *win = NULL;
+    if (window) {
+        if (!glfwInit()) {
+            fprintf(stderr, "own_context: no display for a window\n");
+            return 77;
+        }
+        glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+        glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+        glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+        glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+        win = glfwCreateWindow(a.width, a.height, "own_context: sylva in the program's window", NULL, NULL);
+        if (win) glfwMakeContextCurrent(win);
+        if (!win || !host_gl_load(glfw_proc) || !render_gl_load(glfw_proc)) {
+            fprintf(stderr, "own_context: no OpenGL 3.3 window here\n");
+            glfwTerminate();
+            return 77;
+        }
+        glfwGetFramebufferSize(win, &a.width, &a.height);
+    } else if (!host_headless_open(&host, a.width, a.height) || !render_gl_load(host_egl_proc)) {
         /* Nothing to draw with here (no EGL, or no GL 3.3): a skip, not a failure. */
         fprintf(stderr, "own_context: no OpenGL 3.3 context through EGL here\n");
         host_headless_close(&host);
@@ -198,83 +277,71 @@ int main(int argc, char **argv)
 
     /* 2. The world, from a scene file, in one call; then onto the GPU. */
     sy_error err = {0};
-    scene sc;
-    if (scene_open(scene_path, NULL, 0, &sc, &err)) {
+    int status = 0;
+    if (scene_open(scene_path, NULL, 0, &a.sc, &err)) {
         fprintf(stderr, "own_context: %s\n", err.msg);
-        host_headless_close(&host);
-        return 2;
-    }
-    render_world *world = NULL;
-    if (render_world_create(&sc.terrain, &sc.chunks, &world, &err) ||
-        render_world_set_plants(world, (const veg_species *const *)sc.species, sc.species_count, &err)) {
+        status = 2;
+    } else if (render_world_create(&a.sc.terrain, &a.sc.chunks, &a.world, &err) ||
+               render_world_set_plants(a.world, (const veg_species *const *)a.sc.species, a.sc.species_count, &err)) {
         fprintf(stderr, "own_context: %s\n", err.msg);
-        render_world_destroy(world);
-        scene_free(&sc);
-        host_headless_close(&host);
-        return 1;
+        status = 1;
     }
-
-    /* 3. The program's camera: given, or sylva's suggestion for the terrain. */
-    const terrain_heightfield *hf = &sc.terrain;
-    host_camera c;
-    host_camera_make(&c, hf, have_camera ? cam : NULL, width, height);
-    const float *view = c.view, *proj = c.proj;
-    mat4 vp;
-    memcpy(vp, c.view_proj, sizeof vp);
-
-    /* 4. The frame. The sun as `sylva render` puts it, so the two agree. */
-    render_frame_desc frame = {.width = width, .height = height,
-                               .sun_azimuth_deg = fmodf(c.yaw_deg + 135.0f, 360.0f), .sun_elevation_deg = 32.0f,
-                               .plants = sc.store, .ground = sc.ground, .wind = sc.wind,
-                               .lod_scale = sc.lod_scale, .visibility_m = sc.visibility_m};
-    host_mesh box = {0}, plane = {0};
     float verts[36 * 6];
-    int ok = mesh_create(&box, verts, unit_cube(verts));
-    if (plants_only) {
+    if (!status && !mesh_create(&a.box, verts, unit_cube(verts))) status = 1;
+    if (!status && a.plants_only) {
         int n = 0;
-        float *grid = ground_grid(hf, 128, &n);
-        ok = ok && grid && mesh_create(&plane, grid, n);
+        float *grid = ground_grid(&a.sc.terrain, 128, &n);
+        if (!grid || !mesh_create(&a.ground, grid, n)) status = 1;
         free(grid);
     }
-    hgl.Enable(GL_DEPTH_TEST);
-    hgl.DepthFunc(GL_LESS);
-    render_stats stats;
-    if (plants_only) {
-        /* The program's own ground first; the forest stands on its depth. */
-        hgl.ClearColor(0.5f, 0.6f, 0.7f, 1.0f);
-        hgl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        mesh_draw(&plane, vp, (const float[3]){0.42f, 0.40f, 0.34f});
-        render_world_draw_view(world, view, proj, &frame, RENDER_DRAW_PLANTS, &stats);
-    } else {
-        render_world_draw_view(world, view, proj, &frame,
-                               RENDER_DRAW_CLEAR | RENDER_DRAW_TERRAIN | RENDER_DRAW_PLANTS, &stats);
-    }
-    if (cube) {
-        /* Where the eye looks, standing on the ground the height query
-         * gives, and big enough to be seen from there. */
-        vec3 at;
-        ground_ahead(hf, c.eye, c.dir, at);
-        float size = fmaxf(2.0f, 0.025f * glm_vec3_distance(c.eye, at));
-        mat4 model, mvp;
-        glm_translate_make(model, (vec3){at[0], at[1] + 0.5f * size, at[2]});
-        glm_scale_uni(model, size);
-        glm_mat4_mul(vp, model, mvp);
-        mesh_draw(&box, mvp, (const float[3]){0.85f, 0.25f, 0.15f});
-    }
-    /* sylva's sky where neither drew. */
-    render_world_draw_view(world, view, proj, &frame, RENDER_DRAW_SKY, NULL);
-    printf("own_context: %zu terrain triangles, %zu plants (%zu LOD0, %zu LOD1, %zu impostors)%s\n",
-           stats.terrain_triangles, stats.plants[0] + stats.plants[1] + stats.plants[2], stats.plants[0],
-           stats.plants[1], stats.plants[2], cube ? ", and a cube" : "");
 
-    /* 5. The picture, written whole or not at all. */
-    ok = ok && host_headless_write_png(&host, out, &err);
-    if (ok) printf("own_context: wrote %s\n", out);
-    else fprintf(stderr, "own_context: %s\n", err.msg[0] ? err.msg : "drawing failed");
-    mesh_destroy(&box);
-    mesh_destroy(&plane);
-    render_world_destroy(world);
-    scene_free(&sc);
-    host_headless_close(&host);
-    return ok ? 0 : 1;
+    /* 3. The program's camera, and its frames. */
+    host_camera c;
+    render_stats stats = {0};
+    if (!status && win) {
+        float view0[5];
+        host_camera_make(&c, &a.sc.terrain, have_camera ? cam : NULL, a.width, a.height);
+        memcpy(view0, c.eye, sizeof c.eye);
+        view0[3] = c.yaw_deg;
+        view0[4] = asinf(c.dir[1]) * 57.29578f;
+        double t0 = glfwGetTime(), last = t0;
+        for (long f = 0; !glfwWindowShouldClose(win) && (!frames || f < frames); f++) {
+            double now = glfwGetTime();
+            wind_field_advance(a.sc.wind, (float)(now - last));
+            last = now;
+            view0[3] = fmodf(view0[3] + 0.1f, 360.0f); /* a slow turn on the spot */
+            glfwGetFramebufferSize(win, &a.width, &a.height);
+            if (a.width < 1 || a.height < 1) {
+                glfwPollEvents();
+                continue;
+            }
+            host_camera_make(&c, &a.sc.terrain, view0, a.width, a.height);
+            hgl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+            draw_frame(&a, &c, (float)(now - t0), &stats);
+            glfwSwapBuffers(win);
+            glfwPollEvents();
+            if (glfwGetKey(win, GLFW_KEY_ESCAPE) == GLFW_PRESS) glfwSetWindowShouldClose(win, GLFW_TRUE);
+        }
+    } else if (!status) {
+        host_camera_make(&c, &a.sc.terrain, have_camera ? cam : NULL, a.width, a.height);
+        draw_frame(&a, &c, 0.0f, &stats);
+        /* 4. The picture, written whole or not at all. */
+        if (host_headless_write_png(&host, out, &err)) printf("own_context: wrote %s\n", out);
+        else fprintf(stderr, "own_context: %s\n", err.msg[0] ? err.msg : "drawing failed"), status = 1;
+    }
+    if (!status)
+        printf("own_context: %zu terrain triangles, %zu plants (%zu LOD0, %zu LOD1, %zu impostors)%s\n",
+               stats.terrain_triangles, stats.plants[0] + stats.plants[1] + stats.plants[2], stats.plants[0],
+               stats.plants[1], stats.plants[2], a.cube ? ", and a cube" : "");
+    mesh_destroy(&a.box);
+    mesh_destroy(&a.ground);
+    render_world_destroy(a.world);
+    scene_free(&a.sc);
+    if (win) {
+        glfwDestroyWindow(win);
+        glfwTerminate();
+    } else {
+        host_headless_close(&host);
+    }
+    return status;
 }
