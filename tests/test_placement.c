@@ -334,6 +334,33 @@ static int t_ground_cover(void)
     CHECK_MSG(nbig == nquad && same == nbig && nbig > 10000, "%zu clumps in one cell, %zu in sixteen, %zu alike", nbig,
               nquad, same);
     free(big), free(quad);
+    /* A tree felled: the cache makes the ground cover around it again,
+     * and clumps may now grow where its trunk stood. */
+    veg_ground_cache *gc;
+    REQUIRE(veg_ground_cache_create(&d, trees, 32.0f, &gc, &e) == SY_OK);
+    veg_instance tree;
+    size_t fell = SIZE_MAX;
+    for (size_t t = 0; t < veg_store_count(trees) && fell == SIZE_MAX; t++) {
+        veg_store_get(trees, t, &tree);
+        if (w.sp[tree.species]->trunk_radius * tree.scale > 0.3f) fell = t;
+    }
+    REQUIRE(fell != SIZE_MAX);
+    float trunk = w.sp[tree.species]->trunk_radius * tree.scale;
+    size_t ng = 0, in_trunk_before = 0, in_trunk_after = 0;
+    const veg_instance *g = veg_ground_cache_gather(gc, tree.pos[0], tree.pos[2], 40.0f, &ng);
+    for (size_t k = 0; k < ng; k++) {
+        float dx = g[k].pos[0] - tree.pos[0], dz = g[k].pos[2] - tree.pos[2];
+        in_trunk_before += dx * dx + dz * dz < trunk * trunk;
+    }
+    REQUIRE(veg_store_remove(trees, &fell, 1, &e) == SY_OK);
+    g = veg_ground_cache_gather(gc, tree.pos[0], tree.pos[2], 40.0f, &ng);
+    for (size_t k = 0; k < ng; k++) {
+        float dx = g[k].pos[0] - tree.pos[0], dz = g[k].pos[2] - tree.pos[2];
+        in_trunk_after += dx * dx + dz * dz < trunk * trunk;
+    }
+    CHECK_MSG(in_trunk_before == 0 && in_trunk_after > 0, "clumps in the trunk's place: %zu before felling, %zu after",
+              in_trunk_before, in_trunk_after);
+    veg_ground_cache_destroy(gc);
     /* A different seed: different clumps. */
     veg_place_desc d2 = desc_of(&w, 10, 0, 3);
     size_t n1 = veg_ground_cell(&d, 2, NULL, 64, 1, 1, a, bound), n2 = veg_ground_cell(&d2, 2, NULL, 64, 1, 1, b, bound);

@@ -355,6 +355,7 @@ struct veg_ground_cache {
     veg_instance *out;
     size_t nout, capout;
     uint64_t frame;
+    uint64_t revision; /* of the stored plants the cells were made around */
 };
 
 sy_status veg_ground_cache_create(const veg_place_desc *desc, const veg_store *stored, float cell_m,
@@ -365,6 +366,7 @@ sy_status veg_ground_cache_create(const veg_place_desc *desc, const veg_store *s
     if (!c) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     c->desc = *desc;
     c->stored = stored;
+    c->revision = stored ? veg_store_revision(stored) : 0;
     c->cell = cell_m > 0 ? cell_m : 32.0f;
     *out = c;
     return SY_OK;
@@ -386,6 +388,12 @@ const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float 
     c->frame++;
     c->nout = 0;
     *count = 0;
+    /* Trees felled or planted since: the cells around them are made again. */
+    if (c->stored && veg_store_revision(c->stored) != c->revision) {
+        for (size_t k = 0; k < c->ncells; k++) sy_free(c->cells[k].items);
+        c->ncells = 0;
+        c->revision = veg_store_revision(c->stored);
+    }
     if (!(isfinite(x) && isfinite(z) && radius >= 0.0f && isfinite(radius))) return c->out;
     /* Only the cells of the terrain, whatever the eye and the reach. */
     const terrain_heightfield *hf = c->desc.terrain;

@@ -433,7 +433,9 @@ typedef struct veg_ground_cache veg_ground_cache;
 sy_status veg_ground_cache_create(const veg_place_desc *desc, const veg_store *stored, float cell_m,
                                   veg_ground_cache **out, sy_error *err);
 void veg_ground_cache_destroy(veg_ground_cache *c);
-/* The clumps of every ground-cover species within `radius` of (x, z). */
+/* The clumps of every ground-cover species within `radius` of (x, z);
+ * made again around the stored plants when they have changed (felled,
+ * planted) since. */
 const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float z, float radius, size_t *count);
 
 #endif
