@@ -13,29 +13,6 @@ struct render_world {
     render_forest *forest;
 };
 
-sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunks *chunks,
-                              render_world **out, sy_error *err)
-{
-    *out = NULL;
-    if (!render_gl_filled(render_gl_current))
-        return sy_fail(err, SY_ERR_RUNTIME,
-                       "no OpenGL functions on this thread: make a context and call render_gl_load first");
-    render_world *w = sy_calloc(1, sizeof *w);
-    if (!w) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
-    w->hf = hf;
-    w->gl = *render_gl_current;
-    const render_gl_table *prev = render_gl_bind(&w->gl);
-    sy_status st = render_sky_create(&w->sky, err);
-    if (st == SY_OK) st = render_terrain_create(hf, chunks, &w->terrain, err);
-    render_gl_bind(prev);
-    if (st) {
-        render_world_destroy(w);
-        return st;
-    }
-    *out = w;
-    return SY_OK;
-}
-
 /* The GL state a world's calls change, saved before and put back after,
  * so a host's own drawing goes on as it left it. */
 typedef struct _gl_state {
@@ -126,6 +103,30 @@ static void _leave(_entry *e)
 {
     _gl_restore(&e->saved);
     render_gl_bind(e->prev);
+}
+
+sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunks *chunks,
+                              render_world **out, sy_error *err)
+{
+    *out = NULL;
+    if (!render_gl_filled(render_gl_current))
+        return sy_fail(err, SY_ERR_RUNTIME,
+                       "no OpenGL functions on this thread: make a context and call render_gl_load first");
+    render_world *w = sy_calloc(1, sizeof *w);
+    if (!w) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    w->hf = hf;
+    w->gl = *render_gl_current;
+    _entry e;
+    _enter(w, &e);
+    sy_status st = render_sky_create(&w->sky, err);
+    if (st == SY_OK) st = render_terrain_create(hf, chunks, &w->terrain, err);
+    _leave(&e);
+    if (st) {
+        render_world_destroy(w);
+        return st;
+    }
+    *out = w;
+    return SY_OK;
 }
 
 sy_status render_world_set_plants(render_world *w, const veg_species *const *species, int count, sy_error *err)

@@ -125,12 +125,11 @@ static void query(host_state *s)
 }
 
 /* A host's state, unlike sylva's own in every piece it names, survives
- * a whole frame and a plants-only pass; and the frame is really drawn. */
+ * making a world, a whole frame and a plants-only pass; and the frame is
+ * really drawn. */
 static int t_host_state_is_kept(void)
 {
     REQUIRE(setup());
-    render_world *w = make_world();
-    REQUIRE(w);
     static const char *vs = "#version 330 core\nvoid main() { gl_Position = vec4(0.0); }\n";
     static const char *fs = "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n";
     GLuint prog = hgl.CreateProgram(), s1 = hgl.CreateShader(GL_VERTEX_SHADER), s2 = hgl.CreateShader(GL_FRAGMENT_SHADER);
@@ -167,6 +166,11 @@ static int t_host_state_is_kept(void)
     hgl.Viewport(0, 0, W, H);
     host_state before, after;
     query(&before);
+    /* Making a world (uploads, the impostors' bake) keeps it too. */
+    render_world *w = make_world();
+    REQUIRE(w);
+    query(&after);
+    CHECK_MSG(memcmp(&before, &after, sizeof before) == 0, "the host's GL state changed as a world was made");
 
     render_camera cam = view_of();
     render_frame_desc f = frame_of();
