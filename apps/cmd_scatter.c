@@ -74,6 +74,45 @@ static sy_status _map(const scene *sc, const char *path, int width, sy_error *er
     return st;
 }
 
+/* Per species, the share of the terrain's samples its altitude and slope
+ * rules allow (masks, clusters and obstacles aside): rules fitted to
+ * another terrain's heights show here as a species with nowhere to grow. */
+static sy_status _rule_shares(const scene *sc, sy_error *err)
+{
+    const terrain_heightfield *hf = &sc->terrain;
+    size_t n = (size_t)hf->width * (size_t)hf->height;
+    if (sc->species_count == 0 || n == 0) return SY_OK;
+    float *slope = sy_malloc(n * sizeof *slope);
+    if (!slope) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    float dx = hf->width > 1 ? hf->size_x / (float)(hf->width - 1) : 0.0f;
+    float dz = hf->height > 1 ? hf->size_z / (float)(hf->height - 1) : 0.0f;
+    for (int j = 0; j < hf->height; j++)
+        for (int i = 0; i < hf->width; i++)
+            slope[(size_t)j * (size_t)hf->width + (size_t)i] = terrain_slope_deg(hf, (float)i * dx, (float)j * dz);
+    for (int k = 0; k < sc->species_count; k++) {
+        const veg_rules *r = &sc->rules[k];
+        size_t ok = 0;
+        for (size_t s = 0; s < n; s++)
+            ok += hf->h[s] >= r->altitude_min_m && hf->h[s] <= r->altitude_max_m && slope[s] >= r->slope_min_deg &&
+                  slope[s] <= r->slope_max_deg;
+        double share = 100.0 * (double)ok / (double)n;
+        char alt[64], slo[64];
+        if (r->altitude_min_m <= -1e8f && r->altitude_max_m >= 1e8f) snprintf(alt, sizeof alt, "any");
+        else if (r->altitude_min_m <= -1e8f) snprintf(alt, sizeof alt, "<= %.0f m", (double)r->altitude_max_m);
+        else if (r->altitude_max_m >= 1e8f) snprintf(alt, sizeof alt, ">= %.0f m", (double)r->altitude_min_m);
+        else snprintf(alt, sizeof alt, "%.0f..%.0f m", (double)r->altitude_min_m, (double)r->altitude_max_m);
+        if (r->slope_min_deg > 0.0f) snprintf(slo, sizeof slo, "%g..%g deg", (double)r->slope_min_deg, (double)r->slope_max_deg);
+        else snprintf(slo, sizeof slo, "<= %g deg", (double)r->slope_max_deg);
+        const char *name = sc->species[k]->name;
+        printf("  %-12s rules allow %.1f%% of the terrain (altitude %s, slope %s)\n", name, share, alt, slo);
+        if (share < 2.0)
+            fprintf(stderr, "sylva: warning: species %s: its rules leave it %.1f%% of the terrain (altitude %s, slope %s)\n",
+                    name, share, alt, slo);
+    }
+    sy_free(slope);
+    return SY_OK;
+}
+
 /* A path that cannot be written fails before minutes of work. */
 static sy_status _claim(const char *path, sy_error *err)
 {
@@ -107,7 +146,13 @@ int cmd_scatter(int argc, char **argv, int first)
     double t1 = sy_time_now();
     printf("scene: terrain %dx%d over %.0fx%.0f m, %d species (%.2f s)\n", sc.terrain.width, sc.terrain.height,
            (double)sc.terrain.size_x, (double)sc.terrain.size_z, sc.species_count, t1 - t0);
-    sy_status st;
+    printf("terrain heights %.1f..%.1f m\n", (double)sc.terrain.h_min, (double)sc.terrain.h_max);
+    sy_status st = _rule_shares(&sc, &err);
+    if (st) {
+        scene_free(&sc);
+        cli_free(&o);
+        return _fail(&err);
+    }
     if (o.instances) {
         st = scene_load_instances(&sc, o.instances, &err);
         if (st == SY_OK) printf("loaded %zu plants from %s (%.2f s)\n", veg_store_count(sc.store), o.instances, sy_time_now() - t1);

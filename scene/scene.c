@@ -19,7 +19,8 @@
 typedef enum {
     _K_PATH, _K_SIZE, _K_HEIGHT, _K_U64, _K_U64_AUTO, _K_INT, _K_FLOAT, _K_FLOAT_AUTO, _K_CHOICE,
     _K_POSITION, /* x, y, z in metres; y may be auto */
-    _K_SCALE3    /* one number, or three (x, y, z), each in lo..hi */
+    _K_SCALE3,   /* one number, or three (x, y, z), each in lo..hi */
+    _K_ALTITUDE  /* a height in metres, or a share of the terrain's height range ("80%") */
 } _key_kind;
 
 typedef struct {
@@ -76,8 +77,8 @@ static const _key_def _keys[] = {
     {"species", "kind", _K_CHOICE, 0, 0, "auto|tree|shrub|ground_cover"},
     {"species", "density_per_ha", _K_FLOAT, 1e-6, 1e6, NULL},
     {"species", "min_spacing_m", _K_FLOAT, 0.01, 100, NULL},
-    {"species", "altitude_min_m", _K_HEIGHT, 0, 0, NULL},
-    {"species", "altitude_max_m", _K_HEIGHT, 0, 0, NULL},
+    {"species", "altitude_min_m", _K_ALTITUDE, 0, 0, NULL},
+    {"species", "altitude_max_m", _K_ALTITUDE, 0, 0, NULL},
     {"species", "slope_min_deg", _K_FLOAT, 0, 90, NULL},
     {"species", "slope_max_deg", _K_FLOAT, 0.01, 90, NULL},
     {"species", "mask", _K_PATH, 0, 0, NULL},
@@ -163,6 +164,31 @@ static int _parse_double(const char *text, double *out)
 
 static int _blank(char c) { return c == ' ' || c == '\t'; }
 
+/* An altitude: metres, or "P%" (P in 0..100, a share of the terrain's
+ * height range, known only once the terrain is loaded). Returns 1 for
+ * metres, 2 for a share (*out then 0..1), 0 for anything else. */
+static int _parse_altitude(const char *text, double *out)
+{
+    size_t len = strlen(text);
+    while (len && _blank(text[len - 1])) len--;
+    if (len && text[len - 1] == '%') {
+        char num[64];
+        len--;
+        while (len && _blank(text[len - 1])) len--;
+        if (len == 0 || len >= sizeof num) return 0;
+        memcpy(num, text, len);
+        num[len] = '\0';
+        double p;
+        if (!_parse_double(num, &p) || !(p >= 0.0 && p <= 100.0)) return 0;
+        *out = p / 100.0;
+        return 2;
+    }
+    double m;
+    if (!_parse_double(text, &m) || fabs(m) > 1e6) return 0;
+    *out = m;
+    return 1;
+}
+
 /* Comma-separated numbers, at most `max`; where bit k of auto_ok is set,
  * item k may be "auto" (read as NAN). Returns how many were read, or -1
  * when an item is no finite number or there are too many. */
@@ -214,6 +240,11 @@ static sy_status _check(const _key_def *d, const char *section, const char *key,
         if (!_parse_double(value, &v) || fabs(v) > 1e6)
             return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be a height in metres within +-1e6", where,
                            section, key, value);
+        break;
+    case _K_ALTITUDE:
+        if (!_parse_altitude(value, &v))
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s': must be a height in metres within +-1e6, or a share "
+                           "of the terrain's height range 0%%..100%%", where, section, key, value);
         break;
     case _K_FLOAT_AUTO:
         if (strcmp(value, "auto") == 0) break;
@@ -843,9 +874,23 @@ static sy_status _rules(const scene_config *cfg, int index, scene *sc, sy_error 
     r.on_obstacles = obst && strcmp(obst, "no") == 0 ? -1 : 1;
     /* An altitude range given on one side only is open on the other. */
     const char *amin = scene_config_get(cfg, section, "altitude_min_m"), *amax = scene_config_get(cfg, section, "altitude_max_m");
+    /* A share ("80%") is of the loaded terrain's height range, so the same
+     * rules fit a terrain of any relief. */
     if (amin || amax) {
-        r.altitude_min_m = amin ? (float)sy_strtod(amin, NULL) : -1e9f;
-        r.altitude_max_m = amax ? (float)sy_strtod(amax, NULL) : 1e9f;
+        double lo = (double)sc->terrain.h_min, span = (double)sc->terrain.h_max - lo, vmin = -1e9, vmax = 1e9;
+        int kmin = amin ? _parse_altitude(amin, &vmin) : 0, kmax = amax ? _parse_altitude(amax, &vmax) : 0;
+        if (kmin == 2) vmin = lo + vmin * span;
+        if (kmax == 2) vmax = lo + vmax * span;
+        r.altitude_min_m = (float)vmin;
+        r.altitude_max_m = (float)vmax;
+        if (amin && amax && (r.altitude_min_m > r.altitude_max_m ||
+                             (r.altitude_min_m == r.altitude_max_m && (kmin == 2 || kmax == 2))))
+            return sy_fail(err, SY_ERR_INPUT,
+                           "%s: %s.altitude_min_m = %s (%g m) must be below %s.altitude_max_m = %s (%g m, at %s) on "
+                           "this terrain's heights %g..%g m",
+                           scene_config_where(cfg, section, "altitude_min_m"), section, amin, (double)r.altitude_min_m,
+                           section, amax, (double)r.altitude_max_m, scene_config_where(cfg, section, "altitude_max_m"),
+                           (double)sc->terrain.h_min, (double)sc->terrain.h_max);
     }
     const char *mask = scene_config_get(cfg, section, "mask");
     if (mask) {

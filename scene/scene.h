@@ -139,7 +139,13 @@ typedef struct scene {
 sy_status scene_open(const char *path, const char *const *sets, int set_count, scene *out, sy_error *err);
 
 /* Terrain, chunks, wind, species (with their rules and masks) and the
- * obstacles, added to s->rt; plants are placed separately. */
+ * obstacles, added to s->rt; plants are placed separately.
+ * A species' altitude_min_m / altitude_max_m is metres, or a share of the
+ * terrain's height range, "P%" with P in 0..100: h_min + P/100 * (h_max -
+ * h_min) of the samples of the terrain loaded here, so one scene file fits
+ * terrains of any relief. Shares and metres may be mixed; s->rules holds
+ * metres. A minimum above its maximum once resolved is an input error that
+ * names both settings. */
 sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err);
 void scene_free(scene *s);
 /* Places the stored plants (trees, shrubs) into s->store, and makes the

@@ -979,6 +979,121 @@ static int t_turkish_locale(void)
     return 0;
 }
 
+static int feq(float a, float b, float tol) { return fabsf(a - b) <= tol; }
+
+/* A 4x4 grey PGM of heights -10..90 m, for rules that follow the range. */
+#define ALT_TERRAIN "[terrain]\nsource = alt.pgm\nsize_x_m = 30\nsize_z_m = 30\nheight_min_m = -10\nheight_max_m = 90\n"
+
+static void write_alt_pgm(void)
+{
+    unsigned char pgm[32] = "P5\n4 4\n255\n";
+    size_t head = strlen((const char *)pgm);
+    for (int k = 0; k < 16; k++) pgm[head + (size_t)k] = (unsigned char)(k * 17);
+    CHECK(test_write(test_path("alt.pgm"), pgm, head + 16));
+}
+
+/* Altitude rules as a share of the loaded terrain's height range, mixed
+ * with metres, one side open or both given. */
+static int t_altitude_shares(void)
+{
+    write_alt_pgm();
+    const char *text = ALT_TERRAIN
+        "[species.a]\nmodel = builtin:pine\naltitude_min_m = 25%\naltitude_max_m = 80%\n"
+        "[species.b]\nmodel = builtin:shrub\naltitude_min_m = 0\naltitude_max_m = 50 %\n"
+        "[species.c]\nmodel = builtin:broadleaf\naltitude_max_m = 100%\n"
+        "[species.d]\nmodel = builtin:pine\naltitude_min_m = 12.5%\n"
+        "[species.e]\nmodel = builtin:pine\naltitude_min_m = 0%\naltitude_max_m = 20.5\n";
+    sy_error e = {0};
+    scene sc;
+    sy_status st = obstacle_scene(text, "alt.ini", 0, &sc, &e);
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    if (st) return 0;
+    CHECK_MSG(sc.terrain.h_min == -10.0f && sc.terrain.h_max == 90.0f, "heights %g..%g", (double)sc.terrain.h_min,
+              (double)sc.terrain.h_max);
+    REQUIRE(sc.species_count == 5);
+    const veg_rules *r = sc.rules;
+    CHECK_MSG(feq(r[0].altitude_min_m, 15.0f, 1e-4f) && feq(r[0].altitude_max_m, 70.0f, 1e-4f), "a: %g..%g",
+              (double)r[0].altitude_min_m, (double)r[0].altitude_max_m);
+    CHECK_MSG(r[1].altitude_min_m == 0.0f && feq(r[1].altitude_max_m, 40.0f, 1e-4f), "b: %g..%g",
+              (double)r[1].altitude_min_m, (double)r[1].altitude_max_m);
+    CHECK_MSG(r[2].altitude_min_m <= -1e8f && r[2].altitude_max_m == 90.0f, "c: %g..%g", (double)r[2].altitude_min_m,
+              (double)r[2].altitude_max_m);
+    CHECK_MSG(feq(r[3].altitude_min_m, 2.5f, 1e-4f) && r[3].altitude_max_m >= 1e8f, "d: %g..%g",
+              (double)r[3].altitude_min_m, (double)r[3].altitude_max_m);
+    CHECK_MSG(r[4].altitude_min_m == -10.0f && r[4].altitude_max_m == 20.5f, "e: %g..%g", (double)r[4].altitude_min_m,
+              (double)r[4].altitude_max_m);
+    scene_free(&sc);
+
+    /* The same file over a taller terrain: the shares follow it. */
+    scene_config *cfg;
+    REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
+    CHECK(scene_config_load_file(cfg, test_path("alt.ini"), &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "terrain.height_max_m=390", "--set", &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "species.b.altitude_max_m=10%", "--set", &e) == SY_OK);
+    st = scene_build(cfg, &sc, &e);
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    if (st == SY_OK) {
+        CHECK_MSG(feq(sc.rules[0].altitude_min_m, 90.0f, 1e-3f) && feq(sc.rules[0].altitude_max_m, 310.0f, 1e-3f),
+                  "a: %g..%g", (double)sc.rules[0].altitude_min_m, (double)sc.rules[0].altitude_max_m);
+        CHECK(feq(sc.rules[1].altitude_max_m, 30.0f, 1e-3f));
+        scene_free(&sc);
+    }
+    scene_config_destroy(cfg);
+    return 0;
+}
+
+static int t_altitude_share_errors(void)
+{
+    const char *bad[] = {"101%", "-1%", "nan%", "%", "80%%", "ten%", "1e9", "nan", "80 % m", "inf%"};
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        char text[128];
+        snprintf(text, sizeof text, "[species.fir]\nmodel = builtin:pine\naltitude_max_m = %s\n", bad[k]);
+        expect_file_error(text, "bad.ini:3", "species.fir.altitude_max_m");
+        expect_file_error(text, "bad.ini:3", "0%..100%");
+    }
+    sy_error e = {0};
+    scene_config *cfg;
+    REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
+    CHECK(scene_config_set(cfg, "species.pine.altitude_min_m=120%", "--set", &e) == SY_ERR_INPUT);
+    CHECK_MSG(strstr(e.msg, "--set") && strstr(e.msg, "altitude_min_m"), "%s", e.msg);
+    scene_config_destroy(cfg);
+
+    /* Min above max once resolved: both named, with where they were set. */
+    write_alt_pgm();
+    expect_build_error(ALT_TERRAIN "[species.a]\nmodel = builtin:pine\naltitude_min_m = 60\naltitude_max_m = 50%\n",
+                       "bad.ini:9: species.a.altitude_min_m = 60 (60 m) must be below species.a.altitude_max_m = 50% (40 m, at ",
+                       "bad.ini:10) on this terrain's heights -10..90 m");
+    expect_build_error(ALT_TERRAIN "[species.a]\nmodel = builtin:pine\naltitude_min_m = 70%\naltitude_max_m = 30%\n",
+                       "bad.ini:9", "altitude_max_m = 30%");
+    expect_build_error(ALT_TERRAIN "[species.a]\nmodel = builtin:pine\naltitude_min_m = 0%\naltitude_max_m = -10\n",
+                       "bad.ini:9", "must be below");
+    return 0;
+}
+
+/* The default scene's shares are its old metres on the built-in terrain. */
+static int t_default_altitude_shares(void)
+{
+    sy_error e = {0};
+    scene_config *cfg;
+    REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
+    CHECK(strchr(scene_config_get(cfg, "species.pine", "altitude_min_m"), '%') != NULL);
+    scene sc;
+    sy_status st = scene_build(cfg, &sc, &e);
+    CHECK_MSG(st == SY_OK, "%s", e.msg);
+    if (st == SY_OK) {
+        CHECK(sc.terrain.h_min == 0.0f && sc.terrain.h_max == 350.0f);
+        const float want[4][2] = {{110, 255}, {-1e9f, 180}, {-1e9f, 275}, {-1e9f, 285}};
+        REQUIRE(sc.species_count == 4);
+        for (int k = 0; k < 4; k++)
+            CHECK_MSG(sc.rules[k].altitude_min_m == want[k][0] && sc.rules[k].altitude_max_m == want[k][1], "%s: %.9g..%.9g",
+                      sc.species[k]->name, (double)sc.rules[k].altitude_min_m, (double)sc.rules[k].altitude_max_m);
+        scene_free(&sc);
+    }
+    scene_config_destroy(cfg);
+    return 0;
+}
+
 TEST_MAIN(TEST(t_wind_and_species), TEST(t_default_scene), TEST(t_set_and_files), TEST(t_errors_name_file_and_line), TEST(t_build),
           TEST(t_long_names), TEST(t_user_default_ini), TEST(t_comma_locale), TEST(t_turkish_locale), TEST(t_obstacle_blocks),
-          TEST(t_obstacle_carries), TEST(t_obstacle_model), TEST(t_obstacle_errors), TEST(t_default_scene_unchanged))
+          TEST(t_obstacle_carries), TEST(t_obstacle_model), TEST(t_obstacle_errors), TEST(t_default_scene_unchanged),
+          TEST(t_altitude_shares), TEST(t_altitude_share_errors), TEST(t_default_altitude_shares))
