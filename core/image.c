@@ -145,7 +145,10 @@ static sy_status _sy_png_check(const unsigned char *p, size_t n, const char *nam
                                k + 1, pos);
         if (k == 0 && (memcmp(type, "IHDR", 4) != 0 || len != 13))
             return sy_fail(err, SY_ERR_INPUT, "%s: corrupt PNG: it does not start with an IHDR chunk", name);
-        if (!(type[0] & 32) && _sy_crc32(0, type, 4 + (size_t)len) != _sy_be32(type + 4 + len))
+        /* IEND carries nothing a wrong CRC could have spoilt; some writers
+         * leave it zero (the SRTM crop in the README's DEM example). */
+        int is_iend = memcmp(type, "IEND", 4) == 0 && len == 0;
+        if (!(type[0] & 32) && !is_iend && _sy_crc32(0, type, 4 + (size_t)len) != _sy_be32(type + 4 + len))
             return sy_fail(err, SY_ERR_INPUT, "%s: corrupt PNG: chunk %.4s at byte %zu fails its CRC", name,
                            (const char *)type, pos);
         if (memcmp(type, "IDAT", 4) == 0) {

@@ -273,6 +273,14 @@ static int t_png_empty_idat(void)
     memcpy(b, a, 33);
     CHECK(sy_image_load_memory(b, n + 12, "text.png", 0, &back, &e) == SY_OK);
     sy_image_free(&back);
+    /* IEND with its CRC left zero, as some writers do: nothing in it can be
+     * spoilt, so the picture loads. */
+    memcpy(b, a, n);
+    memset(b + n - 4, 0, 4);
+    sy_error ie = {0};
+    CHECK_MSG(sy_image_load_memory(b, n, "iend-crc.png", 0, &back, &ie) == SY_OK, "%s", ie.msg);
+    if (back.pixels) CHECK(memcmp(back.pixels, img.pixels, 25) == 0);
+    sy_image_free(&back);
     free(b);
     sy_free(png);
     sy_image_free(&img);
