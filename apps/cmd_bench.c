@@ -107,7 +107,7 @@ static sy_status _fly(const _bench *b, render_frame_desc frame, _run *r, double 
     int planned = r->frames, done = 0;
     for (int f = -1; f < planned && !cli_interrupted; f++) {
         render_camera cam = _path(&s->scene.terrain, f < 0 ? 0 : f, b->path_frames);
-        if (s->scene.wind) wind_field_tick(s->scene.wind);
+        if (s->scene.wind) wind_field_run(s->scene.wind, 1);
         frame.time_s = (float)(f + 1) / 60.0f;
         if (b->target && f >= 0) {
             frame.lod_scale = b->target->lod_scale;

@@ -41,7 +41,7 @@ int main(int argc, char **argv)
         wind_field_create(&d, &f, &e);
         double t0 = sy_time_now();
         for (int k = 0; k < 100; k++) {
-            wind_field_tick(f);
+            wind_field_run(f, 1);
             wind_field_groups(f);
         }
         t_groups_frame = (sy_time_now() - t0) / 100 - best_group[0];

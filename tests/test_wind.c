@@ -373,7 +373,7 @@ static int t_field_groups_and_frame_rate(void)
         ticks += wind_field_advance(a, dt);
     }
     CHECK(abs(ticks - (int)lrint(total * 60)) <= 1);
-    for (int t = 0; t < ticks; t++) wind_field_tick(b);
+    wind_field_run(b, (uint64_t)ticks);
     CHECK(wind_field_ticks(a) == wind_field_ticks(b));
     const wind_group_state *ga = wind_field_groups(a), *gb = wind_field_groups(b);
     CHECK(memcmp(ga, gb, wind_field_group_count(a) * sizeof *ga) == 0);
@@ -396,7 +396,7 @@ static int t_field_groups_and_frame_rate(void)
     /* Seed mode: the axis is the wind direction itself. */
     d.pendulum = WIND_PENDULUM_SEED;
     REQUIRE(wind_field_create(&d, &a, &e) == SY_OK);
-    for (int t = 0; t < 600; t++) wind_field_tick(a);
+    wind_field_run(a, 600);
     const wind_group_state *gs = wind_field_groups(a);
     wind_local c0 = wind_cell_sample(a, 25, 25);
     CHECK_NEAR(gs[0].axis_x, c0.dir[0], 1e-6);

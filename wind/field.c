@@ -294,7 +294,7 @@ static void _smooth_groups(size_t n, const wind_pendulum_params *prm, const floa
     }
 }
 
-static void _step(wind_field *f)
+void wind_field_tick(wind_field *f)
 {
     wind_gust_step(&f->gust);
     uint64_t t = f->gust.tick;
@@ -369,11 +369,9 @@ static void _refresh_groups(wind_field *f)
 
 void wind_field_run(wind_field *f, uint64_t ticks)
 {
-    for (uint64_t t = 0; t < ticks; t++) _step(f);
+    for (uint64_t t = 0; t < ticks; t++) wind_field_tick(f);
     if (ticks) _refresh_groups(f);
 }
-
-void wind_field_tick(wind_field *f) { wind_field_run(f, 1); }
 
 int wind_field_advance(wind_field *f, float dt)
 {

@@ -156,9 +156,13 @@ void wind_field_destroy(wind_field *f);
  * the next call, so the result never depends on the frame rate. Returns
  * the ticks run. */
 int wind_field_advance(wind_field *f, float dt);
-void wind_field_tick(wind_field *f);
-/* `ticks` ticks at once (a warm-up), the groups' state made once at the end. */
+/* `ticks` ticks (one a frame, or a warm-up), the groups' state made once
+ * at the end. */
 void wind_field_run(wind_field *f, uint64_t ticks);
+/* One tick of the generator, the cells and the pendulums alone: the
+ * groups' state (wind_field_groups) stays as the last advance or run left
+ * it. For what reads a point's wind or pendulum every tick. */
+void wind_field_tick(wind_field *f);
 uint64_t wind_field_ticks(const wind_field *f);
 const wind_gust *wind_field_gust(const wind_field *f);
 
@@ -172,7 +176,9 @@ int wind_field_cells_z(const wind_field *f);
 size_t wind_field_group_count(const wind_field *f);
 /* The group a plant of `species` at (x, z) follows. */
 size_t wind_group_index(const wind_field *f, float x, float z, int species);
-/* group_count states, cell-major: group = cell * species_count + species. */
+/* group_count states, cell-major: group = cell * species_count + species;
+ * as of the last wind_field_advance or wind_field_run (made by them, so
+ * reading never writes). */
 const wind_group_state *wind_field_groups(const wind_field *f);
 /* The pendulum behind a group (for the CSV and tests). */
 wind_pendulum wind_field_pendulum(const wind_field *f, size_t group);
