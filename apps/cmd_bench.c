@@ -70,7 +70,8 @@ typedef struct {
     int frames;  /* measured */
     int planned; /* to fly: all of the path, or a capped baseline's few */
     double *ms;      /* per frame, in flight order */
-    _stats st;
+    double *cpu_ms;  /* CPU time of all threads per frame, in flight order */
+    _stats st, cpu;
     render_stats sum;
     double select_ms;
 } _run;
@@ -113,13 +114,14 @@ static sy_status _fly(const _bench *b, render_frame_desc frame, _run *r, double 
             frame.lod_scale = b->target->lod_scale;
             frame.pixel_error = b->target->pixel_error;
         }
-        double a = sy_time_now();
+        double a = sy_time_now(), cpu_a = sy_cpu_time_now();
         render_context_begin_frame(s->ctx);
         render_world_draw(s->world, &cam, &frame, &st);
         render_context_finish(s->ctx);
-        double now = sy_time_now();
+        double now = sy_time_now(), cpu_now = sy_cpu_time_now();
         if (f < 0) continue;
         r->ms[f] = (now - a) * 1e3;
+        r->cpu_ms[f] = (cpu_now - cpu_a) * 1e3;
         done = f + 1;
         if (b->png_every && f % b->png_every == 0) {
             sy_status kept = _keep_frame(b, r->name, f + 1, err);
@@ -141,6 +143,7 @@ static sy_status _fly(const _bench *b, render_frame_desc frame, _run *r, double 
     }
     r->frames = done;
     r->st = _order_stats(memcpy(scratch, r->ms, (size_t)done * sizeof *scratch), done);
+    r->cpu = _order_stats(memcpy(scratch, r->cpu_ms, (size_t)done * sizeof *scratch), done);
     return SY_OK;
 }
 
@@ -159,6 +162,7 @@ static void _print_run(const _run *r, size_t stored)
            "selection %.2f ms\n",
            r->st.mean, 1000.0 / r->st.mean, r->st.median, r->st.p95, r->st.p95_rank, r->frames,
            r->select_ms / r->frames);
+    printf("  CPU time a frame, all threads: median %.2f ms, 95th percentile %.2f ms\n", r->cpu.median, r->cpu.p95);
     printf("  per frame: plants %.0f LOD0, %.0f LOD1, %.0f impostors (%.0f of them ground cover made around the eye, "
            "the rest of %zu stored trees and shrubs); %.0f plant triangles, %.0f terrain triangles (error %.2f px), "
            "%.0f plant draw calls\n",
@@ -241,7 +245,7 @@ int cmd_bench(int argc, char **argv, int first)
                          : o.bench_mode == RENDER_PLANTS_NAIVE   ? _NAIVE
                                                                  : _SYLVA;
     }
-    double *buf = sy_malloc((size_t)(nruns + 1) * (size_t)frames * sizeof *buf);
+    double *buf = sy_malloc((size_t)(2 * nruns + 1) * (size_t)frames * sizeof *buf);
     if (!buf) {
         sy_fail(&err, SY_ERR_RUNTIME, "out of memory");
         if (o.json) sy_atomic_abort(&json);
@@ -249,7 +253,7 @@ int cmd_bench(int argc, char **argv, int first)
         cli_free(&o);
         return _fail(&err);
     }
-    double *scratch = buf + (size_t)nruns * (size_t)frames;
+    double *scratch = buf + (size_t)(2 * nruns) * (size_t)frames;
     frame_target target;
     if (o.target_ms > 0.0) frame_target_init(&target, o.target_ms, frame.lod_scale, frame.pixel_error);
     _bench b = {&s, frames, o.target_ms > 0.0 ? &target : NULL, o.png_every};
@@ -260,7 +264,8 @@ int cmd_bench(int argc, char **argv, int first)
         _run *r = &runs[m];
         int cap = m == _NAIVE ? _NAIVE_CAP : m == _INSTANCED ? _INSTANCED_CAP : frames;
         r->frames = r->planned = o.compare && frames > cap ? cap : frames;
-        r->ms = buf + (size_t)k * (size_t)frames;
+        r->ms = buf + (size_t)(2 * k) * (size_t)frames;
+        r->cpu_ms = r->ms + frames;
         render_frame_desc f = frame;
         f.plant_mode = _plant_modes[m];
         if (m == _BARE) f.plants = NULL, f.ground = NULL; /* what scene.plants=off draws */
@@ -284,7 +289,7 @@ int cmd_bench(int argc, char **argv, int first)
     const char *renderer = render_context_renderer(s.ctx);
     /* naive/sylva on the frames both flew, so a capped run is not set
      * against a median taken over more of the path. */
-    double naive_ratio = 0.0, instanced_ratio = 0.0, bare_ratio = 0.0;
+    double naive_ratio = 0.0, instanced_ratio = 0.0, bare_ratio = 0.0, naive_cpu_ratio = 0.0, bare_cpu_ratio = 0.0;
     int naive_frames = runs[_NAIVE].frames;
     int all_flown = 1;
     for (int k = 0; k < nruns; k++) all_flown &= runs[order[k]].frames > 0;
@@ -295,6 +300,9 @@ int cmd_bench(int argc, char **argv, int first)
         instanced_ratio = _ratio(_median_of(runs[_INSTANCED].ms, inst_frames, scratch),
                                  _median_of(runs[_SYLVA].ms, inst_frames, scratch));
         bare_ratio = _ratio(runs[_SYLVA].st.median, runs[_BARE].st.median);
+        naive_cpu_ratio = _ratio(_median_of(runs[_NAIVE].cpu_ms, naive_frames, scratch),
+                                 _median_of(runs[_SYLVA].cpu_ms, naive_frames, scratch));
+        bare_cpu_ratio = _ratio(runs[_SYLVA].cpu.median, runs[_BARE].cpu.median);
     }
     if (o.compare) {
         printf("bench --compare: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s\n", frames,
@@ -305,9 +313,9 @@ int cmd_bench(int argc, char **argv, int first)
                 printf("  %-9s not flown: interrupted\n", r->name);
                 continue;
             }
-            printf("  %-9s median %9.2f ms, mean %9.2f ms, 95th percentile %9.2f ms (rank %d of %d frames); %.0f "
-                   "triangles a frame%s\n",
-                   r->name, r->st.median, r->st.mean, r->st.p95, r->st.p95_rank, r->frames, _triangles(r),
+            printf("  %-9s median %9.2f ms, mean %9.2f ms, 95th percentile %9.2f ms (rank %d of %d frames); CPU "
+                   "median %9.2f ms; %.0f triangles a frame%s\n",
+                   r->name, r->st.median, r->st.mean, r->st.p95, r->st.p95_rank, r->frames, r->cpu.median, _triangles(r),
                    r->frames < r->planned ? " (interrupted)"
                    : r->planned < frames  ? " (capped: a frame takes seconds)"
                                           : "");
@@ -316,6 +324,8 @@ int cmd_bench(int argc, char **argv, int first)
             printf("  ratios of medians: naive/sylva %.1fx (over the first %d frames of each), instanced/sylva %.1fx (first "
                "%d), sylva/bare %.2fx\n",
                naive_ratio, naive_frames, instanced_ratio, runs[_INSTANCED].frames, bare_ratio);
+        if (all_flown)
+            printf("  ratios of CPU medians: naive/sylva %.1fx, sylva/bare %.2fx\n", naive_cpu_ratio, bare_cpu_ratio);
     } else {
         printf("bench %s: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s\n", main_run->name,
                frames, o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup);
@@ -338,13 +348,13 @@ int cmd_bench(int argc, char **argv, int first)
                 "{\n  \"mode\": \"%s\",\n  \"frames\": %d,\n  \"width\": %d,\n  \"height\": %d,\n"
                 "  \"backend\": \"%s\",\n  \"renderer\": \"%s\",\n  \"cores\": %d,\n  \"setup_s\": %.4f,\n"
                 "  \"frame_ms_mean\": %.4f,\n  \"frame_ms_median\": %.4f,\n  \"frame_ms_p95\": %.4f,\n"
-                "  \"frame_ms_p95_rank\": %d,\n  \"fps\": %.3f,\n  \"select_ms\": %.4f,\n  \"plants_stored\": %zu,\n"
+                "  \"frame_ms_p95_rank\": %d,\n  \"frame_cpu_ms_median\": %.4f,\n  \"frame_cpu_ms_p95\": %.4f,\n  \"fps\": %.3f,\n  \"select_ms\": %.4f,\n  \"plants_stored\": %zu,\n"
                 "  \"plants_lod0\": %.1f,\n  \"plants_lod1\": %.1f,\n"
                 "  \"plants_impostor\": %.1f,\n  \"plants_ground_cover\": %.1f,\n  \"plant_triangles\": %.0f,\n  \"terrain_triangles\": %.0f,\n"
                 "  \"terrain_error_px\": %.4f,\n  \"plant_draw_calls\": %.1f,\n  \"lod_scale\": %.4f,\n"
                 "  \"interrupted\": %s",
                 r->name, r->frames, o.width, o.height, backend, renderer, sy_cpu_count(), setup, r->st.mean,
-                r->st.median, r->st.p95, r->st.p95_rank, 1000.0 / r->st.mean, r->select_ms / n, stored,
+                r->st.median, r->st.p95, r->st.p95_rank, r->cpu.median, r->cpu.p95, 1000.0 / r->st.mean, r->select_ms / n, stored,
                 _per_frame(r->sum.plants[0], r), _per_frame(r->sum.plants[1], r), _per_frame(r->sum.plants[2], r),
                 _per_frame(r->sum.ground_cover, r), _per_frame(r->sum.plant_triangles, r), _per_frame(r->sum.terrain_triangles, r),
                 (double)r->sum.terrain_error_px / n, _per_frame(r->sum.plant_draws, r), (double)lod_scale, cli_interrupted ? "true" : "false");
@@ -362,16 +372,17 @@ int cmd_bench(int argc, char **argv, int first)
                 const _run *q = &runs[m];
                 fprintf(json.fp,
                         "%s\n    \"%s\": {\"frames\": %d, \"frame_ms_median\": %.4f, \"frame_ms_mean\": %.4f, "
-                        "\"frame_ms_p95\": %.4f, \"frame_ms_p95_rank\": %d, \"triangles\": %.0f, "
+                        "\"frame_ms_p95\": %.4f, \"frame_ms_p95_rank\": %d, \"frame_cpu_ms_median\": %.4f, \"triangles\": %.0f, "
                         "\"plant_triangles\": %.0f, \"terrain_triangles\": %.0f, \"plant_draw_calls\": %.1f}",
-                        m ? "," : "", q->name, q->frames, q->st.median, q->st.mean, q->st.p95, q->st.p95_rank,
+                        m ? "," : "", q->name, q->frames, q->st.median, q->st.mean, q->st.p95, q->st.p95_rank, q->cpu.median,
                         _triangles(q), _per_frame(q->sum.plant_triangles, q), _per_frame(q->sum.terrain_triangles, q),
                         _per_frame(q->sum.plant_draws, q));
             }
             fprintf(json.fp,
                     "\n  },\n  \"ratios\": {\"naive_over_sylva\": %.4f, \"naive_over_sylva_frames\": %d, "
-                    "\"instanced_over_sylva\": %.4f, \"sylva_over_bare\": %.4f}",
-                    naive_ratio, naive_frames, instanced_ratio, bare_ratio);
+                    "\"instanced_over_sylva\": %.4f, \"sylva_over_bare\": %.4f, \"naive_over_sylva_cpu\": %.4f, "
+                    "\"sylva_over_bare_cpu\": %.4f}",
+                    naive_ratio, naive_frames, instanced_ratio, bare_ratio, naive_cpu_ratio, bare_cpu_ratio);
         }
         fprintf(json.fp, "\n}\n");
         rc = sy_atomic_commit(&json, &err);

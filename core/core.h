@@ -200,6 +200,11 @@ int sy_box_inside_planes(const float planes[6][4], const float lo[3], const floa
 /* ---- time and threads ---------------------------------------------------- */
 
 double sy_time_now(void); /* monotonic seconds */
+/* Seconds of CPU this process has used, on all its threads (a software
+ * rasteriser's included). On a shared or virtual machine, whose wall clock
+ * also counts the time other guests held the cores, it is the steadier
+ * measure of what a piece of work costs. */
+double sy_cpu_time_now(void);
 int sy_cpu_count(void);
 
 /* Calls fn on disjoint index ranges covering [0, n) on up to `threads`

@@ -12,6 +12,13 @@ double sy_time_now(void)
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
+double sy_cpu_time_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
 int sy_cpu_count(void)
 {
     long n = sysconf(_SC_NPROCESSORS_ONLN);

@@ -201,7 +201,12 @@ grep -q 'naive/sylva [0-9.]*x (over the first 3 frames of each), instanced/sylva
     fail "bench --compare ratios: $(cat stdout.txt)"
 grep -q '^  "mode": "sylva",' cmp.json && grep -q '"frame_ms_median": [0-9]' cmp.json && grep -q '"ratios": {' cmp.json ||
     fail "bench --compare JSON top level: $(cat cmp.json)"
-checks=$((checks + 4))
+# CPU time of all threads per frame: a software rasteriser's frame keeps
+# its own threads busy, so some CPU went into every frame.
+grep -q 'ratios of CPU medians: naive/sylva [0-9.]*x, sylva/bare [0-9.]*x' stdout.txt &&
+    grep -q '"sylva": {[^}]*"frame_cpu_ms_median": [0-9.]*[1-9]' cmp.json ||
+    fail "bench --compare CPU times: $(cat stdout.txt) $(cat cmp.json)"
+checks=$((checks + 5))
 # --lod-scale reaches the plants: longer LOD bands, more triangles.
 for x in 0.2 4; do
     "$SYLVA" bench $T --frames 1 --lod-scale $x --json "lod_$x.json" >/dev/null 2>stderr.txt || fail "bench --lod-scale $x: $(cat stderr.txt)"
