@@ -214,7 +214,7 @@ static const char *_imp_fs_main =
     "    vec3 rgb = (t0.rgb * c0 + t1.rgb * c1) / cover;\n"
     "    vec3 n = texture(u_normals, v_views.z < 0.5 ? uv0 : uv1).xyz * 2.0 - 1.0;\n"
     "    n = normalize(vec3(v_yaw.x * n.x + v_yaw.y * n.z, n.y, -v_yaw.y * n.x + v_yaw.x * n.z));\n"
-    "    vec3 c = light_plant(pow(rgb, vec3(2.2)) * v_tint, n, 1.0, v_shadow, 1, v_through);\n"
+    "    vec3 c = light_plant(rgb * rgb * v_tint, n, 1.0, v_shadow, 1, v_through);\n"
     "    o_color = vec4(to_display(mix(c, v_fog.rgb, v_fog.w)), 1.0);\n"
     "}\n";
 
@@ -240,11 +240,13 @@ static const char *_bake_fs =
     "layout(location = 0) out vec4 o_albedo;\n"
     "layout(location = 1) out vec4 o_normal;\n"
     "void main() {\n"
-    /* Darkened by ambient occlusion: the impostor has no vertices to carry it. */
+    /* Darkened by ambient occlusion: the impostor has no vertices to carry
+     * it. Kept gamma 2 (the square root), so the impostor decodes it with
+     * one multiply. */
     "    vec3 c = plant_albedo(v_uv) * (0.45 + 0.55 * v_ao);\n"
     "    vec3 n = normalize(v_normal);\n"
     "    if (u_foliage == 0 && dot(n, u_view_dir) > 0.0) n = -n;\n"
-    "    o_albedo = vec4(pow(c, vec3(1.0 / 2.2)), 1.0);\n"
+    "    o_albedo = vec4(sqrt(c), 1.0);\n"
     "    o_normal = vec4(n * 0.5 + 0.5, 1.0);\n"
     "}\n";
 
@@ -386,7 +388,10 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_er
             for (size_t p = 0; p < (size_t)w * (size_t)h; p++) {
                 n[4 * p + 3] = a[4 * p + 3];
                 if (a[4 * p + 3] < 128) continue;
-                for (int c = 0; c < 3; c++) sum[c] += pow(a[4 * p + (size_t)c] / 255.0, 2.2);
+                for (int c = 0; c < 3; c++) {
+                        double v = a[4 * p + (size_t)c] / 255.0; /* stored gamma 2: _bake_fs */
+                        sum[c] += v * v;
+                    }
                 covered++;
             }
             for (int c = 0; c < 3; c++) imp->mean_rgb[c] = covered > 0 ? (float)(sum[c] / covered) : 0.1f;

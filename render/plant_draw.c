@@ -83,7 +83,9 @@ const char *render_plant_crossfade_glsl =
  * Foliage wraps light around (a crown is soft) and lets some sun through. */
 const char *render_plant_air_glsl =
     "vec4 plant_air(vec3 world, out float through) {\n"
-    "    through = pow(max(dot(normalize(world - u_eye), u_sun_dir), 0.0), 4.0) * 0.6;\n"
+    "    through = max(dot(normalize(world - u_eye), u_sun_dir), 0.0);\n"
+    "    through *= through;\n"
+    "    through *= through * 0.6;\n"
     "    return air(world);\n"
     "}\n";
 const char *render_plant_light_glsl =

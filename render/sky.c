@@ -11,13 +11,25 @@ static const char *_sky_vs =
 /* Shared with the terrain so the fog fades into exactly this sky. */
 const char *render_sky_glsl =
     "uniform vec3 u_sun_dir, u_sun_color, u_zenith, u_horizon;\n"
+    /* x^(1/2.2) on [0, 1] within 0.55/255, exact at 0 and 1: three square
+     * roots and a multiply-add cost a software rasteriser a fraction of
+     * pow's logarithm and exponential, on every pixel of every pass. */
+    "vec3 gamma_encode(vec3 x) {\n"
+    "    vec3 s = sqrt(x), q = sqrt(s);\n"
+    "    return 0.99788 * s + 0.07334 * q - 0.07122 * x;\n"
+    "}\n"
     "vec3 sky_color(vec3 dir) {\n"
     "    float up = max(dir.y, 0.0);\n"
-    "    vec3 c = mix(u_horizon, u_zenith, pow(up, 0.45));\n"
+    "    vec3 c = mix(u_horizon, u_zenith, gamma_encode(vec3(up)).x);\n" /* up^0.45 */
     "    float below = clamp(-dir.y * 4.0, 0.0, 1.0);\n"
     "    c = mix(c, u_horizon * 0.82, below);\n"
     "    float s = max(dot(dir, u_sun_dir), 0.0);\n"
-    "    c += u_sun_color * (0.22 * pow(s, 8.0) + 0.35 * pow(s, 64.0));\n"
+    "    float s8 = s * s;\n"
+    "    s8 *= s8;\n"
+    "    s8 *= s8;\n"
+    "    float s64 = s8 * s8;\n"
+    "    s64 *= s64 * s64 * s64;\n"
+    "    c += u_sun_color * (0.22 * s8 + 0.35 * s64);\n"
     "    return c;\n"
     "}\n"
     /* The haze between the eye and a point: its colour (the sky's, the
@@ -33,7 +45,7 @@ const char *render_sky_glsl =
     "}\n"
     "vec3 to_display(vec3 c) {\n"
     "    c = c / (1.0 + 0.18 * c);\n"
-    "    return pow(clamp(c, 0.0, 1.0), vec3(1.0 / 2.2));\n"
+    "    return gamma_encode(clamp(c, 0.0, 1.0));\n"
     "}\n";
 
 static const char *_sky_fs_main =
