@@ -47,6 +47,7 @@ struct render_terrain {
     GLuint bake_program, surface_tex;
     int surface_w, surface_h;
     GLuint canopy_tex;     /* the forest's far field, or 0 (render_terrain_set_canopy) */
+    GLuint grain_tex;      /* the crowns' grain over the canopy layer (_make_grain) */
     float canopy_band[2];
     float surface_sun[3]; /* the sun direction surface_tex was baked for */
     size_t nchunks;
@@ -211,10 +212,12 @@ static const char *_terrain_fs_main =
     "in vec2 v_canopy;\n"
     "uniform sampler2D u_surface;\n"
     "uniform sampler2D u_canopy;\n"
+    "uniform sampler2D u_grain;\n"
     "uniform vec2 u_size;\n"
     "uniform int u_wireframe;\n"
     "uniform float u_bake_px;\n"     /* footprint the bake faded its octaves with */
     "uniform int u_octaves;\n"
+    "const float GRAIN_PER_M = 0.01875;\n" /* _make_grain's tile: 8 crowns of 6.7 m */
     "out vec4 o_color;\n"
     /* fbm(p, px) minus what the bake kept of it. */
     "float detail(vec2 p, float f, int first, float px) {\n"
@@ -246,24 +249,63 @@ static const char *_terrain_fs_main =
     "    ground *= max(1.0 + surf.a * d_fine + 0.42 * rock * d_strata, 0.0);\n"
     /* The far-field canopy comes in across the band as the plants leave.
      * Seen at a slant a wood hides more of the ground than its crowns'
-     * share from above: the light crosses 1/|dir.y| layers of it. The
-     * loop runs once inside the band and not at all before it, so pixel
-     * groups wholly nearer (most of the picture) skip the fetch; its
-     * gradients are taken outside it, where every pixel runs. */
-    "    vec2 du = dFdx(uv), dv = dFdy(uv);\n"
-    "    for (int in_band = v_canopy.x > 0.0 ? 1 : 0; in_band > 0; in_band--) {\n"
-    "        vec4 cn = textureGrad(u_canopy, uv, du, dv);\n"
+     * share from above: the light crosses 1/|dir.y| layers of it. Both
+     * fetches are made by every pixel, outside the branch, where the
+     * rasteriser takes one level of detail per 2x2 quad: cheaper than
+     * gradients carried into the branch. */
+    "    vec4 cn = texture(u_canopy, uv);\n"
+    "    float crowns = texture(u_grain, v_world.xz * GRAIN_PER_M).r * 1.5 - 0.75;\n"
+    "    if (v_canopy.x > 0.0) {\n"
     "        float seen = 1.0 - pow(1.0 - min(cn.a, 0.999), v_canopy.y);\n"
     /* The layer's texels hold a wood's mean; crowns lit on one side and
      * dark on the other, and the gaps between them, make its grain: two
-     * octaves of noise at a crown's size, faded as the pixel outgrows a
-     * crown so the mean stays. */
-    "        float crowns = (vnoise(v_world.xz * 0.15) - 0.5) + 0.5 * (vnoise(v_world.xz * 0.3 + 17.0) - 0.5);\n"
-    "        vec3 wood = cn.rgb * cn.rgb * CANOPY_RANGE * max(1.0 + 2.0 * crowns * fade(px * 0.15), 0.0);\n"
+     * octaves of noise at a crown's size from a tiling texture, whose
+     * mipmaps fade it to its mean (0) as the pixel outgrows a crown. */
+    "        vec3 wood = cn.rgb * cn.rgb * CANOPY_RANGE * max(1.0 + 2.0 * crowns, 0.0);\n"
     "        ground = mix(ground, wood, seen * v_canopy.x);\n"
     "    }\n"
     "    o_color = vec4(to_display(mix(ground, v_air.rgb, v_air.a)), 1.0);\n"
     "}\n";
+
+/* The canopy's grain: value noise of two octaves, 8 and 16 cells across
+ * a 64-texel tile that repeats (each lattice value taken modulo the
+ * tile), stored as (v + 0.75) / 1.5 for v in [-0.75, 0.75], mipmapped so
+ * a distant pixel gets the mean. One fetch stands for the 8 hashes the
+ * same noise costs worked out per pixel. */
+static void _make_grain(render_terrain *t)
+{
+    enum { N = 64 };
+    unsigned char px[N * N];
+    for (int y = 0; y < N; y++)
+        for (int x = 0; x < N; x++) {
+            float v = 0.0f, amp = 1.0f;
+            for (int cells = 8; cells <= 16; cells *= 2, amp *= 0.5f) {
+                float fx = (float)x * (float)cells / N, fy = (float)y * (float)cells / N;
+                int ix = (int)fx, iy = (int)fy;
+                float ux = fx - (float)ix, uy = fy - (float)iy;
+                ux = ux * ux * (3.0f - 2.0f * ux), uy = uy * uy * (3.0f - 2.0f * uy);
+                float c[4];
+                for (int k = 0; k < 4; k++) {
+                    uint32_t h = (uint32_t)((ix + (k & 1)) % cells) * 73856093u ^
+                                 (uint32_t)((iy + (k >> 1)) % cells) * 19349663u ^ (uint32_t)cells * 83492791u;
+                    h ^= h >> 13, h *= 0x5bd1e995u, h ^= h >> 15;
+                    c[k] = (float)(h & 0xffffu) / 65535.0f;
+                }
+                float n = (c[0] + (c[1] - c[0]) * ux) + ((c[2] + (c[3] - c[2]) * ux) - (c[0] + (c[1] - c[0]) * ux)) * uy;
+                v += amp * (n - 0.5f);
+            }
+            px[y * N + x] = (unsigned char)lrintf(255.0f * ((v + 0.75f) / 1.5f));
+        }
+    rgl.GenTextures(1, &t->grain_tex);
+    rgl.BindTexture(GL_TEXTURE_2D, t->grain_tex);
+    rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, N, N, 0, GL_RED, GL_UNSIGNED_BYTE, px);
+    rgl.GenerateMipmap(GL_TEXTURE_2D);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+}
 
 /* Normals of the full heightfield, at most 4096 texels a side. */
 static void _texture_params(void)
@@ -594,6 +636,7 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
                                          (const char *[]){render_sky_glsl, _terrain_noise_glsl, _terrain_bake_fs_main, NULL},
                                          err);
     st = t->program && t->bake_program ? _make_normals(t, err) : SY_ERR_RUNTIME;
+    if (st == SY_OK) _make_grain(t);
     if (st) {
         render_terrain_destroy(t);
         return st;
@@ -610,6 +653,7 @@ void render_terrain_destroy(render_terrain *t)
     if (t->surface_tex) rgl.DeleteTextures(1, &t->surface_tex);
     if (t->normal_tex) rgl.DeleteTextures(1, &t->normal_tex);
     if (t->light_tex) rgl.DeleteTextures(1, &t->light_tex);
+    if (t->grain_tex) rgl.DeleteTextures(1, &t->grain_tex);
     for (int l = 0; t->pools && l < t->chunks->lod_count; l++) {
         _pool *p = &t->pools[l];
         for (int g = 0; p->pages && g < p->npages; g++) _page_drop(&p->pages[g]);
@@ -845,10 +889,13 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     rgl.Uniform1i(render_uniform(p, "u_wireframe"), frame->wireframe);
     rgl.Uniform1i(render_uniform(p, "u_surface"), 0);
     rgl.Uniform1i(render_uniform(p, "u_canopy"), 1);
+    rgl.Uniform1i(render_uniform(p, "u_grain"), 2);
     rgl.Uniform3f(render_uniform(p, "u_canopy_band"), t->canopy_tex ? t->canopy_band[0] : 0.0f,
                   t->canopy_tex ? t->canopy_band[1] : 1.0f, t->canopy_tex ? 1.0f : 0.0f);
     rgl.ActiveTexture(GL_TEXTURE1);
     rgl.BindTexture(GL_TEXTURE_2D, t->canopy_tex);
+    rgl.ActiveTexture(GL_TEXTURE2);
+    rgl.BindTexture(GL_TEXTURE_2D, t->grain_tex);
     rgl.Uniform1f(render_uniform(p, "u_bake_px"), _bake_footprint(t));
     rgl.Uniform1i(render_uniform(p, "u_octaves"), 5);
     render_sky_set_uniforms(p, fs);
