@@ -85,6 +85,7 @@
     X(PFNGLUNIFORM2FPROC, Uniform2f)                                                  \
     X(PFNGLUNIFORM3FPROC, Uniform3f)                                                  \
     X(PFNGLUNIFORM4FPROC, Uniform4f)                                                  \
+    X(PFNGLUNIFORM2FVPROC, Uniform2fv)                                                \
     X(PFNGLUNIFORM3FVPROC, Uniform3fv)                                                \
     X(PFNGLUNIFORM4FVPROC, Uniform4fv)                                                \
     X(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv)                                    \
