@@ -98,7 +98,9 @@ const char *render_plant_light_glsl =
     "}\n";
 
 /* A submesh's material in every plant program: the texture's linear
- * colour times the material's, alpha-tested cut-outs discarded. */
+ * colour times the material's, alpha-tested cut-outs discarded. Textures
+ * are kept gamma 2 on the GPU (render_upload_texture), so the decode is
+ * one multiply, not pow's logarithm and exponential per channel. */
 const char *render_plant_material_glsl =
     "uniform sampler2D u_tex;\n"
     "uniform vec3 u_color;\n"
@@ -107,7 +109,7 @@ const char *render_plant_material_glsl =
     "vec3 plant_albedo(vec2 uv) {\n"
     "    vec4 t = texture(u_tex, uv);\n"
     "    if (u_cutout != 0 && t.a < 0.5) discard;\n"
-    "    return pow(t.rgb, vec3(2.2)) * u_color;\n"
+    "    return t.rgb * t.rgb * u_color;\n"
     "}\n";
 
 static const char *_plant_fs_main =
@@ -134,15 +136,30 @@ static const char *_text_vs =
     "void main() { gl_Position = vec4(a_pos.x / u_screen.x * 2.0 - 1.0, 1.0 - a_pos.y / u_screen.y * 2.0, 0.0, 1.0); }\n";
 static const char *_text_fs = "uniform vec4 u_color;\nout vec4 o_color;\nvoid main() { o_color = u_color; }\n";
 
+/* Uploads a plant texture (colour gamma 2.2, as images are) with its
+ * colour re-encoded gamma 2: v' = v^(2.2/2), whose square is the linear
+ * colour. Alpha is kept. */
 void render_upload_texture(GLuint tex, const veg_texture *t, int clamp)
 {
+    unsigned char lut[256];
+    for (int v = 0; v < 256; v++) lut[v] = (unsigned char)lrint(255.0 * pow(v / 255.0, 1.1));
     rgl.BindTexture(GL_TEXTURE_2D, tex);
     rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    /* Level 0 is the largest: one buffer serves the whole chain. */
+    unsigned char *px = sy_malloc((size_t)t->width * (size_t)t->height * 4);
+    if (!px) {
+        sy_log(SY_LOG_ERROR, "out of memory for a %dx%d plant texture", t->width, t->height);
+        return;
+    }
     for (int l = 0; l < t->levels; l++) {
         int w = t->width >> l, h = t->height >> l;
-        rgl.TexImage2D(GL_TEXTURE_2D, l, GL_RGBA8, w > 0 ? w : 1, h > 0 ? h : 1, 0, GL_RGBA, GL_UNSIGNED_BYTE,
-                       t->pixels + t->offset[l]);
+        w = w > 0 ? w : 1, h = h > 0 ? h : 1;
+        size_t n = (size_t)w * (size_t)h * 4;
+        const unsigned char *src = t->pixels + t->offset[l];
+        for (size_t k = 0; k < n; k++) px[k] = (k & 3) == 3 ? src[k] : lut[src[k]];
+        rgl.TexImage2D(GL_TEXTURE_2D, l, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
     }
+    sy_free(px);
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, t->levels - 1);
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
