@@ -1,10 +1,18 @@
 #include "world_internal.h"
 
+/* The ray through a pixel, eye to far plane, is inv_view_proj of its
+ * far point over that point's w, less the eye. Its direction is that of
+ * the numerator alone, (far.xyz - eye * far.w), which is linear across
+ * the screen: worked out per corner and interpolated, it spares every
+ * pixel two matrix products. */
 static const char *_sky_vs =
-    "out vec2 v_ndc;\n"
+    "uniform mat4 u_inv_view_proj;\n"
+    "uniform vec3 u_eye;\n"
+    "noperspective out vec3 v_ray;\n"
     "void main() {\n"
     "    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2)) * 2.0 - 1.0;\n"
-    "    v_ndc = p;\n"
+    "    vec4 far = u_inv_view_proj * vec4(p, 1.0, 1.0);\n"
+    "    v_ray = far.xyz - u_eye * far.w;\n"
     "    gl_Position = vec4(p, 1.0, 1.0);\n"
     "}\n";
 
@@ -49,13 +57,10 @@ const char *render_sky_glsl =
     "}\n";
 
 static const char *_sky_fs_main =
-    "in vec2 v_ndc;\n"
-    "uniform mat4 u_inv_view_proj;\n"
+    "noperspective in vec3 v_ray;\n"
     "out vec4 o_color;\n"
     "void main() {\n"
-    "    vec4 a = u_inv_view_proj * vec4(v_ndc, -1.0, 1.0);\n"
-    "    vec4 b = u_inv_view_proj * vec4(v_ndc, 1.0, 1.0);\n"
-    "    vec3 dir = normalize(b.xyz / b.w - a.xyz / a.w);\n"
+    "    vec3 dir = normalize(v_ray);\n"
     "    vec3 c = sky_color(dir);\n"
     "    float s = dot(dir, u_sun_dir);\n"
     "    c += u_sun_color * 6.0 * smoothstep(0.99985, 0.99993, s);\n"
