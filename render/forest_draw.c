@@ -308,7 +308,7 @@ static sy_status _upload_atlas(GLuint tex, const sy_image *atlas, int tw, int th
 
 /* The impostor's card: the tile's box shrunk to the texels any view
  * covers, its four corners cut off as far as no covered texel is lost,
- * each by the steepest of a few slopes that cuts off the most. A pine's
+ * each along whichever of a few slopes cuts off the most. A pine's
  * triangle or a round crown leaves a third or more of its rectangle
  * empty, and on a software rasteriser every fragment inside the card
  * costs, discarded or not. Coverage is dilated by MARGIN texels first,
@@ -470,9 +470,9 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_er
                 n[4 * p + 3] = a[4 * p + 3];
                 if (a[4 * p + 3] < 128) continue;
                 for (int c = 0; c < 3; c++) {
-                        double v = a[4 * p + (size_t)c] / 255.0; /* stored gamma 2: _bake_fs */
-                        sum[c] += v * v;
-                    }
+                    double v = a[4 * p + (size_t)c] / 255.0; /* stored gamma 2: _bake_fs */
+                    sum[c] += v * v;
+                }
                 covered++;
             }
             for (int c = 0; c < 3; c++) imp->mean_rgb[c] = covered > 0 ? (float)(sum[c] / covered) : 0.1f;
