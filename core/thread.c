@@ -5,19 +5,16 @@
 #include <time.h>
 #include <unistd.h>
 
-double sy_time_now(void)
+static double _clock_seconds(clockid_t clock)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(clock, &ts);
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
-double sy_cpu_time_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
+double sy_time_now(void) { return _clock_seconds(CLOCK_MONOTONIC); }
+
+double sy_cpu_time_now(void) { return _clock_seconds(CLOCK_PROCESS_CPUTIME_ID); }
 
 int sy_cpu_count(void)
 {

@@ -291,8 +291,8 @@ static void _make_grain(render_terrain *t)
                     h ^= h >> 13, h *= 0x5bd1e995u, h ^= h >> 15;
                     c[k] = (float)(h & 0xffffu) / 65535.0f;
                 }
-                float n = (c[0] + (c[1] - c[0]) * ux) + ((c[2] + (c[3] - c[2]) * ux) - (c[0] + (c[1] - c[0]) * ux)) * uy;
-                v += amp * (n - 0.5f);
+                float bottom = c[0] + (c[1] - c[0]) * ux, top = c[2] + (c[3] - c[2]) * ux;
+                v += amp * (bottom + (top - bottom) * uy - 0.5f);
             }
             px[y * N + x] = (unsigned char)lrintf(255.0f * ((v + 0.75f) / 1.5f));
         }
