@@ -7,6 +7,16 @@ endif()
 
 option(SYLVA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SYLVA_WERROR "Treat warnings as errors" OFF)
+# The libFuzzer targets of tests/fuzz (clang only): every module is built
+# with coverage for the fuzzer and with the sanitizers.
+option(SYLVA_FUZZ "Build the fuzzers in tests/fuzz with libFuzzer (clang; implies SYLVA_SANITIZE)" OFF)
+if(SYLVA_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SYLVA_FUZZ needs clang's libFuzzer: configure with CC=clang-14 (this is ${CMAKE_C_COMPILER_ID})")
+  endif()
+  set(SYLVA_SANITIZE ON)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 # The backends: AUTO builds each one whose package is found (and says so);
 # ON insists on it, OFF leaves it out. See cmake/backends.cmake.
 set(SYLVA_WITH_GLFW AUTO CACHE STRING "Build the GLFW window backend: AUTO, ON or OFF")

@@ -46,6 +46,9 @@ if(SYLVA_HAVE_EGL)
   add_dependencies(test_host sylva_headers)
 endif()
 
+# Every loader's fuzz target and its corpus (see fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)
+
 # Command-line tests drive the built program on generated inputs.
 add_executable(make_inputs make_inputs.c)
 target_link_libraries(make_inputs PRIVATE core)
