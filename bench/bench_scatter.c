@@ -60,7 +60,14 @@ int main(int argc, char **argv)
             double c = sy_time_now();
             int cells = 0;
             for (int cz = 28; cz < 36; cz++)
-                for (int cx = 28; cx < 36; cx++, cells++) total += veg_ground_cell(&g, 3, s, 64, cx, cz, buf, bound);
+                for (int cx = 28; cx < 36; cx++, cells++) {
+                    size_t n = 0;
+                    if (veg_ground_cell(&g, 3, s, 64, cx, cz, buf, bound, &n, &e)) {
+                        fprintf(stderr, "bench_scatter: %s\n", e.msg);
+                        return 1;
+                    }
+                    total += n;
+                }
             double dt = sy_time_now() - c;
             printf("ground cover: %zu clumps in %d cells of 64 m in %.3f s on 1 core: %.2f M clumps/s, %.2f ms a cell\n",
                    total, cells, dt, (double)total / dt / 1e6, dt / cells * 1e3);

@@ -238,10 +238,10 @@ int main(int argc, char **argv)
     veg_lod_policy_defaults(&policy);
     policy.canopy_px = -1.0f; /* no canopy layer here: the forest goes on to the haze */
     size_t nground = 0;
-    const veg_instance *ground =
-        veg_ground_cache_gather(sc.ground, c.eye[0], c.eye[2], veg_ground_reach(&policy, &vv), &nground);
+    const veg_instance *ground = NULL;
     veg_selection sel = {0};
-    if (veg_select(sc.store, (const veg_species *const *)sc.species, sc.species_count, &vv, &policy, ground, nground,
+    if (veg_ground_cache_gather(sc.ground, c.eye[0], c.eye[2], veg_ground_reach(&policy, &vv), &ground, &nground, &err) ||
+        veg_select(sc.store, (const veg_species *const *)sc.species, sc.species_count, &vv, &policy, ground, nground,
                    group_of, sc.wind, &sel, &err)) {
         fprintf(stderr, "own_renderer: %s\n", err.msg);
         scene_free(&sc);

@@ -543,7 +543,7 @@ sy_status render_forest_create(const veg_species *const *species, int count, ren
     rgl.Viewport(vp[0], vp[1], vp[2], vp[3]);
     if (st) {
         render_forest_destroy(f);
-        return err->status ? err->status : st;
+        return st; /* each failing step has said why */
     }
     rgl.GenBuffers(1, &f->instance_vbo);
     rgl.GenTextures(1, &f->group_tex);
@@ -773,10 +773,15 @@ static void _select(render_forest *f, const render_frame_state *fs, const render
     _view_policy(fs, frame, &view, &policy);
     double t_select = sy_time_now();
     size_t nground = 0;
-    const veg_instance *ground =
-        frame->ground ? veg_ground_cache_gather(frame->ground, fs->eye[0], fs->eye[2], veg_ground_reach(&policy, &view), &nground)
-                      : NULL;
+    const veg_instance *ground = NULL;
     sy_error err = {0};
+    /* Ground cover that could not be made is missing, not wrong: say so. */
+    if (frame->ground &&
+        veg_ground_cache_gather(frame->ground, fs->eye[0], fs->eye[2], veg_ground_reach(&policy, &view), &ground, &nground,
+                                &err)) {
+        sy_log(SY_LOG_ERROR, "%s", err.msg);
+        err = (sy_error){0};
+    }
     if (veg_select(frame->plants, f->species, f->count, &view, &policy, ground, nground, frame->wind ? _group_of : NULL,
                    (void *)frame->wind, &f->sel, &err)) {
         sy_log(SY_LOG_ERROR, "%s", err.msg);

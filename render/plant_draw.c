@@ -210,9 +210,11 @@ sy_status render_plant_create(const veg_species *sp, render_plant **out, sy_erro
                                 err);
     p->text_program = p->program ? render_program("text", (const char *[]){_text_vs, NULL}, (const char *[]){_text_fs, NULL}, err) : 0;
     p->textures = sy_calloc((size_t)(sp->material_count ? sp->material_count : 1), sizeof(GLuint));
-    if (!p->program || !p->text_program || !p->textures) {
+    int shaders = p->program && p->text_program;
+    if (!shaders || !p->textures) {
         render_plant_destroy(p);
-        return err && err->status ? err->status : sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+        /* A shader that failed has said why. */
+        return shaders ? sy_fail(err, SY_ERR_RUNTIME, "out of memory") : SY_ERR_RUNTIME;
     }
     rgl.GenTextures(sp->material_count, p->textures);
     for (int m = 0; m < sp->material_count; m++) render_upload_texture(p->textures[m], &sp->materials[m].texture, sp->materials[m].foliage);

@@ -65,13 +65,14 @@ static int _rt_fill_vertices(const terrain_heightfield *hf, float *v)
 sy_status terrain_rt_create(const terrain_heightfield *hf, terrain_rt_geometry geometry,
                             terrain_rt **out, sy_error *err)
 {
-    sy_error local = {0};
-    if (!err) err = &local;
+    /* Embree's errors during setup land here, never in the caller's err,
+     * which may be NULL or hold an earlier failure. */
+    sy_error setup = {0};
     *out = NULL;
     terrain_rt *rt = sy_calloc(1, sizeof *rt);
     if (!rt) return sy_fail(err, SY_ERR_RUNTIME, "out of memory for the raycast scene");
     rt->hf = hf;
-    rt->err = err;
+    rt->err = &setup;
     rt->device = rtcNewDevice(NULL);
     if (!rt->device) {
         sy_free(rt);
@@ -118,11 +119,11 @@ sy_status terrain_rt_create(const terrain_heightfield *hf, terrain_rt_geometry g
                 }
         }
     }
-    if (!verts || err->status) {
+    if (!verts || setup.status) {
         rtcReleaseGeometry(g);
         terrain_rt_destroy(rt);
-        return sy_fail(err, SY_ERR_RUNTIME, "Embree: out of memory for a %dx%d terrain", hf->width,
-                       hf->height);
+        return sy_fail(err, SY_ERR_RUNTIME, "Embree: out of memory for a %dx%d terrain%s%s", hf->width, hf->height,
+                       setup.status ? ": " : "", setup.msg);
     }
     _rt_fill_vertices(hf, verts);
     verts[3 * nv] = verts[3 * nv + 1] = verts[3 * nv + 2] = 0.0f;
@@ -131,9 +132,9 @@ sy_status terrain_rt_create(const terrain_heightfield *hf, terrain_rt_geometry g
     rtcReleaseGeometry(g);
     (void)id; /* the first geometry is TERRAIN_GEOM_GROUND */
     terrain_rt_commit(rt);
-    if (err->status) {
+    if (setup.status) {
         terrain_rt_destroy(rt);
-        return err->status;
+        return sy_fail(err, setup.status, "%s", setup.msg);
     }
     rt->err = NULL;
     *out = rt;

@@ -328,9 +328,11 @@ static int t_plain_data_agrees(void)
     veg_lod_policy_defaults(&policy);
     policy.canopy_px = -1.0f;
     size_t nground = 0;
-    const veg_instance *ground = veg_ground_cache_gather(sc.ground, cam.eye[0], cam.eye[2], veg_ground_reach(&policy, &vv), &nground);
+    const veg_instance *ground = NULL;
     veg_selection sel = {0};
     sy_error e = {0};
+    REQUIRE(veg_ground_cache_gather(sc.ground, cam.eye[0], cam.eye[2], veg_ground_reach(&policy, &vv), &ground, &nground,
+                                    &e) == SY_OK);
     REQUIRE(veg_select(sc.store, (const veg_species *const *)sc.species, sc.species_count, &vv, &policy, ground, nground,
                        group_of, sc.wind, &sel, &e) == SY_OK);
     size_t per_level[3] = {0, 0, 0}, bad_group = 0;

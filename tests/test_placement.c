@@ -44,6 +44,24 @@ static void free_world(world *w)
     terrain_free(&w->hf);
 }
 
+/* A ground cell's clumps; a failure is reported and counts none. */
+static size_t ground_cell(const veg_place_desc *d, int s, const veg_store *stored, float cell_m, int cx, int cz,
+                          veg_instance *out, size_t max)
+{
+    size_t n = 0;
+    sy_error e = {0};
+    CHECK_MSG(veg_ground_cell(d, s, stored, cell_m, cx, cz, out, max, &n, &e) == SY_OK, "%s", e.msg);
+    return n;
+}
+
+static const veg_instance *gather(veg_ground_cache *c, float x, float z, float radius, size_t *n)
+{
+    const veg_instance *g = NULL;
+    sy_error e = {0};
+    CHECK_MSG(veg_ground_cache_gather(c, x, z, radius, &g, n, &e) == SY_OK, "%s", e.msg);
+    return g;
+}
+
 static veg_place_desc desc_of(world *w, uint64_t seed, int threads, int species)
 {
     return (veg_place_desc){&w->hf, w->rt, (const veg_species *const *)w->sp, w->rules, species, seed, 64, 64, threads};
@@ -261,8 +279,8 @@ static int t_obstacle_blocks_or_carries(void)
     /* Ground cover under the roof: none (it blocks), around it: plenty. */
     veg_place_desc d = desc_of(&w, 5, 0, 3);
     veg_instance *buf = malloc(veg_ground_bound(&d, 2, 64) * sizeof *buf);
-    CHECK(veg_ground_cell(&d, 2, NULL, 64, 4, 4, buf, veg_ground_bound(&d, 2, 64)) == 0);
-    CHECK(veg_ground_cell(&d, 2, NULL, 64, 0, 0, buf, veg_ground_bound(&d, 2, 64)) > 1000);
+    CHECK(ground_cell(&d, 2, NULL, 64, 4, 4, buf, veg_ground_bound(&d, 2, 64)) == 0);
+    CHECK(ground_cell(&d, 2, NULL, 64, 0, 0, buf, veg_ground_bound(&d, 2, 64)) > 1000);
     free(buf);
     free_world(&w);
     return 0;
@@ -289,8 +307,8 @@ static int t_ground_cover(void)
     size_t total = 0, near_trunk = 0, too_close = 0, off = 0;
     for (int cz = 6; cz < 9; cz++)
         for (int cx = 6; cx < 9; cx++) {
-            size_t n = veg_ground_cell(&d, 2, trees, 64, cx, cz, a, bound);
-            size_t m = veg_ground_cell(&d, 2, trees, 64, cx, cz, b, bound);
+            size_t n = ground_cell(&d, 2, trees, 64, cx, cz, a, bound);
+            size_t m = ground_cell(&d, 2, trees, 64, cx, cz, b, bound);
             CHECK(n == m && memcmp(a, b, n * sizeof *a) == 0); /* made again: identical */
             total += n;
             for (size_t k = 0; k < n; k++) {
@@ -323,9 +341,9 @@ static int t_ground_cover(void)
      * none lost or doubled along their edges. */
     size_t big_bound = veg_ground_bound(&d, 2, 128), small_bound = veg_ground_bound(&d, 2, 32);
     veg_instance *big = malloc(big_bound * sizeof *big), *quad = malloc(16 * small_bound * sizeof *quad);
-    size_t nbig = veg_ground_cell(&d, 2, trees, 128, 3, 3, big, big_bound), nquad = 0;
+    size_t nbig = ground_cell(&d, 2, trees, 128, 3, 3, big, big_bound), nquad = 0;
     for (int cz = 12; cz < 16; cz++)
-        for (int cx = 12; cx < 16; cx++) nquad += veg_ground_cell(&d, 2, trees, 32, cx, cz, quad + nquad, small_bound);
+        for (int cx = 12; cx < 16; cx++) nquad += ground_cell(&d, 2, trees, 32, cx, cz, quad + nquad, small_bound);
     qsort(big, nbig, sizeof *big, by_position);
     qsort(quad, nquad, sizeof *quad, by_position);
     size_t same = 0;
@@ -347,13 +365,13 @@ static int t_ground_cover(void)
     REQUIRE(fell != SIZE_MAX);
     float trunk = w.sp[tree.species]->trunk_radius * tree.scale;
     size_t ng = 0, in_trunk_before = 0, in_trunk_after = 0;
-    const veg_instance *g = veg_ground_cache_gather(gc, tree.pos[0], tree.pos[2], 40.0f, &ng);
+    const veg_instance *g = gather(gc, tree.pos[0], tree.pos[2], 40.0f, &ng);
     for (size_t k = 0; k < ng; k++) {
         float dx = g[k].pos[0] - tree.pos[0], dz = g[k].pos[2] - tree.pos[2];
         in_trunk_before += dx * dx + dz * dz < trunk * trunk;
     }
     REQUIRE(veg_store_remove(trees, &fell, 1, &e) == SY_OK);
-    g = veg_ground_cache_gather(gc, tree.pos[0], tree.pos[2], 40.0f, &ng);
+    g = gather(gc, tree.pos[0], tree.pos[2], 40.0f, &ng);
     for (size_t k = 0; k < ng; k++) {
         float dx = g[k].pos[0] - tree.pos[0], dz = g[k].pos[2] - tree.pos[2];
         in_trunk_after += dx * dx + dz * dz < trunk * trunk;
@@ -361,9 +379,22 @@ static int t_ground_cover(void)
     CHECK_MSG(in_trunk_before == 0 && in_trunk_after > 0, "clumps in the trunk's place: %zu before felling, %zu after",
               in_trunk_before, in_trunk_after);
     veg_ground_cache_destroy(gc);
+    /* Out of memory is an error that says so, never a silently bare
+     * ground: a cell's clumps do not fit in 64 KB. */
+    test_alloc_begin((size_t)64 << 10);
+    veg_ground_cache *tight = NULL;
+    REQUIRE(veg_ground_cache_create(&d, trees, 32.0f, &tight, &e) == SY_OK);
+    const veg_instance *tg = NULL;
+    size_t tn = 0;
+    sy_error te = {0};
+    CHECK_MSG(veg_ground_cache_gather(tight, tree.pos[0], tree.pos[2], 40.0f, &tg, &tn, &te) == SY_ERR_RUNTIME &&
+                  te.status == SY_ERR_RUNTIME && strstr(te.msg, "out of memory"),
+              "a ground cache out of memory: '%s', %zu clumps", te.msg, tn);
+    veg_ground_cache_destroy(tight);
+    test_alloc_end();
     /* A different seed: different clumps. */
     veg_place_desc d2 = desc_of(&w, 10, 0, 3);
-    size_t n1 = veg_ground_cell(&d, 2, NULL, 64, 1, 1, a, bound), n2 = veg_ground_cell(&d2, 2, NULL, 64, 1, 1, b, bound);
+    size_t n1 = ground_cell(&d, 2, NULL, 64, 1, 1, a, bound), n2 = ground_cell(&d2, 2, NULL, 64, 1, 1, b, bound);
     CHECK(n1 != n2 || memcmp(a, b, n1 * sizeof *a) != 0);
     free(a), free(b);
     veg_store_destroy(trees);

@@ -532,14 +532,15 @@ size_t veg_ground_bound(const veg_place_desc *d, int s, float cell_m)
     return (size_t)n * (size_t)n;
 }
 
-size_t veg_ground_cell(const veg_place_desc *d, int s, const veg_store *stored, float cell_m, int cx, int cz,
-                       veg_instance *out, size_t max)
+sy_status veg_ground_cell(const veg_place_desc *d, int s, const veg_store *stored, float cell_m, int cx, int cz,
+                          veg_instance *out, size_t max, size_t *out_count, sy_error *err)
 {
+    *out_count = 0;
     const terrain_heightfield *hf = d->terrain;
     const veg_rules *r = &d->rules[s];
     const veg_species *sp = d->species[s];
     float x0 = (float)cx * cell_m, z0 = (float)cz * cell_m;
-    if (x0 >= hf->size_x || z0 >= hf->size_z || cx < 0 || cz < 0) return 0;
+    if (x0 >= hf->size_x || z0 >= hf->size_z || cx < 0 || cz < 0) return SY_OK;
     float x1 = fminf(x0 + cell_m, hf->size_x), z1 = fminf(z0 + cell_m, hf->size_z);
     float pitch = _pitch(r);
     /* Jitter within a stratum: as free as the spacing allows. */
@@ -568,7 +569,9 @@ size_t veg_ground_cell(const veg_place_desc *d, int s, const veg_store *stored, 
                 for (int k = 0; k < TB * TB; k++) bucket_first[k + 1] += bucket_first[k];
                 memcpy(fill, bucket_first, sizeof fill);
                 trunks = sy_malloc((cap ? cap : 1) * 3 * sizeof(float));
-                if (!trunks) return 0;
+                if (!trunks)
+                    return sy_fail(err, SY_ERR_RUNTIME, "ground cover of %s, cell %d,%d: out of memory for %zu trunks",
+                                   sp->name, cx, cz, cap);
             }
             for (int b = b0; b <= b1; b++)
                 for (int a = a0; a <= a1; a++) {
@@ -633,5 +636,6 @@ size_t veg_ground_cell(const veg_place_desc *d, int s, const veg_store *stored, 
             out[n++] = v;
         }
     sy_free(trunks);
-    return n;
+    *out_count = n;
+    return SY_OK;
 }

@@ -383,18 +383,23 @@ void veg_ground_cache_destroy(veg_ground_cache *c)
 
 static int _cell_of(float v, float cell, float last) { return (int)fminf(fmaxf(floorf(v / cell), 0.0f), last); }
 
-const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float z, float radius, size_t *count)
+sy_status veg_ground_cache_gather(veg_ground_cache *c, float x, float z, float radius, const veg_instance **out,
+                                  size_t *count, sy_error *err)
 {
     c->frame++;
     c->nout = 0;
     *count = 0;
+    *out = c->out;
+    sy_status st = SY_OK;
     /* Trees felled or planted since: the cells around them are made again. */
     if (c->stored && veg_store_revision(c->stored) != c->revision) {
         for (size_t k = 0; k < c->ncells; k++) sy_free(c->cells[k].items);
         c->ncells = 0;
         c->revision = veg_store_revision(c->stored);
     }
-    if (!(isfinite(x) && isfinite(z) && radius >= 0.0f && isfinite(radius))) return c->out;
+    if (!(isfinite(x) && isfinite(z) && radius >= 0.0f && isfinite(radius)))
+        return sy_fail(err, SY_ERR_INPUT, "ground cover: point %g,%g and radius %g must be finite, radius >= 0",
+                       (double)x, (double)z, (double)radius);
     /* Only the cells of the terrain, whatever the eye and the reach. */
     const terrain_heightfield *hf = c->desc.terrain;
     float last_x = ceilf(hf->size_x / c->cell) - 1.0f, last_z = ceilf(hf->size_z / c->cell) - 1.0f;
@@ -412,16 +417,26 @@ const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float 
                 for (size_t k = 0; k < c->ncells && !g; k++)
                     if (c->cells[k].cx == cx && c->cells[k].cz == cz && c->cells[k].species == s) g = &c->cells[k];
                 if (!g) {
-                    if (!sy_grow((void **)&c->cells, &c->capcells, c->ncells + 1, sizeof *c->cells)) continue;
-                    size_t bound = veg_ground_bound(&c->desc, s, c->cell);
-                    veg_instance *items = sy_malloc((bound ? bound : 1) * sizeof *items);
-                    if (!items) continue;
-                    size_t n = veg_ground_cell(&c->desc, s, c->stored, c->cell, cx, cz, items, bound);
+                    size_t bound = veg_ground_bound(&c->desc, s, c->cell), n = 0;
+                    veg_instance *items = NULL;
+                    sy_status made = sy_grow((void **)&c->cells, &c->capcells, c->ncells + 1, sizeof *c->cells) &&
+                                             (items = sy_malloc((bound ? bound : 1) * sizeof *items))
+                                         ? veg_ground_cell(&c->desc, s, c->stored, c->cell, cx, cz, items, bound, &n, err)
+                                         : sy_fail(err, SY_ERR_RUNTIME, "ground cover: out of memory for cell %d,%d", cx, cz);
+                    if (made) {
+                        sy_free(items);
+                        st = st ? st : made;
+                        continue;
+                    }
                     g = &c->cells[c->ncells++];
                     *g = (_gcell){cx, cz, s, items, n, 0};
                 }
                 g->used = c->frame;
-                if (!g->n || !sy_grow((void **)&c->out, &c->capout, c->nout + g->n, sizeof *c->out)) continue;
+                if (!g->n) continue;
+                if (!sy_grow((void **)&c->out, &c->capout, c->nout + g->n, sizeof *c->out)) {
+                    st = st ? st : sy_fail(err, SY_ERR_RUNTIME, "ground cover: out of memory for %zu clumps", c->nout + g->n);
+                    continue;
+                }
                 memcpy(c->out + c->nout, g->items, g->n * sizeof *g->items);
                 c->nout += g->n;
             }
@@ -436,8 +451,9 @@ const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float 
             k++;
         }
     }
+    *out = c->out;
     *count = c->nout;
-    return c->out;
+    return st;
 }
 
 /* ---- gameplay queries ------------------------------------------------------- */

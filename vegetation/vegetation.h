@@ -309,10 +309,11 @@ sy_status veg_place(const veg_place_desc *desc, veg_store **out, veg_place_stats
  * `stored` avoided, made from (seed, species, cell) alone so a cell made
  * again is identical. Heights come from the heightfield where no obstacle
  * covers the cell, else from raycasts. Writes up to max instances and
- * returns the count; veg_ground_bound gives a safe max. */
+ * their number to *count (0 on failure: out of memory, a runtime error);
+ * veg_ground_bound gives a safe max. */
 size_t veg_ground_bound(const veg_place_desc *desc, int s, float cell_m);
-size_t veg_ground_cell(const veg_place_desc *desc, int s, const veg_store *stored, float cell_m, int cx, int cz,
-                       veg_instance *out, size_t max);
+sy_status veg_ground_cell(const veg_place_desc *desc, int s, const veg_store *stored, float cell_m, int cx, int cz,
+                          veg_instance *out, size_t max, size_t *count, sy_error *err);
 
 /* ---- choosing what to draw -------------------------------------------------------- */
 
@@ -433,9 +434,11 @@ typedef struct veg_ground_cache veg_ground_cache;
 sy_status veg_ground_cache_create(const veg_place_desc *desc, const veg_store *stored, float cell_m,
                                   veg_ground_cache **out, sy_error *err);
 void veg_ground_cache_destroy(veg_ground_cache *c);
-/* The clumps of every ground-cover species within `radius` of (x, z);
- * made again around the stored plants when they have changed (felled,
- * planted) since. */
-const veg_instance *veg_ground_cache_gather(veg_ground_cache *c, float x, float z, float radius, size_t *count);
+/* The clumps of every ground-cover species within `radius` of (x, z), in
+ * *out (valid until the next call) and *count; made again around the
+ * stored plants when they have changed (felled, planted) since. Out of
+ * memory is a runtime error, with the cells that could be made kept. */
+sy_status veg_ground_cache_gather(veg_ground_cache *c, float x, float z, float radius, const veg_instance **out,
+                                  size_t *count, sy_error *err);
 
 #endif
