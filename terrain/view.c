@@ -21,16 +21,18 @@ static _sight _look(const terrain_heightfield *hf, const float eye[3], float yaw
 {
     float dirx = sinf(yaw), dirz = -cosf(yaw);
     _sight s = {0.0f, -_PI / 2};
-    float d = step;
+    /* The steepest rise so far, as a slope: its angle only at the end. */
+    float rise = -INFINITY, d = step;
     for (int k = 0; k < _MAX_STEPS; k++, d += step) {
         float x = eye[0] + dirx * d, z = eye[2] + dirz * d;
         if (!(x >= 0 && z >= 0 && x <= hf->size_x && z <= hf->size_z)) break; /* off it, or not a number */
-        float a = atan2f(terrain_height(hf, x, z) - eye[1], d);
-        if (a >= s.horizon) {
+        float slope = (terrain_height(hf, x, z) - eye[1]) / d;
+        if (slope >= rise) {
             s.visible_m += step;
-            s.horizon = a;
+            rise = slope;
         }
     }
+    if (rise > -INFINITY) s.horizon = atanf(rise);
     return s;
 }
 
