@@ -34,12 +34,19 @@ typedef enum sy_status {
 typedef struct sy_error {
     sy_status status;
     char msg[512]; /* one line, no trailing newline; names what and where */
+    char key[128]; /* the setting the failure is about, as a scene file
+                    * names it ("terrain.size_x_m", "species.pine.scale_max"),
+                    * or "" */
 } sy_error;
 
 /* Records a failure in err (which may be NULL) and returns st. The first
  * failure wins: a later call does not overwrite an earlier message. */
 sy_status sy_fail(sy_error *err, sy_status st, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
+/* The same for a failure about one setting: err->key is set to `key` and
+ * the message is `key` followed by the formatted rest. */
+sy_status sy_fail_key(sy_error *err, sy_status st, const char *key, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
 sy_status sy_failv(sy_error *err, sy_status st, const char *fmt, va_list ap);
 void sy_error_clear(sy_error *err);
 

@@ -785,6 +785,23 @@ sy_status scene_config_species_desc(const scene_config *cfg, int index, veg_spec
     return SY_OK;
 }
 
+/* A module's failure, put where the setting it names was given (the
+ * error's key, "section.key") when the config holds it, else at
+ * `fallback` (NULL: nowhere). */
+static sy_status _locate(const scene_config *cfg, sy_status st, const sy_error *local, const char *fallback,
+                         sy_error *err)
+{
+    const char *dot = strrchr(local->key, '.');
+    char section[sizeof local->key];
+    if (dot) {
+        snprintf(section, sizeof section, "%.*s", (int)(dot - local->key), local->key);
+        if (_find(cfg, section, dot + 1))
+            return sy_fail(err, st, "%s: %s", scene_config_where(cfg, section, dot + 1), local->msg);
+    }
+    if (fallback) return sy_fail(err, st, "%s: %s", fallback, local->msg);
+    return sy_fail(err, st, "%s", local->msg);
+}
+
 sy_status scene_species_create(const scene_config *cfg, int index, veg_species **out, sy_error *err)
 {
     *out = NULL;
@@ -796,9 +813,9 @@ sy_status scene_species_create(const scene_config *cfg, int index, veg_species *
     snprintf(section, sizeof section, "species.%s", d.name);
     sy_error local = {0};
     st = veg_species_create(&d, out, &local);
-    /* Name the line that chose the model. */
-    if (st) return sy_fail(err, st, "%s: %s", scene_config_where(cfg, section, "model"), local.msg);
-    return SY_OK;
+    if (!st) return SY_OK;
+    /* Name the line of the setting refused, or else the one that chose the model. */
+    return _locate(cfg, st, &local, scene_config_where(cfg, section, "model"), err);
 }
 
 wind_field_desc scene_config_wind(const scene_config *cfg, wind_pendulum_params *pendulums)
@@ -834,18 +851,6 @@ wind_field_desc scene_config_wind(const scene_config *cfg, wind_pendulum_params 
 
 /* A cross-key check that failed in a module names the file and line of the
  * setting: the module's message starts with "wind.KEY = ". */
-static sy_status _locate(const scene_config *cfg, const char *section, sy_status st, const sy_error *local,
-                         sy_error *err)
-{
-    char key[64] = "";
-    size_t n = strlen(section);
-    if (strncmp(local->msg, section, n) == 0 && local->msg[n] == '.') {
-        sscanf(local->msg + n + 1, "%63[a-z_]", key);
-        if (key[0] && _find(cfg, section, key))
-            return sy_fail(err, st, "%s: %s", scene_config_where(cfg, section, key), local->msg);
-    }
-    return sy_fail(err, st, "%s", local->msg);
-}
 
 static sy_status _rules(const scene_config *cfg, int index, scene *sc, sy_error *err)
 {
@@ -902,13 +907,7 @@ static sy_status _rules(const scene_config *cfg, int index, scene *sc, sy_error 
     sc->rules[index] = veg_rules_defaults(&r, sp->kind);
     sy_error local = {0};
     sy_status st = veg_rules_check(&sc->rules[index], sp->name, &local);
-    if (st) {
-        /* The message starts "species.NAME.KEY"; name the line of KEY. */
-        char key[64] = "";
-        sscanf(local.msg + strlen(section) + 1, "%63[a-z_]", key);
-        return sy_fail(err, st, "%s: %s", scene_config_where(cfg, section, key), local.msg);
-    }
-    return SY_OK;
+    return st ? _locate(cfg, st, &local, NULL, err) : SY_OK;
 }
 
 /* ---- obstacles ------------------------------------------------------------ */
@@ -1087,9 +1086,10 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
                        (double)td->height_min_m);
     sy_error local = {0};
     sy_status st = terrain_load(td, &out->terrain, &local);
-    if (st && strncmp(local.msg, "terrain.", 8) != 0 && td->source && strcmp(td->source, "procedural") != 0)
+    /* A setting refused, or else the file itself. */
+    if (st && !local.key[0] && td->source && strcmp(td->source, "procedural") != 0)
         return sy_fail(err, st, "%s: terrain.source: %s", scene_config_where(cfg, "terrain", "source"), local.msg);
-    if (st) return _locate(cfg, "terrain", st, &local, err);
+    if (st) return _locate(cfg, st, &local, NULL, err);
     st = terrain_chunks_create(&out->terrain, 0, &out->chunks, err);
     if (st == SY_OK) {
         wind_pendulum_params pendulums[SCENE_MAX_SPECIES];
@@ -1100,7 +1100,7 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
         wd.size_x_m = out->terrain.size_x;
         wd.size_z_m = out->terrain.size_z;
         st = wind_field_create(&wd, &out->wind, &local);
-        if (st) st = _locate(cfg, "wind", st, &local, err);
+        if (st) st = _locate(cfg, st, &local, NULL, err);
     }
     /* plants = off: the bare terrain, for terrain work and quick looks. */
     const char *plants = scene_config_get(cfg, "scene", "plants");

@@ -38,30 +38,33 @@ veg_rules veg_rules_defaults(const veg_rules *in, veg_kind kind)
 
 sy_status veg_rules_check(const veg_rules *r, const char *species, sy_error *err)
 {
-#define _RULE(cond, fmt, ...) \
-    if (!(cond)) return sy_fail(err, SY_ERR_INPUT, "species.%s." fmt, species, __VA_ARGS__)
-    _RULE(r->density_per_ha > 0.0f && r->density_per_ha <= 1e6f, "density_per_ha = %g: must be above 0, at most 1e6",
+    char key[128];
+#define _KEY(name) (snprintf(key, sizeof key, "species.%s." name, species), key)
+#define _RULE(name, cond, fmt, ...) \
+    if (!(cond)) return sy_fail_key(err, SY_ERR_INPUT, _KEY(name), fmt, __VA_ARGS__)
+    _RULE("density_per_ha", r->density_per_ha > 0.0f && r->density_per_ha <= 1e6f, " = %g: must be above 0, at most 1e6",
           (double)r->density_per_ha);
-    _RULE(r->min_spacing_m > 0.0f && r->min_spacing_m <= 100.0f, "min_spacing_m = %g: must be above 0, at most 100",
+    _RULE("min_spacing_m", r->min_spacing_m > 0.0f && r->min_spacing_m <= 100.0f, " = %g: must be above 0, at most 100",
           (double)r->min_spacing_m);
-    _RULE(r->altitude_min_m < r->altitude_max_m, "altitude_min_m = %g: must be below altitude_max_m = %g",
+    _RULE("altitude_min_m", r->altitude_min_m < r->altitude_max_m, " = %g: must be below altitude_max_m = %g",
           (double)r->altitude_min_m, (double)r->altitude_max_m);
-    _RULE(r->slope_min_deg >= 0.0f && r->slope_min_deg < r->slope_max_deg && r->slope_max_deg <= 90.0f,
-          "slope_min_deg = %g, slope_max_deg = %g: need 0 <= min < max <= 90", (double)r->slope_min_deg,
+    _RULE("slope_min_deg", r->slope_min_deg >= 0.0f && r->slope_min_deg < r->slope_max_deg && r->slope_max_deg <= 90.0f,
+          " = %g, slope_max_deg = %g: need 0 <= min < max <= 90", (double)r->slope_min_deg,
           (double)r->slope_max_deg);
-    _RULE(r->cluster >= 0.0f && r->cluster <= 1.0f, "cluster = %g: must be 0..1", (double)r->cluster);
-    _RULE(r->cluster_scale_m >= 1.0f && r->cluster_scale_m <= 1e5f, "cluster_scale_m = %g: must be 1..1e5",
+    _RULE("cluster", r->cluster >= 0.0f && r->cluster <= 1.0f, " = %g: must be 0..1", (double)r->cluster);
+    _RULE("cluster_scale_m", r->cluster_scale_m >= 1.0f && r->cluster_scale_m <= 1e5f, " = %g: must be 1..1e5",
           (double)r->cluster_scale_m);
-    _RULE(r->scale_min > 0.0f && r->scale_min <= r->scale_max && r->scale_max <= 100.0f,
-          "scale_min = %g, scale_max = %g: need 0 < min <= max <= 100", (double)r->scale_min, (double)r->scale_max);
-    _RULE(r->yaw_min_deg >= -360.0f && r->yaw_min_deg <= r->yaw_max_deg && r->yaw_max_deg <= 720.0f,
-          "yaw_min_deg = %g, yaw_max_deg = %g: need min <= max within -360..720", (double)r->yaw_min_deg,
+    _RULE("scale_min", r->scale_min > 0.0f && r->scale_min <= r->scale_max && r->scale_max <= 100.0f,
+          " = %g, scale_max = %g: need 0 < min <= max <= 100", (double)r->scale_min, (double)r->scale_max);
+    _RULE("yaw_min_deg", r->yaw_min_deg >= -360.0f && r->yaw_min_deg <= r->yaw_max_deg && r->yaw_max_deg <= 720.0f,
+          " = %g, yaw_max_deg = %g: need min <= max within -360..720", (double)r->yaw_min_deg,
           (double)r->yaw_max_deg);
-    _RULE(r->align_to_normal >= 0.0f && r->align_to_normal <= 1.0f, "align_to_normal = %g: must be 0..1",
+    _RULE("align_to_normal", r->align_to_normal >= 0.0f && r->align_to_normal <= 1.0f, " = %g: must be 0..1",
           (double)r->align_to_normal);
 #undef _RULE
     if (r->mask && (r->mask->channels != 1 || r->mask->width < 1 || r->mask->height < 1))
-        return sy_fail(err, SY_ERR_INPUT, "species.%s.mask: must be a grey image", species);
+        return sy_fail_key(err, SY_ERR_INPUT, _KEY("mask"), ": must be a grey image");
+#undef _KEY
     return SY_OK;
 }
 
@@ -376,9 +379,12 @@ sy_status veg_place(const veg_place_desc *d, veg_store **out, veg_place_stats *s
         if (st) return st;
         const veg_species *sp = d->species[s];
         float tallest = sp->height * d->rules[s].scale_max;
-        if (!(tallest <= 500.0f && sp->crown_radius * d->rules[s].scale_max <= 500.0f))
-            return sy_fail(err, SY_ERR_INPUT, "species.%s.scale_max = %g: plants up to %.4g m tall, at most 500", sp->name,
-                           (double)d->rules[s].scale_max, (double)tallest);
+        if (!(tallest <= 500.0f && sp->crown_radius * d->rules[s].scale_max <= 500.0f)) {
+            char key[128];
+            snprintf(key, sizeof key, "species.%s.scale_max", sp->name);
+            return sy_fail_key(err, SY_ERR_INPUT, key, " = %g: plants up to %.4g m tall, at most 500",
+                               (double)d->rules[s].scale_max, (double)tallest);
+        }
     }
     float tile = d->tile_m > 0 ? d->tile_m : 64.0f, cell = d->cell_m > 0 ? d->cell_m : 64.0f;
     if (!(tile >= 1.0f && tile <= 10000.0f) || (double)ceilf(hf->size_x / tile) * ceilf(hf->size_z / tile) > 64e6)
