@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 typedef struct {
     const char *name;
@@ -69,6 +70,36 @@ static sy_status _camera_arg(const char *v, render_camera *cam, sy_error *err)
     return SY_OK;
 }
 
+/* 1 when both paths name one existing file. */
+static int _same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    return a && b && stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+/* No output may overwrite one of the run's inputs (a heightmap, a scene
+ * file, the plants, a model). */
+static sy_status _outputs_not_inputs(const cli_options *o, const char *scene_file, sy_error *err)
+{
+    const char *outs[][2] = {{"--out", o->out}, {"--map", o->map}, {"--screenshot", o->screenshot},
+                             {"--csv", o->csv}, {"--json", o->json}};
+    terrain_desc td = scene_config_terrain(o->config);
+    const char *ins[3 + SCENE_MAX_SPECIES][2] = {{"terrain.source", td.source}, {"--instances", o->instances},
+                                                 {"--scene", scene_file}};
+    int nin = 3;
+    for (int k = 0; k < scene_config_species_count(o->config) && nin < (int)(sizeof ins / sizeof ins[0]); k++) {
+        veg_species_desc d;
+        if (scene_config_species_desc(o->config, k, &d, NULL, 0, NULL) == SY_OK && d.model)
+            ins[nin][0] = "a species' model", ins[nin++][1] = d.model;
+    }
+    for (size_t a = 0; a < sizeof outs / sizeof outs[0]; a++)
+        for (int b = 0; b < nin; b++)
+            if (_same_file(outs[a][1], ins[b][1]))
+                return sy_fail(err, SY_ERR_INPUT, "%s '%s': that is this run's input (%s); write to another file",
+                               outs[a][0], outs[a][1], ins[b][0]);
+    return SY_OK;
+}
+
 sy_status cli_parse(int argc, char **argv, int first, const char *command, unsigned allowed,
                     cli_options *o, sy_error *err)
 {
@@ -79,6 +110,8 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
     o->target_ms = -1.0;
     sy_status st = scene_config_create(&o->config, err);
     if (st) return st;
+    const char *seen[64], *scene_file = NULL;
+    int nseen = 0;
     /* A scene file is applied first wherever it stands, so every --set
      * overrides it whatever the order on the line. */
     for (int pass = 0; pass < 2 && st == SY_OK; pass++) {
@@ -119,8 +152,14 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
             int is_scene = strcmp(name, "--scene") == 0;
             if (pass == 0) {
                 if (is_scene) st = scene_config_load_file(o->config, value, err);
+                if (is_scene) scene_file = value;
                 continue;
             }
+            /* Every flag but --set once: a second would silently win. */
+            for (int k = 0; k < nseen && strcmp(name, "--set") != 0; k++)
+                if (strcmp(seen[k], f->name) == 0) st = sy_fail(err, SY_ERR_INPUT, "%s: given twice; give it once", name);
+            if (st) break;
+            if (nseen < (int)(sizeof seen / sizeof seen[0])) seen[nseen++] = f->name;
             if (is_scene) continue;
             long n = 0;
             if (strcmp(name, "--set") == 0) {
@@ -193,6 +232,7 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                     st = sy_fail(err, SY_ERR_INPUT, "--instances '%s': must be a .svi or .csv file", value);
                 o->instances = value;
             } else if (strcmp(name, "--lod") == 0) {
+                o->have_lod = 1;
                 if (strcmp(value, "auto") == 0) o->full_lod = 0;
                 else if (strcmp(value, "full") == 0) o->full_lod = 1;
                 else st = sy_fail(err, SY_ERR_INPUT, "--lod '%s': must be auto or full", value);
@@ -234,6 +274,7 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
             }
         }
     }
+    if (st == SY_OK) st = _outputs_not_inputs(o, scene_file, err);
     if (st) cli_free(o);
     return st;
 }

@@ -34,6 +34,7 @@ typedef struct cli_options {
     render_camera camera;
     const char *out;
     int full_lod;
+    int have_lod;        /* --lod given */
     long frames;         /* 0: unlimited */
     const char *screenshot;
     long ticks;          /* wind: 0 when not given */

@@ -70,9 +70,9 @@ int cmd_render(int argc, char **argv, int first)
                   CLI_SCENE | CLI_BACKEND | CLI_SIZE | CLI_CAMERA | CLI_OUT | CLI_LOD | CLI_SPECIES | CLI_INSTANCES | CLI_TIME,
                   &o, &err))
         return _fail(&err);
-    if (o.species && (o.instances || o.have_camera)) {
-        sy_fail(&err, SY_ERR_INPUT, "%s: a --species sheet draws one plant from fixed views",
-                o.instances ? "--instances" : "--camera");
+    if (o.species && (o.instances || o.have_camera || o.have_lod)) {
+        sy_fail(&err, SY_ERR_INPUT, "%s: a --species sheet draws one plant from fixed views, at LOD0 over LOD1",
+                o.instances ? "--instances" : o.have_camera ? "--camera" : "--lod");
         cli_free(&o);
         return _fail(&err);
     }

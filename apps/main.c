@@ -33,8 +33,9 @@ static const char *_usage =
     "            with the ratios; the slow baselines fly a few frames)\n"
     "            [--target-ms N] (settle plant LOD and terrain error to N ms)\n"
     "            [--png-every K] (keep frames 1, K+1, ... as bench-MODE-NNNN.png)\n"
+    "            [--backend egl|osmesa] (default: EGL when it works, else OSMesa)\n"
     "  scatter   place the scene's trees and shrubs, with timings per stage\n"
-    "            --out F.csv|F.svi and/or --map F.png [--width W] (map size)\n"
+    "            --out F.csv|F.svi and/or --map F.png [--width W --height H] (map size)\n"
     "            [--instances F.svi|F.csv] (load instead of placing: convert)\n"
     "  wind      the wind at one point, one CSV row per 1/60 s tick\n"
     "            --ticks N --csv F.csv [--at X,Z] (default: the centre)\n"
@@ -82,6 +83,21 @@ void cli_catch_signals(void)
     sigaction(SIGTERM, &sa, NULL);
 }
 
+/* `sylva COMMAND --help`: the command's own part of the usage, then the
+ * scene options and notes every command shares. */
+static void _command_usage(const char *cmd)
+{
+    size_t n = strlen(cmd);
+    const char *p = strstr(_usage, "\ncommands:\n") + 11;
+    while (*p && !(strncmp(p, "  ", 2) == 0 && strncmp(p + 2, cmd, n) == 0 && p[2 + n] == ' ')) p = strchr(p, '\n') + 1;
+    const char *end = p;
+    /* Its lines: up to the next command's, or the blank line after the last. */
+    do end = strchr(end, '\n') + 1;
+    while (*end != '\n' && strncmp(end, "   ", 3) == 0);
+    printf("usage: sylva %s [options]\n\n%.*s", cmd, (int)(end - p), p);
+    fputs(strstr(_usage, "\nscene options"), stdout);
+}
+
 int main(int argc, char **argv)
 {
     cli_catch_signals();
@@ -96,9 +112,21 @@ int main(int argc, char **argv)
         return 0;
     }
     if (strcmp(cmd, "--version") == 0) {
+        if (argc > 2) {
+            fprintf(stderr, "sylva: --version takes no arguments ('%s')\n", argv[2]);
+            return 2;
+        }
         printf("sylva %s\n", SYLVA_VERSION);
         return 0;
     }
+    static const char *const commands[] = {"render", "explore", "wind", "scatter", "bench"};
+    for (int a = 2; a < argc; a++)
+        if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "-h") == 0)
+            for (size_t c = 0; c < sizeof commands / sizeof commands[0]; c++)
+                if (strcmp(cmd, commands[c]) == 0) {
+                    _command_usage(cmd);
+                    return 0;
+                }
     if (strcmp(cmd, "render") == 0) return cmd_render(argc, argv, 2);
     if (strcmp(cmd, "explore") == 0) return cmd_explore(argc, argv, 2);
     if (strcmp(cmd, "wind") == 0) return cmd_wind(argc, argv, 2);

@@ -68,6 +68,22 @@ checks=$((checks + 1))
 "$SYLVA" --version | grep -q '^sylva [0-9]' || fail "--version"
 checks=$((checks + 1))
 "$SYLVA" --help | grep -q 'usage: sylva' || fail "--help"
+expect_bad "--version takes no arguments" --version extra
+# Each command's --help lists exactly the flags it takes: every flag the
+# program knows (all are in the global --help) is in the command's help
+# if and only if the command does not call it unknown.
+all_flags=$("$SYLVA" --help | grep -o -- '--[a-z][a-z-]*' | sort -u)
+for cmd in render explore bench scatter wind; do
+    checks=$((checks + 1))
+    "$SYLVA" $cmd --help >help.txt 2>stderr.txt || fail "$cmd --help: exit $?: $(cat stderr.txt)"
+    grep -q "^usage: sylva $cmd" help.txt || fail "$cmd --help does not start with its usage"
+    for flag in $all_flags; do
+        "$SYLVA" $cmd "$flag=x" --no-such-flag >/dev/null 2>stderr.txt
+        if grep -q -- "unknown option '$flag'" stderr.txt; then takes=0; else takes=1; fi
+        if grep -q -- "$flag\([^a-z-]\|\$\)" help.txt; then listed=1; else listed=0; fi
+        [ "$takes" = "$listed" ] || fail "$cmd: $flag is taken: $takes, listed in its --help: $listed"
+    done
+done
 
 "$SYLVA" render --out t.png >stdout.txt 2>stderr.txt || fail "render: $(cat stderr.txt)"
 expect_png t.png 1280 720
@@ -391,6 +407,16 @@ cp "$MODELS/assimp-glb-20bytes-malloc-4GiB.glb" tiny.glb
 printf '[terrain]\nresolution = 65\n[species.tree]\nmodel = tiny.glb\n' >hostile.ini
 expect_bad "hostile.ini:4: tiny.glb: the GLB header says 1008 bytes but the file has 20" scatter --scene hostile.ini --out out.csv
 expect_bad "tiny.glb: the GLB header says 1008 bytes" render --scene hostile.ini --species tree --out out.png
+
+# ---- flags: once each, outputs never over inputs, the shipped DEM as README runs it
+expect_bad "--out: given twice; give it once" render --out a.png --out out.png
+expect_bad "--lod: a --species sheet draws one plant" render --species builtin:pine --lod full --out out.png
+cp dem16.png mine.png
+expect_bad "--out 'mine.png': that is this run's input (terrain.source)" render --terrain mine.png --out mine.png
+cmp -s dem16.png mine.png || fail "render --terrain mine.png --out mine.png changed its input"
+"$SYLVA" render --scene "$DATA/slavnik.ini" --width 160 --height 90 --out slavnik.png >stdout.txt 2>stderr.txt ||
+    fail "render --scene data/slavnik.ini: $(cat stderr.txt)"
+expect_png slavnik.png 160 90 snowy
 
 # ---- bad scene values ------------------------------------------------------------
 expect_bad "--set: terrain.size_x_m = 'nan'" render --set terrain.size_x_m=nan --out out.png
