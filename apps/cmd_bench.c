@@ -159,7 +159,7 @@ static double _triangles(const _run *r)
 static void _print_run(const _run *r, size_t stored)
 {
     printf("  frame: mean %.2f ms (%.1f fps), median %.2f ms, 95th percentile %.2f ms (rank %d of %d frames); "
-           "selection %.2f ms\n",
+           "selection %.2f ms of CPU\n",
            r->st.mean, 1000.0 / r->st.mean, r->st.median, r->st.p95, r->st.p95_rank, r->frames,
            r->select_ms / r->frames);
     printf("  CPU time a frame, all threads: median %.2f ms, 95th percentile %.2f ms\n", r->cpu.median, r->cpu.p95);

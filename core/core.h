@@ -212,6 +212,9 @@ double sy_time_now(void); /* monotonic seconds */
  * also counts the time other guests held the cores, it is the steadier
  * measure of what a piece of work costs. */
 double sy_cpu_time_now(void);
+/* Seconds of CPU the calling thread has used: what its own work cost,
+ * however long other threads held the cores meanwhile. */
+double sy_thread_cpu_time_now(void);
 int sy_cpu_count(void);
 
 /* Calls fn on disjoint index ranges covering [0, n) on up to `threads`

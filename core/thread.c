@@ -16,6 +16,8 @@ double sy_time_now(void) { return _clock_seconds(CLOCK_MONOTONIC); }
 
 double sy_cpu_time_now(void) { return _clock_seconds(CLOCK_PROCESS_CPUTIME_ID); }
 
+double sy_thread_cpu_time_now(void) { return _clock_seconds(CLOCK_THREAD_CPUTIME_ID); }
+
 int sy_cpu_count(void)
 {
     long n = sysconf(_SC_NPROCESSORS_ONLN);

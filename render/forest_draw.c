@@ -771,7 +771,9 @@ static void _select(render_forest *f, const render_frame_state *fs, const render
     veg_view view;
     veg_lod_policy policy;
     _view_policy(fs, frame, &view, &policy);
-    double t_select = sy_time_now();
+    /* The thread's own CPU time: on a software rasteriser the wall clock
+     * also counts the time its threads held the cores. */
+    double t_select = sy_thread_cpu_time_now();
     size_t nground = 0;
     const veg_instance *ground = NULL;
     sy_error err = {0};
@@ -787,7 +789,7 @@ static void _select(render_forest *f, const render_frame_state *fs, const render
         sy_log(SY_LOG_ERROR, "%s", err.msg);
         f->sel.count = 0;
     }
-    if (stats) stats->select_ms = (sy_time_now() - t_select) * 1e3;
+    if (stats) stats->select_ms = (sy_thread_cpu_time_now() - t_select) * 1e3;
 }
 
 GLuint render_forest_canopy(const render_forest *f, float band[2])
