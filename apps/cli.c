@@ -151,8 +151,7 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
             }
             int is_scene = strcmp(name, "--scene") == 0;
             if (pass == 0) {
-                if (is_scene) st = scene_config_load_file(o->config, value, err);
-                if (is_scene) scene_file = value;
+                if (is_scene) st = scene_config_load_file(o->config, value, err), scene_file = value;
                 continue;
             }
             /* Every flag but --set once: a second would silently win. */

@@ -43,10 +43,11 @@ typedef struct sy_error {
  * failure wins: a later call does not overwrite an earlier message. */
 sy_status sy_fail(sy_error *err, sy_status st, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
-/* The same for a failure about one setting: err->key is set to `key` and
- * the message is `key` followed by the formatted rest. */
-sy_status sy_fail_key(sy_error *err, sy_status st, const char *key, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
+/* The same for a failure about one setting, `name` in `section`: err->key
+ * is set to "section.name" and the message is that key followed by the
+ * formatted rest. */
+sy_status sy_fail_key(sy_error *err, sy_status st, const char *section, const char *name, const char *fmt, ...)
+    __attribute__((format(printf, 5, 6)));
 sy_status sy_failv(sy_error *err, sy_status st, const char *fmt, va_list ap);
 void sy_error_clear(sy_error *err);
 

@@ -26,7 +26,7 @@ sy_status sy_fail(sy_error *err, sy_status st, const char *fmt, ...)
     return st;
 }
 
-sy_status sy_fail_key(sy_error *err, sy_status st, const char *key, const char *fmt, ...)
+sy_status sy_fail_key(sy_error *err, sy_status st, const char *section, const char *name, const char *fmt, ...)
 {
     if (!err || err->status != SY_OK) return st;
     char rest[sizeof err->msg];
@@ -34,8 +34,8 @@ sy_status sy_fail_key(sy_error *err, sy_status st, const char *key, const char *
     va_start(ap, fmt);
     sy_vsnprintf(rest, sizeof rest, fmt, ap);
     va_end(ap);
-    sy_fail(err, st, "%s%s", key, rest);
-    snprintf(err->key, sizeof err->key, "%s", key);
+    sy_fail(err, st, "%s.%s%s", section, name, rest);
+    snprintf(err->key, sizeof err->key, "%s.%s", section, name);
     return st;
 }
 

@@ -849,9 +849,6 @@ wind_field_desc scene_config_wind(const scene_config *cfg, wind_pendulum_params 
     return w;
 }
 
-/* A cross-key check that failed in a module names the file and line of the
- * setting: the module's message starts with "wind.KEY = ". */
-
 static sy_status _rules(const scene_config *cfg, int index, scene *sc, sy_error *err)
 {
     char section[80];

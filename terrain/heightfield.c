@@ -18,10 +18,8 @@ static int _terrain_size_ok(double v) { return v >= TERRAIN_MIN_SIZE_M && v <= T
 
 static sy_status _terrain_check_size(const char *name, float v, sy_error *err)
 {
-    char key[64];
-    snprintf(key, sizeof key, "terrain.%s", name);
     if (v != 0.0f && !_terrain_size_ok(v))
-        return sy_fail_key(err, SY_ERR_INPUT, key, " = %g: must be a size in metres, " _SIZE_RANGE ", or 0 for the source's own",
+        return sy_fail_key(err, SY_ERR_INPUT, "terrain", name, " = %g: must be a size in metres, " _SIZE_RANGE ", or 0 for the source's own",
                            (double)v);
     return SY_OK;
 }
@@ -176,7 +174,7 @@ sy_status terrain_load(const terrain_desc *desc, terrain_heightfield *out, sy_er
     terrain_asc_info info;
     if (strcmp(d.source, "procedural") == 0) {
         if (d.resolution < TERRAIN_MIN_SIDE || d.resolution > TERRAIN_MAX_SIDE)
-            return sy_fail_key(err, SY_ERR_INPUT, "terrain.resolution", " = %d: must be %d..%d", d.resolution,
+            return sy_fail_key(err, SY_ERR_INPUT, "terrain", "resolution", " = %d: must be %d..%d", d.resolution,
                                TERRAIN_MIN_SIDE, TERRAIN_MAX_SIDE);
         w = h = d.resolution;
         v = sy_malloc((size_t)w * (size_t)h * sizeof(float));

@@ -18,15 +18,15 @@ static int t_error_first_wins(void)
     /* A failure about one setting carries its key, which starts the
      * message; a plain failure has none, and the first still wins. */
     sy_error_clear(&e);
-    CHECK(sy_fail_key(&e, SY_ERR_INPUT, "wind.cell_m", " = %g: must be 1..10000", -1.0) == SY_ERR_INPUT);
+    CHECK(sy_fail_key(&e, SY_ERR_INPUT, "wind", "cell_m", " = %g: must be 1..10000", -1.0) == SY_ERR_INPUT);
     CHECK(strcmp(e.key, "wind.cell_m") == 0 && strcmp(e.msg, "wind.cell_m = -1: must be 1..10000") == 0);
-    CHECK(sy_fail_key(&e, SY_ERR_INPUT, "terrain.seed", " later") == SY_ERR_INPUT);
+    CHECK(sy_fail_key(&e, SY_ERR_INPUT, "terrain", "seed", " later") == SY_ERR_INPUT);
     CHECK(strcmp(e.key, "wind.cell_m") == 0);
     sy_error_clear(&e);
     CHECK(e.key[0] == 0);
     sy_fail(&e, SY_ERR_RUNTIME, "no key");
     CHECK(e.key[0] == 0);
-    CHECK(sy_fail_key(NULL, SY_ERR_INPUT, "terrain.seed", " no sink") == SY_ERR_INPUT);
+    CHECK(sy_fail_key(NULL, SY_ERR_INPUT, "terrain", "seed", " no sink") == SY_ERR_INPUT);
     return 0;
 }
 

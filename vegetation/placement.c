@@ -38,10 +38,10 @@ veg_rules veg_rules_defaults(const veg_rules *in, veg_kind kind)
 
 sy_status veg_rules_check(const veg_rules *r, const char *species, sy_error *err)
 {
-    char key[128];
-#define _KEY(name) (snprintf(key, sizeof key, "species.%s." name, species), key)
+    char section[128];
+    snprintf(section, sizeof section, "species.%s", species);
 #define _RULE(name, cond, fmt, ...) \
-    if (!(cond)) return sy_fail_key(err, SY_ERR_INPUT, _KEY(name), fmt, __VA_ARGS__)
+    if (!(cond)) return sy_fail_key(err, SY_ERR_INPUT, section, name, fmt, __VA_ARGS__)
     _RULE("density_per_ha", r->density_per_ha > 0.0f && r->density_per_ha <= 1e6f, " = %g: must be above 0, at most 1e6",
           (double)r->density_per_ha);
     _RULE("min_spacing_m", r->min_spacing_m > 0.0f && r->min_spacing_m <= 100.0f, " = %g: must be above 0, at most 100",
@@ -63,8 +63,7 @@ sy_status veg_rules_check(const veg_rules *r, const char *species, sy_error *err
           (double)r->align_to_normal);
 #undef _RULE
     if (r->mask && (r->mask->channels != 1 || r->mask->width < 1 || r->mask->height < 1))
-        return sy_fail_key(err, SY_ERR_INPUT, _KEY("mask"), ": must be a grey image");
-#undef _KEY
+        return sy_fail_key(err, SY_ERR_INPUT, section, "mask", ": must be a grey image");
     return SY_OK;
 }
 
@@ -380,9 +379,9 @@ sy_status veg_place(const veg_place_desc *d, veg_store **out, veg_place_stats *s
         const veg_species *sp = d->species[s];
         float tallest = sp->height * d->rules[s].scale_max;
         if (!(tallest <= 500.0f && sp->crown_radius * d->rules[s].scale_max <= 500.0f)) {
-            char key[128];
-            snprintf(key, sizeof key, "species.%s.scale_max", sp->name);
-            return sy_fail_key(err, SY_ERR_INPUT, key, " = %g: plants up to %.4g m tall, at most 500",
+            char section[128];
+            snprintf(section, sizeof section, "species.%s", sp->name);
+            return sy_fail_key(err, SY_ERR_INPUT, section, "scale_max", " = %g: plants up to %.4g m tall, at most 500",
                                (double)d->rules[s].scale_max, (double)tallest);
         }
     }

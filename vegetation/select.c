@@ -419,10 +419,12 @@ sy_status veg_ground_cache_gather(veg_ground_cache *c, float x, float z, float r
                 if (!g) {
                     size_t bound = veg_ground_bound(&c->desc, s, c->cell), n = 0;
                     veg_instance *items = NULL;
-                    sy_status made = sy_grow((void **)&c->cells, &c->capcells, c->ncells + 1, sizeof *c->cells) &&
-                                             (items = sy_malloc((bound ? bound : 1) * sizeof *items))
-                                         ? veg_ground_cell(&c->desc, s, c->stored, c->cell, cx, cz, items, bound, &n, err)
-                                         : sy_fail(err, SY_ERR_RUNTIME, "ground cover: out of memory for cell %d,%d", cx, cz);
+                    sy_status made;
+                    if (!sy_grow((void **)&c->cells, &c->capcells, c->ncells + 1, sizeof *c->cells) ||
+                        !(items = sy_malloc((bound ? bound : 1) * sizeof *items)))
+                        made = sy_fail(err, SY_ERR_RUNTIME, "ground cover: out of memory for cell %d,%d", cx, cz);
+                    else
+                        made = veg_ground_cell(&c->desc, s, c->stored, c->cell, cx, cz, items, bound, &n, err);
                     if (made) {
                         sy_free(items);
                         st = st ? st : made;

@@ -23,11 +23,11 @@ veg_species_desc veg_species_desc_defaults(const veg_species_desc *desc)
 
 static sy_status _check(const veg_species_desc *d, sy_error *err)
 {
-    char key[128];
-#define _KEY(field) (snprintf(key, sizeof key, "species.%s." field, d->name), key)
-#define _RANGE(field, lo, hi)                                                                          \
-    if (!(d->field >= (lo) && d->field <= (hi)))                                                       \
-        return sy_fail_key(err, SY_ERR_INPUT, _KEY(#field), " = %g: must be %g..%g", (double)d->field, \
+    char section[128];
+    snprintf(section, sizeof section, "species.%s", d->name ? d->name : "");
+#define _RANGE(field, lo, hi)                                                                             \
+    if (!(d->field >= (lo) && d->field <= (hi)))                                                          \
+        return sy_fail_key(err, SY_ERR_INPUT, section, #field, " = %g: must be %g..%g", (double)d->field, \
                            (double)(lo), (double)(hi));
     _RANGE(upper_weight, 0.0f, 1.0f)
     _RANGE(distance_weight, 0.0f, 1.0f)
@@ -38,9 +38,8 @@ static sy_status _check(const veg_species_desc *d, sy_error *err)
     _RANGE(damping, 1e-6f, 1.0f)
 #undef _RANGE
     if (d->variants < 1 || d->variants > VEG_MAX_VARIANTS)
-        return sy_fail_key(err, SY_ERR_INPUT, _KEY("variants"), " = %d: must be 1..%d", d->variants, VEG_MAX_VARIANTS);
-    if (d->up_axis < 0 || d->up_axis > 2) return sy_fail_key(err, SY_ERR_INPUT, _KEY("up_axis"), ": must be auto, y or z");
-#undef _KEY
+        return sy_fail_key(err, SY_ERR_INPUT, section, "variants", " = %d: must be 1..%d", d->variants, VEG_MAX_VARIANTS);
+    if (d->up_axis < 0 || d->up_axis > 2) return sy_fail_key(err, SY_ERR_INPUT, section, "up_axis", ": must be auto, y or z");
     return SY_OK;
 }
 

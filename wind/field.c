@@ -105,10 +105,8 @@ void wind_field_destroy(wind_field *f)
 
 static sy_status _check(const char *key, float v, float lo, float hi, sy_error *err)
 {
-    char full[64];
-    snprintf(full, sizeof full, "wind.%s", key);
     if (!(v >= lo && v <= hi))
-        return sy_fail_key(err, SY_ERR_INPUT, full, " = %g: must be %g..%g", (double)v, (double)lo, (double)hi);
+        return sy_fail_key(err, SY_ERR_INPUT, "wind", key, " = %g: must be %g..%g", (double)v, (double)lo, (double)hi);
     return SY_OK;
 }
 
@@ -153,7 +151,7 @@ sy_status wind_field_create(const wind_field_desc *desc, wind_field **out, sy_er
     int species = d.species_count > 0 ? d.species_count : 1;
     /* At most 2^24 groups: an index then travels exactly as a float. */
     if (cells * species > 16.0 * 1024 * 1024 || species > 1024)
-        return sy_fail_key(err, SY_ERR_INPUT, "wind.cell_m", " = %g: %.0f cells x %d species is too many groups",
+        return sy_fail_key(err, SY_ERR_INPUT, "wind", "cell_m", " = %g: %.0f cells x %d species is too many groups",
                            (double)d.cell_m, cells, species);
 
     /* Fronts travel along the prevailing direction, the middle of the arc.
@@ -173,7 +171,7 @@ sy_status wind_field_create(const wind_field_desc *desc, wind_field **out, sy_er
     }
     double across = (double)(downwind - upwind), cross_s = across / d.front_speed_mps;
     if (cross_s > WIND_FRONT_MAX_CROSS_S)
-        return sy_fail_key(err, SY_ERR_INPUT, "wind.front_speed_mps",
+        return sy_fail_key(err, SY_ERR_INPUT, "wind", "front_speed_mps",
                        " = %g: a gust front takes %.1f h to cross the %.0fx%.0f m terrain "
                        "(terrain.size_x_m, terrain.size_z_m), at most %d h; for this terrain wind.front_speed_mps "
                        "must be at least %.3g",

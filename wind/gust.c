@@ -33,10 +33,8 @@ int wind_arc_contains(float dir_min_deg, float dir_max_deg, float bearing_deg)
 
 static sy_status _range(const char *key, float v, float lo, float hi, sy_error *err)
 {
-    char full[64];
-    snprintf(full, sizeof full, "wind.%s", key);
     if (!(v >= lo && v <= hi))
-        return sy_fail_key(err, SY_ERR_INPUT, full, " = %g: must be %g..%g", (double)v, (double)lo, (double)hi);
+        return sy_fail_key(err, SY_ERR_INPUT, "wind", key, " = %g: must be %g..%g", (double)v, (double)lo, (double)hi);
     return SY_OK;
 }
 
@@ -60,10 +58,10 @@ sy_status wind_gust_init(wind_gust *g, const wind_gust_desc *desc, sy_error *err
         (st = _range("speed_max", d.speed_max, 0.0f, 100.0f, err)))
         return st;
     if (d.speed_min > d.speed_max)
-        return sy_fail_key(err, SY_ERR_INPUT, "wind.speed_min", " = %g is above speed_max = %g", (double)d.speed_min,
+        return sy_fail_key(err, SY_ERR_INPUT, "wind", "speed_min", " = %g is above speed_max = %g", (double)d.speed_min,
                            (double)d.speed_max);
     if (!(d.inc_min > 0.0f) || !(d.inc_max >= d.inc_min) || !(d.inc_max <= 100.0f))
-        return sy_fail_key(err, SY_ERR_INPUT, "wind.inc_min", " = %g, inc_max = %g: need 0 < inc_min <= inc_max <= 100",
+        return sy_fail_key(err, SY_ERR_INPUT, "wind", "inc_min", " = %g, inc_max = %g: need 0 < inc_min <= inc_max <= 100",
                            (double)d.inc_min, (double)d.inc_max);
     if ((st = _range("volatility", d.volatility, 50.0f, 10000.0f, err)) ||
         (st = _range("dir_min_deg", d.dir_min_deg, 0.0f, 360.0f, err)) ||
