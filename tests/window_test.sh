@@ -11,7 +11,7 @@ command -v xvfb-run >/dev/null 2>&1 || { echo "xvfb-run not installed: skipped";
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work" || exit 1
-xvfb-run -a -s "-screen 0 1024x768x24" "$SYLVA" explore --frames 8 --width 640 --height 360 \
+xvfb-run -a -s "-screen 0 1024x768x24" timeout -s KILL 300 "$SYLVA" explore --frames 8 --width 640 --height 360 \
     --set terrain.resolution=257 --screenshot shot.png >stdout.txt 2>stderr.txt
 rc=$?
 cat stdout.txt stderr.txt
@@ -23,20 +23,22 @@ set -- $info
 [ "$5" -gt $(( $3 + 15 )) ] || { echo "FAIL: no sky at the top of the window: $info"; exit 1; }
 [ $(( $6 + $7 + $8 )) -lt $(( $3 + $4 + $5 )) ] || { echo "FAIL: no ground at the bottom: $info"; exit 1; }
 # Interrupted (Ctrl-C in its terminal), the explorer draws one more frame
-# for its screenshot, closes and says so.
-xvfb-run -a -s "-screen 0 1024x768x24" "$SYLVA" explore --width 320 --height 180 \
-    --set terrain.resolution=257 --screenshot int.png >stdout.txt 2>stderr.txt &
+# for its screenshot, closes and says so. Its own output files: the first
+# run's key line must not be mistaken for this one's. Every run is bounded,
+# so a lost signal fails the test instead of hanging it.
+xvfb-run -a -s "-screen 0 1024x768x24" timeout -s KILL 300 "$SYLVA" explore --width 320 --height 180 \
+    --set terrain.resolution=257 --screenshot int.png >int_out.txt 2>int_err.txt &
 pid=$!
 n=0
-while [ $n -lt 240 ] && ! grep -q "^explore: W/A/S/D move" stdout.txt 2>/dev/null; do sleep 0.5; n=$((n + 1)); done
-pkill -INT -f "^$SYLVA explore --width 320 --height 180"
+while [ $n -lt 240 ] && ! grep -q "^explore: W/A/S/D move" int_out.txt 2>/dev/null; do sleep 0.5; n=$((n + 1)); done
+pkill -INT -f "^$SYLVA explore --width 320 --height 180" || { echo "FAIL: no explorer to interrupt: $(cat int_err.txt)"; exit 1; }
 wait $pid
 rc=$?
-[ "$rc" -eq 130 ] || { echo "FAIL: interrupted explore exited $rc: $(cat stderr.txt)"; exit 1; }
-grep -q "explore: interrupted after [1-9][0-9]* frames" stderr.txt || { echo "FAIL: $(cat stderr.txt)"; exit 1; }
+[ "$rc" -eq 130 ] || { echo "FAIL: interrupted explore exited $rc: $(cat int_err.txt)"; exit 1; }
+grep -q "explore: interrupted after [1-9][0-9]* frames" int_err.txt || { echo "FAIL: $(cat int_err.txt)"; exit 1; }
 "$PNGINFO" int.png >/dev/null || { echo "FAIL: no screenshot when interrupted"; exit 1; }
 # Bad flags in the explorer are input errors too.
-xvfb-run -a "$SYLVA" explore --screenshot nodir/x.png >/dev/null 2>err.txt
+xvfb-run -a timeout -s KILL 300 "$SYLVA" explore --screenshot nodir/x.png >/dev/null 2>err.txt
 [ $? -eq 2 ] || { echo "FAIL: explore with an unwritable screenshot path"; exit 1; }
-xvfb-run -a "$GLFW_HOST" || { echo "FAIL: sylva's window disturbed a host's GLFW"; exit 1; }
+xvfb-run -a timeout -s KILL 300 "$GLFW_HOST" || { echo "FAIL: sylva's window disturbed a host's GLFW"; exit 1; }
 echo "window test passed: $info"
