@@ -216,6 +216,34 @@ static int t_hurricane_soak(void)
     return 0;
 }
 
+/* The README's figures for the smooth pendulum's rest lean (length 300,
+ * the seed's damping), reached by the array step the field's groups run,
+ * five pendulums at once. */
+static int t_smooth_rest_figures(void)
+{
+    const wind_pendulum_params prm = {300, 0.985f};
+    enum { N = 5 };
+    const float speed[N] = {2, 3, 4, 10, 20}, want_deg[N] = {11.4f, 17.0f, 22.6f, 51.0f, 74.0f};
+    const float dx[N] = {0.6f, 0.6f, 0.6f, 0.6f, 0.6f}, dz[N] = {0.8f, 0.8f, 0.8f, 0.8f, 0.8f};
+    float lx[N] = {0}, lz[N] = {0}, vx[N] = {0}, vz[N] = {0};
+    for (int t = 0; t < 20000; t++) wind_pendulum_step_smooth_n(N, &prm, speed, dx, dz, lx, lz, vx, vz);
+    for (int k = 0; k < N; k++) {
+        float deg = hypotf(lx[k], lz[k]) * (180.0f / 3.14159265f);
+        CHECK_MSG(fabsf(deg - want_deg[k]) < 0.5f, "%g m/s: rest lean %.2f deg, the README says %.1f", (double)speed[k],
+                  (double)deg, (double)want_deg[k]);
+        CHECK_NEAR(hypotf(lx[k], lz[k]), wind_pendulum_rest(speed[k], prm.length), 1e-4);
+        CHECK_NEAR(lz[k] / lx[k], 0.8 / 0.6, 1e-3); /* downwind */
+        /* One pendulum stepped alone follows the same arithmetic. */
+        wind_pendulum p = {.lean = {lx[k], lz[k]}, .lean_vel = {vx[k], vz[k]}};
+        float dir[2] = {dx[k], dz[k]}, a[1] = {lx[k]}, b[1] = {lz[k]}, c[1] = {vx[k]}, d[1] = {vz[k]};
+        wind_pendulum_step_smooth(&p, &prm, speed[k] * 1.5f, dir);
+        wind_pendulum_step_smooth_n(1, &prm, (float[1]){speed[k] * 1.5f}, &dx[k], &dz[k], a, b, c, d);
+        CHECK(p.lean[0] == a[0] && p.lean[1] == b[0] && p.lean_vel[0] == c[0] && p.lean_vel[1] == d[0]);
+        CHECK(p.lean[0] != lx[k]);
+    }
+    return 0;
+}
+
 static int t_smooth_settles_and_turns(void)
 {
     const wind_pendulum_params prm = {300, 1.0f}; /* no damping at all: the seed would swing forever */
@@ -453,6 +481,6 @@ static int t_front_history_is_bounded(void)
 }
 
 TEST_MAIN(TEST(t_gust_statistics), TEST(t_gust_phases_and_seed), TEST(t_gust_validation),
-          TEST(t_seed_pendulum_is_the_article), TEST(t_hurricane_soak), TEST(t_smooth_settles_and_turns),
+          TEST(t_seed_pendulum_is_the_article), TEST(t_hurricane_soak), TEST(t_smooth_settles_and_turns), TEST(t_smooth_rest_figures),
           TEST(t_front_delay), TEST(t_ridge_exposure), TEST(t_field_groups_and_frame_rate),
           TEST(t_front_history_is_bounded))

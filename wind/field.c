@@ -269,31 +269,6 @@ sy_status wind_field_create(const wind_field_desc *desc, wind_field **out, sy_er
     return SY_OK;
 }
 
-/* wind_pendulum_step_smooth written out over arrays so it vectorises:
- * the same arithmetic, with the length clamp as a select. */
-static void _smooth_groups(size_t n, const wind_pendulum_params *prm, const float *restrict sp,
-                           const float *restrict dx, const float *restrict dz, float *restrict a0,
-                           float *restrict a1, float *restrict v0, float *restrict v1)
-{
-    const float kq = WIND_DT * 0.02f * prm->length, inv_max2 = 1.0f / (1.3962634f * 1.3962634f);
-    const float k = 1.0f / prm->length;
-    const float damp = 1.0f - fminf(fmaxf(1.0f - prm->damping, 0.4f * sqrtf(k)), 1.0f);
-    for (size_t c = 0; c < n; c++) {
-        float q = sp[c] * kq;
-        float x = q * (1.0f + q * q * (1.0f / 6.0f));
-        float rest = x / sqrtf(1.0f + x * x * inv_max2);
-        float vx = (v0[c] + k * (rest * dx[c] - a0[c])) * damp;
-        float vz = (v1[c] + k * (rest * dz[c] - a1[c])) * damp;
-        float lx = a0[c] + vx, lz = a1[c] + vz;
-        float scale = 1.3962634f / sqrtf(lx * lx + lz * lz + 1e-30f);
-        scale = scale < 1.0f ? scale : 1.0f;
-        v0[c] = vx;
-        v1[c] = vz;
-        a0[c] = lx * scale;
-        a1[c] = lz * scale;
-    }
-}
-
 void wind_field_tick(wind_field *f)
 {
     wind_gust_step(&f->gust);
@@ -338,7 +313,7 @@ void wind_field_tick(wind_field *f)
                 a1[c] = p.velocity;
             }
         } else {
-            _smooth_groups(n, &prm, f->speed, f->dir_x, f->dir_z, a0, a1, v0, v1);
+            wind_pendulum_step_smooth_n(n, &prm, f->speed, f->dir_x, f->dir_z, a0, a1, v0, v1);
         }
     }
 }

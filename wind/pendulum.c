@@ -47,32 +47,42 @@ void wind_pendulum_step_seed(wind_pendulum *p, const wind_pendulum_params *prm, 
  * plane. Semi-implicit Euler in tick units is stable for length >= 1. */
 #define _MAX_LEAN 1.3962634f /* 80 degrees */
 
-float wind_pendulum_rest(float speed, float length)
+/* The rest lean for q = speed * dt * 0.02 * length. */
+static inline float _rest(float q)
 {
-    float q = speed * WIND_DT * 0.02f * length;
     float x = q * (1.0f + q * q * (1.0f / 6.0f));
     return x / sqrtf(1.0f + x * x * (1.0f / (_MAX_LEAN * _MAX_LEAN)));
+}
+
+float wind_pendulum_rest(float speed, float length) { return _rest(speed * WIND_DT * 0.02f * length); }
+
+/* Written over arrays so that the field's groups vectorise: the length
+ * clamp is a select, not a branch. */
+void wind_pendulum_step_smooth_n(size_t n, const wind_pendulum_params *prm, const float *restrict speed,
+                                 const float *restrict dir_x, const float *restrict dir_z, float *restrict lean_x,
+                                 float *restrict lean_z, float *restrict vel_x, float *restrict vel_z)
+{
+    const float kq = WIND_DT * 0.02f * prm->length, k = 1.0f / prm->length;
+    const float damp = 1.0f - fminf(fmaxf(1.0f - prm->damping, 0.4f * sqrtf(k)), 1.0f);
+    for (size_t c = 0; c < n; c++) {
+        float rest = _rest(speed[c] * kq);
+        float vx = (vel_x[c] + k * (rest * dir_x[c] - lean_x[c])) * damp;
+        float vz = (vel_z[c] + k * (rest * dir_z[c] - lean_z[c])) * damp;
+        float lx = lean_x[c] + vx, lz = lean_z[c] + vz;
+        float scale = _MAX_LEAN / sqrtf(lx * lx + lz * lz + 1e-30f);
+        scale = scale < 1.0f ? scale : 1.0f;
+        vel_x[c] = vx;
+        vel_z[c] = vz;
+        lean_x[c] = lx * scale;
+        lean_z[c] = lz * scale;
+    }
 }
 
 void wind_pendulum_step_smooth(wind_pendulum *p, const wind_pendulum_params *prm, float speed,
                                const float dir[2])
 {
-    float rest = wind_pendulum_rest(speed, prm->length);
-    float k = 1.0f / prm->length;
-    float c = fmaxf(1.0f - prm->damping, 0.4f * sqrtf(k));
-    c = fminf(c, 1.0f);
-    for (int a = 0; a < 2; a++) {
-        float v = p->lean_vel[a] + k * (rest * dir[a] - p->lean[a]);
-        v *= 1.0f - c;
-        p->lean_vel[a] = v;
-        p->lean[a] += v;
-    }
-    float len2 = p->lean[0] * p->lean[0] + p->lean[1] * p->lean[1];
-    if (len2 > _MAX_LEAN * _MAX_LEAN) {
-        float s = _MAX_LEAN / sqrtf(len2);
-        p->lean[0] *= s;
-        p->lean[1] *= s;
-    }
+    wind_pendulum_step_smooth_n(1, prm, &speed, &dir[0], &dir[1], &p->lean[0], &p->lean[1], &p->lean_vel[0],
+                                &p->lean_vel[1]);
 }
 
 float wind_pendulum_angle(const wind_pendulum *p, wind_pendulum_mode mode, const float dir[2])

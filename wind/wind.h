@@ -99,6 +99,12 @@ float wind_pendulum_rest(float speed, float length);
 /* One tick of the smooth pendulum driven by a wind of `speed` toward dir. */
 void wind_pendulum_step_smooth(wind_pendulum *p, const wind_pendulum_params *prm, float speed,
                                const float dir[2]);
+/* The same tick for n pendulums at once, over plain arrays: pendulum c is
+ * driven by speed[c] toward (dir_x[c], dir_z[c]) and its lean and lean
+ * rate are (lean_x[c], lean_z[c]) and (vel_x[c], vel_z[c]). The arrays
+ * must not overlap. */
+void wind_pendulum_step_smooth_n(size_t n, const wind_pendulum_params *prm, const float *speed, const float *dir_x,
+                                 const float *dir_z, float *lean_x, float *lean_z, float *vel_x, float *vel_z);
 /* The lean along dir (smooth mode) or the angle (seed mode), and its rate. */
 float wind_pendulum_angle(const wind_pendulum *p, wind_pendulum_mode mode, const float dir[2]);
 float wind_pendulum_velocity(const wind_pendulum *p, wind_pendulum_mode mode, const float dir[2]);
