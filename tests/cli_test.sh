@@ -132,7 +132,9 @@ checks=$((checks + 1))
 "$SYLVA" render --scene "$DATA/birch.ini" --species birch --width 320 --height 180 --out birch.png >stdout.txt \
     2>stderr.txt || fail "render the birch: $(cat stderr.txt)"
 grep -q '9.5 m tall' stdout.txt || fail "birch height: $(cat stdout.txt)"
-checks=$((checks + 1))
+grep -q "material 'Birch_Leaves' names no texture; bound .*/Birch_Leaves_Green.png" stdout.txt ||
+    fail "the birch's leaves found no image named after them: $(cat stdout.txt)"
+checks=$((checks + 2))
 
 # Scatter: placement with timings, CSV and .svi files, a map; files load back.
 S="--set terrain.resolution=257"

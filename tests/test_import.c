@@ -8,6 +8,7 @@
 #include <assimp/scene.h>
 
 #include <float.h>
+#include <sys/stat.h>
 #include <stdlib.h>
 
 #include "test.h"
@@ -247,20 +248,22 @@ static int t_birch_obj(void)
 
 static int t_birch_bindings(void)
 {
+    /* Its materials name no texture; the images named after them beside
+     * it (Birch_Bark.png, Birch_Leaves_Green.png) are what bindings to them
+     * give. */
     imported r = import_path(BIRCH);
     REQUIRE(r.st == SY_OK);
     check_mesh(&r);
     REQUIRE(r.nmat == 2);
-    for (int k = 0; k < 2; k++) {
-        const veg_texture *t = &r.mats[k].texture;
-        CHECK(t->width == 4 && t->height == 4 && t->levels == 3);
-        int white = 1;
-        for (int p = 0; p < 16 * 4; p++) white &= t->pixels[p] == 255;
-        CHECK(white);
-    }
+    veg_species_desc bound = {.model = BIRCH, .textures = birch_bindings, .texture_count = 2};
+    imported b = import_desc(&bound);
+    REQUIRE(b.st == SY_OK);
+    check_same(&r, &b, "birch by names and by bindings");
+    for (int k = 0; k < 2; k++) CHECK(r.mats[k].texture.width > 4);
     CHECK(!r.mats[0].alpha_cutout);
-    CHECK(r.mats[1].alpha_cutout && r.mats[1].foliage); /* by its name */
+    CHECK(r.mats[1].alpha_cutout && r.mats[1].foliage);
     release(&r);
+    release(&b);
 
     const veg_texture_binding typo[] = {{"Birch_Bark", BIRCH_DIR "Birch_Bark.png"},
                                         {"Birch_Leafs", BIRCH_DIR "Birch_Leaves_Green.png"}};
@@ -704,6 +707,75 @@ static int t_material_textures(void)
     CHECK_MSG(strstr(r.err.msg, obj) && strstr(r.err.msg, "'Stem'") && strstr(r.err.msg, "'gone/nothing.png'"), "%s",
               r.err.msg);
     printf("  missing map_Kd: %s\n", r.err.msg);
+    return 0;
+}
+
+/* Materials that name no texture find an image named after them beside
+ * the model or in its textures/ folder, in any case; a name that goes on
+ * after the material's counts when it is the only one. */
+static int t_textures_by_name(void)
+{
+    char dir[512], obj[600], sub[600], p[700];
+    snprintf(dir, sizeof dir, "%s", test_path("named"));
+    REQUIRE(mkdir(dir, 0700) == 0);
+    snprintf(sub, sizeof sub, "%s/textures", dir);
+    REQUIRE(mkdir(sub, 0700) == 0);
+    snprintf(obj, sizeof obj, "%s/quad.obj", dir);
+    REQUIRE(test_write(obj, quad_obj, strlen(quad_obj)));
+    const char *mtl = "newmtl Stem\nKd 0.5 0.25 1\nnewmtl Blade\nKd 1 1 1\n";
+    snprintf(p, sizeof p, "%s/quad.mtl", dir);
+    REQUIRE(test_write(p, mtl, strlen(mtl)));
+    snprintf(p, sizeof p, "%s/STEM.PNG", sub);
+    write_rgba(p, 2, 2, 255);
+    snprintf(p, sizeof p, "%s/Blade_green.png", dir);
+    write_rgba(p, 8, 4, 255);
+    snprintf(p, sizeof p, "%s/Bladeless.png", dir); /* another word, not Blade's */
+    write_rgba(p, 16, 16, 255);
+    imported r = import_path(obj);
+    REQUIRE(r.st == SY_OK);
+    REQUIRE(r.nmat == 2);
+    CHECK_MSG(r.mats[0].texture.width == 2 && r.mats[0].texture.height == 2, "Stem got %dx%d",
+              r.mats[0].texture.width, r.mats[0].texture.height);
+    CHECK_NEAR(r.mats[0].color[1], 0.25, 1e-6); /* the colour still multiplies it */
+    CHECK_MSG(r.mats[1].texture.width == 8 && r.mats[1].texture.height == 4, "Blade got %dx%d",
+              r.mats[1].texture.width, r.mats[1].texture.height);
+    CHECK(r.mats[1].texture.pixels[4 * 3] == 40 * 3); /* the image's own texels */
+    release(&r);
+
+    /* The exact name wins over a longer one; alpha in it makes a card. */
+    snprintf(p, sizeof p, "%s/blade.png", dir);
+    write_rgba(p, 4, 4, 0);
+    r = import_path(obj);
+    REQUIRE(r.st == SY_OK && r.nmat == 2);
+    CHECK(r.mats[1].texture.width == 4 && r.mats[1].alpha_cutout && r.mats[1].two_sided);
+    release(&r);
+
+    /* Two longer names and no exact one: neither is guessed. */
+    REQUIRE(remove(p) == 0);
+    snprintf(p, sizeof p, "%s/Blade-dry.png", dir);
+    write_rgba(p, 8, 8, 255);
+    r = import_path(obj);
+    REQUIRE(r.st == SY_OK && r.nmat == 2);
+    CHECK(r.mats[1].texture.width == 4 && r.mats[1].texture.height == 4 && r.mats[1].texture.pixels[0] == 255);
+    CHECK(r.mats[0].texture.width == 2);
+    release(&r);
+
+    /* A binding beats a file named after the material. */
+    write_rgba(test_path("holes.png"), 4, 4, 0);
+    veg_texture_binding b[] = {{"Stem", test_path("holes.png")}};
+    veg_species_desc d = {.model = obj, .textures = b, .texture_count = 1};
+    r = import_desc(&d);
+    REQUIRE(r.st == SY_OK && r.nmat == 2);
+    CHECK(r.mats[0].texture.width == 4 && r.mats[0].alpha_cutout);
+    release(&r);
+
+    /* A file named after the material that is no image is an input error naming it. */
+    snprintf(p, sizeof p, "%s/stem.png", dir);
+    REQUIRE(test_write(p, "not an image", 12));
+    r = import_path(obj);
+    CHECK(r.st == SY_ERR_INPUT);
+    CHECK_MSG(strstr(r.err.msg, "'Stem'") && strstr(r.err.msg, "stem.png"), "%s", r.err.msg);
+    printf("  named texture that is no image: %s\n", r.err.msg);
     return 0;
 }
 
@@ -1162,6 +1234,6 @@ static int t_axes_and_scale(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_birch_obj), TEST(t_birch_bindings), TEST(t_formats), TEST(t_broken_files), TEST(t_material_textures),
+TEST_MAIN(TEST(t_birch_obj), TEST(t_birch_bindings), TEST(t_formats), TEST(t_broken_files), TEST(t_material_textures), TEST(t_textures_by_name),
           TEST(t_embedded_texture), TEST(t_hostile_gltf), TEST(t_isolation), TEST(t_weight_channel),
           TEST(t_axes_and_scale))

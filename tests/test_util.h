@@ -5,26 +5,34 @@
 #include "core/core.h"
 
 #include <dirent.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <unistd.h>
 
 static char test_dir_path[256];
 
-/* A fresh folder per runner, removed with everything in it at exit. */
-static void test_dir_cleanup(void)
+/* Removes a folder and everything in it. */
+static void test_remove_tree(const char *path)
 {
-    DIR *d = opendir(test_dir_path);
-    if (!d) return;
+    DIR *d = opendir(path);
+    if (!d) {
+        remove(path);
+        return;
+    }
     struct dirent *e;
-    char p[600];
+    char p[1024];
     while ((e = readdir(d)))
-        if (e->d_name[0] != '.') {
-            snprintf(p, sizeof p, "%s/%s", test_dir_path, e->d_name);
-            remove(p);
+        if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0) {
+            snprintf(p, sizeof p, "%s/%s", path, e->d_name);
+            test_remove_tree(p);
         }
     closedir(d);
-    rmdir(test_dir_path);
+    rmdir(path);
 }
+
+/* A fresh folder per runner, removed with everything in it at exit. */
+static void test_dir_cleanup(void) { test_remove_tree(test_dir_path); }
 
 static inline const char *test_dir(void)
 {

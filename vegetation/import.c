@@ -10,6 +10,7 @@
 #include <assimp/scene.h>
 
 #include <assert.h>
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -307,6 +308,142 @@ static sy_status _import_load_file(const char *model, const char *ref, sy_image 
     return st;
 }
 
+/* ---- textures found by their material's name -------------------------------- */
+
+/* Case-insensitive comparison of the first n bytes. */
+static int _import_ci_eq_n(const char *a, const char *b, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        if (!a[k] || !b[k] || sy_ascii_tolower(a[k]) != sy_ascii_tolower(b[k])) return 0;
+    return 1;
+}
+
+/* An image's file name: the length of its stem, or 0 for anything else. */
+static size_t _import_image_stem(const char *name)
+{
+    static const char *const exts[] = {"png", "jpg", "jpeg", "tga", "bmp"};
+    const char *dot = strrchr(name, '.');
+    if (!dot || dot == name) return 0;
+    for (size_t k = 0; k < sizeof exts / sizeof exts[0]; k++)
+        if (strlen(dot + 1) == strlen(exts[k]) && _import_ci_eq_n(dot + 1, exts[k], strlen(exts[k])))
+            return (size_t)(dot - name);
+    return 0;
+}
+
+typedef struct _import_named {
+    char *exact;  /* MATERIAL.ext, the first by name when several */
+    char *prefix; /* MATERIAL_more.ext (or -, space, .): the first by name */
+    int prefixes; /* how many of those */
+    int nomem;
+} _import_named;
+
+/* dir/name, or name itself in the working folder ("."). */
+static char *_import_path_in(const char *dir, const char *name)
+{
+    if (strcmp(dir, ".") == 0) return sy_strdup(name);
+    size_t a = strlen(dir), b = strlen(name);
+    char *p = sy_malloc(a + b + 2);
+    if (!p) return NULL;
+    memcpy(p, dir, a);
+    p[a] = '/';
+    memcpy(p + a + 1, name, b + 1);
+    return p;
+}
+
+static void _import_keep(char **slot, char *path)
+{
+    if (!*slot || strcmp(path, *slot) < 0) {
+        sy_free(*slot);
+        *slot = path;
+    } else {
+        sy_free(path);
+    }
+}
+
+/* The images in folder `dir` named after `material`; with `sub`, the
+ * folder's subfolder of that name (any case) instead. */
+static void _import_scan(const char *dir, const char *sub, const char *material, _import_named *found)
+{
+    DIR *d = opendir(dir);
+    if (!d) return;
+    size_t n = strlen(material);
+    struct dirent *e;
+    while ((e = readdir(d)) && !found->nomem) {
+        const char *name = e->d_name;
+        struct stat sb;
+        if (sub) {
+            if (strlen(name) != strlen(sub) || !_import_ci_eq_n(name, sub, strlen(sub))) continue;
+            char *inner = _import_path_in(dir, name);
+            if (!inner) found->nomem = 1;
+            else if (stat(inner, &sb) == 0 && S_ISDIR(sb.st_mode)) _import_scan(inner, NULL, material, found);
+            sy_free(inner);
+            continue;
+        }
+        size_t stem = _import_image_stem(name);
+        if (stem < n || !_import_ci_eq_n(name, material, n)) continue;
+        if (stem > n && !strchr("_- .", name[n])) continue;
+        char *path = _import_path_in(dir, name);
+        if (!path) {
+            found->nomem = 1;
+        } else if (stat(path, &sb) != 0 || !S_ISREG(sb.st_mode)) {
+            sy_free(path);
+        } else if (stem == n) {
+            _import_keep(&found->exact, path);
+        } else {
+            found->prefixes++;
+            _import_keep(&found->prefix, path);
+        }
+    }
+    closedir(d);
+}
+
+/* For a material that names no texture: an image named after it beside
+ * the model, or in a textures/ folder there (names in any case), as model
+ * packs ship them. An exact name wins (beside the model first); else one
+ * image whose name starts with the material's and goes on after _, -, a
+ * space or a dot ("Birch_Leaves" finds Birch_Leaves_Green.png). NULL when
+ * there is none, or several such, said in one line either way. */
+static char *_import_find_named(const _import_ctx *c, const char *material, sy_status *st, sy_error *err)
+{
+    *st = SY_OK;
+    _import_named found = {0};
+    /* assimp's name for the material of a file that defines none. */
+    int none = !material[0] || strcmp(material, AI_DEFAULT_MATERIAL_NAME) == 0;
+    const char *slash = strrchr(c->path, '/');
+    size_t len = !slash ? 1 : slash == c->path ? 1 : (size_t)(slash - c->path);
+    char *dir = none ? NULL : sy_malloc(len + 1);
+    if (dir) {
+        memcpy(dir, slash ? c->path : ".", len);
+        dir[len] = '\0';
+    } else if (!none) {
+        found.nomem = 1;
+    }
+    if (dir) {
+        _import_scan(dir, NULL, material, &found);
+        if (!found.exact) _import_scan(dir, "textures", material, &found);
+    }
+    sy_free(dir);
+    char *pick = found.exact ? found.exact : found.prefixes == 1 ? found.prefix : NULL;
+    if (pick != found.prefix) sy_free(found.prefix);
+    if (pick != found.exact) sy_free(found.exact);
+    if (found.nomem) {
+        sy_free(pick);
+        *st = sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", c->path);
+        return NULL;
+    }
+    if (none) return NULL;
+    if (pick)
+        sy_log(SY_LOG_INFO, "%s: material '%s' names no texture; bound %s, named after it (texture.%s = FILE binds another)",
+               c->path, material, pick, material);
+    else if (found.prefixes > 1)
+        sy_log(SY_LOG_INFO, "%s: material '%s' names no texture and %d images beside the model start with its name: "
+               "drawn in its colour (texture.%s = FILE binds one)", c->path, material, found.prefixes, material);
+    else
+        sy_log(SY_LOG_INFO, "%s: material '%s' names no texture and no image beside the model is named after it: "
+               "drawn in its colour (texture.%s = FILE binds one)", c->path, material, material);
+    return pick;
+}
+
 /* The texture of one material and whether it is alpha-tested. */
 static sy_status _import_texture(const _import_ctx *c, const struct aiMaterial *am, const char *name,
                                  veg_material *out, sy_error *err)
@@ -319,6 +456,7 @@ static sy_status _import_texture(const _import_ctx *c, const struct aiMaterial *
     tp.length = 0;
     tp.data[0] = '\0';
     const char *label = NULL;
+    char *found = NULL;
     if (bound) {
         label = bound;
         st = sy_image_load(bound, 4, &img, &e);
@@ -332,14 +470,19 @@ static sy_status _import_texture(const _import_ctx *c, const struct aiMaterial *
         if (bad_index) st = sy_fail(&e, SY_ERR_INPUT, "no such embedded texture in the file");
         else if (emb) st = _import_decode_embedded(emb, tp.data, &img, &e);
         else st = _import_load_file(c->path, tp.data, &img, &e);
+    } else if ((found = _import_find_named(c, name, &st, err)) != NULL) {
+        label = found;
+        st = sy_image_load(found, 4, &img, &e);
     } else {
+        if (st) return st;
         st = _import_white(&img, &e);
     }
     if (st) {
-        if (label)
-            return sy_fail(err, e.status, "%s: material '%s': texture '%s': %s", c->path, name, label,
+        if (label) sy_fail(err, e.status, "%s: material '%s': texture '%s': %s", c->path, name, label,
                            _import_reason(&e, label));
-        return sy_fail(err, e.status, "%s: material '%s': %s", c->path, name, e.msg);
+        else sy_fail(err, e.status, "%s: material '%s': %s", c->path, name, e.msg);
+        sy_free(found);
+        return st;
     }
     _import_to_8bit(&img);
     size_t n = (size_t)img.width * (size_t)img.height;
@@ -348,9 +491,10 @@ static sy_status _import_texture(const _import_ctx *c, const struct aiMaterial *
         if (px[4 * k + 3] < 255) out->alpha_cutout = 1;
     st = veg_texture_from_image(&img, out->alpha_cutout, &out->texture, &e);
     sy_image_free(&img);
-    if (st) return sy_fail(err, e.status, "%s: material '%s': texture '%s': %s", c->path, name, label ? label : "(white)",
-                           e.msg);
-    return SY_OK;
+    if (st) st = sy_fail(err, e.status, "%s: material '%s': texture '%s': %s", c->path, name, label ? label : "(white)",
+                         e.msg);
+    sy_free(found);
+    return st;
 }
 
 /* ---- materials --------------------------------------------------------------- */
