@@ -52,9 +52,10 @@ static int _species_sheet(cli_options *o, sy_atomic_file *af, const char *out)
         sy_atomic_abort(af);
     }
     if (st == SY_OK)
-        printf("wrote %s (%s, %.1f m tall, crown %.1f m, %d variant%s; LOD0 %zu triangles, LOD1 %zu triangles)\n",
+        printf("wrote %s (%s, %.1f m tall, crown %.1f m, %d variant%s; LOD0 %zu triangles, LOD1 %zu triangles, "
+               "silhouette agreement %.2f)\n",
                out, sp->name, (double)sp->height, (double)sp->crown_radius, sp->variant_count,
-               sp->variant_count > 1 ? "s" : "", stats.lod0_triangles, stats.lod1_triangles);
+               sp->variant_count > 1 ? "s" : "", stats.lod0_triangles, stats.lod1_triangles, (double)sp->lod1_silhouette);
     render_plant_destroy(plant);
     render_context_destroy(ctx);
     veg_species_destroy(sp);

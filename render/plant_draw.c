@@ -451,7 +451,8 @@ void render_plant_sheet(render_plant *p, const render_frame_desc *frame, render_
     char line[256];
     snprintf(line, sizeof line, "%s  LOD0: %zu triangles", sp->name, t0);
     _text(p, 12, 10, 2.0f, line, width, height);
-    snprintf(line, sizeof line, "LOD1: %zu triangles (%.0f%%)", t1, t0 ? 100.0 * (double)t1 / (double)t0 : 0.0);
+    snprintf(line, sizeof line, "LOD1: %zu triangles (%.0f%%), outline %.2f", t1, t0 ? 100.0 * (double)t1 / (double)t0 : 0.0,
+             (double)sp->lod1_silhouette);
     _text(p, 12, (float)ch + 10, 2.0f, line, width, height);
     if (stats) {
         stats->lod0_triangles = t0;

@@ -125,7 +125,8 @@ expect_png noargs/forest.png 1280 720
 # One plant's sheet: four sides at LOD0 over LOD1, with triangle counts.
 "$SYLVA" render --species pine --width 640 --height 360 --out pine.png >stdout.txt 2>stderr.txt ||
     fail "render --species pine: $(cat stderr.txt)"
-grep -q 'pine, .* m tall.*LOD0 [0-9]* triangles, LOD1 [0-9]* triangles' stdout.txt || fail "species sheet: $(cat stdout.txt)"
+grep -Eq 'pine, .* m tall.*LOD0 [0-9]+ triangles, LOD1 [0-9]+ triangles, silhouette agreement (0\.8[5-9]|0\.9[0-9]|1\.00)\)' \
+    stdout.txt || fail "species sheet: $(cat stdout.txt)"
 expect_png pine.png 640 360
 "$SYLVA" render --species builtin:grass --width 320 --height 180 --out grass.png >/dev/null || fail "render --species builtin:grass"
 checks=$((checks + 1))

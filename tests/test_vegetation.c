@@ -8,7 +8,8 @@ static veg_species *make(const char *model, uint64_t seed, float ratio)
 {
     sy_error e = {0};
     veg_species *sp = NULL;
-    veg_species_desc d = {.name = "t", .model = model, .seed = seed, .lod1_ratio = ratio};
+    /* A ratio given: LOD1 at that ratio, not the cheapest that keeps the outline. */
+    veg_species_desc d = {.name = "t", .model = model, .seed = seed, .lod1_ratio = ratio, .lod1_silhouette = ratio ? 1.0f : 0.0f};
     if (veg_species_create(&d, &sp, &e) != SY_OK) fprintf(stderr, "%s: %s\n", model, e.msg);
     return sp;
 }
@@ -152,6 +153,47 @@ static int t_lod1_ratio(void)
     return 0;
 }
 
+/* By default LOD1 is the cheapest reduction whose outline from the
+ * impostor's views keeps LOD0's to 0.85 (overlap over union): each tree
+ * reaches it with fewer triangles than LOD0, a looser bound costs fewer
+ * triangles, and lod1_ratio caps the search. The measure itself: a mesh
+ * agrees with itself fully, with nothing not at all. */
+static int t_lod1_keeps_the_outline(void)
+{
+    const char *trees[3] = {"builtin:pine", "builtin:broadleaf", "builtin:shrub"};
+    for (int t = 0; t < 3; t++) {
+        veg_species *sp = make(trees[t], 5, 0);
+        REQUIRE(sp);
+        sy_error e = {0};
+        veg_species *loose = NULL, *capped = NULL;
+        veg_species_desc d = {.name = "t", .model = trees[t], .seed = 5, .lod1_silhouette = 0.6f};
+        REQUIRE(veg_species_create(&d, &loose, &e) == SY_OK);
+        d.lod1_silhouette = 0.0f, d.lod1_ratio = 0.08f;
+        REQUIRE(veg_species_create(&d, &capped, &e) == SY_OK);
+        printf("%s: outline %.2f (%.2f at 0.6, %.2f capped at 8%%)", trees[t], (double)sp->lod1_silhouette,
+               (double)loose->lod1_silhouette, (double)capped->lod1_silhouette);
+        CHECK(sp->lod1_silhouette >= 0.85f && loose->lod1_silhouette >= 0.6f);
+        size_t n0 = 0, n1 = 0, nl = 0;
+        for (int v = 0; v < sp->variant_count; v++) {
+            size_t t0 = veg_mesh_triangles(&sp->lod[v][0]), t1 = veg_mesh_triangles(&sp->lod[v][1]);
+            n0 += t0, n1 += t1, nl += veg_mesh_triangles(&loose->lod[v][1]);
+            float a = veg_silhouette_agreement(&sp->lod[v][0], &sp->lod[v][1], sp->materials);
+            CHECK_MSG(a >= sp->lod1_silhouette && a >= 0.85f, "%s variant %d: %.3f", trees[t], v, (double)a);
+            CHECK(veg_silhouette_agreement(&sp->lod[v][0], &sp->lod[v][0], sp->materials) == 1.0f);
+            double rc = (double)veg_mesh_triangles(&capped->lod[v][1]) / (double)t0;
+            CHECK_MSG(rc <= 0.088, "%s variant %d: capped at 8%% but kept %.3f", trees[t], v, rc);
+        }
+        printf(", LOD1 %zu of %zu triangles (%zu at 0.6)\n", n1, n0, nl);
+        CHECK_MSG(n1 < n0 * 3 / 4, "%s: LOD1 keeps %zu of %zu", trees[t], n1, n0);
+        CHECK(nl < n1);
+        CHECK(capped->lod1_silhouette < 0.85f);
+        veg_mesh none = {0};
+        CHECK(veg_silhouette_agreement(&sp->lod[0][0], &none, sp->materials) == 0.0f);
+        veg_species_destroy(sp), veg_species_destroy(loose), veg_species_destroy(capped);
+    }
+    return 0;
+}
+
 static int t_textures_keep_coverage(void)
 {
     veg_species *sp = make("builtin:broadleaf", 3, 0);
@@ -202,4 +244,4 @@ static int t_bad_descriptors(void)
 }
 
 TEST_MAIN(TEST(t_weights_follow_height), TEST(t_builtins_budget_and_shape), TEST(t_deterministic_per_seed),
-          TEST(t_lod1_ratio), TEST(t_textures_keep_coverage), TEST(t_bad_descriptors))
+          TEST(t_lod1_ratio), TEST(t_lod1_keeps_the_outline), TEST(t_textures_keep_coverage), TEST(t_bad_descriptors))

@@ -191,3 +191,105 @@ sy_status veg_lod_reduce(const veg_mesh *lod0, const veg_material *materials, fl
     sy_free(verts), sy_free(parent), sy_free(tmp), sy_free(parts), sy_free(box);
     return SY_OK;
 }
+
+/* ---- silhouettes -------------------------------------------------------- */
+
+/* What a level looks like from afar is mostly its outline: the plant's
+ * coverage drawn in software from the impostor's views (8 azimuths at 0 and
+ * 40 degrees), orthographic, on a grid framed by LOD0's bounds, cards
+ * tested against their texture's alpha at the mip level a GPU would take. */
+_Static_assert(VEG_OUTLINE_BYTES == 2 * VEG_IMPOSTOR_VIEWS * 80 * 80, "the outline grid");
+#define _SIL_N 80
+
+static void _sil_draw(const veg_mesh *m, const veg_material *mats, const float right[3], const float up[3],
+                      const float centre[3], float scale, unsigned char *bits)
+{
+    for (int s = 0; s < m->submesh_count; s++) {
+        const veg_submesh *sm = &m->submeshes[s];
+        const veg_material *mat = &mats[sm->material];
+        const veg_texture *t = mat->alpha_cutout && mat->texture.pixels ? &mat->texture : NULL;
+        for (uint32_t k = 0; k + 2 < sm->index_count; k += 3) {
+            const veg_vertex *v[3];
+            float x[3], y[3];
+            for (int i = 0; i < 3; i++) {
+                v[i] = &m->vertices[m->indices[sm->first_index + k + (uint32_t)i]];
+                float d[3] = {v[i]->pos[0] - centre[0], v[i]->pos[1] - centre[1], v[i]->pos[2] - centre[2]};
+                x[i] = ((d[0] * right[0] + d[1] * right[1] + d[2] * right[2]) * scale + 0.5f) * _SIL_N;
+                y[i] = ((d[0] * up[0] + d[1] * up[1] + d[2] * up[2]) * scale + 0.5f) * _SIL_N;
+            }
+            float area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
+            if (!(fabsf(area) > 1e-9f)) continue; /* edge-on, or not finite */
+            int level = 0;
+            if (t) {
+                float du1 = (v[1]->uv[0] - v[0]->uv[0]) * (float)t->width, dv1 = (v[1]->uv[1] - v[0]->uv[1]) * (float)t->height;
+                float du2 = (v[2]->uv[0] - v[0]->uv[0]) * (float)t->width, dv2 = (v[2]->uv[1] - v[0]->uv[1]) * (float)t->height;
+                float texels = fabsf(du1 * dv2 - du2 * dv1); /* per the triangle's pixels */
+                float l = 0.5f * log2f(fmaxf(texels / fabsf(area), 1.0f));
+                level = (int)fminf(l + 0.5f, (float)(t->levels - 1));
+            }
+            int x0 = (int)fmaxf(floorf(fminf(fminf(x[0], x[1]), x[2])), 0.0f);
+            int x1 = (int)fminf(ceilf(fmaxf(fmaxf(x[0], x[1]), x[2])), (float)_SIL_N - 1);
+            int y0 = (int)fmaxf(floorf(fminf(fminf(y[0], y[1]), y[2])), 0.0f);
+            int y1 = (int)fminf(ceilf(fmaxf(fmaxf(y[0], y[1]), y[2])), (float)_SIL_N - 1);
+            float inv = 1.0f / area;
+            for (int py = y0; py <= y1; py++)
+                for (int px = x0; px <= x1; px++) {
+                    float cx = (float)px + 0.5f, cy = (float)py + 0.5f;
+                    float w0 = ((x[1] - cx) * (y[2] - cy) - (x[2] - cx) * (y[1] - cy)) * inv;
+                    float w1 = ((x[2] - cx) * (y[0] - cy) - (x[0] - cx) * (y[2] - cy)) * inv;
+                    float w2 = 1.0f - w0 - w1;
+                    if (w0 < 0.0f || w1 < 0.0f || w2 < 0.0f) continue;
+                    unsigned char *b = &bits[py * _SIL_N + px];
+                    if (*b) continue;
+                    if (t) {
+                        int w = t->width >> level, h = t->height >> level;
+                        w = w > 0 ? w : 1;
+                        h = h > 0 ? h : 1;
+                        float u = w0 * v[0]->uv[0] + w1 * v[1]->uv[0] + w2 * v[2]->uv[0];
+                        float vv = w0 * v[0]->uv[1] + w1 * v[1]->uv[1] + w2 * v[2]->uv[1];
+                        long tx = (long)floorf((u - floorf(u)) * (float)w), ty = (long)floorf((vv - floorf(vv)) * (float)h);
+                        tx = tx < 0 ? 0 : tx >= w ? w - 1 : tx;
+                        ty = ty < 0 ? 0 : ty >= h ? h - 1 : ty;
+                        if (t->pixels[t->offset[level] + 4 * ((size_t)ty * (size_t)w + (size_t)tx) + 3] < 128) continue;
+                    }
+                    *b = 1;
+                }
+        }
+    }
+}
+
+void veg_outline(const veg_mesh *frame, const veg_mesh *m, const veg_material *materials, unsigned char *bits)
+{
+    memset(bits, 0, VEG_OUTLINE_BYTES);
+    float lo[3], hi[3], c[3], r2 = 0.0f;
+    veg_mesh_bounds(frame, lo, hi);
+    for (int a = 0; a < 3; a++) c[a] = 0.5f * (lo[a] + hi[a]), r2 += 0.25f * (hi[a] - lo[a]) * (hi[a] - lo[a]);
+    if (!(r2 > 0.0f) || !isfinite(r2)) return;
+    float scale = 0.5f / sqrtf(r2); /* the bounding sphere fills the grid in every view */
+    static const float elevations[2] = {0.0f, 40.0f};
+    for (int e = 0; e < 2; e++)
+        for (int k = 0; k < VEG_IMPOSTOR_VIEWS; k++) {
+            float az = 6.2831853f * (float)k / VEG_IMPOSTOR_VIEWS, el = elevations[e] * 0.017453293f;
+            float right[3] = {cosf(az), 0.0f, -sinf(az)};
+            float up[3] = {-sinf(el) * sinf(az), cosf(el), -sinf(el) * cosf(az)};
+            _sil_draw(m, materials, right, up, c, scale, bits + (size_t)(e * VEG_IMPOSTOR_VIEWS + k) * _SIL_N * _SIL_N);
+        }
+}
+
+float veg_outline_agreement(const unsigned char *a, const unsigned char *b)
+{
+    size_t both = 0, either = 0;
+    for (size_t p = 0; p < VEG_OUTLINE_BYTES; p++) both += a[p] & b[p], either += a[p] | b[p];
+    return either ? (float)((double)both / (double)either) : 1.0f;
+}
+
+float veg_silhouette_agreement(const veg_mesh *lod0, const veg_mesh *lod1, const veg_material *materials)
+{
+    unsigned char *a = sy_malloc(2 * VEG_OUTLINE_BYTES);
+    if (!a) return 0.0f;
+    veg_outline(lod0, lod0, materials, a);
+    veg_outline(lod0, lod1, materials, a + VEG_OUTLINE_BYTES);
+    float r = veg_outline_agreement(a, a + VEG_OUTLINE_BYTES);
+    sy_free(a);
+    return r;
+}

@@ -13,7 +13,8 @@ veg_species_desc veg_species_desc_defaults(const veg_species_desc *desc)
     if (d.variants == 0) d.variants = builtin ? 4 : 1;
     if (!builtin) d.variants = 1;
     if (d.upper_weight == 0.0f) d.upper_weight = 0.90f;
-    if (d.lod1_ratio == 0.0f) d.lod1_ratio = 0.25f;
+    if (d.lod1_ratio == 0.0f) d.lod1_ratio = 1.0f;
+    if (d.lod1_silhouette == 0.0f) d.lod1_silhouette = 0.85f;
     if (d.scale == 0.0f) d.scale = 1.0f;
     if (d.length == 0.0f) d.length = 300.0f;
     if (d.damping == 0.0f) d.damping = 0.985f;
@@ -33,6 +34,7 @@ static sy_status _check(const veg_species_desc *d, sy_error *err)
     _RANGE(distance_weight, 0.0f, 1.0f)
     _RANGE(flutter, 0.0f, 1.0f)
     _RANGE(lod1_ratio, 0.01f, 1.0f)
+    _RANGE(lod1_silhouette, 0.0f, 1.0f)
     _RANGE(scale, 1e-6f, 1e6f)
     _RANGE(length, 1.0f, 100000.0f)
     _RANGE(damping, 1e-6f, 1.0f)
@@ -90,6 +92,58 @@ static void _measure(veg_species *s, int measure_trunk)
     }
 }
 
+/* LOD1 by its error: the cheapest of a ladder of reductions (each about
+ * 1.4 times the last) whose outline agrees with LOD0's to the species'
+ * bound, found by bisection (more triangles agree better), at most
+ * lod1_ratio; where none does, lod1_ratio itself. */
+static sy_status _lod1(veg_species *s, int v, const veg_species_desc *d, float *agree, sy_error *err)
+{
+    static const float ladder[] = {0.05f, 0.07f, 0.1f, 0.14f, 0.2f, 0.28f, 0.4f, 0.56f, 0.8f};
+    const veg_mesh *lod0 = &s->lod[v][0];
+    uint64_t seed = d->seed + (uint64_t)v;
+    size_t lo = 0, hi = 0;
+    while (hi < sizeof ladder / sizeof ladder[0] && ladder[hi] < d->lod1_ratio) hi++;
+    unsigned char *full = NULL, *cur = NULL;
+    if (d->lod1_silhouette < 1.0f && hi > 0) {
+        full = sy_malloc(2 * VEG_OUTLINE_BYTES);
+        if (!full) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+        cur = full + VEG_OUTLINE_BYTES;
+        veg_outline(lod0, lod0, s->materials, full);
+    }
+    veg_mesh best = {0};
+    float best_agree = 0.0f;
+    sy_status st = SY_OK;
+    while (full && lo < hi && !st) { /* ladder[hi], or the cap, is known to pass or be the last resort */
+        size_t mid = (lo + hi) / 2;
+        veg_mesh m;
+        st = veg_lod_reduce(lod0, s->materials, ladder[mid], seed, &m, err);
+        if (st) break;
+        veg_outline(lod0, &m, s->materials, cur);
+        float a = veg_outline_agreement(full, cur);
+        if (a >= d->lod1_silhouette) {
+            veg_mesh_free(&best);
+            best = m;
+            best_agree = a;
+            hi = mid;
+        } else {
+            veg_mesh_free(&m);
+            lo = mid + 1;
+        }
+    }
+    if (!st && best.vertices) {
+        s->lod[v][1] = best;
+        *agree = best_agree;
+    } else if (!st) {
+        st = veg_lod_reduce(lod0, s->materials, d->lod1_ratio, seed, &s->lod[v][1], err);
+        if (!st && full) veg_outline(lod0, &s->lod[v][1], s->materials, cur);
+        *agree = st ? 0.0f : full ? veg_outline_agreement(full, cur) : veg_silhouette_agreement(lod0, &s->lod[v][1], s->materials);
+    } else {
+        veg_mesh_free(&best);
+    }
+    sy_free(full);
+    return st;
+}
+
 sy_status veg_species_create(const veg_species_desc *desc, veg_species **out, sy_error *err)
 {
     *out = NULL;
@@ -121,8 +175,12 @@ sy_status veg_species_create(const veg_species_desc *desc, veg_species **out, sy
         return st;
     }
     _finish_weights(s, &d, weights_set);
-    for (int v = 0; v < s->variant_count && st == SY_OK; v++)
-        st = veg_lod_reduce(&s->lod[v][0], s->materials, d.lod1_ratio, d.seed + (uint64_t)v, &s->lod[v][1], err);
+    s->lod1_silhouette = 1.0f;
+    for (int v = 0; v < s->variant_count && st == SY_OK; v++) {
+        float agree = 0.0f;
+        st = _lod1(s, v, &d, &agree, err);
+        s->lod1_silhouette = fminf(s->lod1_silhouette, agree);
+    }
     if (st) {
         veg_species_destroy(s);
         return st;

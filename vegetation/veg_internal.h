@@ -62,6 +62,15 @@ sy_status veg_builtin_create(const veg_species_desc *desc, veg_species *s, sy_er
 sy_status veg_lod_reduce(const veg_mesh *lod0, const veg_material *materials, float ratio, uint64_t seed,
                          veg_mesh *out, sy_error *err);
 
+/* A plant's outline from the impostor's views (2 elevations times
+ * VEG_IMPOSTOR_VIEWS azimuths, 80x80 each, 1 where covered), framed by
+ * the bounds of `frame` so two levels of one plant line up; and the
+ * agreement of two outlines, overlap over union. veg_silhouette_agreement
+ * is the two together. */
+#define VEG_OUTLINE_BYTES (2 * VEG_IMPOSTOR_VIEWS * 80 * 80)
+void veg_outline(const veg_mesh *frame, const veg_mesh *m, const veg_material *materials, unsigned char *bits);
+float veg_outline_agreement(const unsigned char *a, const unsigned char *b);
+
 #pragma GCC visibility pop
 
 #endif

@@ -107,7 +107,9 @@ typedef struct veg_species_desc {
     float distance_weight;      /* 0..1: horizontal distance from the trunk adds wind; default 0 */
     float flutter;              /* 0..1: strength of the fast second blend; 0 -> the kind's default */
     const char *weight_channel; /* NULL or "": the height rule; "r" "g" "b" "a": vertex colours */
-    float lod1_ratio;           /* LOD1 triangles / LOD0; 0 -> 0.25 */
+    float lod1_ratio;           /* most LOD1 triangles / LOD0; 0 -> 1 */
+    float lod1_silhouette;      /* LOD1 is the cheapest reduction whose silhouette agreement
+                                   reaches this (0 -> 0.85); 1: LOD1 is lod1_ratio of LOD0 */
     float scale;                /* models: multiplies the model's metres; 0 -> 1 */
     int up_axis;                /* models: 0 from the file, 1 y up, 2 z up */
     float length;               /* the seed pendulum's length; 0 -> the kind's default */
@@ -130,6 +132,10 @@ typedef struct veg_species {
     float trunk_radius;  /* at the base: nothing else grows inside it */
     float upper_weight;
     float lod1_ratio;
+    /* How well LOD1's outline keeps LOD0's from the impostor's views: the
+     * overlap of the two coverages over their union (1 the same), the
+     * lowest of the variants'. */
+    float lod1_silhouette;
     float length, damping; /* pendulum parameters for the wind */
     /* The impostor (LOD2, baked by the renderer) views the plant from
      * VEG_IMPOSTOR_VIEWS azimuths at these elevations (degrees). */
@@ -139,6 +145,9 @@ typedef struct veg_species {
 /* Zero fields filled with defaults (the one place they live). */
 veg_species_desc veg_species_desc_defaults(const veg_species_desc *d);
 sy_status veg_species_create(const veg_species_desc *desc, veg_species **out, sy_error *err);
+/* The silhouette agreement of two levels of one plant (materials shared):
+ * their coverages from the impostor's views, overlap over union. */
+float veg_silhouette_agreement(const veg_mesh *lod0, const veg_mesh *lod1, const veg_material *materials);
 void veg_species_destroy(veg_species *s);
 /* Names of the built-in models, NULL-terminated. */
 const char *const *veg_builtin_names(void);
