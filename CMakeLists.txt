@@ -125,7 +125,7 @@ sylva_module(scene
 sylva_module(render
   SOURCES render/gl.c render/context.c render/context_glfw.c
           render/context_egl.c render/context_osmesa.c render/shader.c
-          render/terrain_draw.c render/sky.c render/frame.c render/plant_draw.c
+          render/terrain_draw.c render/sky.c render/frame.c render/plant_draw.c render/overlay.c
           render/forest_draw.c
   LINKS core terrain vegetation wind
   PRIVATE_LINKS ${SYLVA_BACKEND_LINKS} PkgConfig::CGLM sylva_stb_headers)
@@ -141,7 +141,7 @@ if(SYLVA_SANITIZE)
   link_libraries(sanitize_keep_loaded)
 endif()
 
-add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c
+add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c apps/explore_hud.c
   apps/cmd_wind.c apps/cmd_scatter.c apps/cmd_bench.c apps/frame_target.c)
 target_link_libraries(sylva PRIVATE scene render)
 target_compile_definitions(sylva PRIVATE SYLVA_VERSION="${PROJECT_VERSION}")

@@ -106,6 +106,32 @@ void explore_camera_step(render_camera *cam, const render_input *in, float dt, e
 
 #define EXPLORE_EYE_HEIGHT_M 1.7f
 
+/* The explorer's figures on screen (F3 hides them) and its key help (H, F1). */
+typedef struct explore_hud {
+    double frame_ms;             /* the last frame's, as the user sees it */
+    render_stats stats;
+    int have_wind;
+    wind_local wind;             /* at the eye */
+    double target_ms;            /* 0: no frame-time target */
+    int target_state;            /* frame_target_state */
+    float lod_scale, pixel_error;
+    float eye[3], yaw_deg, speed_mps;
+    int wireframe;
+} explore_hud;
+
+/* The keys and what they do, for the help; ends with {NULL, NULL}. */
+typedef struct explore_key {
+    const char *keys, *what;
+} explore_key;
+extern const explore_key explore_keys[];
+/* The HUD's lines into buf (cut to n); returns their length. */
+size_t explore_hud_format(const explore_hud *h, char *buf, size_t n);
+/* The wind as an arrow on screen (up: the way the eye looks) centred on
+ * (cx, cy): 9 vertices (3 triangles) into xy; 0 when there is no wind. */
+int explore_hud_arrow(const explore_hud *h, float cx, float cy, float radius, float xy[18]);
+/* The first free name sylva-NNN.png (1..999) for a screenshot; 0 when all are taken. */
+int explore_screenshot_name(char *buf, size_t n, int (*exists)(const char *path));
+
 /* Holding a frame time: fed each frame's measured time, it moves the plant
  * LOD distances and the terrain's pixel error for the next frame, smoothly
  * and with hysteresis, within limits around the user's own settings. */

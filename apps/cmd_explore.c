@@ -2,6 +2,67 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+static const float _text_rgba[4] = {1.0f, 1.0f, 0.92f, 1.0f}, _panel_rgba[4] = {0.0f, 0.0f, 0.0f, 0.55f};
+
+/* The figures at the top left, the wind's arrow at the top right, the key
+ * help in the middle; sized for the window's height. */
+static void _draw_hud(render_overlay *o, const explore_hud *h, int width, int height, int hud, int help)
+{
+    float scale = fmaxf(1.0f, (float)height / 540.0f);
+    if (hud) {
+        char text[1024];
+        explore_hud_format(h, text, sizeof text);
+        render_overlay_text(o, width, height, 10.0f * scale, 10.0f * scale, scale, text, _text_rgba, _panel_rgba);
+        float xy[18], r = 22.0f * scale, cx = (float)width - r - 14.0f * scale, cy = r + 14.0f * scale;
+        const float disc[12] = {cx - r - 4, cy - r - 4, cx + r + 4, cy - r - 4, cx + r + 4, cy + r + 4,
+                                cx - r - 4, cy - r - 4, cx + r + 4, cy + r + 4, cx - r - 4, cy + r + 4};
+        render_overlay_triangles(o, width, height, disc, 6, _panel_rgba);
+        int n = explore_hud_arrow(h, cx, cy, r, xy);
+        render_overlay_triangles(o, width, height, xy, n, _text_rgba);
+    }
+    if (help) {
+        char keys[512] = "keys\n", what[1024] = "\n";
+        for (const explore_key *k = explore_keys; k->keys; k++) {
+            size_t a = strlen(keys), b = strlen(what);
+            snprintf(keys + a, sizeof keys - a, "%s%s", k->keys, k[1].keys ? "\n" : "");
+            snprintf(what + b, sizeof what - b, "%s%s", k->what, k[1].keys ? "\n" : "");
+        }
+        float kw, kh, ww, wh;
+        render_overlay_text_size(keys, 1.0f, &kw, &kh);
+        render_overlay_text_size(what, 1.0f, &ww, &wh);
+        float gap = 16.0f, w = kw + gap + ww, hh = fmaxf(kh, wh);
+        /* As large as fits in the window, up to one and a half the HUD's size. */
+        float s = fminf(scale * 1.5f, fminf(0.9f * (float)width / (w + 8.0f), 0.9f * (float)height / (hh + 8.0f)));
+        float x = 0.5f * ((float)width - w * s), y = 0.5f * ((float)height - hh * s), m = 4.0f * s;
+        const float box[12] = {x - m, y - m, x + w * s + m, y - m, x + w * s + m, y + hh * s + m,
+                               x - m, y - m, x + w * s + m, y + hh * s + m, x - m, y + hh * s + m};
+        render_overlay_triangles(o, width, height, box, 6, _panel_rgba);
+        render_overlay_text(o, width, height, x, y, s, keys, _text_rgba, NULL);
+        render_overlay_text(o, width, height, x + (kw + gap) * s, y, s, what, _text_rgba, NULL);
+    }
+}
+
+static int _exists(const char *path) { return access(path, F_OK) == 0; }
+
+/* P or F12: the frame as drawn, HUD and all, as sylva-NNN.png here. */
+static void _screenshot(render_context *ctx)
+{
+    char name[32];
+    if (!explore_screenshot_name(name, sizeof name, _exists)) {
+        fprintf(stderr, "sylva: explore: no screenshot: sylva-001.png .. sylva-999.png all exist here\n");
+        return;
+    }
+    sy_atomic_file af = {0};
+    sy_error e = {0};
+    sy_status st = sy_atomic_open(&af, name, &e);
+    if (!st) st = cli_write_frame(ctx, &af, name, &e);
+    if (st) fprintf(stderr, "sylva: explore: no screenshot: %s\n", e.msg); /* the session goes on */
+    else printf("explore: wrote %s\n", name);
+    fflush(stdout);
+}
 
 int cmd_explore(int argc, char **argv, int first)
 {
@@ -50,9 +111,18 @@ int cmd_explore(int argc, char **argv, int first)
                (double)ft.lod_max, (double)ft.px_min, (double)ft.px_max);
     }
     frame_target_state shown = FRAME_TARGET_SEEKING;
+    render_overlay *overlay = NULL;
+    if (render_overlay_create(&overlay, &err)) {
+        fprintf(stderr, "sylva: warning: no figures on screen: %s\n", err.msg);
+        overlay = NULL;
+        memset(&err, 0, sizeof err);
+    }
+    int show_hud = 1, show_help = 0;
+    double frame_ms = 0.0;
     cli_graceful = 1;
     printf("explore: W/A/S/D move, E/Q (Space/C) up and down, Shift five times faster, the wheel sets the speed, "
-           "the right mouse button drags the view, F2 wireframe, Esc (or Ctrl-C here) quits\n");
+           "the right mouse button drags the view, H or F1 key help, F2 wireframe, F3 figures on screen, P or F12 "
+           "screenshot, Esc (or Ctrl-C here) quits\n");
     fflush(stdout);
     double start = sy_time_now();
     double last = sy_time_now(), title_t = last;
@@ -85,9 +155,13 @@ int cmd_explore(int argc, char **argv, int first)
             }
             shown = ft.state;
         }
+        /* The HUD's frame time: smoothed over about ten frames, so it can be read. */
+        if (one_frame && frames >= 2) frame_ms = frame_ms > 0.0 ? 0.9 * frame_ms + 0.1 * (now - last) * 1e3 : (now - last) * 1e3;
         float dt = (float)fmin(now - last, 0.25);
         last = now;
         if (in.toggle_wireframe & 1) frame.wireframe = !frame.wireframe;
+        if (in.toggle_help & 1) show_help = !show_help;
+        if (in.toggle_hud & 1) show_hud = !show_hud;
         if (s.scene.wind) wind_field_advance(s.scene.wind, dt);
         frame.time_s = (float)(now - start);
         explore_camera_step(&cam, &in, dt, &motion, &s.scene.terrain);
@@ -101,11 +175,22 @@ int cmd_explore(int argc, char **argv, int first)
         render_world_draw(s.world, &cam, &frame, &stats);
         frames++;
         title_frames++;
+        /* --screenshot keeps the picture alone; P and F12 what is on screen. */
         int last_frame = quitting || (o.frames && frames >= o.frames);
         if (last_frame && o.screenshot) {
             st = cli_write_frame(s.ctx, &shot, o.screenshot, &err);
             o.screenshot = NULL;
         }
+        if (show_hud || show_help) {
+            explore_hud h = {.frame_ms = frame_ms, .stats = stats, .have_wind = s.scene.wind != NULL,
+                             .target_ms = target_ms, .target_state = (int)ft.state, .lod_scale = frame.lod_scale,
+                             .pixel_error = frame.pixel_error, .yaw_deg = cam.yaw_deg, .speed_mps = motion.speed_mps,
+                             .wireframe = frame.wireframe};
+            memcpy(h.eye, cam.eye, sizeof h.eye);
+            if (h.have_wind) h.wind = wind_sample(s.scene.wind, cam.eye[0], cam.eye[2]);
+            _draw_hud(overlay, &h, frame.width, frame.height, show_hud, show_help);
+        }
+        if (in.screenshot) _screenshot(s.ctx);
         render_window_swap(s.ctx);
         if (now - title_t > 0.5) {
             char title[320], target[128] = "";
@@ -127,6 +212,7 @@ int cmd_explore(int argc, char **argv, int first)
         if (last_frame) break;
     }
     cli_graceful = 0;
+    render_overlay_destroy(overlay);
     if (o.screenshot) sy_atomic_abort(&shot); /* closed before the last frame */
     cli_session_close(&s);
     cli_free(&o);

@@ -14,7 +14,7 @@
 
 typedef struct {
     GLFWwindow *win;
-    int wireframe_presses;
+    int wireframe_presses, help_presses, hud_presses, shot_presses;
     double scroll;
     double last_x, last_y;
     int have_last;
@@ -34,6 +34,9 @@ static void _on_key(GLFWwindow *win, int key, int scancode, int action, int mods
     _glfw *g = glfwGetWindowUserPointer(win);
     if (action != GLFW_PRESS) return;
     if (key == GLFW_KEY_F2) g->wireframe_presses++;
+    if (key == GLFW_KEY_H || key == GLFW_KEY_F1) g->help_presses++;
+    if (key == GLFW_KEY_F3) g->hud_presses++;
+    if (key == GLFW_KEY_P || key == GLFW_KEY_F12) g->shot_presses++;
     if (key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(win, GLFW_TRUE);
 }
 
@@ -169,6 +172,10 @@ void render_window_poll(render_context *ctx, render_input *out)
     out->quit = glfwWindowShouldClose(w);
     out->toggle_wireframe = g->wireframe_presses;
     g->wireframe_presses = 0;
+    out->toggle_help = g->help_presses;
+    out->toggle_hud = g->hud_presses;
+    out->screenshot = g->shot_presses;
+    g->help_presses = g->hud_presses = g->shot_presses = 0;
     out->scroll = g->scroll;
     g->scroll = 0;
     out->looking = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;

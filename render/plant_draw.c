@@ -16,7 +16,7 @@ struct render_plant {
     GLuint vao[VEG_MAX_VARIANTS][2], vbo[VEG_MAX_VARIANTS][2], ibo[VEG_MAX_VARIANTS][2];
     GLuint *textures;
     GLuint ground_vao, ground_vbo, ground_tex;
-    GLuint text_program, text_vao, text_vbo;
+    render_overlay *overlay; /* the species sheet's labels */
     render_sky sky; /* for the species sheet */
 };
 
@@ -130,12 +130,6 @@ static const char *_plant_fs_main =
     "    o_color = vec4(to_display(mix(c, air.rgb, air.a)), 1.0);\n"
     "}\n";
 
-static const char *_text_vs =
-    "layout(location = 0) in vec2 a_pos;\n"
-    "uniform vec2 u_screen;\n"
-    "void main() { gl_Position = vec4(a_pos.x / u_screen.x * 2.0 - 1.0, 1.0 - a_pos.y / u_screen.y * 2.0, 0.0, 1.0); }\n";
-static const char *_text_fs = "uniform vec4 u_color;\nout vec4 o_color;\nvoid main() { o_color = u_color; }\n";
-
 /* Uploads a plant texture (colour gamma 2.2, as images are) with its
  * colour re-encoded gamma 2: v' = v^(2.2/2), whose square is the linear
  * colour. Alpha is kept. */
@@ -208,9 +202,9 @@ sy_status render_plant_create(const veg_species *sp, render_plant **out, sy_erro
                                 (const char *[]){render_sky_glsl, render_plant_air_glsl, render_plant_light_glsl,
                                                  render_plant_material_glsl, _plant_fs_main, NULL},
                                 err);
-    p->text_program = p->program ? render_program("text", (const char *[]){_text_vs, NULL}, (const char *[]){_text_fs, NULL}, err) : 0;
+    if (p->program && render_overlay_create(&p->overlay, err)) p->overlay = NULL;
     p->textures = sy_calloc((size_t)(sp->material_count ? sp->material_count : 1), sizeof(GLuint));
-    int shaders = p->program && p->text_program;
+    int shaders = p->program && p->overlay;
     if (!shaders || !p->textures) {
         render_plant_destroy(p);
         /* A shader that failed has said why. */
@@ -228,7 +222,7 @@ void render_plant_destroy(render_plant *p)
 {
     if (!p) return;
     if (p->program) rgl.DeleteProgram(p->program);
-    if (p->text_program) rgl.DeleteProgram(p->text_program);
+    render_overlay_destroy(p->overlay);
     if (p->textures && p->sp->material_count) rgl.DeleteTextures(p->sp->material_count, p->textures);
     for (int v = 0; v < VEG_MAX_VARIANTS; v++)
         for (int l = 0; l < 2; l++) {
@@ -240,8 +234,6 @@ void render_plant_destroy(render_plant *p)
     if (p->ground_vbo) rgl.DeleteBuffers(1, &p->ground_vbo);
     if (p->ground_tex) rgl.DeleteTextures(1, &p->ground_tex);
     render_sky_destroy(&p->sky);
-    if (p->text_vao) rgl.DeleteVertexArrays(1, &p->text_vao);
-    if (p->text_vbo) rgl.DeleteBuffers(1, &p->text_vbo);
     sy_free(p->textures);
     sy_free(p);
 }
@@ -306,58 +298,6 @@ size_t render_plant_draw_instanced(render_plant *p, GLuint program, int variant,
 
 /* ---- the species sheet -------------------------------------------------------- */
 
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wconversion"
-#pragma GCC diagnostic ignored "-Wsign-conversion"
-#pragma GCC diagnostic ignored "-Wmissing-braces"
-#pragma GCC diagnostic ignored "-Wunused-function"
-#include <stb_easy_font.h>
-#pragma GCC diagnostic pop
-
-static void _text(render_plant *p, float x, float y, float scale, const char *msg, int width, int height)
-{
-    enum { BUF_BYTES = 60000, QUAD_BYTES = 4 * 16 };
-    char copy[256];
-    snprintf(copy, sizeof copy, "%s", msg);
-    char *buf = sy_malloc(BUF_BYTES);
-    float *tri = sy_malloc((size_t)(BUF_BYTES / QUAD_BYTES) * 6 * 2 * sizeof(float));
-    if (!buf || !tri) {
-        sy_free(buf);
-        sy_free(tri);
-        return;
-    }
-    int quads = stb_easy_font_print(0, 0, copy, NULL, buf, BUF_BYTES);
-    /* stb gives quads of 4 vertices of (x, y, z, colour); make triangles. */
-    int n = 0;
-    for (int q = 0; q < quads; q++) {
-        const float *v = (const float *)(buf + (size_t)q * QUAD_BYTES);
-        const int order[6] = {0, 1, 2, 0, 2, 3};
-        for (int k = 0; k < 6; k++) {
-            const float *c = (const float *)((const char *)v + order[k] * 16);
-            tri[n++] = x + c[0] * scale;
-            tri[n++] = y + c[1] * scale;
-        }
-    }
-    if (!p->text_vao) {
-        rgl.GenVertexArrays(1, &p->text_vao);
-        rgl.GenBuffers(1, &p->text_vbo);
-    }
-    rgl.BindVertexArray(p->text_vao);
-    rgl.BindBuffer(GL_ARRAY_BUFFER, p->text_vbo);
-    rgl.BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)((size_t)n * sizeof(float)), tri, GL_STREAM_DRAW);
-    rgl.EnableVertexAttribArray(0);
-    rgl.VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), (const void *)0);
-    rgl.UseProgram(p->text_program);
-    rgl.Uniform2f(render_uniform(p->text_program, "u_screen"), (float)width, (float)height);
-    rgl.Disable(GL_DEPTH_TEST);
-    const float white[4] = {1, 1, 1, 1};
-    rgl.Uniform4fv(render_uniform(p->text_program, "u_color"), 1, white);
-    rgl.DrawArrays(GL_TRIANGLES, 0, n / 2);
-    rgl.Enable(GL_DEPTH_TEST);
-    rgl.BindVertexArray(0);
-    sy_free(buf);
-    sy_free(tri);
-}
 
 /* A neutral ground under the sheet's plant: a square of the plant program
  * with a plain texture, so it takes the same light. */
@@ -450,10 +390,11 @@ void render_plant_sheet(render_plant *p, const render_frame_desc *frame, render_
     size_t t0 = veg_mesh_triangles(&sp->lod[0][0]), t1 = veg_mesh_triangles(&sp->lod[0][1]);
     char line[256];
     snprintf(line, sizeof line, "%s  LOD0: %zu triangles", sp->name, t0);
-    _text(p, 12, 10, 2.0f, line, width, height);
+    static const float white[4] = {1, 1, 1, 1};
+    render_overlay_text(p->overlay, width, height, 12, 10, 2.0f, line, white, NULL);
     snprintf(line, sizeof line, "LOD1: %zu triangles (%.0f%%), outline %.2f", t1, t0 ? 100.0 * (double)t1 / (double)t0 : 0.0,
              (double)sp->lod1_silhouette);
-    _text(p, 12, (float)ch + 10, 2.0f, line, width, height);
+    render_overlay_text(p->overlay, width, height, 12, (float)ch + 10, 2.0f, line, white, NULL);
     if (stats) {
         stats->lod0_triangles = t0;
         stats->lod1_triangles = t1;

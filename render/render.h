@@ -82,6 +82,9 @@ typedef struct render_input {
     int fast;            /* Shift held */
     int quit;            /* Esc pressed or window closed */
     int toggle_wireframe;/* F2 pressed since the last poll */
+    int toggle_help;     /* H or F1 pressed since the last poll */
+    int toggle_hud;      /* F3 pressed since the last poll */
+    int screenshot;      /* P or F12 pressed since the last poll */
     int looking;         /* right mouse button held */
     double look_dx;      /* mouse motion in pixels since the last poll */
     double look_dy;
@@ -193,6 +196,25 @@ void render_world_draw_view(render_world *w, const float view[16], const float p
  * for a width x height picture (its far plane at frame's visibility). */
 void render_camera_matrices(const render_camera *cam, const terrain_heightfield *hf, int width, int height,
                             const render_frame_desc *frame, float view[16], float proj[16]);
+
+/* ---- text and shapes over a frame ---------------------------------------------- */
+
+/* For a HUD, help or labels: drawn over what is in the framebuffer, in
+ * pixels from the top-left corner of a width x height viewport, without
+ * depth, blended by alpha. Needs a current context, as a world does. */
+typedef struct render_overlay render_overlay;
+
+sy_status render_overlay_create(render_overlay **out, sy_error *err);
+void render_overlay_destroy(render_overlay *o);
+/* Lines of text (stb's easy font, 12 px a line at scale 1) with their top
+ * left at (x, y); with panel_rgba, a box of that colour behind them. */
+void render_overlay_text(render_overlay *o, int width, int height, float x, float y, float scale, const char *text,
+                         const float rgba[4], const float panel_rgba[4]);
+/* The size in pixels render_overlay_text gives a text. */
+void render_overlay_text_size(const char *text, float scale, float *w, float *h);
+/* Triangles, x and y in pixels per vertex. */
+void render_overlay_triangles(render_overlay *o, int width, int height, const float *xy, int vertex_count,
+                              const float rgba[4]);
 
 /* ---- plants ------------------------------------------------------------------- */
 

@@ -65,10 +65,10 @@ if(SYLVA_HAVE_GLFW)
   target_link_libraries(glfw_host PRIVATE render glfw)
 endif()
 add_test(NAME window COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/window_test.sh $<TARGET_FILE:sylva>
-                             $<TARGET_FILE:pnginfo> $<$<BOOL:${SYLVA_HAVE_GLFW}>:$<TARGET_FILE:glfw_host>>)
+                             $<TARGET_FILE:pnginfo> $<TARGET_FILE:pngdiff> $<$<BOOL:${SYLVA_HAVE_GLFW}>:$<TARGET_FILE:glfw_host>>)
 set_tests_properties(window PROPERTIES LABELS "cli;image" SKIP_RETURN_CODE 77)
 sylva_test_needs(window ALL GLFW)
-sylva_test(test_apps SOURCES test_apps.c ${CMAKE_SOURCE_DIR}/apps/explore_camera.c ${CMAKE_SOURCE_DIR}/apps/frame_target.c
+sylva_test(test_apps SOURCES test_apps.c ${CMAKE_SOURCE_DIR}/apps/explore_camera.c ${CMAKE_SOURCE_DIR}/apps/explore_hud.c ${CMAKE_SOURCE_DIR}/apps/frame_target.c
            LINKS scene render LABELS logic)
 sylva_test(test_wind SOURCES test_wind.c LINKS wind LABELS logic)
 sylva_test(test_vegetation SOURCES test_vegetation.c LINKS vegetation LABELS logic)

@@ -282,6 +282,61 @@ static int t_progress_lines(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_camera_never_below_ground), TEST(t_target_converges), TEST(t_target_holds_when_settled),
+/* The HUD says what the frame drew and where the wind goes; its arrow
+ * points the wind's way relative to the view; screenshots take the first
+ * free name. */
+static const char *taken_upto;
+static int taken(const char *path) { return strcmp(path, taken_upto) <= 0; }
+
+static int t_hud(void)
+{
+    explore_hud h = {.frame_ms = 40.0, .have_wind = 1, .target_ms = 50.0, .target_state = FRAME_TARGET_SETTLED,
+                     .lod_scale = 0.5f, .pixel_error = 3.0f, .eye = {100, 200, 300}, .yaw_deg = 90.0f, .speed_mps = 20.0f};
+    h.stats.plants[0] = 3, h.stats.plants[1] = 40, h.stats.plants[2] = 9000, h.stats.ground_cover = 500;
+    h.stats.plant_draws = 24, h.stats.plant_triangles = 92137, h.stats.terrain_triangles = 1430000;
+    h.wind = (wind_local){6.5f, {1.0f, 0.0f}, WIND_RISING}; /* toward the east */
+    char text[1024];
+    size_t n = explore_hud_format(&h, text, sizeof text);
+    printf("%s\n", text);
+    CHECK(n == strlen(text));
+    CHECK(strstr(text, "40.0 ms a frame (25.0 fps)") && strstr(text, "target 50 ms held: lod scale 0.50, terrain 3.0 px"));
+    CHECK(strstr(text, "3 LOD0, 40 LOD1, 9000 impostors (500 ground cover), 24 draws"));
+    CHECK(strstr(text, "92 k plants, 1.43 M terrain"));
+    CHECK(strstr(text, "wind 6.5 m/s toward 090 deg, gust rising"));
+    CHECK(strstr(text, "eye 100, 200, 300 m, heading 090 deg, speed 20 m/s") && strstr(text, "H: keys"));
+    /* Cut short, it still ends in a terminator within the buffer. */
+    char small[16];
+    CHECK(explore_hud_format(&h, small, sizeof small) == sizeof small - 1 && strlen(small) == sizeof small - 1);
+    /* The eye looks east, the wind goes east: the arrow points up the screen. */
+    float xy[18];
+    REQUIRE(explore_hud_arrow(&h, 100, 100, 20, xy) == 9);
+    CHECK_NEAR(xy[0], 100, 1e-3);
+    CHECK_NEAR(xy[1], 80, 1e-3);
+    h.yaw_deg = 0.0f; /* looking north, the wind goes to the right */
+    explore_hud_arrow(&h, 100, 100, 20, xy);
+    CHECK_NEAR(xy[0], 120, 1e-3);
+    CHECK_NEAR(xy[1], 100, 1e-3);
+    h.wind.speed = 0.0f;
+    CHECK(explore_hud_arrow(&h, 100, 100, 20, xy) == 0);
+    h.have_wind = 0, h.target_ms = 0.0, h.frame_ms = 0.0;
+    explore_hud_format(&h, text, sizeof text);
+    CHECK(strstr(text, "no wind") && strstr(text, "lod scale 0.50") && !strstr(text, "target"));
+    CHECK(strstr(text, "frame time: measuring"));
+    /* The help lists every key the explorer takes. */
+    int keys = 0;
+    for (const explore_key *k = explore_keys; k->keys; k++) {
+        keys++;
+        CHECK(k->what && k->what[0]);
+    }
+    CHECK(keys >= 10);
+    char name[32];
+    taken_upto = "sylva-003.png";
+    CHECK(explore_screenshot_name(name, sizeof name, taken) == 4 && strcmp(name, "sylva-004.png") == 0);
+    taken_upto = "sylva-999.png";
+    CHECK(explore_screenshot_name(name, sizeof name, taken) == 0);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_camera_never_below_ground), TEST(t_hud), TEST(t_target_converges), TEST(t_target_holds_when_settled),
           TEST(t_target_unreachable), TEST(t_long_terrain_says_so),
           TEST(t_progress_lines))

@@ -2,11 +2,13 @@
 # The explorer's window path under a virtual X server: it opens a GL 3.3
 # window, draws frames and saves the last one. Skipped (77) without xvfb-run.
 # Last, a host running GLFW itself keeps it (glfw_host).
-# usage: window_test.sh SYLVA PNGINFO GLFW_HOST
+# usage: window_test.sh SYLVA PNGINFO PNGDIFF GLFW_HOST
 set -u
 SYLVA=$1
 PNGINFO=$2
-GLFW_HOST=$3
+PNGDIFF=$3
+GLFW_HOST=$4
+HERE=$(cd "$(dirname "$0")" && pwd)
 command -v xvfb-run >/dev/null 2>&1 || { echo "xvfb-run not installed: skipped"; exit 77; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -40,5 +42,11 @@ grep -q "explore: interrupted after [1-9][0-9]* frames" int_err.txt || { echo "F
 # Bad flags in the explorer are input errors too.
 xvfb-run -a timeout -s KILL 300 "$SYLVA" explore --screenshot nodir/x.png >/dev/null 2>err.txt
 [ $? -eq 2 ] || { echo "FAIL: explore with an unwritable screenshot path"; exit 1; }
+# Keys, as a user presses them (needs xdotool).
+if command -v xdotool >/dev/null 2>&1; then
+    xvfb-run -a -s "-screen 0 1024x768x24" sh "$HERE/window_keys.sh" "$SYLVA" "$PNGDIFF" || exit 1
+else
+    echo "xdotool not installed: the keys are not tried"
+fi
 xvfb-run -a timeout -s KILL 300 "$GLFW_HOST" || { echo "FAIL: sylva's window disturbed a host's GLFW"; exit 1; }
 echo "window test passed: $info"
