@@ -6,6 +6,7 @@
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <ini.h>
 
@@ -378,6 +379,16 @@ static sy_status _assign(scene_config *cfg, const char *section, const char *key
         }
         cfg->n++;
     }
+    /* A species of a user's own that takes the name of a default one is
+     * ordered where the user wrote it, not in the default's place: the
+     * order of species is the order plants are placed in. */
+    if (species && e->builtin && !builtin) {
+        _entry moved = *e;
+        size_t at = (size_t)(e - cfg->e);
+        memmove(cfg->e + at, cfg->e + at + 1, (cfg->n - at - 1) * sizeof *cfg->e);
+        e = &cfg->e[cfg->n - 1];
+        *e = moved;
+    }
     e->value = canon;
     e->where = w;
     e->gen = cfg->gen;
@@ -641,6 +652,59 @@ sy_status scene_config_set(scene_config *cfg, const char *assignment, const char
     key[klen] = '\0';
     cfg->gen++; /* a later --set overrides an earlier one */
     return _assign(cfg, section, key, eq + 1, where, NULL, 0, err);
+}
+
+/* A path as stored (resolved against the working folder) as it must be
+ * written into a file elsewhere: absolute when it is relative and the file
+ * is not in the working folder. */
+static char *_path_for(const char *value, const char *dest)
+{
+    if (value[0] == '/' || !strchr(dest, '/') || strncmp(value, "builtin:", 8) == 0 || strcmp(value, "procedural") == 0)
+        return sy_strdup(value);
+    char cwd[4096];
+    if (!getcwd(cwd, sizeof cwd)) return sy_strdup(value);
+    size_t a = strlen(cwd), b = strlen(value);
+    char *out = sy_malloc(a + b + 2);
+    if (!out) return NULL;
+    memcpy(out, cwd, a);
+    out[a] = '/';
+    memcpy(out + a + 1, value, b + 1);
+    return out;
+}
+
+sy_status scene_config_write(const scene_config *cfg, const char *path, const char *comment, sy_error *err)
+{
+    /* Values the INI reader would cut or misread are refused, not bent. */
+    for (size_t k = 0; k < cfg->n; k++) {
+        const _entry *e = &cfg->e[k];
+        if (strpbrk(e->value, ";#\n\r") || strpbrk(e->section, "[]\n\r"))
+            return sy_fail(err, SY_ERR_INPUT, "%s: %s.%s = '%s' cannot be written to a scene file", path, e->section, e->key,
+                           e->value);
+    }
+    sy_atomic_file af;
+    sy_status st = sy_atomic_open(&af, path, err);
+    if (st) return st;
+    if (comment) fprintf(af.fp, "; %s\n", comment);
+    /* Sections in the order they first appear, each key once (the value in force). */
+    for (size_t k = 0; k < cfg->n && !st; k++) {
+        int seen = 0;
+        for (size_t j = 0; j < k && !seen; j++) seen = strcmp(cfg->e[j].section, cfg->e[k].section) == 0;
+        if (seen) continue;
+        fprintf(af.fp, "%s[%s]\n", k ? "\n" : "", cfg->e[k].section);
+        for (size_t j = k; j < cfg->n && !st; j++) {
+            const _entry *e = &cfg->e[j];
+            if (strcmp(e->section, cfg->e[k].section) != 0) continue;
+            const _key_def *d = _key_def_of(e->section, e->key);
+            char *v = d && d->kind == _K_PATH ? _path_for(e->value, path) : sy_strdup(e->value);
+            if (!v) st = sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+            else fprintf(af.fp, "%s = %s\n", e->key, v);
+            sy_free(v);
+        }
+    }
+    if (!st && ferror(af.fp)) st = sy_fail(err, SY_ERR_RUNTIME, "%s: write failed", path);
+    if (st) sy_atomic_abort(&af);
+    else st = sy_atomic_commit(&af, err);
+    return st;
 }
 
 const char *scene_config_get(const scene_config *cfg, const char *section, const char *key)

@@ -54,6 +54,12 @@ const char *scene_config_get(const scene_config *cfg, const char *section, const
 /* Where section.key was set ("file:line" or the flag), or "scene". */
 const char *scene_config_where(const scene_config *cfg, const char *section, const char *key);
 
+/* Writes every setting in force as a scene file that loads back to the
+ * same scene (paths made absolute unless the file goes in the working
+ * folder), through a temporary renamed into place; `comment` (or NULL)
+ * heads it. */
+sy_status scene_config_write(const scene_config *cfg, const char *path, const char *comment, sy_error *err);
+
 /* Species are the [species.NAME] sections, in the order they first appear. */
 int scene_config_species_count(const scene_config *cfg);
 const char *scene_config_species_name(const scene_config *cfg, int index);

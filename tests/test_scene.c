@@ -1093,7 +1093,55 @@ static int t_default_altitude_shares(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_wind_and_species), TEST(t_default_scene), TEST(t_set_and_files), TEST(t_errors_name_file_and_line), TEST(t_build),
+/* A config written out loads back to the same settings: each key once with
+ * the value in force, a model path from a file elsewhere made absolute, and
+ * writing it again gives the same bytes. Values a scene file cannot hold
+ * are refused and leave no file. */
+static int t_write_loads_back(void)
+{
+    char dir[600], ini[700], out1[700], out2[700];
+    snprintf(dir, sizeof dir, "%s/written", test_dir());
+    REQUIRE(mkdir(dir, 0700) == 0);
+    snprintf(ini, sizeof ini, "%s/mine.ini", dir);
+    const char *text = "[wind]\nspeed_max = 20\n[species.oak]\nmodel = trees/oak.obj\nlength = 250\n"
+                       "[species.grass]\nmodel = builtin:grass\n";
+    REQUIRE(test_write(ini, text, strlen(text)));
+    sy_error e = {0};
+    scene_config *a = NULL, *b = NULL;
+    REQUIRE(scene_config_create(&a, &e) == SY_OK && scene_config_load_file(a, ini, &e) == SY_OK);
+    REQUIRE(scene_config_set(a, "wind.speed_max=25", "--set", &e) == SY_OK);
+    REQUIRE(scene_config_set(a, "species.oak.damping=0.9", "--set", &e) == SY_OK);
+    snprintf(out1, sizeof out1, "%s/one.ini", test_dir());
+    snprintf(out2, sizeof out2, "%s/two.ini", test_dir());
+    REQUIRE(scene_config_write(a, out1, "written by a test", &e) == SY_OK);
+    REQUIRE(scene_config_create(&b, &e) == SY_OK);
+    sy_status loaded = scene_config_load_file(b, out1, &e);
+    CHECK_MSG(loaded == SY_OK, "%s", e.msg);
+    REQUIRE(loaded == SY_OK);
+    CHECK(strcmp(scene_config_get(b, "wind", "speed_max"), "25") == 0);
+    CHECK(strcmp(scene_config_get(b, "species.oak", "damping"), "0.9") == 0);
+    CHECK(strcmp(scene_config_get(b, "species.oak", "length"), "250") == 0);
+    CHECK(strcmp(scene_config_get(b, "wind", "speed_min"), scene_config_get(a, "wind", "speed_min")) == 0);
+    CHECK(scene_config_species_count(b) == 2 && strcmp(scene_config_species_name(b, 0), "oak") == 0);
+    const char *model = scene_config_get(b, "species.oak", "model");
+    CHECK_MSG(model[0] == '/' && strstr(model, "/written/trees/oak.obj"), "%s", model);
+    CHECK(strcmp(scene_config_get(b, "species.grass", "model"), "builtin:grass") == 0);
+    REQUIRE(scene_config_write(b, out2, "written by a test", &e) == SY_OK);
+    void *x, *y;
+    size_t nx, ny;
+    REQUIRE(sy_file_read(out1, &x, &nx, &e) == SY_OK && sy_file_read(out2, &y, &ny, &e) == SY_OK);
+    CHECK(nx == ny && memcmp(x, y, nx) == 0);
+    CHECK(strstr(x, "; written by a test\n[scene]") == x || strstr(x, "; written by a test\n["));
+    sy_free(x), sy_free(y);
+    REQUIRE(scene_config_set(a, "species.oak.texture.Bark=a;b.png", "--set", &e) == SY_OK);
+    snprintf(out1, sizeof out1, "%s/bad.ini", test_dir());
+    CHECK(scene_config_write(a, out1, NULL, &e) == SY_ERR_INPUT && strstr(e.msg, "texture.Bark"));
+    CHECK(access(out1, F_OK) != 0);
+    scene_config_destroy(a), scene_config_destroy(b);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_wind_and_species), TEST(t_write_loads_back), TEST(t_default_scene), TEST(t_set_and_files), TEST(t_errors_name_file_and_line), TEST(t_build),
           TEST(t_long_names), TEST(t_user_default_ini), TEST(t_comma_locale), TEST(t_turkish_locale), TEST(t_obstacle_blocks),
           TEST(t_obstacle_carries), TEST(t_obstacle_model), TEST(t_obstacle_errors), TEST(t_default_scene_unchanged),
           TEST(t_altitude_shares), TEST(t_altitude_share_errors), TEST(t_default_altitude_shares))
