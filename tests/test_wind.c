@@ -369,6 +369,51 @@ static int t_ridge_exposure(void)
     return 0;
 }
 
+/* Live changes: new gust ranges bound the gusts started after them, a
+ * stiffer pendulum leans less, a mode change starts at rest; bad values are
+ * refused and change nothing. */
+static int t_live_changes(void)
+{
+    const wind_pendulum_params sp[1] = {{300, 0.985f}};
+    wind_field_desc d = {.gust = {.seed = 9, .volatility = 60, .speed_min = 1, .speed_max = 4}, .species = sp,
+                         .species_count = 1, .size_x_m = 400, .size_z_m = 400, .cell_m = 100, .front_speed_mps = 400,
+                         .noise_amount = -1,
+                         .exposure = -1};
+    wind_field *f;
+    sy_error e = {0};
+    REQUIRE(wind_field_create(&d, &f, &e) == SY_OK);
+    wind_field_run(f, 3000);
+    float top = 0;
+    for (int t = 0; t < 3000; t++) wind_field_tick(f), top = fmaxf(top, wind_field_gust(f)->speed);
+    CHECK(top <= 4.0f);
+    wind_gust_desc g = d.gust;
+    g.speed_min = 20, g.speed_max = 30, g.seed = 12345; /* the seed is kept */
+    REQUIRE(wind_field_set_gust(f, &g, &e) == SY_OK);
+    CHECK(wind_field_gust(f)->desc.speed_max == 30 && wind_field_gust(f)->desc.seed == 9);
+    float low = 1e9f;
+    wind_field_run(f, 3000);
+    for (int t = 0; t < 3000; t++) wind_field_tick(f), low = fminf(low, wind_field_gust(f)->speed);
+    CHECK_MSG(low >= 20.0f, "slowest %g after the change to 20..30", (double)low);
+    wind_pendulum before = wind_field_pendulum(f, 0);
+    float lean = hypotf(before.lean[0], before.lean[1]);
+    REQUIRE(wind_field_set_pendulum(f, 0, &(wind_pendulum_params){60, 0.985f}, &e) == SY_OK);
+    wind_field_run(f, 3000);
+    wind_pendulum after = wind_field_pendulum(f, 0);
+    CHECK_MSG(hypotf(after.lean[0], after.lean[1]) < 0.6f * lean, "lean %g then %g", (double)lean,
+              (double)hypotf(after.lean[0], after.lean[1]));
+    wind_field_set_mode(f, WIND_PENDULUM_SEED);
+    wind_pendulum rest = wind_field_pendulum(f, 0);
+    CHECK(wind_field_mode(f) == WIND_PENDULUM_SEED && rest.angle == 0.0f && rest.velocity == 0.0f);
+    CHECK(wind_field_groups(f)[0].angle == 0.0f);
+    g.speed_min = 50, g.speed_max = 10;
+    CHECK(wind_field_set_gust(f, &g, &e) == SY_ERR_INPUT && strstr(e.msg, "speed_min"));
+    CHECK(wind_field_gust(f)->desc.speed_min == 20);
+    CHECK(wind_field_set_pendulum(f, 1, sp, &e) == SY_ERR_INPUT);
+    CHECK(wind_field_set_pendulum(f, 0, &(wind_pendulum_params){0.5f, 0.9f}, &e) == SY_ERR_INPUT);
+    wind_field_destroy(f);
+    return 0;
+}
+
 static int t_field_groups_and_frame_rate(void)
 {
     const wind_pendulum_params sp[3] = {{300, 0.985f}, {60, 0.95f}, {2000, 0.99f}};
@@ -481,6 +526,6 @@ static int t_front_history_is_bounded(void)
 }
 
 TEST_MAIN(TEST(t_gust_statistics), TEST(t_gust_phases_and_seed), TEST(t_gust_validation),
-          TEST(t_seed_pendulum_is_the_article), TEST(t_hurricane_soak), TEST(t_smooth_settles_and_turns), TEST(t_smooth_rest_figures),
+          TEST(t_seed_pendulum_is_the_article), TEST(t_hurricane_soak), TEST(t_smooth_settles_and_turns), TEST(t_smooth_rest_figures), TEST(t_live_changes),
           TEST(t_front_delay), TEST(t_ridge_exposure), TEST(t_field_groups_and_frame_rate),
           TEST(t_front_history_is_bounded))

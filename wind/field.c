@@ -371,6 +371,44 @@ int wind_field_cells_z(const wind_field *f) { return f->cells_z; }
 size_t wind_field_group_count(const wind_field *f) { return f->ncells * (size_t)f->species_count; }
 wind_pendulum_mode wind_field_mode(const wind_field *f) { return f->mode; }
 
+sy_status wind_field_set_gust(wind_field *f, const wind_gust_desc *desc, sy_error *err)
+{
+    wind_gust_desc d = desc ? *desc : (wind_gust_desc){0};
+    d.seed = f->gust.desc.seed;
+    wind_gust check;
+    sy_status st = wind_gust_init(&check, &d, err);
+    if (st) return st;
+    /* The generator goes on from where it is, with the new ranges. */
+    f->gust.desc = check.desc;
+    f->desc.gust = check.desc;
+    return SY_OK;
+}
+
+sy_status wind_field_set_pendulum(wind_field *f, int species, const wind_pendulum_params *p, sy_error *err)
+{
+    if (species < 0 || species >= f->species_count)
+        return sy_fail(err, SY_ERR_INPUT, "wind: no species %d among %d", species, f->species_count);
+    wind_pendulum_params d = wind_pendulum_params_defaults(p);
+    sy_status st = wind_pendulum_params_check(&d, "wind", err);
+    if (st) return st;
+    f->params[species] = d;
+    return SY_OK;
+}
+
+void wind_field_set_mode(wind_field *f, wind_pendulum_mode mode)
+{
+    if (mode == f->mode) return;
+    /* The two keep different states: every plant starts again at rest. */
+    size_t n = f->ncells * (size_t)f->species_count;
+    memset(f->p0, 0, n * sizeof *f->p0);
+    memset(f->p1, 0, n * sizeof *f->p1);
+    memset(f->p2, 0, n * sizeof *f->p2);
+    memset(f->p3, 0, n * sizeof *f->p3);
+    f->mode = mode;
+    f->desc.pendulum = mode;
+    _refresh_groups(f);
+}
+
 static size_t _cell_of(const wind_field *f, float x, float z)
 {
     /* Clamped as floats first: far-off or NaN positions land on an edge cell. */

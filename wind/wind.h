@@ -191,5 +191,13 @@ wind_pendulum wind_field_pendulum(const wind_field *f, size_t group);
 /* The wind of the cell holding (x, z): exactly what its pendulums are fed. */
 wind_local wind_cell_sample(const wind_field *f, float x, float z);
 wind_pendulum_mode wind_field_mode(const wind_field *f);
+/* Live changes (from one thread, as advancing is). The generator's ranges
+ * (its seed kept; checked as at creation) for the gusts it starts from the
+ * next tick on: the gust blowing goes on from its speed, and fronts keep
+ * the speed and heading they were made with. A species' pendulum, from the
+ * next tick. The pendulum mode: every group starts again at rest. */
+sy_status wind_field_set_gust(wind_field *f, const wind_gust_desc *desc, sy_error *err);
+sy_status wind_field_set_pendulum(wind_field *f, int species, const wind_pendulum_params *p, sy_error *err);
+void wind_field_set_mode(wind_field *f, wind_pendulum_mode mode);
 
 #endif
