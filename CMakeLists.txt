@@ -141,7 +141,7 @@ if(SYLVA_SANITIZE)
   link_libraries(sanitize_keep_loaded)
 endif()
 
-add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c apps/explore_hud.c
+add_executable(sylva apps/main.c apps/cli.c apps/cmd_render.c apps/cmd_explore.c apps/explore_camera.c apps/explore_hud.c apps/explore_edit.c
   apps/cmd_wind.c apps/cmd_scatter.c apps/cmd_bench.c apps/frame_target.c)
 target_link_libraries(sylva PRIVATE scene render)
 target_compile_definitions(sylva PRIVATE SYLVA_VERSION="${PROJECT_VERSION}")

@@ -117,6 +117,7 @@ typedef struct explore_hud {
     float lod_scale, pixel_error;
     float eye[3], yaw_deg, speed_mps;
     int wireframe;
+    const char *setting;         /* the live setting chosen, described, or NULL */
 } explore_hud;
 
 /* The keys and what they do, for the help; ends with {NULL, NULL}. */
@@ -129,8 +130,37 @@ size_t explore_hud_format(const explore_hud *h, char *buf, size_t n);
 /* The wind as an arrow on screen (up: the way the eye looks) centred on
  * (cx, cy): 9 vertices (3 triangles) into xy; 0 when there is no wind. */
 int explore_hud_arrow(const explore_hud *h, float cx, float cy, float radius, float xy[18]);
-/* The first free name sylva-NNN.png (1..999) for a screenshot; 0 when all are taken. */
-int explore_screenshot_name(char *buf, size_t n, int (*exists)(const char *path));
+/* The explorer's live settings, moved a step at a time by keys. */
+enum {
+    EXPLORE_SPEED_MIN, EXPLORE_SPEED_MAX, EXPLORE_INC_MIN, EXPLORE_INC_MAX, EXPLORE_VOLATILITY, EXPLORE_DIR_MIN,
+    EXPLORE_DIR_MAX, EXPLORE_LENGTH, EXPLORE_DAMPING, EXPLORE_PENDULUM, EXPLORE_LOD_SCALE, EXPLORE_SUN_ELEVATION,
+    EXPLORE_SUN_AZIMUTH, EXPLORE_PARAM_COUNT
+};
+
+typedef struct explore_settings {
+    wind_gust_desc gust;       /* the generator's ranges, defaults filled */
+    float length_k, loss_k;    /* on each species' pendulum length and (1 - damping) */
+    int seed_pendulum;         /* the article's pendulum instead of the smooth one */
+    float lod_scale;
+    float sun_elevation_deg, sun_azimuth_deg;
+} explore_settings;
+
+const char *explore_param_name(int param);
+/* Moves one setting by `steps` (each +-0.5 m/s, x1.25, 15 or 5 degrees as
+ * suits it), within its range and keeping min <= max; 1 when it changed. */
+int explore_settings_step(explore_settings *s, int param, int steps);
+/* "wind speed max 12.0 m/s" */
+void explore_settings_describe(const explore_settings *s, int param, char *buf, size_t n);
+/* A species' pendulum with the settings' factors on it. */
+wind_pendulum_params explore_settings_pendulum(const explore_settings *s, const wind_pendulum_params *base);
+/* The settings touched (a bit per EXPLORE_*) as scene assignments
+ * ("wind.speed_max=14"), at most max into out; returns how many there are. */
+int explore_settings_assignments(const explore_settings *s, unsigned touched, const char *const *species,
+                                 const wind_pendulum_params *base, int nspecies, char (*out)[160], int max);
+
+/* The first free name sylva-NNN.EXT (NNN 001..999) for a screenshot or a
+ * saved scene; returns NNN, 0 when all are taken. */
+int explore_free_name(char *buf, size_t n, const char *ext, int (*exists)(const char *path));
 
 /* Holding a frame time: fed each frame's measured time, it moves the plant
  * LOD distances and the terrain's pixel error for the next frame, smoothly

@@ -47,11 +47,71 @@ static void _draw_hud(render_overlay *o, const explore_hud *h, int width, int he
 
 static int _exists(const char *path) { return access(path, F_OK) == 0; }
 
+/* A changed setting takes effect at once: the wind's generator or the
+ * pendulums, the plant LOD scale (which turns the frame-time target off:
+ * the user holds it now) or the sun. */
+static void _apply(cli_session *s, const explore_settings *set, int param, const wind_pendulum_params *base, int n,
+                   render_frame_desc *frame, double *target_ms)
+{
+    sy_error e = {0};
+    wind_field *w = s->scene.wind;
+    if (param <= EXPLORE_DIR_MAX && w) {
+        if (wind_field_set_gust(w, &set->gust, &e)) fprintf(stderr, "sylva: explore: %s\n", e.msg);
+    } else if ((param == EXPLORE_LENGTH || param == EXPLORE_DAMPING) && w) {
+        for (int k = 0; k < n; k++) {
+            wind_pendulum_params p = explore_settings_pendulum(set, &base[k]);
+            if (wind_field_set_pendulum(w, k, &p, &e)) fprintf(stderr, "sylva: explore: %s\n", e.msg);
+        }
+    } else if (param == EXPLORE_PENDULUM && w) {
+        wind_field_set_mode(w, set->seed_pendulum ? WIND_PENDULUM_SEED : WIND_PENDULUM_SMOOTH);
+    } else if (param == EXPLORE_LOD_SCALE) {
+        frame->lod_scale = set->lod_scale;
+        if (*target_ms > 0.0) {
+            printf("explore: frame-time target off: the lod scale is set by hand now\n");
+            fflush(stdout);
+        }
+        *target_ms = 0.0;
+    } else if (param == EXPLORE_SUN_ELEVATION || param == EXPLORE_SUN_AZIMUTH) {
+        frame->sun_elevation_deg = set->sun_elevation_deg;
+        frame->sun_azimuth_deg = set->sun_azimuth_deg;
+    }
+}
+
+/* F5: the scene as loaded with the settings changed here, as sylva-NNN.ini,
+ * which --scene loads again. Written whole first, then read back and
+ * changed, so the scene the session runs on is never touched. */
+static void _save(const scene_config *cfg, const explore_settings *set, unsigned touched, const char *const *names,
+                  const wind_pendulum_params *base, int n)
+{
+    char name[32], sets[2 * SCENE_MAX_SPECIES + 16][160];
+    if (!explore_free_name(name, sizeof name, "ini", _exists)) {
+        fprintf(stderr, "sylva: explore: not saved: sylva-001.ini .. sylva-999.ini all exist here\n");
+        return;
+    }
+    int m = explore_settings_assignments(set, touched, names, base, n, sets, (int)(sizeof sets / sizeof sets[0]));
+    sy_error e = {0};
+    scene_config *copy = NULL;
+    sy_status st = scene_config_write(cfg, name, "the scene sylva explore ran, with the settings changed in it", &e);
+    if (!st) st = scene_config_create(&copy, &e);
+    if (!st) st = scene_config_load_file(copy, name, &e);
+    for (int k = 0; k < m && !st; k++) st = scene_config_set(copy, sets[k], "explore", &e);
+    if (!st) st = scene_config_write(copy, name, "the scene sylva explore ran, with the settings changed in it", &e);
+    scene_config_destroy(copy);
+    if (st) {
+        remove(name);
+        fprintf(stderr, "sylva: explore: not saved: %s\n", e.msg);
+    } else {
+        printf("explore: wrote %s (%d setting%s changed here; sylva explore --scene %s)\n", name, m, m == 1 ? "" : "s",
+               name);
+    }
+    fflush(stdout);
+}
+
 /* P or F12: the frame as drawn, HUD and all, as sylva-NNN.png here. */
 static void _screenshot(render_context *ctx)
 {
     char name[32];
-    if (!explore_screenshot_name(name, sizeof name, _exists)) {
+    if (!explore_free_name(name, sizeof name, "png", _exists)) {
         fprintf(stderr, "sylva: explore: no screenshot: sylva-001.png .. sylva-999.png all exist here\n");
         return;
     }
@@ -119,6 +179,23 @@ int cmd_explore(int argc, char **argv, int first)
     }
     int show_hud = 1, show_help = 0;
     double frame_ms = 0.0;
+    /* The live settings start from the scene's. */
+    explore_settings set = {.length_k = 1.0f, .loss_k = 1.0f, .lod_scale = frame.lod_scale > 0.0f ? frame.lod_scale : 1.0f,
+                            .sun_elevation_deg = frame.sun_elevation_deg, .sun_azimuth_deg = frame.sun_azimuth_deg};
+    wind_pendulum_params base[SCENE_MAX_SPECIES];
+    const char *names[SCENE_MAX_SPECIES];
+    int nspecies = scene_config_species_count(o.config);
+    nspecies = nspecies < SCENE_MAX_SPECIES ? nspecies : SCENE_MAX_SPECIES;
+    for (int k = 0; k < nspecies; k++) {
+        base[k] = scene_config_species_pendulum(o.config, k);
+        names[k] = scene_config_species_name(o.config, k);
+    }
+    if (s.scene.wind) {
+        set.gust = wind_field_gust(s.scene.wind)->desc;
+        set.seed_pendulum = wind_field_mode(s.scene.wind) == WIND_PENDULUM_SEED;
+    }
+    int edit = EXPLORE_SPEED_MAX;
+    unsigned touched = 0;
     cli_graceful = 1;
     printf("explore: W/A/S/D move, E/Q (Space/C) up and down, Shift five times faster, the wheel sets the speed, "
            "the right mouse button drags the view, H or F1 key help, F2 wireframe, F3 figures on screen, P or F12 "
@@ -162,6 +239,14 @@ int cmd_explore(int argc, char **argv, int first)
         if (in.toggle_wireframe & 1) frame.wireframe = !frame.wireframe;
         if (in.toggle_help & 1) show_help = !show_help;
         if (in.toggle_hud & 1) show_hud = !show_hud;
+        if (in.edit_select)
+            edit = ((edit + in.edit_select) % EXPLORE_PARAM_COUNT + EXPLORE_PARAM_COUNT) % EXPLORE_PARAM_COUNT;
+        set.lod_scale = frame.lod_scale > 0.0f ? frame.lod_scale : 1.0f; /* where the target left it */
+        if (in.edit_change && explore_settings_step(&set, edit, in.edit_change)) {
+            touched |= 1u << edit;
+            _apply(&s, &set, edit, base, nspecies, &frame, &target_ms);
+        }
+        if (in.save_scene) _save(o.config, &set, touched, names, base, nspecies);
         if (s.scene.wind) wind_field_advance(s.scene.wind, dt);
         frame.time_s = (float)(now - start);
         explore_camera_step(&cam, &in, dt, &motion, &s.scene.terrain);
@@ -186,6 +271,10 @@ int cmd_explore(int argc, char **argv, int first)
                              .target_ms = target_ms, .target_state = (int)ft.state, .lod_scale = frame.lod_scale,
                              .pixel_error = frame.pixel_error, .yaw_deg = cam.yaw_deg, .speed_mps = motion.speed_mps,
                              .wireframe = frame.wireframe};
+            char line[160];
+            explore_settings_describe(&set, edit, line, sizeof line);
+            if (!s.scene.wind && edit <= EXPLORE_PENDULUM) snprintf(line, sizeof line, "%s: no wind in this scene", explore_param_name(edit));
+            h.setting = line;
             memcpy(h.eye, cam.eye, sizeof h.eye);
             if (h.have_wind) h.wind = wind_sample(s.scene.wind, cam.eye[0], cam.eye[2]);
             _draw_hud(overlay, &h, frame.width, frame.height, show_hud, show_help);

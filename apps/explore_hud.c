@@ -16,6 +16,9 @@ const explore_key explore_keys[] = {
     {"F2", "wireframe"},
     {"F3", "the figures on screen"},
     {"P or F12", "screenshot (sylva-NNN.png here)"},
+    {"[ ]", "choose a setting (shown at the bottom)"},
+    {"- =", "change it (keypad - + too)"},
+    {"F5", "save the settings changed (sylva-NNN.ini here)"},
     {"Esc", "quit"},
     {NULL, NULL},
 };
@@ -69,6 +72,7 @@ size_t explore_hud_format(const explore_hud *h, char *buf, size_t n)
         _PUT("\nno wind");
     _PUT("\neye %.0f, %.0f, %.0f m, heading %03.0f deg, speed %.0f m/s%s", (double)h->eye[0], (double)h->eye[1],
          (double)h->eye[2], (double)h->yaw_deg, (double)h->speed_mps, h->wireframe ? ", wireframe" : "");
+    if (h->setting) _PUT("\n%s  ([ ] choose, - = change, F5 save)", h->setting);
     _PUT("\nH: keys");
 #undef _PUT
     return len;
@@ -93,10 +97,10 @@ int explore_hud_arrow(const explore_hud *h, float cx, float cy, float radius, fl
     return 9;
 }
 
-int explore_screenshot_name(char *buf, size_t n, int (*exists)(const char *path))
+int explore_free_name(char *buf, size_t n, const char *ext, int (*exists)(const char *path))
 {
     for (int k = 1; k <= 999; k++) {
-        snprintf(buf, n, "sylva-%03d.png", k);
+        snprintf(buf, n, "sylva-%03d.%s", k, ext);
         if (!exists(buf)) return k;
     }
     return 0;

@@ -14,7 +14,7 @@
 
 typedef struct {
     GLFWwindow *win;
-    int wireframe_presses, help_presses, hud_presses, shot_presses;
+    int wireframe_presses, help_presses, hud_presses, shot_presses, select, change, saves;
     double scroll;
     double last_x, last_y;
     int have_last;
@@ -32,7 +32,15 @@ static void _on_key(GLFWwindow *win, int key, int scancode, int action, int mods
     (void)scancode;
     (void)mods;
     _glfw *g = glfwGetWindowUserPointer(win);
+    /* Held, - and = go on changing a setting. */
+    if (action == GLFW_PRESS || action == GLFW_REPEAT) {
+        if (key == GLFW_KEY_EQUAL || key == GLFW_KEY_KP_ADD) g->change++;
+        if (key == GLFW_KEY_MINUS || key == GLFW_KEY_KP_SUBTRACT) g->change--;
+    }
     if (action != GLFW_PRESS) return;
+    if (key == GLFW_KEY_RIGHT_BRACKET) g->select++;
+    if (key == GLFW_KEY_LEFT_BRACKET) g->select--;
+    if (key == GLFW_KEY_F5) g->saves++;
     if (key == GLFW_KEY_F2) g->wireframe_presses++;
     if (key == GLFW_KEY_H || key == GLFW_KEY_F1) g->help_presses++;
     if (key == GLFW_KEY_F3) g->hud_presses++;
@@ -176,6 +184,10 @@ void render_window_poll(render_context *ctx, render_input *out)
     out->toggle_hud = g->hud_presses;
     out->screenshot = g->shot_presses;
     g->help_presses = g->hud_presses = g->shot_presses = 0;
+    out->edit_select = g->select;
+    out->edit_change = g->change;
+    out->save_scene = g->saves;
+    g->select = g->change = g->saves = 0;
     out->scroll = g->scroll;
     g->scroll = 0;
     out->looking = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;

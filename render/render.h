@@ -85,6 +85,9 @@ typedef struct render_input {
     int toggle_help;     /* H or F1 pressed since the last poll */
     int toggle_hud;      /* F3 pressed since the last poll */
     int screenshot;      /* P or F12 pressed since the last poll */
+    int edit_select;     /* ] presses less [ presses since the last poll */
+    int edit_change;     /* = (or keypad +) presses less - (or keypad -) presses, held keys repeating */
+    int save_scene;      /* F5 pressed since the last poll */
     int looking;         /* right mouse button held */
     double look_dx;      /* mouse motion in pixels since the last poll */
     double look_dy;

@@ -44,6 +44,7 @@ struct render_terrain {
     const terrain_chunks *chunks;
     GLuint program, normal_tex, light_tex;
     float light_sun[3]; /* the sun direction light_tex was baked for */
+    float *sky;         /* sky visibility at half the light's resolution: the sun does not change it */
     GLuint bake_program, surface_tex;
     int surface_w, surface_h;
     GLuint canopy_tex;     /* the forest's far field, or 0 (render_terrain_set_canopy) */
@@ -327,12 +328,14 @@ static void _bake_light(render_terrain *t, const float sun[3])
     size_t n = (size_t)tw * (size_t)th;
     /* The sky term is smoother still: bake it at half resolution. */
     int sw = (tw + 1) / 2, sh = (th + 1) / 2;
-    float *sunv = sy_malloc(n * sizeof(float)), *skyv = sy_malloc((size_t)sw * (size_t)sh * sizeof(float));
+    double t0 = sy_time_now();
+    if (!t->sky && (t->sky = sy_malloc((size_t)sw * (size_t)sh * sizeof(float))) != NULL)
+        terrain_sky_visibility(hf, sw, sh, t->sky, 0);
+    const float *skyv = t->sky;
+    float *sunv = sy_malloc(n * sizeof(float));
     unsigned char *px = sy_malloc(n * 2);
     if (sunv && skyv && px) {
-        double t0 = sy_time_now();
         terrain_sun_visibility(hf, sun, tw, th, sunv, 0);
-        terrain_sky_visibility(hf, sw, sh, skyv, 0);
         for (int j = 0; j < th; j++)
             for (int i = 0; i < tw; i++) {
                 size_t k = (size_t)j * (size_t)tw + (size_t)i;
@@ -351,7 +354,6 @@ static void _bake_light(render_terrain *t, const float sun[3])
         sy_log(SY_LOG_ERROR, "out of memory baking terrain light");
     }
     sy_free(sunv);
-    sy_free(skyv);
     sy_free(px);
 }
 
@@ -653,6 +655,7 @@ void render_terrain_destroy(render_terrain *t)
     if (t->surface_tex) rgl.DeleteTextures(1, &t->surface_tex);
     if (t->normal_tex) rgl.DeleteTextures(1, &t->normal_tex);
     if (t->light_tex) rgl.DeleteTextures(1, &t->light_tex);
+    sy_free(t->sky);
     if (t->grain_tex) rgl.DeleteTextures(1, &t->grain_tex);
     for (int l = 0; t->pools && l < t->chunks->lod_count; l++) {
         _pool *p = &t->pools[l];

@@ -68,7 +68,7 @@ add_test(NAME window COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/window_test.sh $<TAR
                              $<TARGET_FILE:pnginfo> $<TARGET_FILE:pngdiff> $<$<BOOL:${SYLVA_HAVE_GLFW}>:$<TARGET_FILE:glfw_host>>)
 set_tests_properties(window PROPERTIES LABELS "cli;image" SKIP_RETURN_CODE 77)
 sylva_test_needs(window ALL GLFW)
-sylva_test(test_apps SOURCES test_apps.c ${CMAKE_SOURCE_DIR}/apps/explore_camera.c ${CMAKE_SOURCE_DIR}/apps/explore_hud.c ${CMAKE_SOURCE_DIR}/apps/frame_target.c
+sylva_test(test_apps SOURCES test_apps.c ${CMAKE_SOURCE_DIR}/apps/explore_camera.c ${CMAKE_SOURCE_DIR}/apps/explore_hud.c ${CMAKE_SOURCE_DIR}/apps/explore_edit.c ${CMAKE_SOURCE_DIR}/apps/frame_target.c
            LINKS scene render LABELS logic)
 sylva_test(test_wind SOURCES test_wind.c LINKS wind LABELS logic)
 sylva_test(test_vegetation SOURCES test_vegetation.c LINKS vegetation LABELS logic)

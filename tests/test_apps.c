@@ -331,12 +331,69 @@ static int t_hud(void)
     CHECK(keys >= 10);
     char name[32];
     taken_upto = "sylva-003.png";
-    CHECK(explore_screenshot_name(name, sizeof name, taken) == 4 && strcmp(name, "sylva-004.png") == 0);
+    CHECK(explore_free_name(name, sizeof name, "png", taken) == 4 && strcmp(name, "sylva-004.png") == 0);
     taken_upto = "sylva-999.png";
-    CHECK(explore_screenshot_name(name, sizeof name, taken) == 0);
+    CHECK(explore_free_name(name, sizeof name, "png", taken) == 0);
     return 0;
 }
 
-TEST_MAIN(TEST(t_camera_never_below_ground), TEST(t_hud), TEST(t_target_converges), TEST(t_target_holds_when_settled),
+/* The live settings move a step at a time within their ranges, keep
+ * min <= max, never fall into the values that mean "defaults", and come
+ * out as the scene assignments that set them. */
+static int t_live_settings(void)
+{
+    explore_settings s = {.gust = {.speed_min = 1, .speed_max = 12, .inc_min = 0.02f, .inc_max = 0.12f, .volatility = 600,
+                                   .dir_min_deg = 315, .dir_max_deg = 45},
+                          .length_k = 1, .loss_k = 1, .lod_scale = 1, .sun_elevation_deg = 32, .sun_azimuth_deg = 350};
+    CHECK(explore_settings_step(&s, EXPLORE_SPEED_MAX, 4) && s.gust.speed_max == 14.0f);
+    CHECK(explore_settings_step(&s, EXPLORE_SPEED_MIN, 40) && s.gust.speed_min == 21.0f && s.gust.speed_max == 21.0f);
+    CHECK(explore_settings_step(&s, EXPLORE_SPEED_MAX, -100) && s.gust.speed_max == 0.5f && s.gust.speed_min == 0.5f);
+    CHECK(explore_settings_step(&s, EXPLORE_SPEED_MIN, -10) && s.gust.speed_min == 0.0f && s.gust.speed_max == 0.5f);
+    CHECK(!explore_settings_step(&s, EXPLORE_SPEED_MIN, -1)); /* at its end: nothing changes */
+    CHECK(explore_settings_step(&s, EXPLORE_INC_MAX, -20) && s.gust.inc_max < 0.02f && s.gust.inc_min == s.gust.inc_max);
+    CHECK(explore_settings_step(&s, EXPLORE_VOLATILITY, 100) && s.gust.volatility == 10000.0f);
+    CHECK(explore_settings_step(&s, EXPLORE_DIR_MIN, -30) && s.gust.dir_min_deg == 0.0f);
+    CHECK(explore_settings_step(&s, EXPLORE_DIR_MAX, -3) && s.gust.dir_min_deg == 360.0f && s.gust.dir_max_deg == 360.0f);
+    CHECK(explore_settings_step(&s, EXPLORE_SUN_AZIMUTH, 2) && s.sun_azimuth_deg == 20.0f);
+    CHECK(explore_settings_step(&s, EXPLORE_SUN_ELEVATION, 100) && s.sun_elevation_deg == 85.0f);
+    CHECK(explore_settings_step(&s, EXPLORE_PENDULUM, 1) && s.seed_pendulum == 1);
+    CHECK(explore_settings_step(&s, EXPLORE_LENGTH, 1) && fabsf(s.length_k - 1.25f) < 1e-6f);
+    CHECK(explore_settings_step(&s, EXPLORE_DAMPING, -1) && fabsf(s.loss_k - 0.8f) < 1e-6f);
+    CHECK(!explore_settings_step(&s, EXPLORE_PARAM_COUNT, 1));
+    /* Whatever the steps, the generator takes the result. */
+    wind_gust g;
+    sy_error e = {0};
+    CHECK(wind_gust_init(&g, &s.gust, &e) == SY_OK);
+    CHECK(g.desc.dir_min_deg == 360.0f && g.desc.speed_max == 0.5f);
+    char line[160];
+    explore_settings_describe(&s, EXPLORE_PENDULUM, line, sizeof line);
+    CHECK(strcmp(line, "pendulum seed") == 0);
+    explore_settings_describe(&s, EXPLORE_SPEED_MAX, line, sizeof line);
+    CHECK(strcmp(line, "wind speed max 0.5 m/s") == 0);
+    const wind_pendulum_params base[2] = {{400, 0.985f}, {60, 0.96f}};
+    wind_pendulum_params p = explore_settings_pendulum(&s, &base[1]);
+    CHECK_NEAR(p.length, 75, 1e-3);
+    CHECK_NEAR(p.damping, 1 - 0.04 * 0.8, 1e-6);
+    const char *names[2] = {"pine", "shrub"};
+    char sets[16][160];
+    unsigned touched = 1u << EXPLORE_SPEED_MAX | 1u << EXPLORE_LENGTH | 1u << EXPLORE_PENDULUM;
+    int n = explore_settings_assignments(&s, touched, names, base, 2, sets, 16);
+    REQUIRE(n == 5);
+    CHECK(strcmp(sets[0], "wind.speed_min=0") == 0 && strcmp(sets[1], "wind.speed_max=0.5") == 0);
+    CHECK(strcmp(sets[2], "wind.pendulum=seed") == 0 && strcmp(sets[3], "species.pine.length=500") == 0);
+    CHECK(strcmp(sets[4], "species.shrub.length=75") == 0);
+    CHECK(explore_settings_assignments(&s, 0, names, base, 2, sets, 16) == 0);
+    CHECK(explore_settings_assignments(&s, ~0u, names, base, 2, sets, 3) > 3); /* counts past max */
+    /* Each assignment is one the scene takes. */
+    scene_config *cfg;
+    REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
+    n = explore_settings_assignments(&s, ~0u, names, base, 2, sets, 16);
+    REQUIRE(n <= 16);
+    for (int k = 0; k < n; k++) CHECK_MSG(scene_config_set(cfg, sets[k], "test", &e) == SY_OK, "%s: %s", sets[k], e.msg);
+    scene_config_destroy(cfg);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_camera_never_below_ground), TEST(t_hud), TEST(t_live_settings), TEST(t_target_converges), TEST(t_target_holds_when_settled),
           TEST(t_target_unreachable), TEST(t_long_terrain_says_so),
           TEST(t_progress_lines))

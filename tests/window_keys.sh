@@ -2,7 +2,8 @@
 # Run by window_test.sh inside one virtual X server: the explorer driven by
 # key presses through XTEST (xdotool), as a user at the keyboard would.
 # P writes what is on screen (sylva-NNN.png), F3 hides the figures, H shows
-# the key help, Esc quits with the --screenshot (the picture alone).
+# the key help, ] [ = - change a setting and F5 saves the scene, Esc quits
+# with the --screenshot (the picture alone).
 # usage: window_keys.sh SYLVA PNGDIFF
 set -u
 SYLVA=$1
@@ -28,6 +29,13 @@ xdotool key F3
 shot F12 sylva-002.png
 xdotool key h
 shot p sylva-003.png
+# ] and [ choose a setting (the HUD starts on the wind's top speed), = and -
+# change it, F5 saves the scene with the change: it loads again.
+xdotool key bracketright bracketleft equal equal F5
+m=0
+while [ $m -lt 120 ] && ! grep -q "^explore: wrote sylva-001.ini" keys_out.txt; do sleep 0.5; m=$((m + 1)); done
+grep -qx "speed_max = 13" sylva-001.ini 2>/dev/null || fail "F5 saved no wind.speed_max = 13: $(cat keys_out.txt keys_err.txt)"
+"$SYLVA" wind --scene sylva-001.ini --ticks 2 --csv w.csv >/dev/null 2>w_err.txt || fail "the saved scene: $(cat w_err.txt)"
 xdotool key Escape
 wait $pid
 rc=$?
