@@ -227,10 +227,12 @@ static void _sil_draw(const veg_mesh *m, const veg_material *mats, const float r
                 float l = 0.5f * log2f(fmaxf(texels / fabsf(area), 1.0f));
                 level = (int)fminf(l + 0.5f, (float)(t->levels - 1));
             }
-            int x0 = (int)fmaxf(floorf(fminf(fminf(x[0], x[1]), x[2])), 0.0f);
-            int x1 = (int)fminf(ceilf(fmaxf(fmaxf(x[0], x[1]), x[2])), (float)_SIL_N - 1);
-            int y0 = (int)fmaxf(floorf(fminf(fminf(y[0], y[1]), y[2])), 0.0f);
-            int y1 = (int)fminf(ceilf(fmaxf(fmaxf(y[0], y[1]), y[2])), (float)_SIL_N - 1);
+            /* Clamped on both sides before the conversion: a vertex far off the grid stays a valid int. */
+            const float last = (float)_SIL_N - 1;
+            int x0 = (int)fminf(fmaxf(floorf(fminf(fminf(x[0], x[1]), x[2])), 0.0f), (float)_SIL_N);
+            int x1 = (int)fmaxf(fminf(ceilf(fmaxf(fmaxf(x[0], x[1]), x[2])), last), -1.0f);
+            int y0 = (int)fminf(fmaxf(floorf(fminf(fminf(y[0], y[1]), y[2])), 0.0f), (float)_SIL_N);
+            int y1 = (int)fmaxf(fminf(ceilf(fmaxf(fmaxf(y[0], y[1]), y[2])), last), -1.0f);
             float inv = 1.0f / area;
             for (int py = y0; py <= y1; py++)
                 for (int px = x0; px <= x1; px++) {
