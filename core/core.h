@@ -174,6 +174,8 @@ void sy_atomic_remove_temporaries(void);
 const char *sy_path_ext(const char *path, char *buf, size_t bufsize);
 /* Directory part of path joined with rel (rel returned as is when absolute). */
 char *sy_path_join_dir(const char *path_in_dir, const char *rel);
+/* dir/name; name alone when dir is "." or empty. */
+char *sy_path_join(const char *dir, const char *name);
 
 /* ---- text whatever the locale ------------------------------------------- */
 

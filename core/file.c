@@ -190,6 +190,18 @@ char *sy_path_join_dir(const char *path_in_dir, const char *rel)
     return out;
 }
 
+char *sy_path_join(const char *dir, const char *name)
+{
+    if (!dir[0] || strcmp(dir, ".") == 0) return sy_strdup(name);
+    size_t a = strlen(dir), b = strlen(name);
+    char *out = sy_malloc(a + b + 2);
+    if (!out) return NULL;
+    memcpy(out, dir, a);
+    out[a] = '/';
+    memcpy(out + a + 1, name, b + 1);
+    return out;
+}
+
 /* ---- text whatever the locale ------------------------------------------------ */
 
 /* One "C" locale for the process, made at first use. Two threads that both

@@ -662,14 +662,7 @@ static char *_path_for(const char *value, const char *dest)
     if (value[0] == '/' || !strchr(dest, '/') || strncmp(value, "builtin:", 8) == 0 || strcmp(value, "procedural") == 0)
         return sy_strdup(value);
     char cwd[4096];
-    if (!getcwd(cwd, sizeof cwd)) return sy_strdup(value);
-    size_t a = strlen(cwd), b = strlen(value);
-    char *out = sy_malloc(a + b + 2);
-    if (!out) return NULL;
-    memcpy(out, cwd, a);
-    out[a] = '/';
-    memcpy(out + a + 1, value, b + 1);
-    return out;
+    return getcwd(cwd, sizeof cwd) ? sy_path_join(cwd, value) : sy_strdup(value);
 }
 
 sy_status scene_config_write(const scene_config *cfg, const char *path, const char *comment, sy_error *err)

@@ -543,6 +543,12 @@ static int t_paths(void)
     j = sy_path_join_dir("a/x.ini", "/abs/h.png");
     CHECK(j && strcmp(j, "/abs/h.png") == 0);
     sy_free(j);
+    j = sy_path_join("models/tree", "bark.png");
+    CHECK(j && strcmp(j, "models/tree/bark.png") == 0);
+    sy_free(j);
+    j = sy_path_join(".", "bark.png");
+    CHECK(j && strcmp(j, "bark.png") == 0);
+    sy_free(j);
     return 0;
 }
 

@@ -337,19 +337,6 @@ typedef struct _import_named {
     int nomem;
 } _import_named;
 
-/* dir/name, or name itself in the working folder ("."). */
-static char *_import_path_in(const char *dir, const char *name)
-{
-    if (strcmp(dir, ".") == 0) return sy_strdup(name);
-    size_t a = strlen(dir), b = strlen(name);
-    char *p = sy_malloc(a + b + 2);
-    if (!p) return NULL;
-    memcpy(p, dir, a);
-    p[a] = '/';
-    memcpy(p + a + 1, name, b + 1);
-    return p;
-}
-
 static void _import_keep(char **slot, char *path)
 {
     if (!*slot || strcmp(path, *slot) < 0) {
@@ -373,7 +360,7 @@ static void _import_scan(const char *dir, const char *sub, const char *material,
         struct stat sb;
         if (sub) {
             if (strlen(name) != strlen(sub) || !_import_ci_eq_n(name, sub, strlen(sub))) continue;
-            char *inner = _import_path_in(dir, name);
+            char *inner = sy_path_join(dir, name);
             if (!inner) found->nomem = 1;
             else if (stat(inner, &sb) == 0 && S_ISDIR(sb.st_mode)) _import_scan(inner, NULL, material, found);
             sy_free(inner);
@@ -382,7 +369,7 @@ static void _import_scan(const char *dir, const char *sub, const char *material,
         size_t stem = _import_image_stem(name);
         if (stem < n || !_import_ci_eq_n(name, material, n)) continue;
         if (stem > n && !strchr("_- .", name[n])) continue;
-        char *path = _import_path_in(dir, name);
+        char *path = sy_path_join(dir, name);
         if (!path) {
             found->nomem = 1;
         } else if (stat(path, &sb) != 0 || !S_ISREG(sb.st_mode)) {
