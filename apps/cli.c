@@ -284,6 +284,43 @@ void cli_free(cli_options *o)
     o->config = NULL;
 }
 
+/* The plants of a session per species, on one line. */
+static void _per_species(const scene *sc)
+{
+    size_t count[SCENE_MAX_SPECIES] = {0}, n = veg_store_count(sc->store);
+    for (size_t k = 0; k < n; k++) {
+        veg_instance in;
+        veg_store_get(sc->store, k, &in);
+        if (in.species >= 0 && in.species < SCENE_MAX_SPECIES) count[in.species]++;
+    }
+    char line[1024] = "";
+    for (int k = 0; k < sc->species_count && k < SCENE_MAX_SPECIES; k++) {
+        size_t len = strlen(line);
+        if (sc->species[k]->kind == VEG_GROUND_COVER)
+            snprintf(line + len, sizeof line - len, "%s%s made around the eye", len ? ", " : "", sc->species[k]->name);
+        else
+            snprintf(line + len, sizeof line - len, "%s%zu %s", len ? ", " : "", count[k], sc->species[k]->name);
+    }
+    sy_log(SY_LOG_INFO, "plants: %s", line);
+}
+
+/* Plants read from a file that do not stand on this scene's ground were
+ * most likely placed on another terrain (another --seed or source): said
+ * once, with how many. Over obstacles a plant may stand higher. */
+void cli_off_ground(const scene *sc, const char *path)
+{
+    size_t n = veg_store_count(sc->store), off = 0;
+    for (size_t k = 0; k < n; k++) {
+        veg_instance in;
+        veg_store_get(sc->store, k, &in);
+        float d = in.pos[1] - terrain_height_tri(&sc->terrain, in.pos[0], in.pos[2]);
+        off += d < -1.0f || (d > 1.0f && sc->obstacle_count == 0);
+    }
+    if (off)
+        sy_log(SY_LOG_WARN, "%zu of %zu plants in %s stand more than 1 m off this scene's ground (placed on another "
+               "terrain, or with another --seed?)", off, n, path);
+}
+
 sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_error *err)
 {
     memset(s, 0, sizeof *s);
@@ -307,14 +344,17 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
         double tp = sy_time_now();
         if (o->instances) {
             st = scene_load_instances(&s->scene, o->instances, err);
-            if (st == SY_OK)
+            if (st == SY_OK) {
                 sy_log(SY_LOG_INFO, "loaded %zu plants from %s (%.2f s)", veg_store_count(s->scene.store), o->instances,
                        sy_time_now() - tp);
+                cli_off_ground(&s->scene, o->instances);
+            }
         } else {
             veg_place_stats ps;
             st = scene_place(&s->scene, 0, &ps, err);
             if (st == SY_OK) sy_log(SY_LOG_INFO, "placed %zu plants (%.2f s)", ps.placed, sy_time_now() - tp);
         }
+        if (st == SY_OK) _per_species(&s->scene);
         if (st) {
             cli_session_close(s);
             return st;

@@ -72,6 +72,8 @@ typedef struct cli_session {
 void cli_frame_plants(cli_session *s, render_frame_desc *frame);
 
 sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_error *err);
+/* Warns when plants read from `path` stand off this scene's ground. */
+void cli_off_ground(const scene *sc, const char *path);
 void cli_session_close(cli_session *s);
 /* The --camera view, or one chosen from the terrain. */
 render_camera cli_camera(const cli_options *o, const scene *sc);

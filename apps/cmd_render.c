@@ -1,4 +1,5 @@
 #include "cli.h"
+#include "progress.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -96,10 +97,21 @@ int cmd_render(int argc, char **argv, int first)
     render_frame_desc frame = {.width = o.width, .height = o.height, .full_detail = o.full_lod};
     cli_sun(&cam, &frame);
     cli_frame_plants(&s, &frame);
-    /* --time: the wind as it stands that many seconds in, run at its fixed tick. */
-    if (s.scene.wind) {
-        wind_field_run(s.scene.wind, (uint64_t)lrintf(o.time_s * WIND_TICK_HZ));
-        frame.time_s = o.time_s;
+    /* --time: the wind as it stands that many seconds in, run at its fixed
+     * tick (only where there are plants for it to move), saying how far a
+     * long run has got. */
+    frame.time_s = o.time_s;
+    if (s.scene.wind && (frame.plants || frame.ground)) {
+        uint64_t ticks = (uint64_t)llrint((double)o.time_s * WIND_TICK_HZ), done = 0;
+        cli_progress pr;
+        cli_progress_begin(&pr, "wind warm-up", "ticks", sy_time_now());
+        while (done < ticks) {
+            uint64_t step = ticks - done < 4096 ? ticks - done : 4096;
+            wind_field_run(s.scene.wind, step);
+            done += step;
+            char line[160];
+            if (cli_progress_due(&pr, done, ticks, sy_time_now(), line, sizeof line)) sy_log(SY_LOG_INFO, "%s", line);
+        }
     }
     render_stats stats = {0};
     double t0 = sy_time_now();
@@ -109,7 +121,7 @@ int cmd_render(int argc, char **argv, int first)
     sy_status st = cli_write_frame(s.ctx, &af, out, &err);
     if (st == SY_OK)
         printf("wrote %s (%dx%d; camera %.1f,%.1f,%.1f,%.1f,%.1f; %zu terrain triangles at %.2f px; plants %zu "
-               "LOD0, %zu LOD1, %zu impostors, %zu triangles; %.0f ms)\n",
+               "LOD0, %zu LOD1, %zu impostors, %zu triangles; drawn in %.0f ms)\n",
                out, o.width, o.height, (double)cam.eye[0], (double)cam.eye[1], (double)cam.eye[2], (double)cam.yaw_deg,
                (double)cam.pitch_deg, stats.terrain_triangles, (double)stats.terrain_error_px, stats.plants[0],
                stats.plants[1], stats.plants[2], stats.plant_triangles, (t1 - t0) * 1000.0);

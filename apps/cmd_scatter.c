@@ -155,7 +155,10 @@ int cmd_scatter(int argc, char **argv, int first)
     }
     if (o.instances) {
         st = scene_load_instances(&sc, o.instances, &err);
-        if (st == SY_OK) printf("loaded %zu plants from %s (%.2f s)\n", veg_store_count(sc.store), o.instances, sy_time_now() - t1);
+        if (st == SY_OK) {
+            printf("loaded %zu plants from %s (%.2f s)\n", veg_store_count(sc.store), o.instances, sy_time_now() - t1);
+            cli_off_ground(&sc, o.instances);
+        }
     } else {
         veg_place_stats ps;
         double tr = sy_time_now();

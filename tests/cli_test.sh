@@ -149,6 +149,12 @@ checks=$((checks + 1))
 "$PNGINFO" m.png >/dev/null || fail "scatter map is not a PNG"
 "$SYLVA" scatter $S --out s.svi >/dev/null 2>stderr.txt || fail "scatter --out s.svi: $(cat stderr.txt)"
 "$SYLVA" scatter $S --instances s.csv --out back.svi >/dev/null 2>stderr.txt || fail "CSV to svi: $(cat stderr.txt)"
+grep -q "off this scene's ground" stderr.txt && fail "plants on their own terrain said to be off it: $(cat stderr.txt)"
+# Plants read onto another terrain (another seed) are said to stand off its ground.
+"$SYLVA" scatter $S --seed 9 --instances s.csv --out other.svi >/dev/null 2>stderr.txt || fail "CSV on seed 9: $(cat stderr.txt)"
+grep -q "warning: [0-9]* of [0-9]* plants in s.csv stand more than 1 m off this scene's ground" stderr.txt ||
+    fail "plants off the ground not said: $(cat stderr.txt)"
+checks=$((checks + 2))
 "$SYLVA" scatter $S --instances back.svi --out back.csv >/dev/null 2>stderr.txt || fail "svi to CSV: $(cat stderr.txt)"
 checks=$((checks + 1))
 # CSV -> svi -> CSV: the same plants to the stored precision (a millimetre, 0.1 degree, 1/255 of the scale range).
