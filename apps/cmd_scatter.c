@@ -13,13 +13,47 @@ static int _fail(const sy_error *err)
     return (int)err->status;
 }
 
-/* Species colours on the map: one hue per species, darker for trees. */
+/* Species colours on the map: saturated hues far from the terrain's
+ * pale greens and browns, one per species. */
 static void _species_color(const veg_species *sp, int index, unsigned char out[3])
 {
-    static const unsigned char palette[8][3] = {{10, 60, 55},   {90, 150, 20}, {200, 170, 40}, {30, 100, 150},
-                                                {150, 70, 30},  {110, 50, 140}, {220, 110, 30}, {40, 40, 150}};
+    static const unsigned char palette[8][3] = {{16, 92, 48},  {230, 60, 30},  {40, 80, 220}, {240, 180, 0},
+                                                {150, 40, 170}, {0, 170, 200}, {120, 60, 20}, {255, 110, 180}};
     (void)sp;
     memcpy(out, palette[index % 8], 3);
+}
+
+/* The legend at the top left: each species' colour, name and count. */
+static void _legend(sy_image *img, const scene *sc)
+{
+    size_t count[SCENE_MAX_SPECIES] = {0};
+    for (size_t k = 0; sc->store && k < veg_store_count(sc->store); k++) {
+        veg_instance v;
+        veg_store_get(sc->store, k, &v);
+        if (v.species >= 0 && v.species < SCENE_MAX_SPECIES) count[v.species]++;
+    }
+    float scale = fmaxf(1.0f, (float)img->width / 512.0f), line = 14.0f * scale, pad = 6.0f * scale, wmax = 0.0f;
+    char text[SCENE_MAX_SPECIES][160];
+    int n = 0;
+    for (int k = 0; k < sc->species_count && k < SCENE_MAX_SPECIES; k++) {
+        if (sc->species[k]->kind == VEG_GROUND_COVER) continue;
+        snprintf(text[k], sizeof text[k], "%s  %zu", sc->species[k]->name, count[k]);
+        wmax = fmaxf(wmax, sy_text_width(text[k], scale));
+        n++;
+    }
+    if (!n) return;
+    static const unsigned char white[3] = {255, 255, 255}, ink[3] = {20, 20, 20};
+    float box = 9.0f * scale, x0 = pad, y0 = pad;
+    sy_image_fill(img, x0, y0, x0 + 3 * pad + box + wmax, y0 + 2 * pad + line * (float)n - (line - box), white, 0.85f);
+    float y = y0 + pad;
+    for (int k = 0; k < sc->species_count && k < SCENE_MAX_SPECIES; k++) {
+        if (sc->species[k]->kind == VEG_GROUND_COVER) continue;
+        unsigned char col[3];
+        _species_color(sc->species[k], k, col);
+        sy_image_fill(img, x0 + pad, y, x0 + pad + box, y + box, col, 1.0f);
+        sy_image_text(img, x0 + 2 * pad + box, y + 1.0f * scale, scale, text[k], ink);
+        y += line;
+    }
 }
 
 /* Shaded terrain seen from above, every stored plant a dot of its crown's
@@ -69,6 +103,7 @@ static sy_status _map(const scene *sc, const char *path, int width, sy_error *er
                     for (int c = 0; c < 3; c++) p[c] = (unsigned char)((float)p[c] * (1 - a) + (float)col[c] * a);
                 }
         }
+    _legend(&img, sc);
     st = sy_image_write_png(path, &img, err);
     sy_image_free(&img);
     return st;

@@ -147,6 +147,13 @@ sy_status sy_image_write_png(const char *path, const sy_image *img, sy_error *er
 sy_status sy_image_alloc(sy_image *img, int width, int height, int channels, int bits,
                          sy_error *err);
 void sy_image_free(sy_image *img);
+/* Into an 8-bit image of 3 or 4 channels (alpha left as it is): a box
+ * from (x0, y0) to (x1, y1) in pixels blended over it by alpha, and a line
+ * of text (stb's easy font, 12 px a line at scale 1, at most 511 bytes)
+ * with its top left at (x, y); sy_text_width says how wide a text comes. */
+void sy_image_fill(sy_image *img, float x0, float y0, float x1, float y1, const unsigned char rgb[3], float alpha);
+void sy_image_text(sy_image *img, float x, float y, float scale, const char *text, const unsigned char rgb[3]);
+float sy_text_width(const char *text, float scale);
 
 /* ---- files -------------------------------------------------------------- */
 

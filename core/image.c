@@ -24,6 +24,12 @@
 #pragma GCC diagnostic ignored "-Wunused-function"
 #include <stb_image.h>
 #include <stb_image_write.h>
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wconversion"
+#pragma GCC diagnostic ignored "-Wsign-conversion"
+#pragma GCC diagnostic ignored "-Wmissing-braces"
+#include <stb_easy_font.h>
+#pragma GCC diagnostic pop
 
 void sy_image_free(sy_image *img)
 {
@@ -534,4 +540,42 @@ sy_status sy_image_write_png(const char *path, const sy_image *img, sy_error *er
     st = sy_file_write_atomic(path, png, n, err);
     sy_free(png);
     return st;
+}
+
+/* ---- boxes and text drawn into images ----------------------------------------- */
+
+void sy_image_fill(sy_image *img, float x0, float y0, float x1, float y1, const unsigned char rgb[3], float alpha)
+{
+    if (!img || !img->pixels || img->bits != 8 || img->channels < 3) return;
+    int a = (int)fminf(fmaxf(floorf(x0), 0.0f), (float)img->width), b = (int)fmaxf(fminf(ceilf(x1), (float)img->width), 0.0f);
+    int c = (int)fminf(fmaxf(floorf(y0), 0.0f), (float)img->height), d = (int)fmaxf(fminf(ceilf(y1), (float)img->height), 0.0f);
+    unsigned char *px = img->pixels;
+    for (int y = c; y < d; y++)
+        for (int x = a; x < b; x++) {
+            unsigned char *p = px + (size_t)img->channels * ((size_t)y * (size_t)img->width + (size_t)x);
+            for (int k = 0; k < 3; k++) p[k] = (unsigned char)lrintf((float)p[k] * (1.0f - alpha) + (float)rgb[k] * alpha);
+        }
+}
+
+/* stb's easy font is made of axis-aligned quads: each is filled as a box. */
+void sy_image_text(sy_image *img, float x, float y, float scale, const char *text, const unsigned char rgb[3])
+{
+    char copy[512];
+    snprintf(copy, sizeof copy, "%s", text);
+    size_t bytes = 300 * strlen(copy) + 64;
+    char *buf = sy_malloc(bytes);
+    if (!buf) return;
+    int quads = stb_easy_font_print(0, 0, copy, NULL, buf, (int)bytes);
+    for (int q = 0; q < quads; q++) {
+        const float *v = (const float *)(buf + (size_t)q * 64); /* 4 vertices of x, y, z and a colour */
+        sy_image_fill(img, x + v[0] * scale, y + v[1] * scale, x + v[8] * scale, y + v[9] * scale, rgb, 1.0f);
+    }
+    sy_free(buf);
+}
+
+float sy_text_width(const char *text, float scale)
+{
+    char copy[512];
+    snprintf(copy, sizeof copy, "%s", text);
+    return (float)stb_easy_font_width(copy) * scale;
 }

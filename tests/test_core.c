@@ -579,7 +579,37 @@ static int t_parallel_for(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_error_first_wins), TEST(t_log_capture), TEST(t_rng), TEST(t_alloc_hooks),
+/* Boxes blend where they are and nowhere else; text marks pixels inside
+ * the box its width and line height give, and a wider text is wider. */
+static int t_image_text(void)
+{
+    sy_image img;
+    sy_error e = {0};
+    REQUIRE(sy_image_alloc(&img, 64, 32, 4, 8, &e) == SY_OK);
+    memset(img.pixels, 100, 64 * 32 * 4);
+    const unsigned char red[3] = {255, 0, 0}, black[3] = {0, 0, 0};
+    sy_image_fill(&img, 2, 3, 6, 5, red, 0.5f);
+    unsigned char *p = img.pixels;
+    CHECK(p[4 * (3 * 64 + 2)] == 178 && p[4 * (3 * 64 + 2) + 1] == 50 && p[4 * (3 * 64 + 2) + 3] == 100);
+    CHECK(p[4 * (5 * 64 + 2)] == 100 && p[4 * (3 * 64 + 6)] == 100);
+    sy_image_fill(&img, -100, -100, 1e9f, -50, red, 1.0f); /* off the image: nothing */
+    memset(img.pixels, 255, 64 * 32 * 4);
+    sy_image_text(&img, 4, 8, 1.0f, "Hi 42", black);
+    float w = sy_text_width("Hi 42", 1.0f);
+    CHECK(w > 10 && w < 40 && sy_text_width("Hi 42 and more", 1.0f) > w && sy_text_width("x", 2.0f) == 2 * sy_text_width("x", 1.0f));
+    int inside = 0, outside = 0;
+    for (int y = 0; y < 32; y++)
+        for (int x = 0; x < 64; x++) {
+            int dark = p[4 * (y * 64 + x)] == 0;
+            int in = x >= 4 && x < 4 + (int)ceilf(w) && y >= 8 && y < 8 + 12;
+            inside += dark && in, outside += dark && !in;
+        }
+    CHECK_MSG(inside > 15 && outside == 0, "%d pixels of text inside its box, %d outside", inside, outside);
+    sy_image_free(&img);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_error_first_wins), TEST(t_image_text), TEST(t_log_capture), TEST(t_rng), TEST(t_alloc_hooks),
           TEST(t_png_roundtrip), TEST(t_png_truncated_every_length), TEST(t_png_empty_idat),
           TEST(t_image_format_by_name), TEST(t_image_tga_bmp_jpeg), TEST(t_atomic_write), TEST(t_paths),
           TEST(t_parallel_for))
