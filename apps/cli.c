@@ -19,6 +19,7 @@ static const _flag _flags[] = {
     {"--height", CLI_SIZE, 1},      {"--camera", CLI_CAMERA, 1},     {"--out", CLI_OUT, 1},
     {"--lod", CLI_LOD, 1},          {"--frames", CLI_FRAMES, 1},     {"--screenshot", CLI_SCREENSHOT, 1},
     {"--ticks", CLI_WIND, 1},       {"--csv", CLI_WIND, 1},          {"--at", CLI_WIND, 1},
+    {"--plot", CLI_WIND, 1},
     {"--species", CLI_SPECIES, 1},  {"--map", CLI_SCATTER, 1},       {"--instances", CLI_INSTANCES, 1},
     {"--out", CLI_SCATTER, 1},      {"--time", CLI_TIME, 1},         {"--mode", CLI_BENCH, 1},
     {"--json", CLI_BENCH, 1},       {"--frames", CLI_BENCH, 1},      {"--compare", CLI_BENCH, 0},
@@ -82,7 +83,7 @@ static int _same_file(const char *a, const char *b)
 static sy_status _outputs_not_inputs(const cli_options *o, const char *scene_file, sy_error *err)
 {
     const char *outs[][2] = {{"--out", o->out}, {"--map", o->map}, {"--screenshot", o->screenshot},
-                             {"--csv", o->csv}, {"--json", o->json}};
+                             {"--csv", o->csv}, {"--json", o->json}, {"--plot", o->plot}};
     terrain_desc td = scene_config_terrain(o->config);
     const char *ins[3 + SCENE_MAX_SPECIES][2] = {{"terrain.source", td.source}, {"--instances", o->instances},
                                                  {"--scene", scene_file}};
@@ -247,6 +248,9 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
             } else if (strcmp(name, "--csv") == 0) {
                 st = _file_arg(name, value, "csv", err);
                 o->csv = value;
+            } else if (strcmp(name, "--plot") == 0) {
+                st = _file_arg(name, value, "png", err);
+                o->plot = value;
             } else if (strcmp(name, "--at") == 0) {
                 st = _floats_arg(name, value, 2, "X,Z in metres", o->at, err);
                 o->have_at = 1;

@@ -39,6 +39,7 @@ typedef struct cli_options {
     const char *screenshot;
     long ticks;          /* wind: 0 when not given */
     const char *csv;
+    const char *plot;     /* wind --plot F.png */
     int have_at;
     float at[2];
     const char *species;

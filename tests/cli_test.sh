@@ -312,6 +312,16 @@ checks=$((checks + 1))
 checks=$((checks + 1))
 awk -F, 'NR > 1 && ($1 != NR - 1 || ($3 != "calm" && $3 != "rising" && $3 != "falling") || $4 < 1 || $4 > 12 ||
     ($5 * $5 + $6 * $6 - 1) ^ 2 > 1e-6 || $7 < 0) { bad++ } END { exit bad > 0 }' w.csv || fail "wind CSV values"
+# The same as a plot, alone or beside the CSV, with nothing half-written on a bad path.
+"$SYLVA" wind --ticks 1200 --plot w.png --set terrain.resolution=129 >stdout.txt 2>stderr.txt || fail "wind --plot: $(cat stderr.txt)"
+set -- $("$PNGINFO" w.png)
+[ "${1:-0}" -eq 1290 ] && [ "${2:-0}" -eq 620 ] || fail "wind plot is ${1:-?}x${2:-?}, want 1290x620"
+grep -q "^wrote w.png (1200 ticks" stdout.txt || fail "wind --plot said: $(cat stdout.txt)"
+"$SYLVA" wind --ticks 60 --csv w2.csv --plot w2.png --set terrain.resolution=129 >stdout.txt 2>stderr.txt &&
+    [ -f w2.csv ] && [ -f w2.png ] && grep -q "^wrote w2.csv and w2.png" stdout.txt || fail "wind --csv and --plot: $(cat stdout.txt stderr.txt)"
+"$SYLVA" wind --ticks 60 --csv w3.csv --plot nodir/w3.png --set terrain.resolution=129 >/dev/null 2>stderr.txt
+[ $? -eq 2 ] && [ ! -f w3.csv ] || fail "wind with an unwritable plot: $(cat stderr.txt)"
+checks=$((checks + 3))
 printf '[species.pine]\nmodel = builtin:pine\nlength = 120\ndamping = 0.95\n[species.oak]\nmodel = builtin:broadleaf\nlength = 40\n' >trees.ini
 "$SYLVA" wind --scene trees.ini --species oak --ticks 3000 --csv seed.csv --at 100,200 --set wind.pendulum=seed \
     --set wind.volatility=50 --set terrain.resolution=129 >stdout.txt 2>stderr.txt || fail "wind seed: $(cat stderr.txt)"
