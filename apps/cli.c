@@ -24,6 +24,7 @@ static const _flag _flags[] = {
     {"--out", CLI_SCATTER, 1},      {"--time", CLI_TIME, 1},         {"--mode", CLI_BENCH, 1},
     {"--json", CLI_BENCH, 1},       {"--frames", CLI_BENCH, 1},      {"--compare", CLI_BENCH, 0},
     {"--lod-scale", CLI_SCENE, 1},  {"--target-ms", CLI_TARGET, 1},   {"--png-every", CLI_BENCH, 1},
+    {"--sweep", CLI_BENCH, 1},
 };
 
 static sy_status _int_arg(const char *flag, const char *v, long lo, long hi, long *out, sy_error *err)
@@ -262,6 +263,22 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                 else if (strcmp(value, "naive") == 0) o->bench_mode = RENDER_PLANTS_NAIVE;
                 else st = sy_fail(err, SY_ERR_INPUT, "--mode '%s': must be sylva, instanced or naive", value);
                 o->have_mode = 1;
+            } else if (strcmp(name, "--sweep") == 0) {
+                /* trees=N1,N2,...: the stored trees and shrubs of each world */
+                const char *p = strncmp(value, "trees=", 6) == 0 ? value + 6 : NULL;
+                o->sweep_count = 0;
+                while (p && *p && o->sweep_count < CLI_SWEEP_MAX) {
+                    char *end;
+                    errno = 0;
+                    long v = strtol(p, &end, 10);
+                    if (end == p || errno || v < 100 || v > 10000000 || (*end && *end != ',')) break;
+                    o->sweep[o->sweep_count++] = v;
+                    p = *end ? end + 1 : end;
+                }
+                if (!p || *p || o->sweep_count == 0 || value[strlen(value) - 1] == ',')
+                    st = sy_fail(err, SY_ERR_INPUT,
+                                 "--sweep '%s': want trees=N1,N2,... (1 to %d counts, each 100..10000000)", value,
+                                 CLI_SWEEP_MAX);
             } else if (strcmp(name, "--png-every") == 0) {
                 st = _int_arg(name, value, 1, 100000000, &n, err);
                 o->png_every = n;

@@ -51,6 +51,9 @@ typedef struct cli_options {
     const char *json;      /* bench --json */
     int compare;           /* bench --compare */
     long png_every;        /* bench --png-every K: keep every K-th frame, 0 none */
+#define CLI_SWEEP_MAX 8
+    long sweep[CLI_SWEEP_MAX]; /* bench --sweep trees=N,...: worlds of these many stored plants */
+    int sweep_count;
     double target_ms;      /* --target-ms: -1 when not given, 0 off */
 } cli_options;
 

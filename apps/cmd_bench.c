@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 /* sylva bench: frames flown headless along a fixed path over the scene,
  * timed to completion (glFinish), with the plants drawn by sylva (culled,
@@ -198,6 +199,142 @@ static const int _plant_modes[_NMODES] = {RENDER_PLANTS_SYLVA, RENDER_PLANTS_INS
 #define _NAIVE_CAP 3
 #define _INSTANCED_CAP 5
 
+/* Resident memory of this process now, in bytes (0 where unknown). */
+static size_t _resident_bytes(void)
+{
+    FILE *f = fopen("/proc/self/statm", "r");
+    unsigned long pages_total = 0, pages_resident = 0;
+    int got = f ? fscanf(f, "%lu %lu", &pages_total, &pages_resident) : 0;
+    if (f) fclose(f);
+    long page = sysconf(_SC_PAGESIZE);
+    return got == 2 && page > 0 ? (size_t)pages_resident * (size_t)page : 0;
+}
+
+typedef struct {
+    long want;
+    size_t stored, store_bytes, resident;
+    float size_x, size_z;
+    int resolution;
+    double setup_s;
+    _run run;
+} _world;
+
+/* --sweep trees=N1,N2,...: for each count, the scene's procedural world
+ * grown (or shrunk) to the area that holds that many stored trees and
+ * shrubs at the density the scene as given has, with the same sample
+ * spacing, then the sylva mode flown on the same path. */
+static int _sweep(cli_options *o, int frames, sy_atomic_file *json, sy_error *err)
+{
+    terrain_desc td = scene_config_terrain(o->config);
+    if (td.source && strcmp(td.source, "procedural") != 0) {
+        sy_fail(err, SY_ERR_INPUT, "--sweep: grows the procedural terrain; terrain.source = %s has a size of its own",
+                td.source);
+        return _fail(err);
+    }
+    if (o->instances) {
+        sy_fail(err, SY_ERR_INPUT, "--sweep: places the plants of each world; not with --instances");
+        return _fail(err);
+    }
+    /* The density: the scene as given, placed once. */
+    cli_session s;
+    double t0 = sy_time_now();
+    if (cli_session_open(o, 0, &s, err)) return _fail(err);
+    float x0 = s.scene.terrain.size_x, z0 = s.scene.terrain.size_z;
+    int r0 = s.scene.terrain.width;
+    size_t n0 = s.scene.store ? veg_store_count(s.scene.store) : 0;
+    cli_session_close(&s);
+    if (n0 == 0) {
+        sy_fail(err, SY_ERR_INPUT, "--sweep: the scene stores no trees or shrubs to grow");
+        return _fail(err);
+    }
+    printf("bench --sweep: the scene holds %zu stored plants on %.0fx%.0f m (%d samples a side; %.1f s to find out)\n", n0,
+           (double)x0, (double)z0, r0, sy_time_now() - t0);
+    fflush(stdout);
+    _world worlds[CLI_SWEEP_MAX];
+    memset(worlds, 0, sizeof worlds);
+    double *buf = sy_malloc((size_t)(3 * frames) * sizeof *buf);
+    if (!buf) {
+        sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+        return _fail(err);
+    }
+    sy_status st = SY_OK;
+    int done = 0;
+    cli_graceful = 1;
+    for (int k = 0; k < o->sweep_count && !st && !cli_interrupted; k++) {
+        _world *w = &worlds[k];
+        w->want = o->sweep[k];
+        double scale = sqrt((double)w->want / (double)n0);
+        w->size_x = (float)(x0 * scale), w->size_z = (float)(z0 * scale);
+        double res = (double)(r0 - 1) * scale + 1.0;
+        w->resolution = res < 65 ? 65 : res > 8193 ? 8193 : (int)lrint(res);
+        char a[3][96];
+        snprintf(a[0], sizeof a[0], "terrain.size_x_m=%.9g", (double)w->size_x);
+        snprintf(a[1], sizeof a[1], "terrain.size_z_m=%.9g", (double)w->size_z);
+        snprintf(a[2], sizeof a[2], "terrain.resolution=%d", w->resolution);
+        for (int i = 0; i < 3 && !st; i++) st = scene_config_set(o->config, a[i], "--sweep", err);
+        if (st) break;
+        double ts = sy_time_now();
+        st = cli_session_open(o, 0, &s, err);
+        if (st) break;
+        w->setup_s = sy_time_now() - ts;
+        w->stored = s.scene.store ? veg_store_count(s.scene.store) : 0;
+        w->store_bytes = s.scene.store ? veg_store_bytes(s.scene.store) : 0;
+        render_frame_desc frame = {.width = o->width, .height = o->height};
+        cli_frame_plants(&s, &frame);
+        render_camera first_view = _path(&s.scene.terrain, 0, frames);
+        cli_sun(&first_view, &frame);
+        _bench b = {&s, frames, NULL, 0};
+        char name[32];
+        snprintf(name, sizeof name, "sylva %ld", w->want);
+        w->run = (_run){.name = name, .frames = frames, .planned = frames, .ms = buf, .cpu_ms = buf + frames};
+        st = _fly(&b, frame, &w->run, buf + 2 * frames, err);
+        w->run.name = NULL;
+        w->resident = _resident_bytes();
+        cli_session_close(&s);
+        if (!st && w->run.frames > 0) done = k + 1;
+    }
+    cli_graceful = 0;
+    sy_free(buf);
+    if (st) return _fail(err);
+    printf("bench --sweep: %d frames each at %dx%d, %d cores; each world at the area that holds the trees asked for at "
+           "the scene's density, with its sample spacing and height range (the rules' share of it varies, so the "
+           "stored count does too)\n",
+           frames, o->width, o->height, sy_cpu_count());
+    printf("  %9s %9s %11s %7s %8s %10s %10s %10s %9s %9s %10s\n", "asked", "stored", "world m", "samples", "setup s",
+           "median ms", "CPU ms", "select ms", "store MB", "RSS MB", "vs first");
+    for (int k = 0; k < done; k++) {
+        const _world *w = &worlds[k];
+        const _run *r = &w->run;
+        printf("  %9ld %9zu %5.0fx%-5.0f %7d %8.1f %10.2f %10.2f %10.2f %9.1f %9.0f %9.2fx\n", w->want, w->stored, (double)w->size_x,
+               (double)w->size_z, w->resolution, w->setup_s, r->st.median, r->cpu.median, r->select_ms / r->frames,
+               (double)w->store_bytes / 1048576.0, (double)w->resident / 1048576.0,
+               _ratio(r->st.median, worlds[0].run.st.median));
+    }
+    if (o->json) {
+        fprintf(json->fp, "{\n  \"mode\": \"sweep\",\n  \"frames\": %d,\n  \"width\": %d,\n  \"height\": %d,\n"
+                          "  \"cores\": %d,\n  \"base_stored\": %zu,\n  \"interrupted\": %s,\n  \"sweep\": [",
+                frames, o->width, o->height, sy_cpu_count(), n0, cli_interrupted ? "true" : "false");
+        for (int k = 0; k < done; k++) {
+            const _world *w = &worlds[k];
+            const _run *r = &w->run;
+            fprintf(json->fp,
+                    "%s\n    {\"trees_wanted\": %ld, \"plants_stored\": %zu, \"size_x_m\": %.2f, \"size_z_m\": %.2f, "
+                    "\"resolution\": %d, \"setup_s\": %.4f, \"frames\": %d, \"frame_ms_median\": %.4f, "
+                    "\"frame_cpu_ms_median\": %.4f, \"select_ms\": %.4f, \"store_bytes\": %zu, \"resident_bytes\": %zu}",
+                    k ? "," : "", w->want, w->stored, (double)w->size_x, (double)w->size_z, w->resolution, w->setup_s,
+                    r->frames, r->st.median, r->cpu.median, r->select_ms / r->frames, w->store_bytes, w->resident);
+        }
+        fprintf(json->fp, "\n  ]\n}\n");
+        if (sy_atomic_commit(json, err)) return _fail(err);
+        printf("wrote %s\n", o->json);
+    }
+    if (cli_interrupted) {
+        fprintf(stderr, "sylva: bench: interrupted; the figures above are for the %d worlds measured\n", done);
+        return 128 + (int)cli_interrupted;
+    }
+    return 0;
+}
+
 int cmd_bench(int argc, char **argv, int first)
 {
     sy_error err = {0};
@@ -211,6 +348,9 @@ int cmd_bench(int argc, char **argv, int first)
     else if (o.compare && o.target_ms > 0.0)
         rc = sy_fail(&err, SY_ERR_INPUT,
                      "--target-ms: not with --compare, which draws every mode at the same settings");
+    else if (o.sweep_count && (o.compare || o.have_mode || o.target_ms > 0.0 || o.png_every))
+        rc = sy_fail(&err, SY_ERR_INPUT, "--sweep: flies the sylva mode at the scene's settings; not with %s",
+                     o.compare ? "--compare" : o.have_mode ? "--mode" : o.target_ms > 0.0 ? "--target-ms" : "--png-every");
     if (rc) {
         cli_free(&o);
         return _fail(&err);
@@ -220,6 +360,12 @@ int cmd_bench(int argc, char **argv, int first)
     if (o.json && sy_atomic_open(&json, o.json, &err)) {
         cli_free(&o);
         return _fail(&err);
+    }
+    if (o.sweep_count) {
+        int code = _sweep(&o, frames, &json, &err);
+        if (code && o.json && json.fp) sy_atomic_abort(&json);
+        cli_free(&o);
+        return code;
     }
     double t0 = sy_time_now();
     cli_session s;

@@ -33,6 +33,8 @@ static const char *_usage =
     "            with the ratios; the slow baselines fly a few frames)\n"
     "            [--target-ms N] (settle plant LOD and terrain error to N ms)\n"
     "            [--png-every K] (keep frames 1, K+1, ... as bench-MODE-NNNN.png)\n"
+    "            [--sweep trees=N1,N2,...] (worlds of that many trees and shrubs at the\n"
+    "            scene's density: how frame, selection and memory grow with the world)\n"
     "            [--backend egl|osmesa] (default: EGL when it works, else OSMesa)\n"
     "  scatter   place the scene's trees and shrubs, with timings per stage\n"
     "            --out F.csv|F.svi and/or --map F.png [--width W --height H] (map size)\n"

@@ -210,6 +210,14 @@ grep -q '95th percentile [0-9.]* ms (rank 2 of 2 frames)' stdout.txt || fail "be
 awk -F'[:,]' '/"frame_ms_median"/ { m = $2 } /"frame_ms_p95"/ { p = $2 } END { exit !(p + 0 >= m + 0 && p != "") }' \
     b_naive.json || fail "bench p95 below the median: $(cat b_naive.json)"
 checks=$((checks + 2))
+# --sweep: worlds grown to hold the trees asked for; each a row and a JSON entry.
+"$SYLVA" bench $T --sweep trees=1000,4000 --frames 2 --json sweep.json >stdout.txt 2>stderr.txt ||
+    fail "bench --sweep: $(cat stderr.txt)"
+grep -Eq '^ +1000 +[0-9]+ +[0-9]+x[0-9]+ +[0-9]+ ' stdout.txt && grep -Eq '^ +4000 +[0-9]+ ' stdout.txt ||
+    fail "bench --sweep rows: $(cat stdout.txt)"
+[ "$(grep -c '"trees_wanted": ' sweep.json)" -eq 2 ] && grep -q '"frame_ms_median": [0-9.]*, "frame_cpu_ms_median"' sweep.json ||
+    fail "bench --sweep JSON: $(cat sweep.json)"
+checks=$((checks + 2))
 # --compare: four modes on one small scene, naive capped at 3 frames (instanced at 5).
 T="--set terrain.resolution=129 --set terrain.size_x_m=512 --set terrain.size_z_m=512 --width 160 --height 90"
 "$SYLVA" bench $T --compare --frames 4 --json cmp.json >stdout.txt 2>stderr.txt || fail "bench --compare: $(cat stderr.txt)"
@@ -264,6 +272,11 @@ rm -f bench-sylva-*.png
 grep -q 'kept frame 3 as bench-sylva-0003.png' stderr.txt || fail "bench --png-every did not say: $(cat stderr.txt)"
 checks=$((checks + 2))
 expect_bad "--png-every '0'" bench --png-every 0
+expect_bad "--sweep 'trees=5'" bench --sweep trees=5
+expect_bad "--sweep 'forest=100'" bench --sweep forest=100
+expect_bad "--sweep 'trees=100,'" bench --sweep trees=100,
+expect_bad "--sweep: flies the sylva mode at the scene's settings; not with --compare" bench --sweep trees=100 --compare
+expect_bad "--sweep: grows the procedural terrain" bench --sweep trees=100 --terrain "$DATA/dem/srtm-n45e013-slavnik-512.png"
 expect_bad "--mode 'fast': must be sylva, instanced or naive" bench --mode fast
 expect_bad "--json 'b.txt'" bench --json b.txt
 expect_bad "--frames '0'" bench --frames 0
