@@ -106,6 +106,7 @@ static const char *_forest_vs =
     "    v_normal = n;\n"
     "    v_uv = a_uv;\n"
     "    v_ao = a_wind.w;\n"
+    "    v_color = plant_vertex_color();\n"
     "    v_shadow = sun_shadow();\n"
     "    v_fade = i_phase_group_fade.z;\n"
     "    v_tint = i_yaw_tilt_color.w;\n"
@@ -232,6 +233,7 @@ static const char *_bake_vs =
     "    v_normal = a_normal;\n"
     "    v_uv = a_uv;\n"
     "    v_ao = a_wind.w;\n"
+    "    v_color = plant_vertex_color();\n"
     "    gl_Position = u_view_proj * vec4(a_pos, 1.0);\n"
     "}\n";
 

@@ -42,7 +42,12 @@ const char *render_plant_vertex_glsl =
     "layout(location = 0) in vec3 a_pos;\n"
     "layout(location = 1) in vec3 a_normal;\n"
     "layout(location = 2) in vec2 a_uv;\n"
-    "layout(location = 3) in vec4 a_wind;\n"; /* weight, flutter, phase, ao */
+    "layout(location = 3) in vec4 a_wind;\n" /* weight, flutter, phase, ao */
+    "layout(location = 7) in vec4 a_color;\n"
+    "uniform int u_vertex_color;\n"
+    "out vec3 v_color;\n"
+    /* A model's vertex colour, linear; white for materials without. */
+    "vec3 plant_vertex_color() { return u_vertex_color != 0 ? pow(a_color.rgb, vec3(2.2)) : vec3(1.0); }\n";
 
 static const char *_plant_vs =
     "uniform mat4 u_view_proj;\n"
@@ -64,6 +69,7 @@ static const char *_plant_vs =
     "    v_normal = mat3(u_model) * n;\n"
     "    v_uv = a_uv;\n"
     "    v_ao = a_wind.w;\n"
+    "    v_color = plant_vertex_color();\n"
     "    gl_Position = u_view_proj * w;\n"
     "}\n";
 
@@ -106,10 +112,11 @@ const char *render_plant_material_glsl =
     "uniform vec3 u_color;\n"
     "uniform int u_cutout;\n"
     "uniform int u_foliage;\n"
+    "in vec3 v_color;\n"
     "vec3 plant_albedo(vec2 uv) {\n"
     "    vec4 t = texture(u_tex, uv);\n"
     "    if (u_cutout != 0 && t.a < 0.5) discard;\n"
-    "    return t.rgb * t.rgb * u_color;\n"
+    "    return t.rgb * t.rgb * u_color * v_color;\n"
     "}\n";
 
 static const char *_plant_fs_main =
@@ -163,7 +170,8 @@ void render_upload_texture(GLuint tex, const veg_texture *t, int clamp)
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, wrap);
 }
 
-/* veg_vertex as attributes 0-3 of the bound vertex array and buffer. */
+/* veg_vertex as attributes 0-3 and 7 of the bound vertex array and buffer
+ * (4-6 are the forest's per-instance data). */
 static void _vertex_attribs(void)
 {
     GLsizei stride = (GLsizei)sizeof(veg_vertex);
@@ -175,6 +183,8 @@ static void _vertex_attribs(void)
     rgl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, uv));
     rgl.EnableVertexAttribArray(3);
     rgl.VertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, (const void *)offsetof(veg_vertex, weight));
+    rgl.EnableVertexAttribArray(7);
+    rgl.VertexAttribPointer(7, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride, (const void *)offsetof(veg_vertex, color));
 }
 
 static void _upload_mesh(render_plant *p, int v, int l)
@@ -262,7 +272,7 @@ static void _submeshes(render_plant *p, GLuint prog, int variant, int lod, GLsiz
     const veg_species *sp = p->sp;
     const veg_mesh *m = &sp->lod[variant][lod];
     GLint color = render_uniform(prog, "u_color"), cutout = render_uniform(prog, "u_cutout"),
-          foliage = render_uniform(prog, "u_foliage");
+          foliage = render_uniform(prog, "u_foliage"), vcolor = render_uniform(prog, "u_vertex_color");
     for (int s = 0; s < m->submesh_count; s++) {
         const veg_submesh *sm = &m->submeshes[s];
         const veg_material *mat = &sp->materials[sm->material];
@@ -270,6 +280,7 @@ static void _submeshes(render_plant *p, GLuint prog, int variant, int lod, GLsiz
         rgl.Uniform3fv(color, 1, mat->color);
         rgl.Uniform1i(cutout, mat->alpha_cutout);
         rgl.Uniform1i(foliage, mat->foliage);
+        rgl.Uniform1i(vcolor, mat->vertex_colors);
         const void *offset = (const void *)((size_t)sm->first_index * sizeof(uint32_t));
         if (instances) rgl.DrawElementsInstanced(GL_TRIANGLES, (GLsizei)sm->index_count, GL_UNSIGNED_INT, offset, instances);
         else rgl.DrawElements(GL_TRIANGLES, (GLsizei)sm->index_count, GL_UNSIGNED_INT, offset);
@@ -307,7 +318,7 @@ static void _ground(render_plant *p, const render_frame_state *fs, float radius)
         veg_vertex q[6];
         const float c[6][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, -1}, {1, 1}, {-1, 1}};
         for (int k = 0; k < 6; k++)
-            q[k] = (veg_vertex){{c[k][0], 0, c[k][1]}, {0, 1, 0}, {0, 0}, 1, 0, 0, 1};
+            q[k] = (veg_vertex){{c[k][0], 0, c[k][1]}, {0, 1, 0}, {0, 0}, 1, 0, 0, 1, {255, 255, 255, 255}};
         rgl.GenVertexArrays(1, &p->ground_vao);
         rgl.GenBuffers(1, &p->ground_vbo);
         rgl.BindVertexArray(p->ground_vao);
@@ -333,6 +344,7 @@ static void _ground(render_plant *p, const render_frame_state *fs, float radius)
     rgl.Uniform3fv(render_uniform(prog, "u_color"), 1, white);
     rgl.Uniform1i(render_uniform(prog, "u_cutout"), 0);
     rgl.Uniform1i(render_uniform(prog, "u_foliage"), 0);
+    rgl.Uniform1i(render_uniform(prog, "u_vertex_color"), 0);
     rgl.Uniform1i(render_uniform(prog, "u_tex"), 0);
     render_sky_set_uniforms(prog, fs);
     rgl.ActiveTexture(GL_TEXTURE0);

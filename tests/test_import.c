@@ -1165,12 +1165,22 @@ static int t_weight_channel(void)
             CHECK_NEAR(v->weight, pass ? want_r[i] : want_g[i], 1e-6);
             CHECK(v->flutter == 0.0f);
         }
+        CHECK(!r.mats[0].vertex_colors); /* the colours are weights here */
         release(&r);
     }
+    /* Without a weight channel the colours are the plant's own. */
     veg_species_desc d = {.model = path};
     imported r = import_desc(&d);
     REQUIRE(r.st == SY_OK);
     CHECK(r.weights_set == 0 && r.mesh.vertices[0].weight == 1.0f);
+    CHECK(r.nmat == 1 && r.mats[0].vertex_colors);
+    for (size_t k = 0; k < r.mesh.vertex_count; k++) {
+        const veg_vertex *v = &r.mesh.vertices[k];
+        int i = (v->pos[0] > 0.0f) + 2 * (v->pos[1] > 0.5f);
+        CHECK_NEAR(v->color[1], 255.0 * want_g[i], 0.51);
+        CHECK_NEAR(v->color[0], 255.0 * want_r[i], 0.51);
+        CHECK(v->color[3] == 255);
+    }
     release(&r);
     d = (veg_species_desc){.model = BIRCH, .weight_channel = "r"};
     r = import_desc(&d);

@@ -276,5 +276,52 @@ static int t_loader_reports_missing(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_osmesa), TEST(t_egl), TEST(t_visibility_closes), TEST(t_terrain_budget), TEST(t_auto_and_bad_sizes), TEST(t_terrain_updates_match_fresh),
+/* A model with flat vertex colours and no texture (as many CC0 packs
+ * come) is drawn in its colours; the same colours read as wind weights
+ * leave it white. Counted on the species sheet: pixels far redder than
+ * they are green or blue. */
+static size_t red_pixels(const char *weight_channel)
+{
+    const char *obj = "v -1 0 0 0.8 0.1 0.05\nv 1 0 0 0.8 0.1 0.05\nv 1 3 0 0.8 0.1 0.05\nv -1 3 0 0.8 0.1 0.05\n"
+                      "v 0 0 -1 0.8 0.1 0.05\nv 0 0 1 0.8 0.1 0.05\nv 0 3 1 0.8 0.1 0.05\nv 0 3 -1 0.8 0.1 0.05\n"
+                      "f 1 2 3\nf 1 3 4\nf 5 6 7\nf 5 7 8\n";
+    const char *path = test_path("red.obj");
+    if (!test_write(path, obj, strlen(obj))) return 0;
+    sy_error e = {0};
+    veg_species *sp = NULL;
+    veg_species_desc d = {.name = "red", .model = path, .weight_channel = weight_channel};
+    render_context *ctx = NULL;
+    render_plant *pl = NULL;
+    render_context_desc cd = {.width = 320, .height = 180};
+    size_t n = 0;
+    if (veg_species_create(&d, &sp, &e) || render_context_create(&cd, &ctx, &e) || render_plant_create(sp, &pl, &e)) {
+        fprintf(stderr, "red plant: %s\n", e.msg);
+    } else {
+        render_frame_desc fd = {.width = 320, .height = 180, .sun_azimuth_deg = 150, .sun_elevation_deg = 40};
+        render_context_begin_frame(ctx);
+        render_plant_sheet(pl, &fd, NULL);
+        sy_image img = {0};
+        if (render_context_read(ctx, &img, &e) == SY_OK) {
+            const unsigned char *p = img.pixels;
+            for (size_t k = 0; k < (size_t)img.width * (size_t)img.height; k++)
+                n += p[4 * k] > 50 && p[4 * k] > 2 * p[4 * k + 1] && p[4 * k] > 2 * p[4 * k + 2];
+            sy_image_free(&img);
+        }
+    }
+    render_plant_destroy(pl);
+    render_context_destroy(ctx);
+    veg_species_destroy(sp);
+    return n;
+}
+
+static int t_vertex_colours(void)
+{
+    size_t coloured = red_pixels(NULL), weights = red_pixels("r");
+    printf("red pixels: %zu in its colours, %zu with the colours as weights\n", coloured, weights);
+    CHECK(coloured > 320 * 180 / 50);
+    CHECK(weights < coloured / 20);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_osmesa), TEST(t_vertex_colours), TEST(t_egl), TEST(t_visibility_closes), TEST(t_terrain_budget), TEST(t_auto_and_bad_sizes), TEST(t_terrain_updates_match_fresh),
           TEST(t_loader_reports_missing))

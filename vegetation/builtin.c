@@ -308,7 +308,7 @@ typedef struct {
 
 static veg_vertex _vtx(v3 p, v3 n, float u, float v, float flutter, float phase, float ao)
 {
-    veg_vertex out = {{p.x, p.y, p.z}, {n.x, n.y, n.z}, {u, v}, 1.0f, flutter, phase, ao};
+    veg_vertex out = {{p.x, p.y, p.z}, {n.x, n.y, n.z}, {u, v}, 1.0f, flutter, phase, ao, {255, 255, 255, 255}};
     return out;
 }
 

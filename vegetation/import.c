@@ -608,6 +608,7 @@ static sy_status _import_mesh(const _import_ctx *c, const _import_xform *x, cons
     int mat = c->dense[me->mMaterialIndex];
     const struct aiVector3D *uv = me->mTextureCoords[0];
     const struct aiColor4D *col = me->mColors[0];
+    if (col && c->channel < 0 && c->mats) c->mats[mat].vertex_colors = 1;
     sy_status st = SY_OK;
     for (unsigned f = 0; f < me->mNumFaces && !st && !b->nomem; f++) {
         const struct aiFace *face = &me->mFaces[f];
@@ -621,7 +622,7 @@ static sy_status _import_mesh(const _import_ctx *c, const _import_xform *x, cons
                 break;
             }
             if (remap[vi] == UINT32_MAX) {
-                veg_vertex v = {.weight = 1.0f, .ao = 1.0f};
+                veg_vertex v = {.weight = 1.0f, .ao = 1.0f, .color = {255, 255, 255, 255}};
                 _import_apply(x->m, &me->mVertices[vi], v.pos);
                 if (!_import_finite3(v.pos)) {
                     st = sy_fail(err, SY_ERR_INPUT, "%s: mesh '%s': vertex %u is not a finite position", c->path,
@@ -642,6 +643,11 @@ static sy_status _import_mesh(const _import_ctx *c, const _import_xform *x, cons
                     float w = ch[c->channel];
                     v.weight = isfinite(w) ? fminf(fmaxf(w, 0.0f), 1.0f) : 1.0f;
                     v.flutter = 0.0f;
+                } else if (col) {
+                    /* Colours that are not weights are the plant's own (many CC0 packs have no textures). */
+                    const float ch[4] = {(float)col[vi].r, (float)col[vi].g, (float)col[vi].b, (float)col[vi].a};
+                    for (int k = 0; k < 4; k++)
+                        v.color[k] = (unsigned char)lrintf(255.0f * (isfinite(ch[k]) ? fminf(fmaxf(ch[k], 0.0f), 1.0f) : 1.0f));
                 }
                 remap[vi] = veg_build_vertex(b, &v);
             }

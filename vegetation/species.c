@@ -96,6 +96,8 @@ static void _measure(veg_species *s, int measure_trunk)
  * 1.4 times the last) whose outline agrees with LOD0's to the species'
  * bound, found by bisection (more triangles agree better), at most
  * lod1_ratio; where none does, lod1_ratio itself. */
+#define _LOD1_MIN_SAVING 64
+
 static sy_status _lod1(veg_species *s, int v, const veg_species_desc *d, float *agree, sy_error *err)
 {
     static const float ladder[] = {0.05f, 0.07f, 0.1f, 0.14f, 0.2f, 0.28f, 0.4f, 0.56f, 0.8f};
@@ -129,6 +131,18 @@ static sy_status _lod1(veg_species *s, int v, const veg_species_desc *d, float *
             veg_mesh_free(&m);
             lo = mid + 1;
         }
+    }
+    /* A level that saves a few dozen triangles is not worth what it loses
+     * (a low-poly model's whole trunk): without a cap, such a plant's LOD1
+     * is LOD0, as it is where no reduction keeps the outline. */
+    size_t n0 = veg_mesh_triangles(lod0);
+    if (!st && full && d->lod1_ratio >= 1.0f &&
+        (!best.vertices || veg_mesh_triangles(&best) + _LOD1_MIN_SAVING > n0)) {
+        veg_mesh_free(&best);
+        st = veg_mesh_copy(lod0, &s->lod[v][1], err);
+        *agree = 1.0f;
+        sy_free(full);
+        return st;
     }
     if (!st && best.vertices) {
         s->lod[v][1] = best;

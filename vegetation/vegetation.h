@@ -38,6 +38,7 @@ typedef struct veg_vertex {
     float flutter;   /* 0..1: how much the fast branch and leaf flutter moves it */
     float phase;     /* 0..1: flutter phase, constant along a branch */
     float ao;        /* 0..1: ambient light reaching it (1 open, less inside a crown) */
+    unsigned char color[4]; /* a model's vertex colour (display RGBA), used where its material says so */
 } veg_vertex;
 
 typedef struct veg_submesh {
@@ -73,6 +74,7 @@ typedef struct veg_material {
     int alpha_cutout; /* leaves, needles, grass: alpha-tested at 0.5 */
     int two_sided;
     int foliage;      /* made of cards: LOD1 thins them instead of simplifying */
+    int vertex_colors; /* its albedo is also multiplied by each vertex's colour */
 } veg_material;
 
 /* Builds the mip chain of an RGBA8 image. With alpha_cutout, each level's
