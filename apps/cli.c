@@ -430,17 +430,24 @@ render_camera cli_camera(const cli_options *o, const scene *sc)
     return (render_camera){{v.eye[0], v.eye[1], v.eye[2]}, v.yaw_deg, v.pitch_deg, 0.0f};
 }
 
-sy_status cli_write_frame(render_context *ctx, sy_atomic_file *af, const char *path, sy_error *err)
+sy_status cli_write_png(const sy_image *img, sy_atomic_file *af, const char *path, sy_error *err)
 {
-    sy_image img = {0};
     void *png = NULL;
     size_t size = 0;
-    sy_status st = render_context_read(ctx, &img, err);
-    if (st == SY_OK) st = sy_image_encode_png(&img, &png, &size, err);
+    sy_status st = sy_image_encode_png(img, &png, &size, err);
     if (st == SY_OK && fwrite(png, 1, size, af->fp) != size) st = sy_fail(err, SY_ERR_RUNTIME, "%s: write failed", path);
     if (st == SY_OK) st = sy_atomic_commit(af, err);
     else sy_atomic_abort(af);
     sy_free(png);
+    return st;
+}
+
+sy_status cli_write_frame(render_context *ctx, sy_atomic_file *af, const char *path, sy_error *err)
+{
+    sy_image img = {0};
+    sy_status st = render_context_read(ctx, &img, err);
+    if (st == SY_OK) st = cli_write_png(&img, af, path, err);
+    else sy_atomic_abort(af);
     sy_image_free(&img);
     return st;
 }

@@ -87,6 +87,8 @@ void cli_sun(const render_camera *first_view, render_frame_desc *frame);
 /* Writes the frame just drawn as a PNG into the claimed file `af` and gives
  * it its name; on failure the file is dropped. */
 sy_status cli_write_frame(render_context *ctx, sy_atomic_file *af, const char *path, sy_error *err);
+/* The same for an image made on the CPU. */
+sy_status cli_write_png(const sy_image *img, sy_atomic_file *af, const char *path, sy_error *err);
 
 /* SIGINT and SIGTERM: a command that can stop cleanly (bench between
  * frames, the explorer) sets cli_graceful while it can, and the first

@@ -123,13 +123,7 @@ static sy_status _plot_write(const _plot *p, sy_atomic_file *af, const char *pat
              (double)g->speed_min, (double)g->speed_max, (double)g->inc_min, (double)g->inc_max, (double)g->volatility,
              (double)g->dir_min_deg, (double)g->dir_max_deg);
     sy_image_text(&img, _LEFT, yt + 14, 1.0f, label, ink);
-    void *png = NULL;
-    size_t size = 0;
-    st = sy_image_encode_png(&img, &png, &size, err);
-    if (st == SY_OK && fwrite(png, 1, size, af->fp) != size) st = sy_fail(err, SY_ERR_RUNTIME, "%s: write failed", path);
-    if (st == SY_OK) st = sy_atomic_commit(af, err);
-    else sy_atomic_abort(af);
-    sy_free(png);
+    st = cli_write_png(&img, af, path, err);
     sy_image_free(&img);
     return st;
 }
