@@ -1,6 +1,7 @@
 #include "cli.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -38,43 +39,49 @@ static const char *_si(double v, char *buf, size_t n)
     return buf;
 }
 
+/* Appends to buf (n bytes, *len used), cutting what does not fit. */
+static void _put(char *buf, size_t n, size_t *len, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+static void _put(char *buf, size_t n, size_t *len, const char *fmt, ...)
+{
+    if (*len + 1 >= n) return;
+    va_list ap;
+    va_start(ap, fmt);
+    int w = vsnprintf(buf + *len, n - *len, fmt, ap);
+    va_end(ap);
+    if (w > 0) *len = *len + (size_t)w < n ? *len + (size_t)w : n - 1;
+}
+
 size_t explore_hud_format(const explore_hud *h, char *buf, size_t n)
 {
     char a[32], b[32];
     const render_stats *st = &h->stats;
     size_t len = 0;
-#define _PUT(...)                                                               \
-    do {                                                                        \
-        int w_ = snprintf(buf + len, len < n ? n - len : 0, __VA_ARGS__);       \
-        if (w_ > 0) len += (size_t)w_;                                          \
-        if (len >= n) len = n ? n - 1 : 0;                                      \
-    } while (0)
-    if (n) buf[0] = '\0';
-    if (h->frame_ms > 0.0) _PUT("%.1f ms a frame (%.1f fps)", h->frame_ms, 1e3 / h->frame_ms);
-    else _PUT("frame time: measuring");
+    if (!n) return 0;
+    buf[0] = '\0';
+    if (h->frame_ms > 0.0) _put(buf, n, &len, "%.1f ms a frame (%.1f fps)", h->frame_ms, 1e3 / h->frame_ms);
+    else _put(buf, n, &len, "frame time: measuring");
     if (h->target_ms > 0.0)
-        _PUT(", target %g ms %s: lod scale %.2f, terrain %.1f px", h->target_ms,
+        _put(buf, n, &len, ", target %g ms %s: lod scale %.2f, terrain %.1f px", h->target_ms,
              h->target_state == FRAME_TARGET_SETTLED    ? "held"
              : h->target_state == FRAME_TARGET_SEEKING  ? "seeking"
              : h->target_state == FRAME_TARGET_TOO_SLOW ? "out of reach"
                                                         : "at the richest",
              (double)h->lod_scale, (double)h->pixel_error);
     else
-        _PUT(", lod scale %.2f", (double)h->lod_scale);
-    _PUT("\nplants %zu LOD0, %zu LOD1, %zu impostors (%zu ground cover), %zu draws", st->plants[0], st->plants[1],
-         st->plants[2], st->ground_cover, st->plant_draws);
-    _PUT("\ntriangles %s plants, %s terrain", _si((double)st->plant_triangles, a, sizeof a),
+        _put(buf, n, &len, ", lod scale %.2f", (double)h->lod_scale);
+    _put(buf, n, &len, "\nplants %zu LOD0, %zu LOD1, %zu impostors (%zu ground cover), %zu draws", st->plants[0],
+         st->plants[1], st->plants[2], st->ground_cover, st->plant_draws);
+    _put(buf, n, &len, "\ntriangles %s plants, %s terrain", _si((double)st->plant_triangles, a, sizeof a),
          _si((double)st->terrain_triangles, b, sizeof b));
     if (h->have_wind)
-        _PUT("\nwind %.1f m/s toward %03.0f deg, gust %s", (double)h->wind.speed, (double)_bearing(h->wind.dir),
-             wind_phase_name(h->wind.phase));
+        _put(buf, n, &len, "\nwind %.1f m/s toward %03.0f deg, gust %s", (double)h->wind.speed,
+             (double)_bearing(h->wind.dir), wind_phase_name(h->wind.phase));
     else
-        _PUT("\nno wind");
-    _PUT("\neye %.0f, %.0f, %.0f m, heading %03.0f deg, speed %.0f m/s%s", (double)h->eye[0], (double)h->eye[1],
-         (double)h->eye[2], (double)h->yaw_deg, (double)h->speed_mps, h->wireframe ? ", wireframe" : "");
-    if (h->setting) _PUT("\n%s  ([ ] choose, - = change, F5 save)", h->setting);
-    _PUT("\nH: keys");
-#undef _PUT
+        _put(buf, n, &len, "\nno wind");
+    _put(buf, n, &len, "\neye %.0f, %.0f, %.0f m, heading %03.0f deg, speed %.0f m/s%s", (double)h->eye[0],
+         (double)h->eye[1], (double)h->eye[2], (double)h->yaw_deg, (double)h->speed_mps, h->wireframe ? ", wireframe" : "");
+    if (h->setting) _put(buf, n, &len, "\n%s  ([ ] choose, - = change, F5 save)", h->setting);
+    _put(buf, n, &len, "\nH: keys");
     return len;
 }
 

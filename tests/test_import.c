@@ -779,6 +779,22 @@ static int t_textures_by_name(void)
     return 0;
 }
 
+/* The birch as a species: LOD1 is the cheapest reduction whose outline
+ * keeps 0.85 of LOD0's (the default bound, as for the built-ins), and it
+ * saves triangles. */
+static int t_birch_lod1(void)
+{
+    veg_species_desc d = {.name = "birch", .model = BIRCH};
+    veg_species *sp = NULL;
+    sy_error e = {0};
+    REQUIRE(veg_species_create(&d, &sp, &e) == SY_OK);
+    size_t t0 = veg_mesh_triangles(&sp->lod[0][0]), t1 = veg_mesh_triangles(&sp->lod[0][1]);
+    printf("  birch: LOD1 %zu of %zu triangles, outline %.2f\n", t1, t0, (double)sp->lod1_silhouette);
+    CHECK(sp->lod1_silhouette >= 0.85f && t1 < t0 * 3 / 4);
+    veg_species_destroy(sp);
+    return 0;
+}
+
 /* A model without normals gets them smoothed only across gentle edges: a
  * square post's corners stay hard (each side's normal its own), while a
  * 16-sided one is shaded round (its normals lie between the sides'). */
@@ -1281,6 +1297,6 @@ static int t_axes_and_scale(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_birch_obj), TEST(t_birch_bindings), TEST(t_formats), TEST(t_broken_files), TEST(t_material_textures), TEST(t_textures_by_name), TEST(t_hard_edges),
+TEST_MAIN(TEST(t_birch_obj), TEST(t_birch_bindings), TEST(t_formats), TEST(t_broken_files), TEST(t_material_textures), TEST(t_textures_by_name), TEST(t_hard_edges), TEST(t_birch_lod1),
           TEST(t_embedded_texture), TEST(t_hostile_gltf), TEST(t_isolation), TEST(t_weight_channel),
           TEST(t_axes_and_scale))
