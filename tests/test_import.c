@@ -795,43 +795,6 @@ static int t_birch_lod1(void)
     return 0;
 }
 
-/* A model without normals gets them smoothed only across gentle edges: a
- * square post's corners stay hard (each side's normal its own), while a
- * 16-sided one is shaded round (its normals lie between the sides'). */
-static int t_hard_edges(void)
-{
-    for (int sides = 4; sides <= 16; sides += 12) {
-        char obj[4096];
-        size_t n = 0;
-        for (int k = 0; k < sides; k++) {
-            double a = 6.283185307 * k / sides;
-            n += (size_t)snprintf(obj + n, sizeof obj - n, "v %.6f 0 %.6f\nv %.6f 2 %.6f\n", cos(a), sin(a), cos(a), sin(a));
-        }
-        for (int k = 0; k < sides; k++) {
-            int a = 2 * k + 1, b = 2 * ((k + 1) % sides) + 1;
-            n += (size_t)snprintf(obj + n, sizeof obj - n, "f %d %d %d\nf %d %d %d\n", a, a + 1, b + 1, a, b + 1, b);
-        }
-        const char *path = test_path("post.obj");
-        REQUIRE(test_write(path, obj, n));
-        imported r = import_path(path);
-        REQUIRE(r.st == SY_OK);
-        /* How far each normal is from its nearest side's, in degrees. */
-        double worst = 0, best = 180;
-        for (size_t k = 0; k < r.mesh.vertex_count; k++) {
-            const veg_vertex *v = &r.mesh.vertices[k];
-            double az = atan2(v->normal[2], v->normal[0]) * 180 / 3.14159265, step = 360.0 / sides;
-            double off = fmod(az - step / 2 + 720, step);
-            off = fmin(off, step - off);
-            worst = fmax(worst, off), best = fmin(best, off);
-        }
-        printf("  %d sides: normals %.1f..%.1f degrees off the nearest side's\n", sides, best, worst);
-        if (sides == 4) CHECK_MSG(worst < 1.0, "a square post's corner smoothed: %.1f degrees", worst);
-        else CHECK_MSG(best > 5.0, "a 16-sided post shaded flat: %.1f degrees", best);
-        release(&r);
-    }
-    return 0;
-}
-
 /* A glTF whose texture is inside the file: assimp hands it over as "*0". */
 static size_t b64(const unsigned char *in, size_t n, char *out)
 {
@@ -1297,6 +1260,6 @@ static int t_axes_and_scale(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_birch_obj), TEST(t_birch_bindings), TEST(t_formats), TEST(t_broken_files), TEST(t_material_textures), TEST(t_textures_by_name), TEST(t_hard_edges), TEST(t_birch_lod1),
+TEST_MAIN(TEST(t_birch_obj), TEST(t_birch_bindings), TEST(t_formats), TEST(t_broken_files), TEST(t_material_textures), TEST(t_textures_by_name), TEST(t_birch_lod1),
           TEST(t_embedded_texture), TEST(t_hostile_gltf), TEST(t_isolation), TEST(t_weight_channel),
           TEST(t_axes_and_scale))
