@@ -210,6 +210,8 @@ grep -q '95th percentile [0-9.]* ms (rank 2 of 2 frames)' stdout.txt || fail "be
 awk -F'[:,]' '/"frame_ms_median"/ { m = $2 } /"frame_ms_p95"/ { p = $2 } END { exit !(p + 0 >= m + 0 && p != "") }' \
     b_naive.json || fail "bench p95 below the median: $(cat b_naive.json)"
 checks=$((checks + 2))
+# A small scene for --sweep and --compare.
+T="--set terrain.resolution=129 --set terrain.size_x_m=512 --set terrain.size_z_m=512 --width 160 --height 90"
 # --sweep: worlds grown to hold the trees asked for; each a row and a JSON entry.
 "$SYLVA" bench $T --sweep trees=1000,4000 --frames 2 --json sweep.json >stdout.txt 2>stderr.txt ||
     fail "bench --sweep: $(cat stderr.txt)"
@@ -219,7 +221,6 @@ grep -Eq '^ +1000 +[0-9]+ +[0-9]+x[0-9]+ +[0-9]+ ' stdout.txt && grep -Eq '^ +40
     fail "bench --sweep JSON: $(cat sweep.json)"
 checks=$((checks + 2))
 # --compare: four modes on one small scene, naive capped at 3 frames (instanced at 5).
-T="--set terrain.resolution=129 --set terrain.size_x_m=512 --set terrain.size_z_m=512 --width 160 --height 90"
 "$SYLVA" bench $T --compare --frames 4 --json cmp.json >stdout.txt 2>stderr.txt || fail "bench --compare: $(cat stderr.txt)"
 for m in sylva instanced naive bare; do
     grep -q "^  $m  *median  *[0-9.]* ms, mean" stdout.txt || fail "bench --compare lacks $m: $(cat stdout.txt)"
