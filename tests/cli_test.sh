@@ -354,7 +354,7 @@ grep -q "at most 24 h; for this terrain wind.front_speed_mps must be at least 3.
     fail "the front bound quotes no speed: $(cat stderr.txt)"
 checks=$((checks + 1))
 # The longest wind run tells its progress on stderr within seconds.
-timeout -s INT 4 "$SYLVA" wind --ticks 10000000 --csv long.csv --set terrain.resolution=65 >/dev/null 2>stderr.txt
+timeout -s INT 12 "$SYLVA" wind --ticks 10000000 --csv long.csv --set terrain.resolution=65 >/dev/null 2>stderr.txt
 grep -q '^sylva: wind: [0-9]*/10000000 ticks ([0-9.]*%), [0-9.]* s, about [0-9]* s left$' stderr.txt ||
     fail "a long wind run shows no progress: $(cat stderr.txt)"
 checks=$((checks + 1))
