@@ -305,15 +305,21 @@ void cli_free(cli_options *o)
     o->config = NULL;
 }
 
-/* The plants of a session per species, on one line. */
-static void _per_species(const scene *sc)
+void cli_species_counts(const scene *sc, size_t count[SCENE_MAX_SPECIES])
 {
-    size_t count[SCENE_MAX_SPECIES] = {0}, n = veg_store_count(sc->store);
-    for (size_t k = 0; k < n; k++) {
+    memset(count, 0, SCENE_MAX_SPECIES * sizeof *count);
+    for (size_t k = 0; sc->store && k < veg_store_count(sc->store); k++) {
         veg_instance in;
         veg_store_get(sc->store, k, &in);
         if (in.species >= 0 && in.species < SCENE_MAX_SPECIES) count[in.species]++;
     }
+}
+
+/* The plants of a session per species, on one line. */
+static void _per_species(const scene *sc)
+{
+    size_t count[SCENE_MAX_SPECIES];
+    cli_species_counts(sc, count);
     char line[1024] = "";
     for (int k = 0; k < sc->species_count && k < SCENE_MAX_SPECIES; k++) {
         size_t len = strlen(line);

@@ -76,6 +76,8 @@ typedef struct cli_session {
 void cli_frame_plants(cli_session *s, render_frame_desc *frame);
 
 sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_error *err);
+/* The stored plants of each species of the scene. */
+void cli_species_counts(const scene *sc, size_t count[SCENE_MAX_SPECIES]);
 /* Warns when plants read from `path` stand off this scene's ground. */
 void cli_off_ground(const scene *sc, const char *path);
 void cli_session_close(cli_session *s);

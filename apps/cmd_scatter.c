@@ -26,12 +26,8 @@ static void _species_color(const veg_species *sp, int index, unsigned char out[3
 /* The legend at the top left: each species' colour, name and count. */
 static void _legend(sy_image *img, const scene *sc)
 {
-    size_t count[SCENE_MAX_SPECIES] = {0};
-    for (size_t k = 0; sc->store && k < veg_store_count(sc->store); k++) {
-        veg_instance v;
-        veg_store_get(sc->store, k, &v);
-        if (v.species >= 0 && v.species < SCENE_MAX_SPECIES) count[v.species]++;
-    }
+    size_t count[SCENE_MAX_SPECIES];
+    cli_species_counts(sc, count);
     float scale = fmaxf(1.0f, (float)img->width / 512.0f), line = 14.0f * scale, pad = 6.0f * scale, wmax = 0.0f;
     char text[SCENE_MAX_SPECIES][160];
     int n = 0;
