@@ -92,9 +92,22 @@ sylva_module(core
 sylva_module(terrain
   SOURCES terrain/heightfield.c terrain/sources.c terrain/procedural.c
           terrain/sample.c terrain/raycast.c terrain/chunks.c terrain/view.c
-          terrain/lighting.c terrain/terrain_perlin.c
+          terrain/lighting.c terrain/terrain_perlin.c terrain/cache.c
   LINKS core
   PRIVATE_LINKS embree sylva_stb_headers)
+# The terrain cache names its files by what made the samples: the
+# generator's sources and the compiler and flags that built them. An edit
+# of those sources runs CMake again, so a stale entry is never taken.
+set(_generator_sources terrain/procedural.c terrain/terrain_perlin.c terrain/terrain_perlin.h core/rng.c)
+get_directory_property(_options COMPILE_OPTIONS)
+set(_generator_id "${CMAKE_C_COMPILER_ID} ${CMAKE_C_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} ${CMAKE_C_FLAGS} ${_options}")
+foreach(f IN LISTS _generator_sources)
+  file(SHA256 ${CMAKE_SOURCE_DIR}/${f} _sum)
+  string(APPEND _generator_id " ${_sum}")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${f})
+endforeach()
+string(SHA256 _generator_id "${_generator_id}")
+set_source_files_properties(terrain/cache.c PROPERTIES COMPILE_DEFINITIONS "TERRAIN_GENERATOR_ID=\"${_generator_id}\"")
 
 add_custom_command(
   OUTPUT ${CMAKE_BINARY_DIR}/generated/scene_default_ini.c

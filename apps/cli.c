@@ -24,7 +24,7 @@ static const _flag _flags[] = {
     {"--out", CLI_SCATTER, 1},      {"--time", CLI_TIME, 1},         {"--mode", CLI_BENCH, 1},
     {"--json", CLI_BENCH, 1},       {"--frames", CLI_BENCH, 1},      {"--compare", CLI_BENCH, 0},
     {"--lod-scale", CLI_SCENE, 1},  {"--target-ms", CLI_TARGET, 1},   {"--png-every", CLI_BENCH, 1},
-    {"--sweep", CLI_BENCH, 1},
+    {"--sweep", CLI_BENCH, 1},      {"--no-cache", CLI_SCENE, 0},
 };
 
 static sy_status _int_arg(const char *flag, const char *v, long lo, long hi, long *out, sy_error *err)
@@ -141,6 +141,7 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                     break;
                 }
                 if (pass == 1 && strcmp(name, "--compare") == 0) o->compare = 1;
+                if (pass == 1 && strcmp(name, "--no-cache") == 0) o->no_cache = 1;
                 continue;
             }
             if (eq) {
@@ -295,8 +296,21 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
         }
     }
     if (st == SY_OK) st = _outputs_not_inputs(o, scene_file, err);
+    char cache[4200];
+    if (st == SY_OK && (allowed & CLI_SCENE) && !o->no_cache && cli_cache_dir(cache, sizeof cache))
+        st = scene_config_set_cache_dir(o->config, cache, err);
     if (st) cli_free(o);
     return st;
+}
+
+int cli_cache_dir(char *buf, size_t size)
+{
+    /* The XDG base directory rule: a relative XDG_CACHE_HOME is ignored. */
+    const char *xdg = getenv("XDG_CACHE_HOME"), *home = getenv("HOME");
+    int n = 0;
+    if (xdg && xdg[0] == '/') n = snprintf(buf, size, "%s/sylva", xdg);
+    else if (home && home[0]) n = snprintf(buf, size, "%s/.cache/sylva", home);
+    return n > 0 && (size_t)n < size;
 }
 
 void cli_free(cli_options *o)

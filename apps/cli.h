@@ -55,6 +55,7 @@ typedef struct cli_options {
     long sweep[CLI_SWEEP_MAX]; /* bench --sweep trees=N,...: worlds of these many stored plants */
     int sweep_count;
     double target_ms;      /* --target-ms: -1 when not given, 0 off */
+    int no_cache;          /* --no-cache: make the terrain anew, keep nothing */
 } cli_options;
 
 /* Parses argv[first..argc) for `command`, accepting the flag groups in
@@ -62,6 +63,9 @@ typedef struct cli_options {
 sy_status cli_parse(int argc, char **argv, int first, const char *command, unsigned allowed,
                     cli_options *o, sy_error *err);
 void cli_free(cli_options *o);
+/* Where sylva keeps what it can make again ($XDG_CACHE_HOME/sylva, else
+ * ~/.cache/sylva) in buf; 0 when neither variable gives a place. */
+int cli_cache_dir(char *buf, size_t size);
 
 /* Builds the scene and, headless or windowed, a context and world for it. */
 typedef struct cli_session {

@@ -91,6 +91,10 @@ float sy_rng_range(sy_rng *rng, float lo, float hi);
 uint32_t sy_rng_below(sy_rng *rng, uint32_t n);
 /* A well-mixed 64-bit hash (splitmix64 finaliser), for deriving seeds. */
 uint64_t sy_hash64(uint64_t x);
+/* FNV-1a over bytes, continuing from `h` (start with SY_FNV_START): the
+ * checksum of files sylva writes. */
+#define SY_FNV_START 1469598103934665603ull
+uint64_t sy_fnv1a64(uint64_t h, const void *data, size_t n);
 
 /* ---- allocation hooks --------------------------------------------------- */
 
@@ -183,6 +187,9 @@ const char *sy_path_ext(const char *path, char *buf, size_t bufsize);
 char *sy_path_join_dir(const char *path_in_dir, const char *rel);
 /* dir/name; name alone when dir is "." or empty. */
 char *sy_path_join(const char *dir, const char *name);
+/* Makes a directory and any missing parents (mode 0755); SY_OK when it
+ * exists already. */
+sy_status sy_make_dirs(const char *path, sy_error *err);
 
 /* ---- text whatever the locale ------------------------------------------- */
 

@@ -279,3 +279,27 @@ int sy_fprintf(FILE *fp, const char *fmt, ...)
 int sy_ascii_isalnum(int c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
 
 int sy_ascii_tolower(int c) { return c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c; }
+
+sy_status sy_make_dirs(const char *path, sy_error *err)
+{
+    if (!path[0]) return sy_fail(err, SY_ERR_INPUT, "an empty directory name");
+    char *p = sy_strdup(path);
+    if (!p) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    sy_status st = SY_OK;
+    /* Each parent in turn, then the whole path. */
+    for (char *c = p + 1;; c++) {
+        if (*c != '/' && *c != '\0') continue;
+        char keep = *c;
+        *c = '\0';
+        struct stat sb;
+        if (mkdir(p, 0755) != 0 && errno != EEXIST) {
+            st = sy_fail(err, SY_ERR_RUNTIME, "%s: cannot make the directory (%s)", p, strerror(errno));
+        } else if (stat(p, &sb) != 0 || !S_ISDIR(sb.st_mode)) {
+            st = sy_fail(err, SY_ERR_RUNTIME, "%s: exists and is not a directory", p);
+        }
+        *c = keep;
+        if (st || keep == '\0') break;
+    }
+    sy_free(p);
+    return st;
+}

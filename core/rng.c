@@ -2,6 +2,13 @@
 
 /* PCG32 (O'Neill, pcg-random.org): 64-bit LCG state, xorshift-rotate output. */
 
+uint64_t sy_fnv1a64(uint64_t h, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    for (size_t k = 0; k < n; k++) h = (h ^ p[k]) * 1099511628211ull;
+    return h;
+}
+
 uint64_t sy_hash64(uint64_t x)
 {
     x += 0x9e3779b97f4a7c15ull;

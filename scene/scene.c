@@ -111,6 +111,7 @@ struct scene_config {
     _entry *e;
     size_t n, cap;
     unsigned gen;
+    char *cache_dir; /* scene_config_set_cache_dir */
 };
 
 static const char *_template(const char *section)
@@ -591,7 +592,17 @@ void scene_config_destroy(scene_config *cfg)
     if (!cfg) return;
     _clear(cfg);
     sy_free(cfg->e);
+    sy_free(cfg->cache_dir);
     sy_free(cfg);
+}
+
+sy_status scene_config_set_cache_dir(scene_config *cfg, const char *dir, sy_error *err)
+{
+    char *copy = dir && dir[0] ? sy_strdup(dir) : NULL;
+    if (dir && dir[0] && !copy) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    sy_free(cfg->cache_dir);
+    cfg->cache_dir = copy;
+    return SY_OK;
 }
 
 sy_status scene_config_load_file(scene_config *cfg, const char *path, sy_error *err)
@@ -741,6 +752,7 @@ terrain_desc scene_config_terrain(const scene_config *cfg)
         .resolution = (int)_num(cfg, "terrain", "resolution"),
         .raw_width = (int)_num(cfg, "terrain", "raw_width"),
         .raw_height = (int)_num(cfg, "terrain", "raw_height"),
+        .cache_dir = cfg->cache_dir,
     };
 }
 
@@ -792,9 +804,7 @@ wind_pendulum_params scene_config_species_pendulum(const scene_config *cfg, int 
 /* FNV-1a, then mixed. */
 static uint64_t _hash_text(const char *t)
 {
-    uint64_t h = 1469598103934665603ull;
-    for (; *t; t++) h = (h ^ (unsigned char)*t) * 1099511628211ull;
-    return sy_hash64(h);
+    return sy_hash64(sy_fnv1a64(SY_FNV_START, t, strlen(t)));
 }
 
 sy_status scene_config_species_desc(const scene_config *cfg, int index, veg_species_desc *out,
@@ -990,13 +1000,6 @@ typedef struct {
     veg_triangles t;
 } _obstacle_model;
 
-static uint64_t _fnv(uint64_t h, const void *p, size_t n)
-{
-    const unsigned char *c = p;
-    for (size_t k = 0; k < n; k++) h = (h ^ c[k]) * 1099511628211ull;
-    return h;
-}
-
 /* The entry that opens each [obstacle.NAME] section, in the order they
  * first appear; returns how many there are. */
 static int _obstacle_sections(const scene_config *cfg, size_t *first)
@@ -1086,9 +1089,9 @@ static sy_status _obstacle(const scene_config *cfg, const char *section, const c
             o->bounds_max[a] = fmaxf(o->bounds_max[a], v[a]);
         }
     }
-    uint64_t h = _fnv(1469598103934665603ull, &flags, sizeof flags);
-    h = _fnv(h, w, 3 * nv * sizeof *w);
-    o->fingerprint = _fnv(h, idx, ni * sizeof *idx);
+    uint64_t h = sy_fnv1a64(SY_FNV_START, &flags, sizeof flags);
+    h = sy_fnv1a64(h, w, 3 * nv * sizeof *w);
+    o->fingerprint = sy_fnv1a64(h, idx, ni * sizeof *idx);
     sy_error local = {0};
     sy_status st = terrain_rt_add_mesh(sc->rt, w, nv, idx, ni, flags, &o->geom, &local);
     sy_free(w);
@@ -1249,18 +1252,13 @@ sy_status scene_place(scene *s, int threads, veg_place_stats *stats, sy_error *e
 uint64_t scene_fingerprint(const scene *s)
 {
     const terrain_heightfield *hf = &s->terrain;
-    uint64_t h = 1469598103934665603ull;
-    const unsigned char *p = (const unsigned char *)hf->h;
-    size_t n = (size_t)hf->width * (size_t)hf->height * sizeof(float);
-    for (size_t k = 0; k < n; k++) h = (h ^ p[k]) * 1099511628211ull;
+    uint64_t h = sy_fnv1a64(SY_FNV_START, hf->h, (size_t)hf->width * (size_t)hf->height * sizeof(float));
     float dims[4] = {(float)hf->width, (float)hf->height, hf->size_x, hf->size_z};
-    p = (const unsigned char *)dims;
-    for (size_t k = 0; k < sizeof dims; k++) h = (h ^ p[k]) * 1099511628211ull;
-    for (int k = 0; k < s->species_count; k++)
-        for (const char *c = s->species[k]->name; *c; c++) h = (h ^ (unsigned char)*c) * 1099511628211ull;
+    h = sy_fnv1a64(h, dims, sizeof dims);
+    for (int k = 0; k < s->species_count; k++) h = sy_fnv1a64(h, s->species[k]->name, strlen(s->species[k]->name));
     /* Plants placed around obstacles belong to those obstacles. */
     for (int k = 0; k < s->obstacle_count; k++)
-        h = _fnv(h, &s->obstacles[k].fingerprint, sizeof s->obstacles[k].fingerprint);
+        h = sy_fnv1a64(h, &s->obstacles[k].fingerprint, sizeof s->obstacles[k].fingerprint);
     return sy_hash64(h);
 }
 

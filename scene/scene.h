@@ -45,6 +45,10 @@ sy_status scene_config_set(scene_config *cfg, const char *assignment, const char
 /* The terrain settings, with paths resolved (its strings stay valid while
  * cfg is unchanged). Reading a config never changes it. */
 terrain_desc scene_config_terrain(const scene_config *cfg);
+/* Where building keeps what it makes from the settings alone (the
+ * generated terrain) to take it again next time; NULL or "": nowhere (the
+ * default). Not a scene setting: it is not written with the scene. */
+sy_status scene_config_set_cache_dir(scene_config *cfg, const char *dir, sy_error *err);
 /* The wind settings (no terrain heights: scene_build adds them), with one
  * pendulum per species written to `pendulums` (room for SCENE_MAX_SPECIES;
  * NULL: none), at which the descriptor points. */

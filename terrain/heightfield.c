@@ -182,7 +182,8 @@ sy_status terrain_load(const terrain_desc *desc, terrain_heightfield *out, sy_er
         float sx = d.size_x_m > 0 ? d.size_x_m : 2048.0f;
         float sz = d.size_z_m > 0 ? d.size_z_m : sx;
         if (d.size_x_m == 0 && d.size_z_m > 0) sx = sz;
-        st = terrain_procedural(w, h, sx, sz, d.height_max_m - d.height_min_m, d.seed, d.threads, v, err);
+        st = terrain_procedural_cached(d.cache_dir, w, h, sx, sz, d.height_max_m - d.height_min_m, d.seed, d.threads, v,
+                                       err);
         d.size_x_m = sx;
         d.size_z_m = sz;
     } else {

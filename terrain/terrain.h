@@ -46,6 +46,8 @@ typedef struct terrain_desc {
     int raw_width;        /* .r16: samples per row and rows; 0: square from the size */
     int raw_height;
     int threads;          /* 0: all cores */
+    const char *cache_dir; /* procedural source: generated terrains are kept here by their inputs
+                              and taken from it again (a damaged entry is made anew); NULL: none */
 } terrain_desc;
 
 typedef struct terrain_heightfield {

@@ -12,6 +12,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work" || exit 1
 "$MAKE_INPUTS" . || exit 1
+# The generated terrain is cached here, not in the user's home.
+export XDG_CACHE_HOME="$work/cache"
 fails=0
 checks=0
 
@@ -121,6 +123,18 @@ grep -q 'camera 1000.0,400.0,1500.0,0.0,-10.0' stdout.txt || fail "camera not us
 mkdir -p noargs
 (cd noargs && env -u DISPLAY -u WAYLAND_DISPLAY "$SYLVA" >/dev/null) || fail "sylva with no arguments"
 expect_png noargs/forest.png 1280 720
+
+# The generated terrain is kept in $XDG_CACHE_HOME/sylva and taken from it
+# again; --no-cache neither takes it nor keeps it.
+checks=$((checks + 3))
+ls cache/sylva/terrain-*.bin >/dev/null 2>&1 || fail "no terrain kept in the cache: $(ls -R cache)"
+"$SYLVA" scatter --out cached.csv >stdout.txt 2>stderr.txt || fail "scatter: $(cat stderr.txt)"
+grep -q "terrain 1025x1025 from the cache" stdout.txt || fail "the default terrain was not taken from the cache: $(cat stdout.txt)"
+mv cache cache.kept
+"$SYLVA" scatter --no-cache --set terrain.seed=5 --set terrain.resolution=129 --out cached.csv >/dev/null 2>stderr.txt ||
+    fail "scatter --no-cache: $(cat stderr.txt)"
+[ ! -e cache ] || fail "--no-cache kept: $(ls -R cache)"
+mv cache.kept cache
 
 # One plant's sheet: four sides at LOD0 over LOD1, with triangle counts.
 "$SYLVA" render --species pine --width 640 --height 360 --out pine.png >stdout.txt 2>stderr.txt ||

@@ -17,6 +17,8 @@ PNGDIFF=$6
 work=$BUILD/install-test
 fail() { echo "FAIL: $*"; exit 1; }
 rm -rf "$work" && mkdir -p "$work" || exit 1
+# The generated terrain is cached here, not in the user's home.
+export XDG_CACHE_HOME="$work/cache"
 log=$work/log.txt
 
 # -- install, then move the prefix ------------------------------------------

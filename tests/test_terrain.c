@@ -857,7 +857,97 @@ static int t_suggest_view(void)
     return 0;
 }
 
+/* The one terrain-*.bin in `dir` (its path in `out`), or 0 when there are
+ * none or several. */
+static int cache_entry(const char *dir, char *out, size_t size)
+{
+    DIR *d = opendir(dir);
+    int n = 0;
+    struct dirent *e;
+    while (d && (e = readdir(d)))
+        if (strncmp(e->d_name, "terrain-", 8) == 0) n++, snprintf(out, size, "%s/%s", dir, e->d_name);
+    if (d) closedir(d);
+    return n == 1;
+}
+
+static int same_heights(const terrain_heightfield *a, const terrain_heightfield *b)
+{
+    return a->width == b->width && a->height == b->height &&
+           memcmp(a->h, b->h, (size_t)a->width * (size_t)a->height * sizeof(float)) == 0;
+}
+
+/* A generated terrain is kept in the cache and taken from it again: the
+ * same heights to the bit; what the file holds is what is taken; a damaged
+ * or truncated entry is made again and rewritten; other inputs get their own
+ * entry; a cache that cannot be written costs nothing but the keeping. */
+static int t_cache(void)
+{
+    char dir[600], entry[900];
+    snprintf(dir, sizeof dir, "%s/cache/sylva", test_dir());
+    terrain_desc d = {.resolution = 97, .seed = 11, .size_x_m = 400};
+    terrain_heightfield ref, hf;
+    sy_error e = {0};
+    REQUIRE(terrain_load(&d, &ref, &e) == SY_OK);
+    d.cache_dir = dir;
+    REQUIRE(terrain_load(&d, &hf, &e) == SY_OK);
+    CHECK(same_heights(&hf, &ref));
+    terrain_free(&hf);
+    REQUIRE(cache_entry(dir, entry, sizeof entry));
+    void *data;
+    size_t size;
+    REQUIRE(sy_file_read(entry, &data, &size, &e) == SY_OK);
+    CHECK(size == 32 + 97u * 97u * 4u + 8u);
+    /* A sound entry of other samples: taken as they are. */
+    unsigned char *b = data;
+    for (size_t k = 0; k < 97u * 97u; k++) {
+        float v = k % 2 ? 0.25f : 0.75f;
+        memcpy(b + 32 + 4 * k, &v, 4);
+    }
+    uint64_t sum = sy_fnv1a64(SY_FNV_START, b, size - 8);
+    memcpy(b + size - 8, &sum, 8);
+    REQUIRE(test_write(entry, b, size));
+    REQUIRE(terrain_load(&d, &hf, &e) == SY_OK);
+    CHECK_NEAR(hf.h[0], 0.75 * 350.0, 1e-3);
+    CHECK_NEAR(hf.h[1], 0.25 * 350.0, 1e-3);
+    terrain_free(&hf);
+    /* One byte changed, then the file cut short: made again, kept again. */
+    b[40] ^= 0x5a;
+    REQUIRE(test_write(entry, b, size));
+    for (int pass = 0; pass < 2; pass++) {
+        REQUIRE(terrain_load(&d, &hf, &e) == SY_OK);
+        CHECK(same_heights(&hf, &ref));
+        terrain_free(&hf);
+        void *again;
+        size_t n;
+        REQUIRE(sy_file_read(entry, &again, &n, &e) == SY_OK);
+        CHECK(n == size && memcmp(again, (unsigned char *)data, 32) == 0);
+        sy_free(again);
+        REQUIRE(test_write(entry, b, size / 2));
+    }
+    sy_free(data);
+    REQUIRE(terrain_load(&d, &hf, &e) == SY_OK);
+    CHECK(same_heights(&hf, &ref));
+    terrain_free(&hf);
+    /* Another seed is another entry; the first stays. */
+    d.seed = 12;
+    REQUIRE(terrain_load(&d, &hf, &e) == SY_OK);
+    CHECK(!same_heights(&hf, &ref));
+    terrain_free(&hf);
+    CHECK(!cache_entry(dir, entry, sizeof entry) && test_exists(entry));
+    /* A cache under a file: nothing kept, the terrain made all the same. */
+    char blocked[700];
+    snprintf(blocked, sizeof blocked, "%s/file", test_dir());
+    REQUIRE(test_write(blocked, "x", 1));
+    snprintf(dir, sizeof dir, "%s/file/sylva", test_dir());
+    d.seed = 11;
+    REQUIRE(terrain_load(&d, &hf, &e) == SY_OK);
+    CHECK(same_heights(&hf, &ref));
+    terrain_free(&hf);
+    terrain_free(&ref);
+    return 0;
+}
+
 TEST_MAIN(TEST(t_sample_analytic), TEST(t_loader_png), TEST(t_loader_pgm), TEST(t_loader_r16),
-          TEST(t_loader_asc), TEST(t_bad_inputs), TEST(t_sizes_bounded), TEST(t_procedural), TEST(t_raycast_matches_mesh),
+          TEST(t_loader_asc), TEST(t_bad_inputs), TEST(t_sizes_bounded), TEST(t_procedural), TEST(t_cache), TEST(t_raycast_matches_mesh),
           TEST(t_raycast_obstacle), TEST(t_chunks_no_cracks), TEST(t_chunks_dirty), TEST(t_chunks_lod_select), TEST(t_lighting),
           TEST(t_suggest_view))

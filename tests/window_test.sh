@@ -13,6 +13,8 @@ command -v xvfb-run >/dev/null 2>&1 || { echo "xvfb-run not installed: skipped";
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work" || exit 1
+# The generated terrain is cached here, not in the user's home.
+export XDG_CACHE_HOME="$work/cache"
 xvfb-run -a -s "-screen 0 1024x768x24" timeout -s KILL 300 "$SYLVA" explore --frames 8 --width 640 --height 360 \
     --set terrain.resolution=257 --screenshot shot.png >stdout.txt 2>stderr.txt
 rc=$?

@@ -428,13 +428,6 @@ sy_status veg_store_read_csv(const char *path, float size_x, float size_z, float
 
 #define _SVI_VERSION 1u
 
-static uint64_t _fnv(const unsigned char *p, size_t n)
-{
-    uint64_t h = 1469598103934665603ull;
-    for (size_t k = 0; k < n; k++) h = (h ^ p[k]) * 1099511628211ull;
-    return h;
-}
-
 typedef struct {
     unsigned char *p;
     size_t n, cap;
@@ -503,7 +496,7 @@ sy_status veg_store_write_svi(const veg_store *s, uint64_t scene_fingerprint, co
                                p->species, p->color, p->phase, (unsigned char)p->tilt_x, (unsigned char)p->tilt_z, 0, 0};
         _put(&b, r, 16);
     }
-    if (!b.nomem) _put64(&b, _fnv(b.p, b.n));
+    if (!b.nomem) _put64(&b, sy_fnv1a64(SY_FNV_START, b.p, b.n));
     sy_status st = b.nomem ? sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path)
                            : sy_file_write_atomic(path, b.p, b.n, err);
     sy_free(b.p);
@@ -561,7 +554,7 @@ sy_status veg_store_read_svi_memory(const void *data, size_t size, const char *n
     const unsigned char *bytes = data;
     uint64_t sum = 0;
     for (int k = 7; size >= 16 && k >= 0; k--) sum = sum << 8 | bytes[size - 8 + (size_t)k];
-    if (size < 16 || _fnv(bytes, size - 8) != sum)
+    if (size < 16 || sy_fnv1a64(SY_FNV_START, bytes, size - 8) != sum)
         return sy_fail(err, SY_ERR_INPUT, "%s: truncated or corrupted (checksum mismatch)", name);
     r.n = size - 8;
     uint32_t nsp = _get32(&r), cx = _get32(&r), cz = _get32(&r);
