@@ -158,6 +158,25 @@ static sy_status _lod1(veg_species *s, int v, const veg_species_desc *d, float *
     return st;
 }
 
+typedef struct {
+    veg_species *s;
+    const veg_species_desc *d;
+    sy_status st[VEG_MAX_VARIANTS];
+    sy_error err[VEG_MAX_VARIANTS];
+    float agree[VEG_MAX_VARIANTS];
+} _lod1_job;
+
+static void _lod1_range(size_t begin, size_t end, int thread, void *user)
+{
+    (void)thread;
+    _lod1_job *j = user;
+    for (size_t v = begin; v < end; v++) {
+        j->err[v] = (sy_error){0};
+        j->agree[v] = 0.0f;
+        j->st[v] = _lod1(j->s, (int)v, j->d, &j->agree[v], &j->err[v]);
+    }
+}
+
 sy_status veg_species_create(const veg_species_desc *desc, veg_species **out, sy_error *err)
 {
     *out = NULL;
@@ -189,11 +208,16 @@ sy_status veg_species_create(const veg_species_desc *desc, veg_species **out, sy
         return st;
     }
     _finish_weights(s, &d, weights_set);
+    /* The variants' searches on all cores: each reads its own LOD0 and the
+     * shared materials, and writes its own LOD1. The first error in
+     * variant order is the one told. */
+    _lod1_job job = {.s = s, .d = &d};
+    sy_parallel_for((size_t)s->variant_count, 1, 0, _lod1_range, &job);
     s->lod1_silhouette = 1.0f;
     for (int v = 0; v < s->variant_count && st == SY_OK; v++) {
-        float agree = 0.0f;
-        st = _lod1(s, v, &d, &agree, err);
-        s->lod1_silhouette = fminf(s->lod1_silhouette, agree);
+        st = job.st[v];
+        if (st) *err = job.err[v];
+        s->lod1_silhouette = fminf(s->lod1_silhouette, job.agree[v]);
     }
     if (st) {
         veg_species_destroy(s);
