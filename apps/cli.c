@@ -24,7 +24,7 @@ static const _flag _flags[] = {
     {"--out", CLI_SCATTER, 1},      {"--time", CLI_TIME, 1},         {"--mode", CLI_BENCH, 1},
     {"--json", CLI_BENCH, 1},       {"--frames", CLI_BENCH, 1},      {"--compare", CLI_BENCH, 0},
     {"--lod-scale", CLI_SCENE, 1},  {"--target-ms", CLI_TARGET, 1},   {"--png-every", CLI_BENCH, 1},
-    {"--sweep", CLI_BENCH, 1},      {"--no-cache", CLI_SCENE, 0},
+    {"--sweep", CLI_BENCH, 1},      {"--no-cache", CLI_SCENE, 0},    {"--tour", CLI_TOUR, 0},
 };
 
 static sy_status _int_arg(const char *flag, const char *v, long lo, long hi, long *out, sy_error *err)
@@ -142,6 +142,7 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
                 }
                 if (pass == 1 && strcmp(name, "--compare") == 0) o->compare = 1;
                 if (pass == 1 && strcmp(name, "--no-cache") == 0) o->no_cache = 1;
+                if (pass == 1 && strcmp(name, "--tour") == 0) o->tour = 1;
                 continue;
             }
             if (eq) {
@@ -312,6 +313,18 @@ int cli_cache_dir(char *buf, size_t size)
     else if (home && home[0]) n = snprintf(buf, size, "%s/.cache/sylva", home);
     return n > 0 && (size_t)n < size;
 }
+
+render_camera cli_tour_camera(const terrain_heightfield *hf, float angle)
+{
+    float r = 0.3f * fminf(hf->size_x, hf->size_z);
+    float x = 0.5f * hf->size_x + r * cosf(angle), z = 0.5f * hf->size_z + r * sinf(angle);
+    /* Travelling counter-clockwise on the map: heading along the tangent. */
+    float tx = -sinf(angle), tz = cosf(angle);
+    float yaw = atan2f(tx, -tz) * 57.29578f;
+    return (render_camera){{x, terrain_height(hf, x, z) + 40.0f, z}, yaw, -8.0f, 0.0f};
+}
+
+float cli_tour_length(const terrain_heightfield *hf) { return 2.0f * 3.14159265f * 0.3f * fminf(hf->size_x, hf->size_z); }
 
 void cli_free(cli_options *o)
 {

@@ -22,7 +22,8 @@ enum {
     CLI_INSTANCES = 1 << 11, /* --instances */
     CLI_TIME = 1 << 12,      /* --time */
     CLI_BENCH = 1 << 13,     /* --mode --json --frames --compare --png-every */
-    CLI_TARGET = 1 << 14     /* --target-ms */
+    CLI_TARGET = 1 << 14,    /* --target-ms */
+    CLI_TOUR = 1 << 15       /* --tour */
 };
 
 typedef struct cli_options {
@@ -56,6 +57,7 @@ typedef struct cli_options {
     int sweep_count;
     double target_ms;      /* --target-ms: -1 when not given, 0 off */
     int no_cache;          /* --no-cache: make the terrain anew, keep nothing */
+    int tour;              /* explore --tour: fly the bench's circle */
 } cli_options;
 
 /* Parses argv[first..argc) for `command`, accepting the flag groups in
@@ -66,6 +68,12 @@ void cli_free(cli_options *o);
 /* Where sylva keeps what it can make again ($XDG_CACHE_HOME/sylva, else
  * ~/.cache/sylva) in buf; 0 when neither variable gives a place. */
 int cli_cache_dir(char *buf, size_t size);
+/* The circle bench flies and explore --tour follows: `angle` radians
+ * round the terrain's centre at 0.3 of its shorter side, 40 m over the
+ * ground, heading along the way. */
+render_camera cli_tour_camera(const terrain_heightfield *hf, float angle);
+/* Its length in metres. */
+float cli_tour_length(const terrain_heightfield *hf);
 
 /* Builds the scene and, headless or windowed, a context and world for it. */
 typedef struct cli_session {

@@ -27,13 +27,7 @@ static int _cmp_double(const void *a, const void *b)
  * the ground, looking ahead and a little down: the same path every run. */
 static render_camera _path(const terrain_heightfield *hf, int frame, int frames)
 {
-    float a = 2.0f * 3.14159265f * (float)frame / (float)(frames > 1 ? frames : 1);
-    float r = 0.3f * fminf(hf->size_x, hf->size_z);
-    float x = 0.5f * hf->size_x + r * cosf(a), z = 0.5f * hf->size_z + r * sinf(a);
-    /* Travelling counter-clockwise on the map: heading along the tangent. */
-    float tx = -sinf(a), tz = cosf(a);
-    float yaw = atan2f(tx, -tz) * 57.29578f;
-    return (render_camera){{x, terrain_height(hf, x, z) + 40.0f, z}, yaw, -8.0f, 0.0f};
+    return cli_tour_camera(hf, 2.0f * 3.14159265f * (float)frame / (float)(frames > 1 ? frames : 1));
 }
 
 /* Order statistics of n frame times, sorted in place. */

@@ -129,10 +129,15 @@ int cmd_explore(int argc, char **argv, int first)
     sy_error err = {0};
     cli_options o;
     if (cli_parse(argc, argv, first, "explore",
-                  CLI_SCENE | CLI_SIZE | CLI_CAMERA | CLI_FRAMES | CLI_SCREENSHOT | CLI_INSTANCES | CLI_TARGET, &o,
-                  &err)) {
+                  CLI_SCENE | CLI_SIZE | CLI_CAMERA | CLI_FRAMES | CLI_SCREENSHOT | CLI_INSTANCES | CLI_TARGET | CLI_TOUR,
+                  &o, &err)) {
         fprintf(stderr, "sylva: %s\n", err.msg);
         return (int)err.status;
+    }
+    if (o.tour && o.have_camera) {
+        fprintf(stderr, "sylva: explore: --tour and --camera both place the eye; give one\n");
+        cli_free(&o);
+        return SY_ERR_INPUT;
     }
     /* A screenshot path that cannot be written fails before the window opens. */
     sy_atomic_file shot = {0};
@@ -148,7 +153,7 @@ int cmd_explore(int argc, char **argv, int first)
         cli_free(&o);
         return (int)err.status;
     }
-    render_camera cam = cli_camera(&o, &s.scene);
+    render_camera cam = o.tour ? cli_tour_camera(&s.scene.terrain, 0.0f) : cli_camera(&o, &s.scene);
     explore_motion motion = {20.0f};
     render_frame_desc frame = {0};
     cli_sun(&cam, &frame);
@@ -204,6 +209,7 @@ int cmd_explore(int argc, char **argv, int first)
     double start = sy_time_now();
     double last = sy_time_now(), title_t = last;
     long frames = 0, title_frames = 0, timed = 0;
+    double toured = 0.0; /* metres along the tour */
     sy_status st = SY_OK;
     for (;;) {
         render_input in;
@@ -250,6 +256,11 @@ int cmd_explore(int argc, char **argv, int first)
         if (s.scene.wind) wind_field_advance(s.scene.wind, dt);
         frame.time_s = (float)(now - start);
         explore_camera_step(&cam, &in, dt, &motion, &s.scene.terrain);
+        /* The tour flies on at the speed the wheel sets, whatever else moves the eye. */
+        if (o.tour) {
+            toured += motion.speed_mps * dt;
+            cam = cli_tour_camera(&s.scene.terrain, 6.2831853f * (float)fmod(toured / cli_tour_length(&s.scene.terrain), 1.0));
+        }
         render_context_size(s.ctx, &frame.width, &frame.height);
         if (frame.width < 1 || frame.height < 1) { /* minimised */
             if (quitting) break;

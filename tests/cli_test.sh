@@ -312,6 +312,8 @@ for v in -1 0.5 10001 abc nan inf 20ms ""; do
     expect_bad "--target-ms '$v': must be milliseconds, 1..10000, or 0 for off" bench --target-ms "$v"
 done
 expect_bad "--target-ms 'fast'" explore --target-ms fast
+expect_bad "--tour and --camera both place the eye" explore --tour --camera 1,2,3,4,5
+expect_bad "--tour: takes no value" explore --tour=1
 expect_bad "unknown option '--target-ms'" render --target-ms 50
 
 # The explorer on a software rasteriser holds a frame time by default,

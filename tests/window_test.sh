@@ -26,19 +26,26 @@ set -- $info
 [ "$1" -eq 640 ] && [ "$2" -eq 360 ] || { echo "FAIL: screenshot is $1x$2"; exit 1; }
 [ "$5" -gt $(( $3 + 15 )) ] || { echo "FAIL: no sky at the top of the window: $info"; exit 1; }
 [ $(( $6 + $7 + $8 )) -lt $(( $3 + $4 + $5 )) ] || { echo "FAIL: no ground at the bottom: $info"; exit 1; }
+# The tour flies the bench's circle, the keys' camera set aside.
+xvfb-run -a -s "-screen 0 1024x768x24" timeout -s KILL 300 "$SYLVA" explore --tour --frames 3 --width 320 --height 180 \
+    --set terrain.resolution=257 --screenshot tour.png >tour_out.txt 2>tour_err.txt ||
+    { echo "FAIL: explore --tour: $(cat tour_err.txt)"; exit 1; }
+"$PNGINFO" tour.png >/dev/null || { echo "FAIL: no screenshot of the tour"; exit 1; }
 # Interrupted (Ctrl-C in its terminal), the explorer draws one more frame
 # for its screenshot, closes and says so. Its own output files: the first
 # run's key line must not be mistaken for this one's. Every run is bounded,
 # so a lost signal fails the test instead of hanging it.
-xvfb-run -a -s "-screen 0 1024x768x24" timeout -s KILL 300 "$SYLVA" explore --width 320 --height 180 \
-    --set terrain.resolution=257 --screenshot int.png >int_out.txt 2>int_err.txt &
+# The explorer's own status is kept in a file: xvfb-run's would also
+# count its clean-up of its own temporary folder.
+xvfb-run -a -s "-screen 0 1024x768x24" sh -c 'timeout -s KILL 300 "$0" explore --width 320 --height 180 \
+    --set terrain.resolution=257 --screenshot int.png >int_out.txt 2>int_err.txt; echo $? >int_rc.txt' "$SYLVA" &
 pid=$!
 n=0
 while [ $n -lt 240 ] && ! grep -q "^explore: W/A/S/D move" int_out.txt 2>/dev/null; do sleep 0.5; n=$((n + 1)); done
 pkill -INT -f "^$SYLVA explore --width 320 --height 180" || { echo "FAIL: no explorer to interrupt: $(cat int_err.txt)"; exit 1; }
 wait $pid
-rc=$?
-[ "$rc" -eq 130 ] || { echo "FAIL: interrupted explore exited $rc: $(cat int_err.txt)"; exit 1; }
+rc=$(cat int_rc.txt 2>/dev/null || echo none)
+[ "$rc" = 130 ] || { echo "FAIL: interrupted explore exited $rc: $(cat int_err.txt)"; exit 1; }
 grep -q "explore: interrupted after [1-9][0-9]* frames" int_err.txt || { echo "FAIL: $(cat int_err.txt)"; exit 1; }
 "$PNGINFO" int.png >/dev/null || { echo "FAIL: no screenshot when interrupted"; exit 1; }
 # Bad flags in the explorer are input errors too.
