@@ -314,9 +314,9 @@ int cli_cache_dir(char *buf, size_t size)
     return n > 0 && (size_t)n < size;
 }
 
-render_camera cli_tour_camera(const terrain_heightfield *hf, float angle)
+render_camera cli_tour_camera(const terrain_heightfield *hf, float lap)
 {
-    float r = 0.3f * fminf(hf->size_x, hf->size_z);
+    float angle = 6.2831853f * lap, r = 0.3f * fminf(hf->size_x, hf->size_z);
     float x = 0.5f * hf->size_x + r * cosf(angle), z = 0.5f * hf->size_z + r * sinf(angle);
     /* Travelling counter-clockwise on the map: heading along the tangent. */
     float tx = -sinf(angle), tz = cosf(angle);
@@ -324,7 +324,7 @@ render_camera cli_tour_camera(const terrain_heightfield *hf, float angle)
     return (render_camera){{x, terrain_height(hf, x, z) + 40.0f, z}, yaw, -8.0f, 0.0f};
 }
 
-float cli_tour_length(const terrain_heightfield *hf) { return 2.0f * 3.14159265f * 0.3f * fminf(hf->size_x, hf->size_z); }
+float cli_tour_length(const terrain_heightfield *hf) { return 6.2831853f * 0.3f * fminf(hf->size_x, hf->size_z); }
 
 void cli_free(cli_options *o)
 {

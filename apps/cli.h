@@ -68,10 +68,10 @@ void cli_free(cli_options *o);
 /* Where sylva keeps what it can make again ($XDG_CACHE_HOME/sylva, else
  * ~/.cache/sylva) in buf; 0 when neither variable gives a place. */
 int cli_cache_dir(char *buf, size_t size);
-/* The circle bench flies and explore --tour follows: `angle` radians
- * round the terrain's centre at 0.3 of its shorter side, 40 m over the
- * ground, heading along the way. */
-render_camera cli_tour_camera(const terrain_heightfield *hf, float angle);
+/* The circle bench flies and explore --tour follows, `lap` of the way
+ * round (0..1) the terrain's centre at 0.3 of its shorter side, 40 m over
+ * the ground, heading along the way. */
+render_camera cli_tour_camera(const terrain_heightfield *hf, float lap);
 /* Its length in metres. */
 float cli_tour_length(const terrain_heightfield *hf);
 

@@ -27,7 +27,7 @@ static int _cmp_double(const void *a, const void *b)
  * the ground, looking ahead and a little down: the same path every run. */
 static render_camera _path(const terrain_heightfield *hf, int frame, int frames)
 {
-    return cli_tour_camera(hf, 2.0f * 3.14159265f * (float)frame / (float)(frames > 1 ? frames : 1));
+    return cli_tour_camera(hf, (float)frame / (float)(frames > 1 ? frames : 1));
 }
 
 /* Order statistics of n frame times, sorted in place. */

@@ -259,7 +259,7 @@ int cmd_explore(int argc, char **argv, int first)
         /* The tour flies on at the speed the wheel sets, whatever else moves the eye. */
         if (o.tour) {
             toured += motion.speed_mps * dt;
-            cam = cli_tour_camera(&s.scene.terrain, 6.2831853f * (float)fmod(toured / cli_tour_length(&s.scene.terrain), 1.0));
+            cam = cli_tour_camera(&s.scene.terrain, (float)fmod(toured / cli_tour_length(&s.scene.terrain), 1.0));
         }
         render_context_size(s.ctx, &frame.width, &frame.height);
         if (frame.width < 1 || frame.height < 1) { /* minimised */
