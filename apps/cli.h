@@ -209,8 +209,8 @@ typedef struct frame_target {
     long still_from;
 } frame_target;
 
-/* base_lod_scale 0 means 1, base_pixel_error 0 means 1.5 px (the render
- * defaults); target_ms must be above 0. */
+/* base_lod_scale 0 means 1, base_pixel_error 0 means RENDER_PIXEL_ERROR_DEFAULT
+ * (the render defaults); target_ms must be above 0. */
 void frame_target_init(frame_target *ft, double target_ms, float base_lod_scale, float base_pixel_error);
 void frame_target_update(frame_target *ft, double frame_ms);
 const char *frame_target_state_name(frame_target_state s);

@@ -53,7 +53,7 @@ void frame_target_init(frame_target *ft, double target_ms, float base_lod_scale,
     *ft = (frame_target){0};
     ft->target_ms = target_ms;
     ft->base_lod_scale = base_lod_scale > 0 ? base_lod_scale : 1.0f;
-    ft->base_pixel_error = _clampf(base_pixel_error > 0 ? base_pixel_error : 1.5f, FT_PX_MIN, FT_PX_MAX);
+    ft->base_pixel_error = _clampf(base_pixel_error > 0 ? base_pixel_error : RENDER_PIXEL_ERROR_DEFAULT, FT_PX_MIN, FT_PX_MAX);
     ft->lod_min = FT_LOD_MIN * ft->base_lod_scale;
     ft->lod_max = FT_LOD_MAX * ft->base_lod_scale;
     ft->px_min = FT_PX_MIN;

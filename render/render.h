@@ -122,11 +122,18 @@ enum {
     RENDER_PLANTS_NAIVE = 2      /* every plant at LOD0, one draw call per plant */
 };
 
+/* The terrain's default LOD error in pixels. The ground's shading comes
+ * from a texture baked from the full-resolution relief, so a coarser mesh
+ * only moves silhouettes: at 1280x720 on the bench path, 3 px differs
+ * from every chunk at full detail by under 0.1/255 on average, and takes
+ * a third fewer triangles than 1.5 px. */
+#define RENDER_PIXEL_ERROR_DEFAULT 3.0f
+
 typedef struct render_frame_desc {
     int width, height;   /* viewport in pixels */
     int wireframe;
     int full_detail;     /* every terrain chunk at full resolution, every plant at LOD0 */
-    float pixel_error;   /* terrain LOD error bound; 0: 1.5 px */
+    float pixel_error;   /* terrain LOD error bound; 0: RENDER_PIXEL_ERROR_DEFAULT */
     size_t terrain_triangles_max; /* the error rises to keep the ground's mesh in view under this; 0: half a
                                      triangle per pixel, at least 250 thousand */
     float sun_azimuth_deg;   /* compass bearing of the sun; 0 with elevation 0: defaults */

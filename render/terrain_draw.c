@@ -775,7 +775,7 @@ static float _select_lods(render_terrain *t, const render_frame_state *fs, const
                           size_t nvisible)
 {
     const terrain_chunks *c = t->chunks;
-    float err_px = frame->pixel_error > 0 ? frame->pixel_error : 1.5f;
+    float err_px = frame->pixel_error > 0 ? frame->pixel_error : RENDER_PIXEL_ERROR_DEFAULT;
     terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, err_px, t->lod);
     size_t budget = frame->terrain_triangles_max;
     if (!budget) {

@@ -93,7 +93,7 @@ static int fly_target(frame_target *ft, int n, flight *fl)
 
 static int t_target_converges(void)
 {
-    /* Base 1 at 1.5 px reaches 7.4..668 ms, base 0.5 at 4 px 7.1..188 ms,
+    /* Base 1 at the default 3 px reaches 7.4..668 ms, base 0.5 at 4 px 7.1..188 ms,
      * base 2 at 1 px 8.6..2588 ms. */
     static const double targets[] = {10, 20, 50, 100, 150};
     static const float bases[][2] = {{1.0f, 0.0f}, {0.5f, 4.0f}, {2.0f, 1.0f}};

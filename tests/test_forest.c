@@ -57,14 +57,15 @@ static forest *get_forest(void)
 }
 
 /* One still frame; the wind is left out so only the levels differ. The
- * levels switch where a 1280x720 frame switches them (lod_scale 720/H),
- * so this small picture stands for the one users see: at 144 rows every
- * switch would otherwise come five times closer. */
+ * levels switch where a 1280x720 frame switches them (lod_scale 720/H,
+ * and the terrain's pixel error times H/720), so this small picture
+ * stands for the one users see: at 144 rows every switch would otherwise
+ * come five times closer. */
 static float lod_factor = 1.0f; /* on top of that */
 static int draw(forest *f, const render_camera *cam, int full, int plants, sy_image *out, render_stats *st)
 {
     render_frame_desc fd = {.width = W, .height = H, .full_detail = full, .sun_azimuth_deg = 205, .sun_elevation_deg = 34,
-                            .lod_scale = lod_factor * 720.0f / H};
+                            .lod_scale = lod_factor * 720.0f / H, .pixel_error = RENDER_PIXEL_ERROR_DEFAULT * H / 720.0f};
     if (plants) fd.plants = f->sc.store, fd.ground = f->sc.ground;
     render_context_begin_frame(f->ctx);
     render_world_draw(f->world, cam, &fd, st);

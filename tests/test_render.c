@@ -203,7 +203,7 @@ static int t_terrain_budget(void)
     render_context_begin_frame(ctx);
     render_world_draw(w, &cam, &f, &open);
     REQUIRE(render_context_read(ctx, &a, &e) == SY_OK);
-    CHECK(open.terrain_error_px == 1.5f);
+    CHECK(open.terrain_error_px == RENDER_PIXEL_ERROR_DEFAULT);
     f.terrain_triangles_max = open.terrain_triangles / 3;
     render_context_begin_frame(ctx);
     render_world_draw(w, &cam, &f, &tight);
@@ -211,7 +211,7 @@ static int t_terrain_budget(void)
     CHECK_MSG(tight.terrain_triangles <= f.terrain_triangles_max * 21 / 20 &&
                   tight.terrain_triangles > f.terrain_triangles_max / 2,
               "%zu triangles for a budget of %zu", tight.terrain_triangles, f.terrain_triangles_max);
-    CHECK_MSG(tight.terrain_error_px > 1.5f, "error %.2f px", (double)tight.terrain_error_px);
+    CHECK_MSG(tight.terrain_error_px > RENDER_PIXEL_ERROR_DEFAULT, "error %.2f px", (double)tight.terrain_error_px);
     CHECK_MSG(mean_abs_diff(&a, &b) < 2.0, "picture moved %.2f/255", mean_abs_diff(&a, &b));
     sy_image_free(&a);
     sy_image_free(&b);
