@@ -147,6 +147,7 @@ static const char *_forest_fs_main =
  * the same across the quad (fog, light through the crown, sun shadow,
  * tint) is worked out per vertex. */
 static const char *_imp_vs =
+    "const float SMALL_CARD_PX = 64.0;\n"
     "uniform mat4 u_view_proj;\n"
     "uniform vec3 u_tile;\n" /* width, height, bottom above the base */
     "uniform float u_upper_weight;\n"
@@ -154,6 +155,7 @@ static const char *_imp_vs =
     "uniform float u_variant;\n"
     "uniform float u_rows;\n"
     "uniform vec2 u_card[8];\n" /* the card's corners, a fan in tile coordinates */
+    "uniform float u_px_per_m;\n" /* pixels a metre covers a metre from the eye */
     "out vec2 v_uv;\n"
     "out float v_fade;\n"
     "flat out vec4 v_views;\n" /* u of the first azimuth, of the next, their blend, the row's v */
@@ -163,10 +165,18 @@ static const char *_imp_vs =
     "out float v_through;\n"
     "out vec4 v_fog;\n"        /* fog colour, amount */
     "void main() {\n"
-    "    vec2 q = u_card[gl_VertexID];\n"
     "    vec3 base = i_pos_scale.xyz;\n"
     "    vec3 tile = u_tile * i_pos_scale.w;\n"
     "    vec3 to_eye = u_eye - base;\n"
+    /* A software rasteriser shades each triangle in blocks of 4x4 pixels,
+     * so a small card's six triangles cost more than the empty corners
+     * they cut off. Under SMALL_CARD_PX tall the fan folds onto the
+     * card's box: two triangles, the other four of no area. */
+    "    vec2 q = u_card[gl_VertexID];\n"
+    "    if (tile.y * u_px_per_m < SMALL_CARD_PX * length(to_eye)) {\n"
+    "        int c = (gl_VertexID + 1) / 2;\n" /* the box corner: 0 bottom left, then counter-clockwise */
+    "        q = vec2(c == 1 || c == 2 ? u_card[2].x : u_card[6].x, c == 2 || c == 3 ? u_card[4].y : u_card[0].y);\n"
+    "    }\n"
     "    vec3 side = normalize(vec3(to_eye.z, 0.0, -to_eye.x));\n"
     "    float y = tile.z + q.y * tile.y;\n"
     "    vec3 p = base + side * (q.x - 0.5) * tile.x + vec3(0.0, y, 0.0);\n"
@@ -317,7 +327,8 @@ static sy_status _upload_atlas(GLuint tex, const sy_image *atlas, int tw, int th
  * for the filtering and the coarser mips that spread it. `rgba` is the
  * albedo atlas as read back, rows from the bottom: tiles of tw x th,
  * `across` x `down` of them. Measured on the default scene's bench path,
- * the cards rasterise 38-42% fewer impostor fragments than whole tiles. */
+ * the cards rasterise 38-42% fewer impostor fragments than whole tiles.
+ * A card under SMALL_CARD_PX tall on screen is drawn as its box (_imp_vs). */
 static void _fit_card(const unsigned char *rgba, int tw, int th, int across, int down, float card[_CARD][2])
 {
     enum { MARGIN = 2 };
@@ -853,6 +864,7 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
         rgl.Uniform3f(render_uniform(ip, "u_tile"), imp->width, imp->height, imp->bottom);
         rgl.Uniform1f(render_uniform(ip, "u_rows"), (float)imp->rows);
         rgl.Uniform2fv(render_uniform(ip, "u_card"), _CARD, &imp->card[0][0]);
+        rgl.Uniform1f(render_uniform(ip, "u_px_per_m"), fs->px_per_m);
         rgl.Uniform1f(render_uniform(ip, "u_upper_weight"), f->species[s]->upper_weight);
         rgl.Uniform2f(render_uniform(ip, "u_elevations"), glm_rad(f->species[s]->impostor_elevations[0]),
                       glm_rad(f->species[s]->impostor_elevations[1]));
