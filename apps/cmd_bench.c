@@ -128,6 +128,8 @@ static sy_status _fly(const _bench *b, render_frame_desc frame, _run *r, double 
         r->sum.terrain_error_px += st.terrain_error_px;
         r->sum.plant_triangles += st.plant_triangles;
         r->sum.terrain_triangles += st.terrain_triangles;
+        r->sum.terrain_chunks_drawn += st.terrain_chunks_drawn;
+        r->sum.terrain_chunks_hidden += st.terrain_chunks_hidden;
         r->sum.plant_draws += st.plant_draws;
         r->select_ms += st.select_ms;
         if (f + 1 == planned || now - told >= 2.0) {
@@ -159,12 +161,13 @@ static void _print_run(const _run *r, size_t stored)
            r->select_ms / r->frames);
     printf("  CPU time a frame, all threads: median %.2f ms, 95th percentile %.2f ms\n", r->cpu.median, r->cpu.p95);
     printf("  per frame: plants %.0f LOD0, %.0f LOD1, %.0f impostors (%.0f of them ground cover made around the eye, "
-           "the rest of %zu stored trees and shrubs); %.0f plant triangles, %.0f terrain triangles (error %.2f px), "
-           "%.0f plant draw calls\n",
+           "the rest of %zu stored trees and shrubs); %.0f plant triangles, %.0f terrain triangles (error %.2f px; "
+           "%.0f chunks drawn, %.0f more in view hidden behind nearer ground), %.0f plant draw calls\n",
            _per_frame(r->sum.plants[0], r), _per_frame(r->sum.plants[1], r), _per_frame(r->sum.plants[2], r),
            _per_frame(r->sum.ground_cover, r), stored,
            _per_frame(r->sum.plant_triangles, r), _per_frame(r->sum.terrain_triangles, r),
-           (double)r->sum.terrain_error_px / r->frames, _per_frame(r->sum.plant_draws, r));
+           (double)r->sum.terrain_error_px / r->frames, _per_frame((size_t)r->sum.terrain_chunks_drawn, r),
+           _per_frame((size_t)r->sum.terrain_chunks_hidden, r), _per_frame(r->sum.plant_draws, r));
 }
 
 /* Median of the frames after the controller came to rest (0 when it did not). */
@@ -491,13 +494,16 @@ int cmd_bench(int argc, char **argv, int first)
                 "  \"frame_ms_p95_rank\": %d,\n  \"frame_cpu_ms_median\": %.4f,\n  \"frame_cpu_ms_p95\": %.4f,\n  \"fps\": %.3f,\n  \"select_ms\": %.4f,\n  \"plants_stored\": %zu,\n"
                 "  \"plants_lod0\": %.1f,\n  \"plants_lod1\": %.1f,\n"
                 "  \"plants_impostor\": %.1f,\n  \"plants_ground_cover\": %.1f,\n  \"plant_triangles\": %.0f,\n  \"terrain_triangles\": %.0f,\n"
-                "  \"terrain_error_px\": %.4f,\n  \"plant_draw_calls\": %.1f,\n  \"lod_scale\": %.4f,\n"
+                "  \"terrain_error_px\": %.4f,\n  \"terrain_chunks_drawn\": %.1f,\n  \"terrain_chunks_hidden\": %.1f,\n"
+                "  \"plant_draw_calls\": %.1f,\n  \"lod_scale\": %.4f,\n"
                 "  \"interrupted\": %s",
                 r->name, r->frames, o.width, o.height, backend, renderer, sy_cpu_count(), setup, r->st.mean,
                 r->st.median, r->st.p95, r->st.p95_rank, r->cpu.median, r->cpu.p95, 1000.0 / r->st.mean, r->select_ms / n, stored,
                 _per_frame(r->sum.plants[0], r), _per_frame(r->sum.plants[1], r), _per_frame(r->sum.plants[2], r),
                 _per_frame(r->sum.ground_cover, r), _per_frame(r->sum.plant_triangles, r), _per_frame(r->sum.terrain_triangles, r),
-                (double)r->sum.terrain_error_px / n, _per_frame(r->sum.plant_draws, r), (double)lod_scale, cli_interrupted ? "true" : "false");
+                (double)r->sum.terrain_error_px / n, _per_frame((size_t)r->sum.terrain_chunks_drawn, r),
+                _per_frame((size_t)r->sum.terrain_chunks_hidden, r), _per_frame(r->sum.plant_draws, r), (double)lod_scale,
+                cli_interrupted ? "true" : "false");
         if (b.target)
             fprintf(json.fp,
                     ",\n  \"target\": {\"target_ms\": %.4f, \"state\": \"%s\", \"reached\": %s, \"lod_scale\": %.4f, "

@@ -179,6 +179,7 @@ static void _frame_state(const render_world *w, const float view[16], const floa
     for (int k = 0; k < 3; k++) fs->eye[k] = inv_view[3][k];
     /* proj[1][1] is 1 / tan(fov_y / 2) for any perspective projection. */
     fs->px_per_m = 0.5f * (float)frame->height * p[1][1];
+    fs->perspective = p[3][3] == 0.0f && p[2][3] != 0.0f;
     render_frame_light(frame, fmaxf(hf->size_x, hf->size_z), fs);
     /* From high above, the ground below stays in sight. */
     fs->fog_end = fmaxf(fs->fog_end, 2.0f * (fs->eye[1] - hf->h_min));

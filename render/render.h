@@ -152,6 +152,7 @@ typedef struct render_frame_desc {
 typedef struct render_stats {
     size_t terrain_triangles;
     int terrain_chunks_drawn;
+    int terrain_chunks_hidden; /* in the frustum, behind nearer ground: not drawn */
     float terrain_error_px;    /* the terrain's pixel error this frame, after the triangle budget */
     size_t plants[3];          /* drawn at LOD0, LOD1, as impostors */
     size_t ground_cover;       /* of those, ground cover made around the eye (not stored) */

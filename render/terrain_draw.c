@@ -60,6 +60,7 @@ struct render_terrain {
     GLsizei *count;       /* per chunk: indices stored */
     unsigned char *dirty; /* per chunk: mesh changed by this frame's LODs */
     unsigned char *stale; /* per chunk: stored mesh out of date, or none */
+    unsigned char *hidden; /* per chunk in view: behind nearer ground (terrain_chunks_hidden) */
     float *xyz;           /* one chunk's mesh, being made */
     uint32_t *idx;
     /* draw lists, nearest chunk first */
@@ -606,6 +607,7 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
     t->slot = sy_calloc(n, sizeof *t->slot);
     t->count = sy_calloc(n, sizeof *t->count);
     t->dirty = sy_calloc(n, sizeof *t->dirty);
+    t->hidden = sy_calloc(n, sizeof *t->hidden);
     t->xyz = sy_calloc(terrain_chunk_vertex_bound(chunks) * 3, sizeof *t->xyz);
     t->idx = sy_calloc(terrain_chunk_index_bound(chunks), sizeof *t->idx);
     t->visible = sy_calloc(n, sizeof *t->visible);
@@ -613,7 +615,7 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
     t->draw_count = sy_calloc(n, sizeof *t->draw_count);
     t->draw_offset = sy_calloc(n, sizeof *t->draw_offset);
     t->draw_base = sy_calloc(n, sizeof *t->draw_base);
-    if (!t->lod || !t->prev_lod || !t->stale || !t->built_lod || !t->slot || !t->count || !t->dirty || !t->xyz || !t->idx || !t->visible ||
+    if (!t->lod || !t->prev_lod || !t->stale || !t->built_lod || !t->slot || !t->count || !t->dirty || !t->hidden || !t->xyz || !t->idx || !t->visible ||
         !t->order || !t->draw_count || !t->draw_offset || !t->draw_base) {
         render_terrain_destroy(t);
         return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
@@ -671,6 +673,7 @@ void render_terrain_destroy(render_terrain *t)
     sy_free(t->slot);
     sy_free(t->count);
     sy_free(t->dirty);
+    sy_free(t->hidden);
     sy_free(t->xyz);
     sy_free(t->idx);
     sy_free(t->visible);
@@ -851,6 +854,16 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
         _chunk_box(t, k, lo, hi);
         if (sy_box_in_planes((const float(*)[4])fs->planes, lo, hi)) t->visible[nvisible++] = k;
     }
+    /* Chunks behind nearer ground are neither drawn nor counted against the
+     * budget. Wireframe shows the ground through itself, so all of it. */
+    size_t hidden = 0;
+    if (fs->perspective && !frame->wireframe) {
+        hidden = terrain_chunks_hidden(t->chunks, hf, fs->eye, t->visible, nvisible, t->hidden);
+        size_t kept = 0;
+        for (size_t v = 0; v < nvisible && hidden; v++)
+            if (!t->hidden[v]) t->visible[kept++] = t->visible[v];
+        if (hidden) nvisible = kept;
+    }
     float err_px = 0.0f;
     if (frame->full_detail) memset(t->lod, 0, t->nchunks * sizeof(int));
     else err_px = _select_lods(t, fs, frame, fov_y, nvisible);
@@ -881,6 +894,7 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     if (stats) {
         stats->terrain_triangles = tris;
         stats->terrain_chunks_drawn = draws;
+        stats->terrain_chunks_hidden = (int)hidden;
         stats->terrain_error_px = err_px;
     }
     if (!draws) return;

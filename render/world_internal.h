@@ -24,6 +24,7 @@ typedef struct render_frame_state {
     float planes[6][4]; /* frustum planes, inside where dot(p, (x,1)) >= 0 */
     float px_per_m;     /* pixels a metre covers a metre away: height / (2 tan(fov_y / 2)) */
     int no_canopy;      /* no canopy layer is drawn (a host's own ground): impostors go on to the haze */
+    int perspective;    /* a perspective projection, with the eye at `eye` */
 } render_frame_state;
 
 /* Sun, sky and fog of a frame; the fog takes about a third of the light

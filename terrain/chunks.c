@@ -1,6 +1,7 @@
 #include "terrain/terrain.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* A chunk covers quads [i0, i1) x [j0, j1). At LOD l it keeps every 2^l-th
@@ -226,4 +227,132 @@ void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *h
             while (lod + 1 < c->lod_count && e[lod + 1] * k <= pixel_error * d) lod++;
             out_lods[ci] = lod;
         }
+}
+
+/* ---- occlusion by nearer ground -------------------------------------------------- */
+
+/* Seen from the eye, ground is a height profile along each bearing. A
+ * point at horizontal distance r and height h appears at slope
+ * (h - eye) / r; along one bearing, anything beyond a point of the ground
+ * and under its slope is hidden, since the ray to it passes under that
+ * point. So the horizon, per bearing, is the highest slope the ground
+ * nearer than some distance reaches; chunks are taken by their nearest
+ * distance, and a drawn chunk joins the horizon once the chunks being
+ * tested all lie beyond its farthest point. Bearings are held in
+ * buckets: a chunk is hidden when every bucket it touches is above its
+ * highest slope, and raises only the buckets it covers whole. */
+
+enum { _BEARINGS = 4096 };
+#define _PI 3.14159265358979f
+
+typedef struct {
+    float r_min, r_max; /* horizontal distance from the eye to the footprint */
+    float lo, hi;       /* bearings spanned, radians: 0 <= lo < 2 pi, lo <= hi < lo + pi */
+    float top;          /* the highest slope of any point of the chunk's box */
+    float floor;        /* a slope the chunk's ground reaches at every bearing it spans */
+    size_t k;           /* which of the listed chunks */
+    int done;
+} _seen;
+
+static int _by_near(const void *a, const void *b)
+{
+    const _seen *x = *(const _seen *const *)a, *y = *(const _seen *const *)b;
+    return x->r_min < y->r_min ? -1 : x->r_min > y->r_min ? 1 : (x->k > y->k) - (x->k < y->k);
+}
+
+static int _by_far(const void *a, const void *b)
+{
+    const _seen *x = *(const _seen *const *)a, *y = *(const _seen *const *)b;
+    return x->r_max < y->r_max ? -1 : x->r_max > y->r_max ? 1 : (x->k > y->k) - (x->k < y->k);
+}
+
+/* The slope (h - eye) / r over r in [r0, r1] at its largest (want_max) or
+ * smallest: a height over the eye looks highest when near, one under it
+ * when far. */
+static float _slope(float dh, float r0, float r1, int want_max)
+{
+    float r = (dh >= 0.0f) == (want_max != 0) ? r0 : r1;
+    return r > 0.0f ? dh / r : (dh >= 0.0f ? INFINITY : -INFINITY);
+}
+
+static void _measure(const terrain_chunks *c, const terrain_heightfield *hf, const float eye[3], size_t chunk,
+                     _seen *s)
+{
+    int cq = c->chunk_quads, i0, i1, j0, j1;
+    int cx = (int)(chunk % (size_t)c->chunks_x), cz = (int)(chunk / (size_t)c->chunks_x);
+    _span(cx, cq, hf->width - 1, &i0, &i1);
+    _span(cz, cq, hf->height - 1, &j0, &j1);
+    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
+    float x[2] = {(float)i0 * dx - eye[0], (float)i1 * dx - eye[0]};
+    float z[2] = {(float)j0 * dz - eye[2], (float)j1 * dz - eye[2]};
+    float nx = fmaxf(fmaxf(x[0], 0.0f), -x[1]), nz = fmaxf(fmaxf(z[0], 0.0f), -z[1]);
+    s->r_min = sqrtf(nx * nx + nz * nz);
+    float fx = fmaxf(fabsf(x[0]), fabsf(x[1])), fz = fmaxf(fabsf(z[0]), fabsf(z[1]));
+    s->r_max = sqrtf(fx * fx + fz * fz);
+    float y0 = c->bounds[2 * chunk] - eye[1], y1 = c->bounds[2 * chunk + 1] - eye[1];
+    s->top = _slope(y1, s->r_min, s->r_max, 1);
+    s->floor = _slope(y0, s->r_min, s->r_max, 0);
+    s->lo = 0.0f, s->hi = 2.0f * _PI;
+    if (s->r_min <= 0.0f) return; /* the eye is over it: every bearing */
+    float mid = atan2f(0.5f * (z[0] + z[1]), 0.5f * (x[0] + x[1])), lo = 0.0f, hi = 0.0f;
+    for (int k = 0; k < 4; k++) {
+        float d = atan2f(z[k >> 1], x[k & 1]) - mid;
+        d = d > _PI ? d - 2.0f * _PI : d < -_PI ? d + 2.0f * _PI : d;
+        lo = fminf(lo, d), hi = fmaxf(hi, d);
+    }
+    float a = fmodf(mid + lo + 4.0f * _PI, 2.0f * _PI);
+    s->lo = a, s->hi = a + (hi - lo);
+}
+
+size_t terrain_chunks_hidden(const terrain_chunks *c, const terrain_heightfield *hf, const float eye[3],
+                             const size_t *chunks, size_t n, unsigned char *hidden)
+{
+    memset(hidden, 0, n);
+    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
+    float fi = eye[0] / dx, fj = eye[2] / dz;
+    if (!(fi > 0.0f && fj > 0.0f && fi < (float)(hf->width - 1) && fj < (float)(hf->height - 1)) || n < 2) return 0;
+    int i = (int)fi, j = (int)fj;
+    float ground = fmaxf(fmaxf(terrain_sample(hf, i, j), terrain_sample(hf, i + 1, j)),
+                         fmaxf(terrain_sample(hf, i, j + 1), terrain_sample(hf, i + 1, j + 1)));
+    if (!(eye[1] > ground)) return 0;
+    _seen *seen = sy_malloc(n * sizeof *seen);
+    _seen **near = sy_malloc(2 * n * sizeof *near), **far = near ? near + n : NULL;
+    float *horizon = sy_malloc(_BEARINGS * sizeof *horizon);
+    size_t count = 0;
+    if (seen && near && horizon) {
+        for (size_t k = 0; k < n; k++) {
+            _measure(c, hf, eye, chunks[k], &seen[k]);
+            seen[k].k = k, seen[k].done = 0;
+            near[k] = far[k] = &seen[k];
+        }
+        qsort(near, n, sizeof *near, _by_near);
+        qsort(far, n, sizeof *far, _by_far);
+        for (int b = 0; b < _BEARINGS; b++) horizon[b] = -INFINITY;
+        const float per = (float)_BEARINGS / (2.0f * _PI);
+        size_t joined = 0;
+        for (size_t a = 0; a < n; a++) {
+            _seen *s = near[a];
+            /* Chunks wholly nearer than this one's nearest point raise the horizon. */
+            for (; joined < n && far[joined]->r_max <= s->r_min && far[joined]->done; joined++) {
+                const _seen *o = far[joined];
+                if (hidden[o->k] || o->r_min <= 0.0f) continue;
+                long b0 = (long)ceilf(o->lo * per), b1 = (long)floorf(o->hi * per) - 1;
+                for (long b = b0; b <= b1; b++) {
+                    float *h = &horizon[b % _BEARINGS];
+                    *h = fmaxf(*h, o->floor);
+                }
+            }
+            s->done = 1;
+            if (s->r_min <= 0.0f || !joined) continue;
+            long b0 = (long)floorf(s->lo * per), b1 = (long)floorf(s->hi * per);
+            int under = 1;
+            /* A margin against rounding in the slopes and bearings. */
+            for (long b = b0; b <= b1 && under; b++) under = s->top < horizon[b % _BEARINGS] - 1e-4f;
+            if (under) hidden[s->k] = 1, count++;
+        }
+    }
+    sy_free(seen);
+    sy_free(near);
+    sy_free(horizon);
+    return count;
 }

@@ -201,6 +201,19 @@ void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *h
                            const float eye[3], float fov_y, float viewport_h, float pixel_error,
                            int *out_lods);
 
+/* Which of the `n` chunks listed (indices into the chunks_x * chunks_z
+ * grid, e.g. those in a view) nearer ground hides from `eye`, for any
+ * perspective view from there. Each chunk's mesh, at any LOD, lies within
+ * its height bounds, so a chunk is hidden where the bounds say so: its
+ * highest point lies, at every bearing of its footprint, under the ground
+ * of chunks entirely nearer that were not hidden themselves. The test
+ * holds for an eye over the ground: inside the terrain and above the four
+ * samples of its quad; elsewhere nothing is hidden. Sets hidden[k] to 1
+ * or 0 for each listed chunk k and returns how many are hidden (0 also
+ * when out of memory). */
+size_t terrain_chunks_hidden(const terrain_chunks *c, const terrain_heightfield *hf, const float eye[3],
+                             const size_t *chunks, size_t n, unsigned char *hidden);
+
 /* ---- lighting terms baked from the heightfield -------------------------------- */
 
 /* Fills out_w * out_h values (row-major over the whole terrain) with how much

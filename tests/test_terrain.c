@@ -794,6 +794,71 @@ static int t_chunks_lod_select(void)
 static float ramp_east(float x, float z) { (void)z; return 0.1f * x; }
 static float wall(float x, float z) { (void)z; return fabsf(x - 50.0f) < 2.0f ? 30.0f : 0.0f; }
 
+/* Chunks behind nearer ground: every sample of a hidden chunk is out of
+ * sight (a ray to it hits the ground first), on the default landscape from
+ * many eyes; from a valley most of the land is hidden; nothing is over flat
+ * ground, from under the ground or from outside the terrain. */
+static int t_chunks_hidden(void)
+{
+    sy_error e = {0};
+    terrain_heightfield hf;
+    REQUIRE(terrain_load(&(terrain_desc){.seed = 11, .resolution = 513, .size_x_m = 2048}, &hf, &e) == SY_OK);
+    terrain_chunks c;
+    REQUIRE(terrain_chunks_create(&hf, 16, &c, &e) == SY_OK);
+    terrain_rt *rt;
+    REQUIRE(terrain_rt_create(&hf, TERRAIN_RT_TRIANGLES, &rt, &e) == SY_OK);
+    size_t nc = (size_t)c.chunks_x * (size_t)c.chunks_z, *all = malloc(nc * sizeof *all);
+    unsigned char *hidden = malloc(nc);
+    for (size_t k = 0; k < nc; k++) all[k] = k;
+    float dx = hf.size_x / (float)(hf.width - 1);
+    sy_rng r;
+    sy_rng_init(&r, 21, 0);
+    size_t total = 0, seen_wrongly = 0, most = 0;
+    static const float above[] = {1.7f, 12.0f, 40.0f, 200.0f};
+    for (int k = 0; k < 24; k++) {
+        float eye[3] = {sy_rng_range(&r, 50, 1998), 0, sy_rng_range(&r, 50, 1998)};
+        eye[1] = terrain_height(&hf, eye[0], eye[2]) + above[k % 4];
+        size_t n = terrain_chunks_hidden(&c, &hf, eye, all, nc, hidden);
+        size_t counted = 0;
+        for (size_t q = 0; q < nc; q++) {
+            counted += hidden[q];
+            if (!hidden[q]) continue;
+            int cx = (int)(q % (size_t)c.chunks_x), cz = (int)(q / (size_t)c.chunks_x);
+            for (int j = cz * 16; j <= cz * 16 + 16; j += 2)
+                for (int i = cx * 16; i <= cx * 16 + 16; i += 2) {
+                    float p[3] = {(float)i * dx, terrain_sample(&hf, i, j), (float)j * dx};
+                    float d[3] = {p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]};
+                    float len = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                    terrain_hit hit;
+                    /* Out of sight: the ray meets the ground well before the point. */
+                    if (!terrain_raycast(rt, eye, d, len, &hit) || hit.dist > len - 0.5f) seen_wrongly++;
+                }
+        }
+        CHECK(counted == n);
+        total += n;
+        most = n > most ? n : most;
+    }
+    CHECK_MSG(seen_wrongly == 0, "%zu samples of hidden chunks in sight", seen_wrongly);
+    CHECK_MSG(most > nc / 2 && total > nc, "at most %zu of %zu chunks hidden (%zu over 24 eyes)", most, nc, total);
+    printf("hidden chunks: %zu of %zu on average over 24 eyes, at most %zu\n", total / 24, nc, most);
+    /* Under the ground, outside the terrain, or over a plain: nothing. */
+    float low[3] = {1000, terrain_height(&hf, 1000, 1000) - 1.0f, 1000}, out[3] = {-5, 400, 1000};
+    CHECK(terrain_chunks_hidden(&c, &hf, low, all, nc, hidden) == 0 && !memchr(hidden, 1, nc));
+    CHECK(terrain_chunks_hidden(&c, &hf, out, all, nc, hidden) == 0);
+    terrain_rt_destroy(rt);
+    terrain_chunks_free(&c);
+    terrain_free(&hf);
+    REQUIRE(make_surface(129, 129, 512, 512, plane, &hf));
+    REQUIRE(terrain_chunks_create(&hf, 16, &c, &e) == SY_OK);
+    float eye[3] = {256, plane(256, 256) + 1.7f, 256};
+    CHECK(terrain_chunks_hidden(&c, &hf, eye, all, (size_t)c.chunks_x * (size_t)c.chunks_z, hidden) == 0);
+    terrain_chunks_free(&c);
+    terrain_free(&hf);
+    free(all);
+    free(hidden);
+    return 0;
+}
+
 static int t_lighting(void)
 {
     terrain_heightfield hf;
@@ -949,5 +1014,6 @@ static int t_cache(void)
 
 TEST_MAIN(TEST(t_sample_analytic), TEST(t_loader_png), TEST(t_loader_pgm), TEST(t_loader_r16),
           TEST(t_loader_asc), TEST(t_bad_inputs), TEST(t_sizes_bounded), TEST(t_procedural), TEST(t_cache), TEST(t_raycast_matches_mesh),
-          TEST(t_raycast_obstacle), TEST(t_chunks_no_cracks), TEST(t_chunks_dirty), TEST(t_chunks_lod_select), TEST(t_lighting),
+          TEST(t_raycast_obstacle), TEST(t_chunks_no_cracks), TEST(t_chunks_dirty), TEST(t_chunks_lod_select), TEST(t_chunks_hidden),
+          TEST(t_lighting),
           TEST(t_suggest_view))
