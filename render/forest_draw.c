@@ -745,7 +745,8 @@ static void _view_policy(const render_frame_state *fs, const render_frame_desc *
     *view = (veg_view){.eye = {fs->eye[0], fs->eye[1], fs->eye[2]},
                        .lod_scale = frame->lod_scale,
                        .max_distance = frame->max_distance,
-                       .px_per_m = fs->px_per_m};
+                       .px_per_m = fs->px_per_m,
+                       .horizon = fs->horizon};
     memcpy(view->planes, fs->planes, sizeof view->planes);
     int brute = frame->plant_mode != RENDER_PLANTS_SYLVA;
     *policy = (veg_lod_policy){0};

@@ -240,6 +240,7 @@ static void _draw(render_world *w, const float view[16], const float proj[16], c
         if (plants) render_forest_far_field(w->forest, &fs, frame, w->hf);
         render_terrain_set_canopy(w->terrain, plants ? render_forest_canopy(w->forest, band) : 0, band);
         render_terrain_draw(w->terrain, &fs, frame, fov_y, stats);
+        fs.horizon = render_terrain_horizon(w->terrain);
         rgl.Flush();
     }
     if (plants) render_forest_draw(w->forest, &fs, frame, render_terrain_light_texture(w->terrain, &fs), w->hf, stats);

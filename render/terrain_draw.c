@@ -61,6 +61,7 @@ struct render_terrain {
     unsigned char *dirty; /* per chunk: mesh changed by this frame's LODs */
     unsigned char *stale; /* per chunk: stored mesh out of date, or none */
     unsigned char *hidden; /* per chunk in view: behind nearer ground (terrain_chunks_hidden) */
+    terrain_horizon *horizon; /* what the chunks drawn raise, for the plants */
     float *xyz;           /* one chunk's mesh, being made */
     uint32_t *idx;
     /* draw lists, nearest chunk first */
@@ -608,6 +609,10 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
     t->count = sy_calloc(n, sizeof *t->count);
     t->dirty = sy_calloc(n, sizeof *t->dirty);
     t->hidden = sy_calloc(n, sizeof *t->hidden);
+    if (terrain_horizon_create(&t->horizon, err)) {
+        render_terrain_destroy(t);
+        return SY_ERR_RUNTIME;
+    }
     t->xyz = sy_calloc(terrain_chunk_vertex_bound(chunks) * 3, sizeof *t->xyz);
     t->idx = sy_calloc(terrain_chunk_index_bound(chunks), sizeof *t->idx);
     t->visible = sy_calloc(n, sizeof *t->visible);
@@ -674,6 +679,7 @@ void render_terrain_destroy(render_terrain *t)
     sy_free(t->count);
     sy_free(t->dirty);
     sy_free(t->hidden);
+    terrain_horizon_destroy(t->horizon);
     sy_free(t->xyz);
     sy_free(t->idx);
     sy_free(t->visible);
@@ -857,8 +863,9 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     /* Chunks behind nearer ground are neither drawn nor counted against the
      * budget. Wireframe shows the ground through itself, so all of it. */
     size_t hidden = 0;
+    terrain_chunks_hidden(t->chunks, hf, fs->eye, NULL, 0, t->hidden, t->horizon); /* empty until it runs */
     if (fs->perspective && !frame->wireframe) {
-        hidden = terrain_chunks_hidden(t->chunks, hf, fs->eye, t->visible, nvisible, t->hidden);
+        hidden = terrain_chunks_hidden(t->chunks, hf, fs->eye, t->visible, nvisible, t->hidden, t->horizon);
         size_t kept = 0;
         for (size_t v = 0; v < nvisible && hidden; v++)
             if (!t->hidden[v]) t->visible[kept++] = t->visible[v];
@@ -938,6 +945,8 @@ GLuint render_terrain_light_texture(render_terrain *t, const render_frame_state 
     _bake_light(t, fs->sun_dir);
     return t->light_tex;
 }
+
+const terrain_horizon *render_terrain_horizon(const render_terrain *t) { return t->horizon; }
 
 void render_terrain_set_canopy(render_terrain *t, GLuint tex, const float band[2])
 {

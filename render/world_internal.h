@@ -25,6 +25,7 @@ typedef struct render_frame_state {
     float px_per_m;     /* pixels a metre covers a metre away: height / (2 tan(fov_y / 2)) */
     int no_canopy;      /* no canopy layer is drawn (a host's own ground): impostors go on to the haze */
     int perspective;    /* a perspective projection, with the eye at `eye` */
+    const terrain_horizon *horizon; /* the drawn ground's, once it is drawn (NULL: none) */
 } render_frame_state;
 
 /* Sun, sky and fog of a frame; the fog takes about a third of the light
@@ -56,6 +57,9 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
 /* The ground's sun and sky visibility for this frame's sun (the plants
  * are lit by it), baked now if the ground has not been drawn with it. */
 GLuint render_terrain_light_texture(render_terrain *t, const render_frame_state *fs);
+/* The horizon of the ground its last draw left standing (hides nothing
+ * when that draw hid nothing). */
+const terrain_horizon *render_terrain_horizon(const render_terrain *t);
 /* The forest's canopy layer for the coming draws (0: none), blended over the
  * ground across `band` (metres from the eye). */
 void render_terrain_set_canopy(render_terrain *t, GLuint tex, const float band[2]);

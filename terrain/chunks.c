@@ -275,23 +275,16 @@ static float _slope(float dh, float r0, float r1, int want_max)
     return r > 0.0f ? dh / r : (dh >= 0.0f ? INFINITY : -INFINITY);
 }
 
-static void _measure(const terrain_chunks *c, const terrain_heightfield *hf, const float eye[3], size_t chunk,
-                     _seen *s)
+/* The box [x0, x1] x [y0, y1] x [z0, z1] seen from the eye. */
+static void _measure_box(const float eye[3], float x0, float x1, float y0, float y1, float z0, float z1, _seen *s)
 {
-    int cq = c->chunk_quads, i0, i1, j0, j1;
-    int cx = (int)(chunk % (size_t)c->chunks_x), cz = (int)(chunk / (size_t)c->chunks_x);
-    _span(cx, cq, hf->width - 1, &i0, &i1);
-    _span(cz, cq, hf->height - 1, &j0, &j1);
-    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
-    float x[2] = {(float)i0 * dx - eye[0], (float)i1 * dx - eye[0]};
-    float z[2] = {(float)j0 * dz - eye[2], (float)j1 * dz - eye[2]};
+    float x[2] = {x0 - eye[0], x1 - eye[0]}, z[2] = {z0 - eye[2], z1 - eye[2]};
     float nx = fmaxf(fmaxf(x[0], 0.0f), -x[1]), nz = fmaxf(fmaxf(z[0], 0.0f), -z[1]);
     s->r_min = sqrtf(nx * nx + nz * nz);
     float fx = fmaxf(fabsf(x[0]), fabsf(x[1])), fz = fmaxf(fabsf(z[0]), fabsf(z[1]));
     s->r_max = sqrtf(fx * fx + fz * fz);
-    float y0 = c->bounds[2 * chunk] - eye[1], y1 = c->bounds[2 * chunk + 1] - eye[1];
-    s->top = _slope(y1, s->r_min, s->r_max, 1);
-    s->floor = _slope(y0, s->r_min, s->r_max, 0);
+    s->top = _slope(y1 - eye[1], s->r_min, s->r_max, 1);
+    s->floor = _slope(y0 - eye[1], s->r_min, s->r_max, 0);
     s->lo = 0.0f, s->hi = 2.0f * _PI;
     if (s->r_min <= 0.0f) return; /* the eye is over it: every bearing */
     float mid = atan2f(0.5f * (z[0] + z[1]), 0.5f * (x[0] + x[1])), lo = 0.0f, hi = 0.0f;
@@ -304,10 +297,92 @@ static void _measure(const terrain_chunks *c, const terrain_heightfield *hf, con
     s->lo = a, s->hi = a + (hi - lo);
 }
 
-size_t terrain_chunks_hidden(const terrain_chunks *c, const terrain_heightfield *hf, const float eye[3],
-                             const size_t *chunks, size_t n, unsigned char *hidden)
+static void _measure(const terrain_chunks *c, const terrain_heightfield *hf, const float eye[3], size_t chunk,
+                     _seen *s)
 {
-    memset(hidden, 0, n);
+    int cq = c->chunk_quads, i0, i1, j0, j1;
+    int cx = (int)(chunk % (size_t)c->chunks_x), cz = (int)(chunk / (size_t)c->chunks_x);
+    _span(cx, cq, hf->width - 1, &i0, &i1);
+    _span(cz, cq, hf->height - 1, &j0, &j1);
+    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
+    _measure_box(eye, (float)i0 * dx, (float)i1 * dx, c->bounds[2 * chunk], c->bounds[2 * chunk + 1], (float)j0 * dz,
+                 (float)j1 * dz, s);
+}
+
+static const float _PER_BEARING = (float)_BEARINGS / (2.0f * _PI);
+
+/* Raises the buckets that chunk o's span covers whole to its floor. */
+static void _raise(float *horizon, const _seen *o)
+{
+    long b0 = (long)ceilf(o->lo * _PER_BEARING), b1 = (long)floorf(o->hi * _PER_BEARING) - 1;
+    for (long b = b0; b <= b1; b++) {
+        float *h = &horizon[b % _BEARINGS];
+        *h = fmaxf(*h, o->floor);
+    }
+}
+
+/* Whether s's highest slope is under the horizon at every bucket it
+ * touches, with a margin against rounding in the slopes and bearings. */
+static int _under(const float *horizon, const _seen *s)
+{
+    if (s->r_min <= 0.0f) return 0;
+    long b0 = (long)floorf(s->lo * _PER_BEARING), b1 = (long)floorf(s->hi * _PER_BEARING);
+    for (long b = b0; b <= b1; b++)
+        if (!(s->top < horizon[b % _BEARINGS] - 1e-4f)) return 0;
+    return 1;
+}
+
+/* Ring k of a horizon holds the chunks wholly nearer than _ring_m(k). */
+enum { _RINGS = 24 };
+static float _ring_m(int k) { return 48.0f * powf(1.25f, (float)k); }
+
+struct terrain_horizon {
+    float eye[3];
+    int rings; /* 0: empty */
+    float slope[_RINGS][_BEARINGS];
+};
+
+sy_status terrain_horizon_create(terrain_horizon **out, sy_error *err)
+{
+    *out = sy_calloc(1, sizeof **out);
+    return *out ? SY_OK : sy_fail(err, SY_ERR_RUNTIME, "out of memory for the ground's horizon");
+}
+
+void terrain_horizon_destroy(terrain_horizon *h) { sy_free(h); }
+
+int terrain_horizon_hides(const terrain_horizon *h, const float lo[3], const float hi[3])
+{
+    if (!h || !h->rings) return 0;
+    _seen s;
+    _measure_box(h->eye, lo[0], hi[0], lo[1], hi[1], lo[2], hi[2], &s);
+    int k = -1;
+    while (k + 1 < h->rings && _ring_m(k + 1) <= s.r_min) k++;
+    return k >= 0 && _under(h->slope[k], &s);
+}
+
+/* The rings, once the chunks' fates are known: those drawn, farthest
+ * point first, each ring taking the horizon as it stands before the
+ * first chunk that reaches past it. */
+static void _fill_rings(terrain_horizon *h, const float eye[3], _seen *const *far, size_t n, const unsigned char *hidden)
+{
+    memcpy(h->eye, eye, sizeof h->eye);
+    float *now = h->slope[0];
+    for (int b = 0; b < _BEARINGS; b++) now[b] = -INFINITY;
+    int k = 0;
+    for (size_t a = 0; a < n && k < _RINGS; a++) {
+        for (; k < _RINGS && far[a]->r_max > _ring_m(k); k++)
+            if (k + 1 < _RINGS) memcpy(h->slope[k + 1], h->slope[k], sizeof h->slope[k]);
+        if (k >= _RINGS) break;
+        if (!hidden[far[a]->k] && far[a]->r_min > 0.0f) _raise(h->slope[k], far[a]);
+    }
+    h->rings = k < _RINGS ? k + 1 : _RINGS;
+}
+
+size_t terrain_chunks_hidden(const terrain_chunks *c, const terrain_heightfield *hf, const float eye[3],
+                             const size_t *chunks, size_t n, unsigned char *hidden, terrain_horizon *horizon)
+{
+    if (n) memset(hidden, 0, n);
+    if (horizon) horizon->rings = 0;
     float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
     float fi = eye[0] / dx, fj = eye[2] / dz;
     if (!(fi > 0.0f && fj > 0.0f && fi < (float)(hf->width - 1) && fj < (float)(hf->height - 1)) || n < 2) return 0;
@@ -317,9 +392,9 @@ size_t terrain_chunks_hidden(const terrain_chunks *c, const terrain_heightfield 
     if (!(eye[1] > ground)) return 0;
     _seen *seen = sy_malloc(n * sizeof *seen);
     _seen **near = sy_malloc(2 * n * sizeof *near), **far = near ? near + n : NULL;
-    float *horizon = sy_malloc(_BEARINGS * sizeof *horizon);
+    float *line = sy_malloc(_BEARINGS * sizeof *line);
     size_t count = 0;
-    if (seen && near && horizon) {
+    if (seen && near && line) {
         for (size_t k = 0; k < n; k++) {
             _measure(c, hf, eye, chunks[k], &seen[k]);
             seen[k].k = k, seen[k].done = 0;
@@ -327,32 +402,20 @@ size_t terrain_chunks_hidden(const terrain_chunks *c, const terrain_heightfield 
         }
         qsort(near, n, sizeof *near, _by_near);
         qsort(far, n, sizeof *far, _by_far);
-        for (int b = 0; b < _BEARINGS; b++) horizon[b] = -INFINITY;
-        const float per = (float)_BEARINGS / (2.0f * _PI);
+        for (int b = 0; b < _BEARINGS; b++) line[b] = -INFINITY;
         size_t joined = 0;
         for (size_t a = 0; a < n; a++) {
             _seen *s = near[a];
             /* Chunks wholly nearer than this one's nearest point raise the horizon. */
-            for (; joined < n && far[joined]->r_max <= s->r_min && far[joined]->done; joined++) {
-                const _seen *o = far[joined];
-                if (hidden[o->k] || o->r_min <= 0.0f) continue;
-                long b0 = (long)ceilf(o->lo * per), b1 = (long)floorf(o->hi * per) - 1;
-                for (long b = b0; b <= b1; b++) {
-                    float *h = &horizon[b % _BEARINGS];
-                    *h = fmaxf(*h, o->floor);
-                }
-            }
+            for (; joined < n && far[joined]->r_max <= s->r_min && far[joined]->done; joined++)
+                if (!hidden[far[joined]->k] && far[joined]->r_min > 0.0f) _raise(line, far[joined]);
             s->done = 1;
-            if (s->r_min <= 0.0f || !joined) continue;
-            long b0 = (long)floorf(s->lo * per), b1 = (long)floorf(s->hi * per);
-            int under = 1;
-            /* A margin against rounding in the slopes and bearings. */
-            for (long b = b0; b <= b1 && under; b++) under = s->top < horizon[b % _BEARINGS] - 1e-4f;
-            if (under) hidden[s->k] = 1, count++;
+            if (joined && _under(line, s)) hidden[s->k] = 1, count++;
         }
+        if (horizon) _fill_rings(horizon, eye, far, n, hidden);
     }
     sy_free(seen);
     sy_free(near);
-    sy_free(horizon);
+    sy_free(line);
     return count;
 }

@@ -210,9 +210,23 @@ void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *h
  * holds for an eye over the ground: inside the terrain and above the four
  * samples of its quad; elsewhere nothing is hidden. Sets hidden[k] to 1
  * or 0 for each listed chunk k and returns how many are hidden (0 also
- * when out of memory). */
+ * when out of memory). With `horizon` (may be NULL), also keeps what the
+ * chunks not hidden raise, for anything else on the ground (n = 0 just
+ * empties it). */
+typedef struct terrain_horizon terrain_horizon;
 size_t terrain_chunks_hidden(const terrain_chunks *c, const terrain_heightfield *hf, const float eye[3],
-                             const size_t *chunks, size_t n, unsigned char *hidden);
+                             const size_t *chunks, size_t n, unsigned char *hidden, terrain_horizon *horizon);
+
+/* The ground's horizon from one eye, as rings of distance: ring k holds
+ * the horizon of the chunks wholly nearer than its radius, so a box (a
+ * cell of plants) is tested against the ground entirely in front of it,
+ * in any order and from any thread. Made empty; terrain_chunks_hidden
+ * fills it. An empty horizon hides nothing. */
+sy_status terrain_horizon_create(terrain_horizon **out, sy_error *err);
+void terrain_horizon_destroy(terrain_horizon *h);
+/* Whether ground nearer than every point of the box [lo, hi] hides all of
+ * it from the horizon's eye. */
+int terrain_horizon_hides(const terrain_horizon *h, const float lo[3], const float hi[3]);
 
 /* ---- lighting terms baked from the heightfield -------------------------------- */
 

@@ -813,12 +813,16 @@ static int t_chunks_hidden(void)
     float dx = hf.size_x / (float)(hf.width - 1);
     sy_rng r;
     sy_rng_init(&r, 21, 0);
-    size_t total = 0, seen_wrongly = 0, most = 0;
+    size_t total = 0, seen_wrongly = 0, most = 0, boxes_hidden = 0;
+    terrain_horizon *horizon;
+    REQUIRE(terrain_horizon_create(&horizon, &e) == SY_OK);
+    float nowhere[3] = {0, 0, 0}, somewhere[3] = {10, 10, 10};
+    CHECK(!terrain_horizon_hides(horizon, nowhere, somewhere)); /* empty */
     static const float above[] = {1.7f, 12.0f, 40.0f, 200.0f};
     for (int k = 0; k < 24; k++) {
         float eye[3] = {sy_rng_range(&r, 50, 1998), 0, sy_rng_range(&r, 50, 1998)};
         eye[1] = terrain_height(&hf, eye[0], eye[2]) + above[k % 4];
-        size_t n = terrain_chunks_hidden(&c, &hf, eye, all, nc, hidden);
+        size_t n = terrain_chunks_hidden(&c, &hf, eye, all, nc, hidden, horizon);
         size_t counted = 0;
         for (size_t q = 0; q < nc; q++) {
             counted += hidden[q];
@@ -836,22 +840,46 @@ static int t_chunks_hidden(void)
         }
         CHECK(counted == n);
         total += n;
+        /* Boxes like cells of plants (16 m across, up to 25 m over their
+         * ground) that the horizon hides: the top face, whose rays are the
+         * highest at each place, is out of sight everywhere. */
+        for (int q = 0; q < 100; q++) {
+            float lo[3] = {sy_rng_range(&r, 0, 2032), 0, sy_rng_range(&r, 0, 2032)}, hi[3] = {lo[0] + 16, 0, lo[2] + 16};
+            lo[1] = INFINITY, hi[1] = -INFINITY;
+            for (float z = lo[2]; z <= hi[2]; z += 4)
+                for (float x = lo[0]; x <= hi[0]; x += 4)
+                    lo[1] = fminf(lo[1], terrain_height(&hf, x, z)), hi[1] = fmaxf(hi[1], terrain_height(&hf, x, z));
+            hi[1] += 25.0f;
+            if (!terrain_horizon_hides(horizon, lo, hi)) continue;
+            boxes_hidden++;
+            for (float z = lo[2]; z <= hi[2]; z += 4)
+                for (float x = lo[0]; x <= hi[0]; x += 4) {
+                    float d[3] = {x - eye[0], hi[1] - eye[1], z - eye[2]};
+                    float len = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                    terrain_hit hit;
+                    if (!terrain_raycast(rt, eye, d, len, &hit) || hit.dist > len - 0.5f) seen_wrongly++;
+                }
+        }
         most = n > most ? n : most;
     }
     CHECK_MSG(seen_wrongly == 0, "%zu samples of hidden chunks in sight", seen_wrongly);
     CHECK_MSG(most > nc / 2 && total > nc, "at most %zu of %zu chunks hidden (%zu over 24 eyes)", most, nc, total);
-    printf("hidden chunks: %zu of %zu on average over 24 eyes, at most %zu\n", total / 24, nc, most);
+    CHECK_MSG(boxes_hidden > 200, "%zu of 2400 boxes hidden", boxes_hidden);
+    printf("hidden chunks: %zu of %zu on average over 24 eyes, at most %zu; %zu of 2400 boxes hidden\n", total / 24,
+           nc, most, boxes_hidden);
     /* Under the ground, outside the terrain, or over a plain: nothing. */
     float low[3] = {1000, terrain_height(&hf, 1000, 1000) - 1.0f, 1000}, out[3] = {-5, 400, 1000};
-    CHECK(terrain_chunks_hidden(&c, &hf, low, all, nc, hidden) == 0 && !memchr(hidden, 1, nc));
-    CHECK(terrain_chunks_hidden(&c, &hf, out, all, nc, hidden) == 0);
+    CHECK(terrain_chunks_hidden(&c, &hf, low, all, nc, hidden, NULL) == 0 && !memchr(hidden, 1, nc));
+    CHECK(terrain_chunks_hidden(&c, &hf, out, all, nc, hidden, horizon) == 0);
+    CHECK(!terrain_horizon_hides(horizon, (float[3]){1500, -100, 1500}, (float[3]){1510, -90, 1510}));
+    terrain_horizon_destroy(horizon);
     terrain_rt_destroy(rt);
     terrain_chunks_free(&c);
     terrain_free(&hf);
     REQUIRE(make_surface(129, 129, 512, 512, plane, &hf));
     REQUIRE(terrain_chunks_create(&hf, 16, &c, &e) == SY_OK);
     float eye[3] = {256, plane(256, 256) + 1.7f, 256};
-    CHECK(terrain_chunks_hidden(&c, &hf, eye, all, (size_t)c.chunks_x * (size_t)c.chunks_z, hidden) == 0);
+    CHECK(terrain_chunks_hidden(&c, &hf, eye, all, (size_t)c.chunks_x * (size_t)c.chunks_z, hidden, NULL) == 0);
     terrain_chunks_free(&c);
     terrain_free(&hf);
     free(all);

@@ -164,7 +164,7 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
         }
     }
     memset(out->n, 0, buckets * sizeof *out->n);
-    out->culled_cells = out->visible_cells = out->considered = out->whole_cells = 0;
+    out->culled_cells = out->visible_cells = out->considered = out->whole_cells = out->hidden_cells = 0;
     /* A cell's box grows by its largest plant: crowns reach past the cell's
      * edges and tops rise above its highest root. */
     float tallest = veg_store_tallest(store, species), margin = 0.0f, h_lo = INFINITY;
@@ -209,6 +209,10 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
                 float bz = fmaxf(fmaxf(lo[2] - eye[2], 0.0f), eye[2] - hi[2]);
                 if (bx * bx + bz * bz > far_d * far_d || !sy_box_in_planes((const float(*)[4])view->planes, lo, hi)) {
                     out->culled_cells++;
+                    continue;
+                }
+                if (terrain_horizon_hides(view->horizon, lo, hi)) {
+                    out->hidden_cells++;
                     continue;
                 }
                 out->visible_cells++;

@@ -351,6 +351,7 @@ typedef struct veg_view {
     /* Pixels one metre covers one metre from the eye: the viewport's
      * height over 2 tan(fov_y / 2); 0: 772 (720 rows at 50 degrees). */
     float px_per_m;
+    const terrain_horizon *horizon; /* ground that hides whole cells of plants, or NULL */
 } veg_view;
 
 /* Levels follow a plant's height on screen in pixels (times lod_scale):
@@ -382,6 +383,7 @@ typedef struct veg_selection {
     int species_count;
     size_t culled_cells, visible_cells, considered;
     size_t whole_cells;  /* visible cells taken at one level without testing each plant */
+    size_t hidden_cells; /* cells in the frustum that the view's horizon hides */
     /* The canopy band in metres from the eye: stored plants fade out from
      * start to end and are not drawn beyond (both infinite without one). */
     float canopy_start, canopy_end;
