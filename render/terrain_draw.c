@@ -25,7 +25,8 @@ typedef struct _page {
 } _page;
 
 typedef struct _near {
-    float d; /* from the eye to the chunk's box */
+    int canopy; /* drawn with the canopy layer: its box reaches into the band */
+    float d;    /* from the eye to the chunk's box */
     size_t k;
 } _near;
 
@@ -42,7 +43,8 @@ typedef struct _pool {
 struct render_terrain {
     const terrain_heightfield *hf;
     const terrain_chunks *chunks;
-    GLuint program, normal_tex, light_tex;
+    GLuint program[2]; /* the ground without, and with, the canopy layer */
+    GLuint normal_tex, light_tex;
     float light_sun[3]; /* the sun direction light_tex was baked for */
     float *sky;         /* sky visibility at half the light's resolution: the sun does not change it */
     GLuint bake_program, surface_tex;
@@ -255,7 +257,9 @@ static const char *_terrain_fs_main =
      * share from above: the light crosses 1/|dir.y| layers of it. Both
      * fetches are made by every pixel, outside the branch, where the
      * rasteriser takes one level of detail per 2x2 quad: cheaper than
-     * gradients carried into the branch. */
+     * gradients carried into the branch. Chunks wholly short of the band
+     * are drawn without any of it (CANOPY 0). */
+    "#if CANOPY\n"
     "    vec4 cn = texture(u_canopy, uv);\n"
     "    float crowns = texture(u_grain, v_world.xz * GRAIN_PER_M).r * 1.5 - 0.75;\n"
     "    if (v_canopy.x > 0.0) {\n"
@@ -267,6 +271,7 @@ static const char *_terrain_fs_main =
     "        vec3 wood = cn.rgb * cn.rgb * CANOPY_RANGE * max(1.0 + 2.0 * crowns, 0.0);\n"
     "        ground = mix(ground, wood, seen * v_canopy.x);\n"
     "    }\n"
+    "#endif\n"
     "    o_color = vec4(to_display(mix(ground, v_air.rgb, v_air.a)), 1.0);\n"
     "}\n";
 
@@ -635,16 +640,19 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
     /* Gains as the shader applies them: at most 0.8 for fine, 0.42 for
      * strata. */
     float bake_px = _bake_footprint(t);
-    char first[96];
-    snprintf(first, sizeof first, "#define FIRST_FINE %d\n#define FIRST_STRATA %d\n", _detail_first(bake_px, 0.9f, 0.8f),
-             _detail_first(bake_px, 0.35f, 0.42f));
-    t->program = render_program("terrain", (const char *[]){render_sky_glsl, _terrain_vs_main, NULL},
-                                (const char *[]){first, render_sky_glsl, _terrain_noise_glsl, _terrain_fs_main, NULL}, err);
-    if (t->program)
+    for (int canopy = 0; canopy < 2 && (canopy == 0 || t->program[0]); canopy++) {
+        char first[96];
+        snprintf(first, sizeof first, "#define FIRST_FINE %d\n#define FIRST_STRATA %d\n#define CANOPY %d\n",
+                 _detail_first(bake_px, 0.9f, 0.8f), _detail_first(bake_px, 0.35f, 0.42f), canopy);
+        t->program[canopy] =
+            render_program(canopy ? "terrain with canopy" : "terrain", (const char *[]){render_sky_glsl, _terrain_vs_main, NULL},
+                           (const char *[]){first, render_sky_glsl, _terrain_noise_glsl, _terrain_fs_main, NULL}, err);
+    }
+    if (t->program[1])
         t->bake_program = render_program("terrain surface", (const char *[]){_terrain_bake_vs, NULL},
                                          (const char *[]){render_sky_glsl, _terrain_noise_glsl, _terrain_bake_fs_main, NULL},
                                          err);
-    st = t->program && t->bake_program ? _make_normals(t, err) : SY_ERR_RUNTIME;
+    st = t->program[1] && t->bake_program ? _make_normals(t, err) : SY_ERR_RUNTIME;
     if (st == SY_OK) _make_grain(t);
     if (st) {
         render_terrain_destroy(t);
@@ -657,7 +665,8 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
 void render_terrain_destroy(render_terrain *t)
 {
     if (!t) return;
-    if (t->program) rgl.DeleteProgram(t->program);
+    for (int k = 0; k < 2; k++)
+        if (t->program[k]) rgl.DeleteProgram(t->program[k]);
     if (t->bake_program) rgl.DeleteProgram(t->bake_program);
     if (t->surface_tex) rgl.DeleteTextures(1, &t->surface_tex);
     if (t->normal_tex) rgl.DeleteTextures(1, &t->normal_tex);
@@ -838,10 +847,42 @@ static float _box_distance(const render_terrain *t, size_t k, const float eye[3]
     return d2;
 }
 
+/* The chunks without the canopy first (they are the near ones), each
+ * kind nearest first. */
 static int _near_cmp(const void *a, const void *b)
 {
     const _near *x = a, *y = b;
+    if (x->canopy != y->canopy) return x->canopy - y->canopy;
     return x->d < y->d ? -1 : x->d > y->d ? 1 : (x->k > y->k) - (x->k < y->k);
+}
+
+/* Distance from the eye to the farthest corner of chunk k's box. */
+static float _box_far(const render_terrain *t, size_t k, const float eye[3])
+{
+    float lo[3], hi[3], d2 = 0.0f;
+    _chunk_box(t, k, lo, hi);
+    for (int a = 0; a < 3; a++) {
+        float d = fmaxf(fabsf(lo[a] - eye[a]), fabsf(hi[a] - eye[a]));
+        d2 += d * d;
+    }
+    return sqrtf(d2);
+}
+
+static void _set_uniforms(const render_terrain *t, GLuint p, const render_frame_state *fs,
+                          const render_frame_desc *frame)
+{
+    rgl.UseProgram(p);
+    rgl.UniformMatrix4fv(render_uniform(p, "u_view_proj"), 1, GL_FALSE, fs->view_proj);
+    rgl.Uniform2f(render_uniform(p, "u_size"), t->hf->size_x, t->hf->size_z);
+    rgl.Uniform1i(render_uniform(p, "u_wireframe"), frame->wireframe);
+    rgl.Uniform1i(render_uniform(p, "u_surface"), 0);
+    rgl.Uniform1i(render_uniform(p, "u_canopy"), 1);
+    rgl.Uniform1i(render_uniform(p, "u_grain"), 2);
+    rgl.Uniform3f(render_uniform(p, "u_canopy_band"), t->canopy_tex ? t->canopy_band[0] : 0.0f,
+                  t->canopy_tex ? t->canopy_band[1] : 1.0f, t->canopy_tex ? 1.0f : 0.0f);
+    rgl.Uniform1f(render_uniform(p, "u_bake_px"), _bake_footprint(t));
+    rgl.Uniform1i(render_uniform(p, "u_octaves"), 5);
+    render_sky_set_uniforms(p, fs);
 }
 
 static GLuint _chunk_vao(const render_terrain *t, size_t k)
@@ -885,6 +926,7 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     for (size_t v = 0; v < nvisible; v++) {
         size_t k = t->visible[v];
         if (t->count[k] == 0) continue;
+        t->order[draws].canopy = t->canopy_tex && _box_far(t, k, fs->eye) > t->canopy_band[0];
         t->order[draws].d = _box_distance(t, k, fs->eye);
         t->order[draws++].k = k;
         tris += (size_t)t->count[k] / 3;
@@ -906,32 +948,22 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     }
     if (!draws) return;
 
-    GLuint p = t->program;
-    rgl.UseProgram(p);
-    rgl.UniformMatrix4fv(render_uniform(p, "u_view_proj"), 1, GL_FALSE, fs->view_proj);
-    rgl.Uniform2f(render_uniform(p, "u_size"), hf->size_x, hf->size_z);
-    rgl.Uniform1i(render_uniform(p, "u_wireframe"), frame->wireframe);
-    rgl.Uniform1i(render_uniform(p, "u_surface"), 0);
-    rgl.Uniform1i(render_uniform(p, "u_canopy"), 1);
-    rgl.Uniform1i(render_uniform(p, "u_grain"), 2);
-    rgl.Uniform3f(render_uniform(p, "u_canopy_band"), t->canopy_tex ? t->canopy_band[0] : 0.0f,
-                  t->canopy_tex ? t->canopy_band[1] : 1.0f, t->canopy_tex ? 1.0f : 0.0f);
     rgl.ActiveTexture(GL_TEXTURE1);
     rgl.BindTexture(GL_TEXTURE_2D, t->canopy_tex);
     rgl.ActiveTexture(GL_TEXTURE2);
     rgl.BindTexture(GL_TEXTURE_2D, t->grain_tex);
-    rgl.Uniform1f(render_uniform(p, "u_bake_px"), _bake_footprint(t));
-    rgl.Uniform1i(render_uniform(p, "u_octaves"), 5);
-    render_sky_set_uniforms(p, fs);
     rgl.ActiveTexture(GL_TEXTURE0);
     rgl.BindTexture(GL_TEXTURE_2D, t->surface_tex);
     rgl.Enable(GL_CULL_FACE);
     rgl.CullFace(GL_BACK);
     rgl.FrontFace(GL_CCW);
     if (frame->wireframe) rgl.PolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+    int bound = -1;
     for (GLsizei d = 0, n; d < draws; d += n) {
         GLuint vao = _chunk_vao(t, t->order[d].k);
-        for (n = 1; d + n < draws && _chunk_vao(t, t->order[d + n].k) == vao; n++) {}
+        int canopy = t->order[d].canopy;
+        for (n = 1; d + n < draws && _chunk_vao(t, t->order[d + n].k) == vao && t->order[d + n].canopy == canopy; n++) {}
+        if (canopy != bound) _set_uniforms(t, t->program[canopy], fs, frame), bound = canopy;
         rgl.BindVertexArray(vao);
         rgl.MultiDrawElementsBaseVertex(GL_TRIANGLES, t->draw_count + d, GL_UNSIGNED_INT, t->draw_offset + d, n,
                                         t->draw_base + d);
