@@ -10,8 +10,10 @@
  * so memory follows the LODs in use rather than the full-detail worst case.
  * When LODs change, only the chunks whose mesh changes (their own LOD, or
  * the stitching to a neighbour) are made again, and only once they are in
- * view; out of view their stale meshes give their slots back. Visible
- * chunks are drawn nearest first.
+ * view; out of view their stale meshes give their slots back. Chunks
+ * behind nearer ground are skipped (terrain_chunks_hidden), and the rest
+ * drawn nearest first, those short of the canopy band by a shader
+ * without it.
  *
  * The ground's material and light depend on the place and the sun, not on
  * the view, so they are baked once per sun direction into a surface texture
