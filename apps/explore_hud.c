@@ -73,6 +73,9 @@ size_t explore_hud_format(const explore_hud *h, char *buf, size_t n)
          st->plants[1], st->plants[2], st->ground_cover, st->plant_draws);
     _put(buf, n, &len, "\ntriangles %s plants, %s terrain", _si((double)st->plant_triangles, a, sizeof a),
          _si((double)st->terrain_triangles, b, sizeof b));
+    if (st->terrain_chunks_hidden > 0)
+        _put(buf, n, &len, " (%d of %d ground chunks hidden by nearer ground)", st->terrain_chunks_hidden,
+             st->terrain_chunks_hidden + st->terrain_chunks_drawn);
     if (h->have_wind)
         _put(buf, n, &len, "\nwind %.1f m/s toward %03.0f deg, gust %s", (double)h->wind.speed,
              (double)_bearing(h->wind.dir), wind_phase_name(h->wind.phase));

@@ -294,6 +294,7 @@ static int t_hud(void)
                      .lod_scale = 0.5f, .pixel_error = 3.0f, .eye = {100, 200, 300}, .yaw_deg = 90.0f, .speed_mps = 20.0f};
     h.stats.plants[0] = 3, h.stats.plants[1] = 40, h.stats.plants[2] = 9000, h.stats.ground_cover = 500;
     h.stats.plant_draws = 24, h.stats.plant_triangles = 92137, h.stats.terrain_triangles = 1430000;
+    h.stats.terrain_chunks_drawn = 400, h.stats.terrain_chunks_hidden = 300;
     h.wind = (wind_local){6.5f, {1.0f, 0.0f}, WIND_RISING}; /* toward the east */
     char text[1024];
     size_t n = explore_hud_format(&h, text, sizeof text);
@@ -301,7 +302,7 @@ static int t_hud(void)
     CHECK(n == strlen(text));
     CHECK(strstr(text, "40.0 ms a frame (25.0 fps)") && strstr(text, "target 50 ms held: lod scale 0.50, terrain 3.0 px"));
     CHECK(strstr(text, "3 LOD0, 40 LOD1, 9000 impostors (500 ground cover), 24 draws"));
-    CHECK(strstr(text, "92 k plants, 1.43 M terrain"));
+    CHECK(strstr(text, "92 k plants, 1.43 M terrain (300 of 700 ground chunks hidden by nearer ground)"));
     CHECK(strstr(text, "wind 6.5 m/s toward 090 deg, gust rising"));
     CHECK(strstr(text, "eye 100, 200, 300 m, heading 090 deg, speed 20 m/s") && strstr(text, "H: keys"));
     /* Cut short, it still ends in a terminator within the buffer. */
@@ -318,9 +319,9 @@ static int t_hud(void)
     CHECK_NEAR(xy[1], 100, 1e-3);
     h.wind.speed = 0.0f;
     CHECK(explore_hud_arrow(&h, 100, 100, 20, xy) == 0);
-    h.have_wind = 0, h.target_ms = 0.0, h.frame_ms = 0.0;
+    h.have_wind = 0, h.target_ms = 0.0, h.frame_ms = 0.0, h.stats.terrain_chunks_hidden = 0;
     explore_hud_format(&h, text, sizeof text);
-    CHECK(strstr(text, "no wind") && strstr(text, "lod scale 0.50") && !strstr(text, "target"));
+    CHECK(strstr(text, "no wind") && strstr(text, "lod scale 0.50") && !strstr(text, "target") && !strstr(text, "hidden"));
     CHECK(strstr(text, "frame time: measuring"));
     /* The help lists every key the explorer takes. */
     int keys = 0;
