@@ -759,6 +759,7 @@ static void _view_policy(const render_frame_state *fs, const render_frame_desc *
         for (int p = 0; p < 6; p++)
             view->planes[p][0] = view->planes[p][1] = view->planes[p][2] = 0.0f, view->planes[p][3] = 1.0f;
         view->max_distance = 0.0f;
+        view->horizon = NULL;
     }
 }
 

@@ -304,4 +304,28 @@ static int t_felled_trees_vanish(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_no_pops), TEST(t_felled_trees_vanish))
+/* The baselines draw every stored plant at LOD0, those behind the ridges
+ * too: the ground that hides plants from sylva's selection does not thin
+ * them. The view from inside the wood has ground hidden behind ground. */
+static int t_baselines_draw_every_plant(void)
+{
+    forest *f = get_forest();
+    REQUIRE(f);
+    render_camera cam[3];
+    views(f, cam);
+    size_t stored = veg_store_count(f->sc.store);
+    static const int modes[] = {RENDER_PLANTS_INSTANCED, RENDER_PLANTS_NAIVE};
+    for (int m = 0; m < 2; m++) {
+        render_frame_desc fd = {.width = W, .height = H, .plants = f->sc.store, .ground = f->sc.ground,
+                                .plant_mode = modes[m]};
+        render_stats st;
+        render_context_begin_frame(f->ctx);
+        render_world_draw(f->world, &cam[0], &fd, &st);
+        CHECK_MSG(st.plants[0] - st.ground_cover == stored && st.plants[1] == 0 && st.plants[2] == 0,
+                  "mode %d: %zu LOD0 (%zu ground cover) of %zu stored", modes[m], st.plants[0], st.ground_cover, stored);
+        CHECK(st.terrain_chunks_hidden > 0);
+    }
+    return 0;
+}
+
+TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_no_pops), TEST(t_felled_trees_vanish), TEST(t_baselines_draw_every_plant))
