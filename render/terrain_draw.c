@@ -904,15 +904,15 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
         if (sy_box_in_planes((const float(*)[4])fs->planes, lo, hi)) t->visible[nvisible++] = k;
     }
     /* Chunks behind nearer ground are neither drawn nor counted against the
-     * budget. Wireframe shows the ground through itself, so all of it. */
-    size_t hidden = 0;
-    terrain_chunks_hidden(t->chunks, hf, fs->eye, NULL, 0, t->hidden, t->horizon); /* empty until it runs */
-    if (fs->perspective && !frame->wireframe) {
-        hidden = terrain_chunks_hidden(t->chunks, hf, fs->eye, t->visible, nvisible, t->hidden, t->horizon);
+     * budget. Wireframe shows the ground through itself, so all of it: no
+     * chunk is listed, which also leaves the plants' horizon empty. */
+    size_t listed = fs->perspective && !frame->wireframe ? nvisible : 0;
+    size_t hidden = terrain_chunks_hidden(t->chunks, hf, fs->eye, t->visible, listed, t->hidden, t->horizon);
+    if (hidden) {
         size_t kept = 0;
-        for (size_t v = 0; v < nvisible && hidden; v++)
+        for (size_t v = 0; v < nvisible; v++)
             if (!t->hidden[v]) t->visible[kept++] = t->visible[v];
-        if (hidden) nvisible = kept;
+        nvisible = kept;
     }
     float err_px = 0.0f;
     if (frame->full_detail) memset(t->lod, 0, t->nchunks * sizeof(int));
