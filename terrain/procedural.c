@@ -142,75 +142,157 @@ static void _landscape_rows(size_t begin, size_t end, int thread, void *user)
 /* Hydraulic erosion by droplets: each runs downhill with some inertia,
  * picks up soil where it speeds up and drops it where it slows, carving
  * gullies into slopes and laying flat floors in the valleys. Heights here
- * are in cell units so slopes are true slopes. Droplets run one after the
- * other from one random stream: the result does not depend on threads. */
-static void _erode(float *hgt, int w, int h, uint64_t seed, int droplets)
+ * are in cell units so slopes are true slopes. */
+enum { _RADIUS = 2, _MAX_STEPS = 48 };
+/* A droplet moves one cell a step and its brush reaches _RADIUS + 1 more
+ * cells (the bilinear corner), so it touches nothing farther than _REACH
+ * cells from where it started. */
+#define _REACH (_MAX_STEPS + _RADIUS + 2)
+/* Droplets start in square tiles of _TILE cells. Tiles of one colour of a
+ * 2x2 pattern lie _TILE cells apart, more than two reaches: their droplets
+ * never touch a cell in common, so they run at once on any threads, each
+ * tile from its own random stream, and the result is the same whatever the
+ * thread count or the order tiles are taken in. */
+#define _TILE 128
+#define _ROUNDS 16 /* each tile's droplets in rounds, so the colours take turns */
+_Static_assert(_TILE > 2 * _REACH, "tiles of one colour must not share a cell");
+
+typedef struct {
+    float *hgt;
+    int w, h;
+    float brush[(2 * _RADIUS + 1) * (2 * _RADIUS + 1)]; /* normalised */
+    int tiles_x, tiles_z, round, colour;
+    const int *tile_of; /* this colour's tiles, by the index of the call */
+    const int *droplets; /* per tile: its droplets over all rounds */
+    uint64_t seed;
+} _erosion;
+
+static void _droplet(const _erosion *e, sy_rng *rng, float lo_x, float hi_x, float lo_z, float hi_z)
+{
+    const float inertia = 0.08f, capacity_k = 6.0f, min_capacity = 0.01f;
+    const float erode_rate = 0.35f, deposit_rate = 0.25f, evaporate = 0.03f, gravity = 4.0f;
+    float *hgt = e->hgt;
+    const int w = e->w;
+    /* Droplets stay where the whole brush fits inside the grid. */
+    const float in_x0 = (float)_RADIUS, in_x1 = (float)(w - _RADIUS - 1);
+    const float in_z0 = (float)_RADIUS, in_z1 = (float)(e->h - _RADIUS - 1);
+    float px = sy_rng_range(rng, lo_x, hi_x), pz = sy_rng_range(rng, lo_z, hi_z);
+    float dirx = 0.0f, dirz = 0.0f, speed = 1.0f, water = 1.0f, sediment = 0.0f;
+    for (int step = 0; step < _MAX_STEPS; step++) {
+        int ix = (int)px, iz = (int)pz;
+        float u = px - (float)ix, v = pz - (float)iz;
+        float *c = hgt + (size_t)iz * (size_t)w + (size_t)ix;
+        float h00 = c[0], h10 = c[1], h01 = c[w], h11 = c[w + 1];
+        float gx = (h10 - h00) * (1 - v) + (h11 - h01) * v;
+        float gz = (h01 - h00) * (1 - u) + (h11 - h10) * u;
+        float here = h00 * (1 - u) * (1 - v) + h10 * u * (1 - v) + h01 * (1 - u) * v + h11 * u * v;
+        dirx = dirx * inertia - gx * (1 - inertia);
+        dirz = dirz * inertia - gz * (1 - inertia);
+        float len = sqrtf(dirx * dirx + dirz * dirz);
+        if (len < 1e-6f) break; /* a flat pit: nowhere to run */
+        dirx /= len;
+        dirz /= len;
+        float nx = px + dirx, nz = pz + dirz;
+        if (nx < in_x0 || nz < in_z0 || nx >= in_x1 || nz >= in_z1) break;
+        int jx = (int)nx, jz = (int)nz;
+        float a = nx - (float)jx, b = nz - (float)jz;
+        const float *f = hgt + (size_t)jz * (size_t)w + (size_t)jx;
+        float there = f[0] * (1 - a) * (1 - b) + f[1] * a * (1 - b) + f[w] * (1 - a) * b + f[w + 1] * a * b;
+        float dh = there - here;
+        float capacity = fmaxf(-dh * speed * water * capacity_k, min_capacity);
+        if (sediment > capacity || dh > 0.0f) {
+            float drop = dh > 0.0f ? fminf(dh, sediment) : (sediment - capacity) * deposit_rate;
+            sediment -= drop;
+            c[0] += drop * (1 - u) * (1 - v);
+            c[1] += drop * u * (1 - v);
+            c[w] += drop * (1 - u) * v;
+            c[w + 1] += drop * u * v;
+        } else {
+            float take = fminf((capacity - sediment) * erode_rate, -dh);
+            for (int dz = -_RADIUS; dz <= _RADIUS; dz++)
+                for (int dx = -_RADIUS; dx <= _RADIUS; dx++)
+                    c[(ptrdiff_t)dz * w + dx] -= take * e->brush[(dz + _RADIUS) * (2 * _RADIUS + 1) + dx + _RADIUS];
+            sediment += take;
+        }
+        speed = sqrtf(fmaxf(0.0f, speed * speed - dh * gravity));
+        water *= 1.0f - evaporate;
+        px = nx;
+        pz = nz;
+    }
+}
+
+/* Where droplets of tile (tx, tz) start: the tile within the brush's margin. */
+static void _tile_span(const _erosion *e, int tx, int tz, float span[4])
+{
+    span[0] = fmaxf((float)(tx * _TILE), (float)_RADIUS);
+    span[1] = fminf((float)((tx + 1) * _TILE), (float)(e->w - _RADIUS - 1));
+    span[2] = fmaxf((float)(tz * _TILE), (float)_RADIUS);
+    span[3] = fminf((float)((tz + 1) * _TILE), (float)(e->h - _RADIUS - 1));
+}
+
+static void _erode_tiles(size_t begin, size_t end, int thread, void *user)
+{
+    (void)thread;
+    const _erosion *e = user;
+    for (size_t k = begin; k < end; k++) {
+        int t = e->tile_of[k], tx = t % e->tiles_x, tz = t / e->tiles_x;
+        /* This round's share of the tile's droplets, the first rounds
+         * taking the remainder. */
+        int all = e->droplets[t], n = all / _ROUNDS + (e->round < all % _ROUNDS);
+        if (n <= 0) continue;
+        float span[4];
+        _tile_span(e, tx, tz, span);
+        sy_rng rng;
+        sy_rng_init(&rng, e->seed, (uint64_t)0xe705104u + (uint64_t)t * (uint64_t)_ROUNDS + (uint64_t)e->round);
+        for (int d = 0; d < n; d++) _droplet(e, &rng, span[0], span[1], span[2], span[3]);
+    }
+}
+
+static void _erode(float *hgt, int w, int h, uint64_t seed, int droplets, int threads)
 {
     _progress pr;
     _progress_begin(&pr, "erosion", w, h);
-    enum { RADIUS = 2, MAX_STEPS = 48 };
-    const float inertia = 0.08f, capacity_k = 6.0f, min_capacity = 0.01f;
-    const float erode_rate = 0.35f, deposit_rate = 0.25f, evaporate = 0.03f, gravity = 4.0f;
-    float brush[(2 * RADIUS + 1) * (2 * RADIUS + 1)], brush_sum = 0.0f;
-    for (int dz = -RADIUS; dz <= RADIUS; dz++)
-        for (int dx = -RADIUS; dx <= RADIUS; dx++) {
-            float wgt = fmaxf(0.0f, (float)RADIUS + 0.5f - sqrtf((float)(dx * dx + dz * dz)));
-            brush[(dz + RADIUS) * (2 * RADIUS + 1) + dx + RADIUS] = wgt;
+    _erosion e = {.hgt = hgt, .w = w, .h = h, .seed = seed};
+    float brush_sum = 0.0f;
+    for (int dz = -_RADIUS; dz <= _RADIUS; dz++)
+        for (int dx = -_RADIUS; dx <= _RADIUS; dx++) {
+            float wgt = fmaxf(0.0f, (float)_RADIUS + 0.5f - sqrtf((float)(dx * dx + dz * dz)));
+            e.brush[(dz + _RADIUS) * (2 * _RADIUS + 1) + dx + _RADIUS] = wgt;
             brush_sum += wgt;
         }
-    sy_rng rng;
-    sy_rng_init(&rng, seed, 0xe705104ull);
-    for (int d = 0; d < droplets; d++) {
-        if ((d & 16383) == 0) _progress_at(&pr, (double)d / droplets);
-        /* Droplets stay where the whole brush fits inside the grid. */
-        const float lo_x = (float)RADIUS, hi_x = (float)(w - RADIUS - 1);
-        const float lo_z = (float)RADIUS, hi_z = (float)(h - RADIUS - 1);
-        float px = sy_rng_range(&rng, lo_x, hi_x), pz = sy_rng_range(&rng, lo_z, hi_z);
-        float dirx = 0.0f, dirz = 0.0f, speed = 1.0f, water = 1.0f, sediment = 0.0f;
-        for (int step = 0; step < MAX_STEPS; step++) {
-            int ix = (int)px, iz = (int)pz;
-            float u = px - (float)ix, v = pz - (float)iz;
-            float *c = hgt + (size_t)iz * (size_t)w + (size_t)ix;
-            float h00 = c[0], h10 = c[1], h01 = c[w], h11 = c[w + 1];
-            float gx = (h10 - h00) * (1 - v) + (h11 - h01) * v;
-            float gz = (h01 - h00) * (1 - u) + (h11 - h10) * u;
-            float here = h00 * (1 - u) * (1 - v) + h10 * u * (1 - v) + h01 * (1 - u) * v + h11 * u * v;
-            dirx = dirx * inertia - gx * (1 - inertia);
-            dirz = dirz * inertia - gz * (1 - inertia);
-            float len = sqrtf(dirx * dirx + dirz * dirz);
-            if (len < 1e-6f) break; /* a flat pit: nowhere to run */
-            dirx /= len;
-            dirz /= len;
-            float nx = px + dirx, nz = pz + dirz;
-            if (nx < lo_x || nz < lo_z || nx >= hi_x || nz >= hi_z) break;
-            int jx = (int)nx, jz = (int)nz;
-            float a = nx - (float)jx, b = nz - (float)jz;
-            const float *e = hgt + (size_t)jz * (size_t)w + (size_t)jx;
-            float there = e[0] * (1 - a) * (1 - b) + e[1] * a * (1 - b) + e[w] * (1 - a) * b + e[w + 1] * a * b;
-            float dh = there - here;
-            float capacity = fmaxf(-dh * speed * water * capacity_k, min_capacity);
-            if (sediment > capacity || dh > 0.0f) {
-                float drop = dh > 0.0f ? fminf(dh, sediment) : (sediment - capacity) * deposit_rate;
-                sediment -= drop;
-                c[0] += drop * (1 - u) * (1 - v);
-                c[1] += drop * u * (1 - v);
-                c[w] += drop * (1 - u) * v;
-                c[w + 1] += drop * u * v;
-            } else {
-                float take = fminf((capacity - sediment) * erode_rate, -dh);
-                for (int dz = -RADIUS; dz <= RADIUS; dz++)
-                    for (int dx = -RADIUS; dx <= RADIUS; dx++) {
-                        float wgt = brush[(dz + RADIUS) * (2 * RADIUS + 1) + dx + RADIUS] / brush_sum;
-                        c[(ptrdiff_t)dz * w + dx] -= take * wgt;
-                    }
-                sediment += take;
-            }
-            speed = sqrtf(fmaxf(0.0f, speed * speed - dh * gravity));
-            water *= 1.0f - evaporate;
-            px = nx;
-            pz = nz;
-        }
+    for (int k = 0; k < (2 * _RADIUS + 1) * (2 * _RADIUS + 1); k++) e.brush[k] /= brush_sum;
+    e.tiles_x = (w + _TILE - 1) / _TILE, e.tiles_z = (h + _TILE - 1) / _TILE;
+    size_t tiles = (size_t)e.tiles_x * (size_t)e.tiles_z;
+    int *count = sy_calloc(tiles, sizeof *count), *order = sy_malloc(tiles * sizeof *order);
+    if (!count || !order) {
+        /* Out of memory for two small lists: the landscape goes uneroded. */
+        sy_log(SY_LOG_WARN, "terrain %dx%d: out of memory for erosion; the landscape is not eroded", w, h);
+        sy_free(count);
+        sy_free(order);
+        return;
     }
+    /* Droplets spread over the tiles by the area they start in. */
+    double area = (double)(w - 2 * _RADIUS - 1) * (double)(h - 2 * _RADIUS - 1), given = 0.0;
+    for (size_t t = 0; t < tiles; t++) {
+        float span[4];
+        _tile_span(&e, (int)(t % (size_t)e.tiles_x), (int)(t / (size_t)e.tiles_x), span);
+        double a = span[1] > span[0] && span[3] > span[2] ? (double)(span[1] - span[0]) * (span[3] - span[2]) : 0.0;
+        double upto = given + a;
+        count[t] = (int)(llround(upto / area * droplets) - llround(given / area * droplets));
+        given = upto;
+    }
+    e.droplets = count;
+    e.tile_of = order;
+    for (e.round = 0; e.round < _ROUNDS; e.round++)
+        for (e.colour = 0; e.colour < 4; e.colour++) {
+            size_t n = 0;
+            for (int tz = e.colour / 2; tz < e.tiles_z; tz += 2)
+                for (int tx = e.colour % 2; tx < e.tiles_x; tx += 2) order[n++] = tz * e.tiles_x + tx;
+            sy_parallel_for(n, 1, threads, _erode_tiles, &e);
+            _progress_at(&pr, (e.round * 4 + e.colour + 1) / (4.0 * _ROUNDS));
+        }
+    sy_free(count);
+    sy_free(order);
     _progress_end(&pr);
 }
 
@@ -256,7 +338,7 @@ sy_status terrain_procedural(int w, int h, float size_x, float size_z, float rel
     }
     _progress_end(&pr);
 
-    if (w >= 16 && h >= 16) _erode(out01, w, h, seed, (int)(n / 3));
+    if (w >= 16 && h >= 16) _erode(out01, w, h, seed, (int)(n / 3), threads);
 
     lo = out01[0];
     hi = out01[0];

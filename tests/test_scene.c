@@ -555,10 +555,11 @@ static int t_obstacle_errors(void)
     return 0;
 }
 
-/* The default scene, which has no obstacles, places what it placed before
- * obstacles could be given: the count and a hash of every stored plant
- * (and the scene's fingerprint, which .svi files carry), as measured on
- * Debian 12 on x86-64 before the change. */
+/* The default scene places what it placed when these figures were taken:
+ * the count and a hash of every stored plant (and the scene's fingerprint,
+ * which .svi files carry), as measured on Debian 12 on x86-64. A change
+ * that moves them on purpose (the erosion in tiles did) measures them
+ * again; any other change must leave them. */
 static int t_default_scene_unchanged(void)
 {
     sy_error e = {0};
@@ -575,9 +576,9 @@ static int t_default_scene_unchanged(void)
         const unsigned char *p = (const unsigned char *)&v;
         for (size_t b = 0; b < sizeof v; b++) h = (h ^ p[b]) * 1099511628211ull;
     }
-    CHECK_MSG(n == 81270, "%zu plants", n);
-    CHECK_MSG(h == 0xda83e4c42fd55686ull, "plants hash to %016llx", (unsigned long long)h);
-    CHECK_MSG(scene_fingerprint(&sc) == 0xfbe43f7afbcb7c52ull, "fingerprint %016llx",
+    CHECK_MSG(n == 81042, "%zu plants", n);
+    CHECK_MSG(h == 0x8efdb6b65d89628cull, "plants hash to %016llx", (unsigned long long)h);
+    CHECK_MSG(scene_fingerprint(&sc) == 0x964ec73dca2e387aull, "fingerprint %016llx",
               (unsigned long long)scene_fingerprint(&sc));
     scene_free(&sc);
     return 0;

@@ -387,15 +387,20 @@ static int t_sizes_bounded(void)
 static int t_procedural(void)
 {
     sy_error e = {0};
-    terrain_heightfield a, b, c;
-    terrain_desc d = {.seed = 11, .resolution = 257, .size_x_m = 2048};
+    terrain_heightfield a, b, b3, c;
+    /* 457 samples: 4x4 erosion tiles, several of each colour at once. */
+    terrain_desc d = {.seed = 11, .resolution = 457, .size_x_m = 2048};
     REQUIRE(terrain_load(&d, &a, &e) == SY_OK);
-    REQUIRE(terrain_load(&d, &b, &e) == SY_OK);
-    d.seed = 12;
+    /* The same landscape and erosion on one thread or three. */
     d.threads = 1;
+    REQUIRE(terrain_load(&d, &b, &e) == SY_OK);
+    d.threads = 3;
+    REQUIRE(terrain_load(&d, &b3, &e) == SY_OK);
+    d.seed = 12;
     REQUIRE(terrain_load(&d, &c, &e) == SY_OK);
-    size_t n = 257 * 257;
+    size_t n = 457 * 457;
     CHECK(memcmp(a.h, b.h, n * sizeof(float)) == 0);
+    CHECK(memcmp(a.h, b3.h, n * sizeof(float)) == 0);
     CHECK(memcmp(a.h, c.h, n * sizeof(float)) != 0);
     CHECK_NEAR(a.h_min, 0, 1e-3);
     CHECK_NEAR(a.h_max, 350, 1e-3);
@@ -413,6 +418,7 @@ static int t_procedural(void)
     CHECK_MSG(steep > total / 100 && steep < total / 3, "%d of %d points steep", steep, total);
     terrain_free(&a);
     terrain_free(&b);
+    terrain_free(&b3);
     terrain_free(&c);
     return 0;
 }
