@@ -129,8 +129,9 @@ static const char *_forest_fs_main =
     "void main() {\n"
     "    vec3 albedo = plant_albedo(v_uv);\n"
     "    crossfade(v_fade);\n"
-    /* A plant's own tint: some greener, some yellower. */
-    "    if (u_foliage != 0) albedo *= mix(vec3(0.85, 1.0, 0.8), vec3(1.15, 1.05, 0.75), v_tint);\n"
+    /* A plant's own tint, some greener, some yellower: the whole plant,
+     * as its impostor (whose bake cannot tell bark from leaves) takes it. */
+    "    albedo *= mix(vec3(0.85, 1.0, 0.8), vec3(1.15, 1.05, 0.75), v_tint);\n"
     "    vec3 n = normalize(v_normal);\n"
     "    if (u_foliage == 0 && !gl_FrontFacing) n = -n;\n"
     "    vec3 c = light_plant(albedo, n, v_ao, v_shadow, u_foliage, v_through);\n"
@@ -190,7 +191,10 @@ static const char *_imp_vs =
     "    float a = fract((atan(to_eye.x, to_eye.z) - i_yaw_tilt_color.x) / 6.2831853) * 8.0;\n"
     "    float elev = atan(to_eye.y, length(to_eye.xz));\n"
     "    float e = clamp((elev - u_elevations.x) / (u_elevations.y - u_elevations.x), 0.0, 1.0);\n"
-    "    float row = u_variant * 2.0 + (e > i_phase_group_fade.x ? 1.0 : 0.0);\n"
+    /* Each plant switches row at its own point of the middle third, so
+     * the wood turns over gradually, yet no plant shows a view more than
+     * two thirds of the way to the other row. */
+    "    float row = u_variant * 2.0 + (e > 0.35 + 0.3 * i_phase_group_fade.x ? 1.0 : 0.0);\n"
     "    float v0 = floor(a);\n"
     "    v_views = vec4(v0 / 8.0, mod(v0 + 1.0, 8.0) / 8.0, fract(a), row / u_rows);\n"
     "    v_yaw = vec2(cos(i_yaw_tilt_color.x), sin(i_yaw_tilt_color.x));\n"
@@ -200,11 +204,17 @@ static const char *_imp_vs =
     "    gl_Position = u_view_proj * vec4(p, 1.0);\n"
     "}\n";
 
-/* Coverage blends first and the alpha test cuts the blended silhouette,
- * so one view's outline morphs into the next's. Halfway, a texel only one
- * view covers has half the coverage: the threshold falls toward a quarter
- * there, or the crown would shrink to the views' intersection. The colour
- * is the covered taps' weighted mean, the normal the nearer view's. */
+/* The two views blend by dissolving: each pixel shows one of them, the
+ * farther one with the share of its blend weight, chosen by a screen-space
+ * hash unlike the level crossfade's. Each pixel's coverage and colour are
+ * then exactly one view's, so halfway between views the crown keeps its
+ * coverage and its colour; a blend of the two taps filled the gaps of one
+ * view with the other (a broadleaf impostor covered 9-16% more than its
+ * mesh and came out up to 11/255 darker: test_forest
+ * t_impostor_matches_mesh), and it read twice the texels. The taps take
+ * the nearer view's footprint, as the views are neighbours in the atlas
+ * and the pick would otherwise make the derivatives jump across them. The
+ * alpha test at 0.35 keeps the needles that magnified filtering thins. */
 static const char *_imp_fs_main =
     "in vec2 v_uv;\n"
     "in float v_fade;\n"
@@ -222,11 +232,13 @@ static const char *_imp_fs_main =
     "    crossfade(v_fade);\n"
     "    vec2 tile = vec2(v_uv.x / 8.0, v_uv.y / u_rows);\n"
     "    vec2 uv0 = vec2(v_views.x, v_views.w) + tile, uv1 = vec2(v_views.y, v_views.w) + tile;\n"
-    "    vec4 t0 = texture(u_albedo, uv0), t1 = texture(u_albedo, uv1);\n"
-    "    float c0 = (1.0 - v_views.z) * t0.a, c1 = v_views.z * t1.a, cover = c0 + c1;\n"
-    "    if (cover < 0.5 - 0.25 * (1.0 - abs(2.0 * v_views.z - 1.0))) discard;\n"
-    "    vec3 rgb = (t0.rgb * c0 + t1.rgb * c1) / cover;\n"
-    "    vec3 n = texture(u_normals, v_views.z < 0.5 ? uv0 : uv1).xyz * 2.0 - 1.0;\n"
+    "    float pick = fract(52.9829189 * fract(dot(gl_FragCoord.xy + vec2(3.0, 11.0), vec2(0.06711056, 0.00583715))));\n"
+    "    vec2 uv = pick < v_views.z ? uv1 : uv0;\n"
+    "    vec2 dx = dFdx(uv0), dy = dFdy(uv0);\n"
+    "    vec4 t = textureGrad(u_albedo, uv, dx, dy);\n"
+    "    if (t.a < 0.35) discard;\n"
+    "    vec3 rgb = t.rgb;\n"
+    "    vec3 n = textureGrad(u_normals, uv, dx, dy).xyz * 2.0 - 1.0;\n"
     "    n = normalize(vec3(v_yaw.x * n.x + v_yaw.y * n.z, n.y, -v_yaw.y * n.x + v_yaw.x * n.z));\n"
     "    vec3 c = light_plant(rgb * rgb * v_tint, n, 1.0, v_shadow, 1, v_through);\n"
     "    o_color = vec4(to_display(mix(c, v_fog.rgb, v_fog.w)), 1.0);\n"

@@ -4,6 +4,7 @@
 #include "render/render.h"
 #include "scene/scene.h"
 
+#include <math.h>
 #include <stdlib.h>
 
 #include "test.h"
@@ -328,4 +329,106 @@ static int t_baselines_draw_every_plant(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_no_pops), TEST(t_felled_trees_vanish), TEST(t_baselines_draw_every_plant))
+/* Impostors match their mesh: a stand of each tree species (three trees,
+ * three variants, bearings between the baked views) seen from eye height
+ * where a tree is about 100 px tall, just under the switch to the
+ * impostor, drawn once with every plant at LOD0 and once with every plant
+ * as an impostor. Over the pixels either shows plants in, the two agree in
+ * mean colour (the same lighting model: sun, sky, shadow, tint and fog)
+ * within 5/255 in every channel, and the impostors cover as many pixels as
+ * the meshes within 15%. Pixel by pixel they differ by much more (a leaf
+ * is not where its impostor's texel is); that is printed, not bounded. */
+static int t_impostor_matches_mesh(void)
+{
+    forest *f = get_forest();
+    REQUIRE(f);
+    sy_error e = {0};
+    const terrain_heightfield *hf = &f->sc.terrain;
+    const veg_store *orig = f->sc.store;
+    veg_store_species table[SCENE_MAX_SPECIES];
+    int ns = veg_store_species_count(orig);
+    for (int k = 0; k < ns; k++) table[k] = *veg_store_species_info(orig, k);
+    /* The flattest open spot of the middle of the land. */
+    float gx = 512, gz = 512, best = INFINITY;
+    for (float z = 300; z <= 724; z += 8)
+        for (float x = 300; x <= 724; x += 8) {
+            float sl = 0;
+            for (float d = -30; d <= 30; d += 10) sl += terrain_slope_deg(hf, x + d, z) + terrain_slope_deg(hf, x, z + d);
+            if (sl < best) best = sl, gx = x, gz = z;
+        }
+    int checked = 0;
+    for (int s = 0; s < f->sc.species_count; s++) {
+        const veg_species *sp = f->sc.species[s];
+        if (sp->kind != VEG_TREE) continue;
+        /* Three trees side by side across the view, 25 m north of the eye. */
+        float px_per_m = 0.5f * H / tanf(25.0f * 3.14159265f / 180.0f), h = sp->height;
+        float dist = h * px_per_m / 100.0f, gap = 2.2f * sp->crown_radius;
+        veg_store *st = NULL;
+        REQUIRE(veg_store_create(hf->size_x, hf->size_z, veg_store_cell_size(orig), table, ns, &st, &e) == SY_OK);
+        veg_instance in[3];
+        for (int k = 0; k < 3; k++) {
+            float x = gx + (float)(k - 1) * gap, z = gz - dist;
+            in[k] = (veg_instance){{x, terrain_height(hf, x, z), z}, 40.0f + 110.0f * (float)k, 1.0f, {0, 0}, s, k,
+                                   0.25f * (float)k, 0.3f * (float)k};
+        }
+        REQUIRE(veg_store_add(st, in, 3, &e) == SY_OK && veg_store_finish(st, &e) == SY_OK);
+        render_camera cam = {{gx, terrain_height(hf, gx, gz) + 0.45f * h, gz}, 0.0f, 0.0f, 0};
+        sy_image img[3] = {{0}};
+        render_stats rs[3];
+        for (int v = 0; v < 3; v++) {
+            /* 0: every plant at LOD0; 1: levels at half the size, so a
+             * 100 px tree takes the impostor; 2: bare ground. */
+            render_frame_desc fd = {.width = W, .height = H, .full_detail = v == 0, .sun_azimuth_deg = 205,
+                                    .sun_elevation_deg = 34, .lod_scale = 0.5f,
+                                    .pixel_error = RENDER_PIXEL_ERROR_DEFAULT * H / 720.0f};
+            if (v < 2) fd.plants = st;
+            render_context_begin_frame(f->ctx);
+            render_world_draw(f->world, &cam, &fd, &rs[v]);
+            REQUIRE(render_context_read(f->ctx, &img[v], &e) == SY_OK);
+        }
+        CHECK_MSG(rs[0].plants[0] == 3 && rs[1].plants[2] == 3, "%s: %zu LOD0 and %zu impostors drawn", sp->name,
+                  rs[0].plants[0], rs[1].plants[2]);
+        const unsigned char *a = img[0].pixels, *b = img[1].pixels, *g = img[2].pixels;
+        double sum[2][3] = {{0}}, diff = 0;
+        size_t na = 0, nb = 0, nu = 0;
+        for (size_t k = 0; k < (size_t)W * H; k++) {
+            int ia = 0, ib = 0;
+            for (int c = 0; c < 3; c++) {
+                ia |= abs(a[4 * k + (size_t)c] - g[4 * k + (size_t)c]) > 12;
+                ib |= abs(b[4 * k + (size_t)c] - g[4 * k + (size_t)c]) > 12;
+            }
+            na += (size_t)ia, nb += (size_t)ib;
+            if (!ia && !ib) continue;
+            nu++;
+            for (int c = 0; c < 3; c++) {
+                sum[0][c] += a[4 * k + (size_t)c], sum[1][c] += b[4 * k + (size_t)c];
+                diff += abs(a[4 * k + (size_t)c] - b[4 * k + (size_t)c]);
+            }
+        }
+        REQUIRE(nu > 0);
+        double bias = 0, px = (double)nu;
+        for (int c = 0; c < 3; c++) bias = fmax(bias, fabs(sum[1][c] - sum[0][c]) / px);
+        double cover = (double)nb / (double)(na ? na : 1);
+        printf("%s impostor against LOD0 at %.0f m: mean colour %.1f,%.1f,%.1f against %.1f,%.1f,%.1f (worst channel "
+               "%.2f/255 apart), cover %.2fx, %.1f/255 apart pixel by pixel over %zu px\n",
+               sp->name, (double)dist, sum[1][0] / px, sum[1][1] / px, sum[1][2] / px, sum[0][0] / px, sum[0][1] / px,
+               sum[0][2] / px, bias, cover, diff / (3.0 * px), nu);
+        const char *keep = getenv("SYLVA_TEST_PNG");
+        if (keep) {
+            char name[512];
+            snprintf(name, sizeof name, "%s/stand_%s_lod0.png", keep, sp->name);
+            sy_image_write_png(name, &img[0], &e);
+            snprintf(name, sizeof name, "%s/stand_%s_impostor.png", keep, sp->name);
+            sy_image_write_png(name, &img[1], &e);
+        }
+        CHECK_MSG(bias < 5.0, "%s: the impostor's mean colour is %.2f/255 off its mesh's", sp->name, bias);
+        CHECK_MSG(cover > 0.85 && cover < 1.15, "%s: the impostor covers %.2fx its mesh's pixels", sp->name, cover);
+        for (int v = 0; v < 3; v++) sy_image_free(&img[v]);
+        veg_store_destroy(st);
+        checked++;
+    }
+    CHECK(checked >= 2);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_impostor_matches_mesh), TEST(t_no_pops), TEST(t_felled_trees_vanish), TEST(t_baselines_draw_every_plant))
