@@ -204,17 +204,11 @@ static const char *_imp_vs =
     "    gl_Position = u_view_proj * vec4(p, 1.0);\n"
     "}\n";
 
-/* The two views blend by dissolving: each pixel shows one of them, the
- * farther one with the share of its blend weight, chosen by a screen-space
- * hash unlike the level crossfade's. Each pixel's coverage and colour are
- * then exactly one view's, so halfway between views the crown keeps its
- * coverage and its colour; a blend of the two taps filled the gaps of one
- * view with the other (a broadleaf impostor covered 9-16% more than its
- * mesh and came out up to 11/255 darker: test_forest
- * t_impostor_matches_mesh), and it read twice the texels. The taps take
- * the nearer view's footprint, as the views are neighbours in the atlas
- * and the pick would otherwise make the derivatives jump across them. The
- * alpha test at 0.35 keeps the needles that magnified filtering thins. */
+/* Coverage blends first and the alpha test cuts the blended silhouette,
+ * so one view's outline morphs into the next's. Halfway, a texel only one
+ * view covers has half the coverage: the threshold falls toward a quarter
+ * there, or the crown would shrink to the views' intersection. The colour
+ * is the covered taps' weighted mean, the normal the nearer view's. */
 static const char *_imp_fs_main =
     "in vec2 v_uv;\n"
     "in float v_fade;\n"
@@ -232,13 +226,11 @@ static const char *_imp_fs_main =
     "    crossfade(v_fade);\n"
     "    vec2 tile = vec2(v_uv.x / 8.0, v_uv.y / u_rows);\n"
     "    vec2 uv0 = vec2(v_views.x, v_views.w) + tile, uv1 = vec2(v_views.y, v_views.w) + tile;\n"
-    "    float pick = fract(52.9829189 * fract(dot(gl_FragCoord.xy + vec2(3.0, 11.0), vec2(0.06711056, 0.00583715))));\n"
-    "    vec2 uv = pick < v_views.z ? uv1 : uv0;\n"
-    "    vec2 dx = dFdx(uv0), dy = dFdy(uv0);\n"
-    "    vec4 t = textureGrad(u_albedo, uv, dx, dy);\n"
-    "    if (t.a < 0.35) discard;\n"
-    "    vec3 rgb = t.rgb;\n"
-    "    vec3 n = textureGrad(u_normals, uv, dx, dy).xyz * 2.0 - 1.0;\n"
+    "    vec4 t0 = texture(u_albedo, uv0), t1 = texture(u_albedo, uv1);\n"
+    "    float c0 = (1.0 - v_views.z) * t0.a, c1 = v_views.z * t1.a, cover = c0 + c1;\n"
+    "    if (cover < 0.5 - 0.25 * (1.0 - abs(2.0 * v_views.z - 1.0))) discard;\n"
+    "    vec3 rgb = (t0.rgb * c0 + t1.rgb * c1) / cover;\n"
+    "    vec3 n = texture(u_normals, v_views.z < 0.5 ? uv0 : uv1).xyz * 2.0 - 1.0;\n"
     "    n = normalize(vec3(v_yaw.x * n.x + v_yaw.y * n.z, n.y, -v_yaw.y * n.x + v_yaw.x * n.z));\n"
     "    vec3 c = light_plant(rgb * rgb * v_tint, n, 1.0, v_shadow, 1, v_through);\n"
     "    o_color = vec4(to_display(mix(c, v_fog.rgb, v_fog.w)), 1.0);\n"
