@@ -73,14 +73,18 @@ static const char *_plant_vs =
     "    gl_Position = u_view_proj * w;\n"
     "}\n";
 
-/* Shared by every plant program: the dithered crossfade, and the light. */
+/* Shared by every plant program: the dithered crossfade, and the light.
+ * A plant dissolving (fade f > 0) keeps the pixels whose dither is under
+ * 1 - f; the level appearing in its place (fade -f) takes exactly the
+ * others, so halfway the two share the pixels and the plant keeps its
+ * coverage (test_forest t_crossfade_between_levels). */
 const char *render_plant_crossfade_glsl =
     "float dither() {\n"
     "    return fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));\n"
     "}\n"
     "void crossfade(float fade) {\n"
-    "    float keep = fade >= 0.0 ? 1.0 - fade : -fade;\n"
-    "    if (fade != 0.0 && dither() >= keep) discard;\n"
+    "    if (fade > 0.0 && dither() >= 1.0 - fade) discard;\n"
+    "    if (fade < 0.0 && dither() < 1.0 + fade) discard;\n"
     "}\n";
 /* The light of a plant, split so the parts that are the same across a
  * triangle or a quad (fog, light through the crown) can be worked out per

@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "test.h"
 #include "test_util.h"
@@ -435,4 +436,115 @@ static int t_impostor_matches_mesh(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_impostor_matches_mesh), TEST(t_no_pops), TEST(t_felled_trees_vanish), TEST(t_baselines_draw_every_plant))
+/* The dithered crossfade lies between its two levels: a stand of
+ * broadleaf trees on an arc around the eye, at the distance where LOD1
+ * has dissolved halfway into the impostor, drawn beside the same stand
+ * all at LOD1 and all as impostors (lod_scale moves the switch past them,
+ * either way). Where either level shows a plant, the crossfade frame
+ * shows one of the two levels' pixels (within 8/255) at 90% of the
+ * pixels or more, the plants cover as much as the levels do on their own
+ * (within 15%), and each level gives its share of the pixels the two
+ * disagree on: the impostor between 30% and 70% at a fade of one half. */
+static int t_crossfade_between_levels(void)
+{
+    forest *f = get_forest();
+    REQUIRE(f);
+    sy_error e = {0};
+    const terrain_heightfield *hf = &f->sc.terrain;
+    const veg_store *orig = f->sc.store;
+    veg_store_species table[SCENE_MAX_SPECIES];
+    int ns = veg_store_species_count(orig), sp_i = -1;
+    for (int k = 0; k < ns; k++) table[k] = *veg_store_species_info(orig, k);
+    for (int k = 0; k < f->sc.species_count; k++)
+        if (strcmp(f->sc.species[k]->name, "broadleaf") == 0) sp_i = k;
+    REQUIRE(sp_i >= 0);
+    const veg_species *sp = f->sc.species[sp_i];
+    float gx = 512, gz = 512, best = INFINITY;
+    for (float z = 300; z <= 724; z += 8)
+        for (float x = 300; x <= 724; x += 8) {
+            float sl = 0;
+            for (float d = -30; d <= 30; d += 10) sl += terrain_slope_deg(hf, x + d, z) + terrain_slope_deg(hf, x, z + d);
+            if (sl < best) best = sl, gx = x, gz = z;
+        }
+    float h = sp->height, px_per_m = 0.5f * H / tanf(25.0f * 3.14159265f / 180.0f);
+    render_camera cam = {{gx, terrain_height(hf, gx, gz) + 0.45f * h, gz}, 0.0f, 0.0f, 0};
+    veg_store *st = NULL;
+    REQUIRE(veg_store_create(hf->size_x, hf->size_z, veg_store_cell_size(orig), table, ns, &st, &e) == SY_OK);
+    veg_instance in[3];
+    float radius = h * px_per_m / 100.0f, dist[3];
+    for (int k = 0; k < 3; k++) {
+        float a = (float)(k - 1) * 0.5f, x = gx + radius * sinf(a), z = gz - radius * cosf(a), y = terrain_height(hf, x, z);
+        in[k] = (veg_instance){{x, y, z}, 40.0f + 110.0f * (float)k, 1.0f, {0, 0}, sp_i, k, 0.25f * (float)k, 0.3f * (float)k};
+        float dy = y + 0.5f * h - cam.eye[1];
+        dist[k] = sqrtf(radius * radius + dy * dy);
+    }
+    REQUIRE(veg_store_add(st, in, 3, &e) == SY_OK && veg_store_finish(st, &e) == SY_OK);
+    /* LOD1 ends at h * px_per_m * lod_scale / lod1_px and fades over the
+     * last 15% before: halfway through at 0.925 of it. */
+    veg_lod_policy pol = {0};
+    veg_lod_policy_defaults(&pol);
+    float mean_d = (dist[0] + dist[1] + dist[2]) / 3.0f;
+    float half = mean_d * pol.lod1_px / (0.925f * h * px_per_m);
+    const float scales[4] = {half * 1.3f, half * 0.8f, half, half};
+    sy_image img[4] = {{0}};
+    render_stats rs[4];
+    for (int v = 0; v < 4; v++) {
+        render_frame_desc fd = {.width = W, .height = H, .sun_azimuth_deg = 205, .sun_elevation_deg = 34,
+                                .lod_scale = scales[v], .pixel_error = RENDER_PIXEL_ERROR_DEFAULT * H / 720.0f};
+        if (v < 3) fd.plants = st; /* 0: LOD1, 1: impostors, 2: the crossfade, 3: bare */
+        render_context_begin_frame(f->ctx);
+        render_world_draw(f->world, &cam, &fd, &rs[v]);
+        REQUIRE(render_context_read(f->ctx, &img[v], &e) == SY_OK);
+    }
+    for (int k = 0; k < 3; k++) {
+        float fade;
+        veg_view view = {.px_per_m = px_per_m, .lod_scale = half};
+        int lod = veg_lod_level(&pol, &view, h, dist[k], &fade);
+        CHECK_MSG(lod == VEG_LOD1 && fade > 0.3f && fade < 0.7f, "tree %d: level %d, fade %.2f", k, lod, (double)fade);
+    }
+    CHECK_MSG(rs[0].plants[1] == 3 && rs[0].plants[2] == 0 && rs[1].plants[2] == 3 && rs[1].plants[1] == 0 &&
+                  rs[2].plants[1] == 3 && rs[2].plants[2] == 3,
+              "levels drawn: %zu+%zu, %zu+%zu, %zu+%zu", rs[0].plants[1], rs[0].plants[2], rs[1].plants[1],
+              rs[1].plants[2], rs[2].plants[1], rs[2].plants[2]);
+    const unsigned char *a = img[0].pixels, *b = img[1].pixels, *x = img[2].pixels, *g = img[3].pixels;
+    size_t na = 0, nb = 0, nx = 0, nu = 0, between = 0, disagree = 0, from_b = 0;
+    for (size_t k = 0; k < (size_t)W * H; k++) {
+        int ia = 0, ib = 0, ix = 0, da = 0, db = 0;
+        for (int c = 0; c < 3; c++) {
+            size_t i = 4 * k + (size_t)c;
+            ia |= abs(a[i] - g[i]) > 12, ib |= abs(b[i] - g[i]) > 12, ix |= abs(x[i] - g[i]) > 12;
+            da = abs(x[i] - a[i]) > da ? abs(x[i] - a[i]) : da;
+            db = abs(x[i] - b[i]) > db ? abs(x[i] - b[i]) : db;
+        }
+        na += (size_t)ia, nb += (size_t)ib, nx += (size_t)ix;
+        if (!ia && !ib) continue;
+        nu++;
+        between += da <= 8 || db <= 8;
+        int ab = 0;
+        for (int c = 0; c < 3; c++) ab = abs(a[4 * k + (size_t)c] - b[4 * k + (size_t)c]) > ab ? abs(a[4 * k + (size_t)c] - b[4 * k + (size_t)c]) : ab;
+        if (ab > 24 && (da <= 8) != (db <= 8)) disagree++, from_b += db <= 8;
+    }
+    REQUIRE(nu > 0 && disagree > 0);
+    double share_between = (double)between / (double)nu, cover = 2.0 * (double)nx / (double)(na + nb);
+    double share_b = (double)from_b / (double)disagree;
+    printf("crossfade: %.0f%% of %zu plant pixels show one of the two levels, cover %.2fx the levels', the impostor "
+           "gives %.0f%% of the %zu pixels they disagree on\n",
+           100.0 * share_between, nu, cover, 100.0 * share_b, disagree);
+    CHECK_MSG(share_between >= 0.9, "only %.0f%% of the crossfade's pixels come from either level", 100.0 * share_between);
+    CHECK_MSG(cover > 0.85 && cover < 1.15, "the crossfade covers %.2fx what its levels cover", cover);
+    CHECK_MSG(share_b > 0.3 && share_b < 0.7, "the impostor gives %.0f%% halfway through the fade", 100.0 * share_b);
+    const char *keep = getenv("SYLVA_TEST_PNG");
+    if (keep) {
+        static const char *names[3] = {"lod1", "impostor", "crossfade"};
+        for (int v = 0; v < 3; v++) {
+            char name[512];
+            snprintf(name, sizeof name, "%s/fade_%s.png", keep, names[v]);
+            sy_image_write_png(name, &img[v], &e);
+        }
+    }
+    for (int v = 0; v < 4; v++) sy_image_free(&img[v]);
+    veg_store_destroy(st);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_impostor_matches_mesh), TEST(t_crossfade_between_levels), TEST(t_no_pops), TEST(t_felled_trees_vanish), TEST(t_baselines_draw_every_plant))
