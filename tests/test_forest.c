@@ -330,6 +330,19 @@ static int t_baselines_draw_every_plant(void)
     return 0;
 }
 
+/* The flattest spot of the middle of the land, for a stand to stand on. */
+static void flat_spot(const terrain_heightfield *hf, float *gx, float *gz)
+{
+    float best = INFINITY;
+    *gx = *gz = 512;
+    for (float z = 300; z <= 724; z += 8)
+        for (float x = 300; x <= 724; x += 8) {
+            float sl = 0;
+            for (float d = -30; d <= 30; d += 10) sl += terrain_slope_deg(hf, x + d, z) + terrain_slope_deg(hf, x, z + d);
+            if (sl < best) best = sl, *gx = x, *gz = z;
+        }
+}
+
 /* Impostors match their mesh: a stand of each tree species (three trees,
  * three variants, bearings between the baked views) seen from eye height
  * where a tree is about 100 px tall, just under the switch to the
@@ -353,14 +366,8 @@ static int t_impostor_matches_mesh(void)
     veg_store_species table[SCENE_MAX_SPECIES];
     int ns = veg_store_species_count(orig);
     for (int k = 0; k < ns; k++) table[k] = *veg_store_species_info(orig, k);
-    /* The flattest open spot of the middle of the land. */
-    float gx = 512, gz = 512, best = INFINITY;
-    for (float z = 300; z <= 724; z += 8)
-        for (float x = 300; x <= 724; x += 8) {
-            float sl = 0;
-            for (float d = -30; d <= 30; d += 10) sl += terrain_slope_deg(hf, x + d, z) + terrain_slope_deg(hf, x, z + d);
-            if (sl < best) best = sl, gx = x, gz = z;
-        }
+    float gx, gz;
+    flat_spot(hf, &gx, &gz);
     int checked = 0;
     for (int s = 0; s < f->sc.species_count; s++) {
         const veg_species *sp = f->sc.species[s];
@@ -459,13 +466,8 @@ static int t_crossfade_between_levels(void)
         if (strcmp(f->sc.species[k]->name, "broadleaf") == 0) sp_i = k;
     REQUIRE(sp_i >= 0);
     const veg_species *sp = f->sc.species[sp_i];
-    float gx = 512, gz = 512, best = INFINITY;
-    for (float z = 300; z <= 724; z += 8)
-        for (float x = 300; x <= 724; x += 8) {
-            float sl = 0;
-            for (float d = -30; d <= 30; d += 10) sl += terrain_slope_deg(hf, x + d, z) + terrain_slope_deg(hf, x, z + d);
-            if (sl < best) best = sl, gx = x, gz = z;
-        }
+    float gx, gz;
+    flat_spot(hf, &gx, &gz);
     float h = sp->height, px_per_m = 0.5f * H / tanf(25.0f * 3.14159265f / 180.0f);
     render_camera cam = {{gx, terrain_height(hf, gx, gz) + 0.45f * h, gz}, 0.0f, 0.0f, 0};
     veg_store *st = NULL;
@@ -547,4 +549,106 @@ static int t_crossfade_between_levels(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_impostor_matches_mesh), TEST(t_crossfade_between_levels), TEST(t_no_pops), TEST(t_felled_trees_vanish), TEST(t_baselines_draw_every_plant))
+/* Plant pixels' mean column in rows [y0, y1), and the rows plants reach
+ * (top, bottom), against the bare picture. */
+static double plant_column(const sy_image *img, const sy_image *bare, int y0, int y1, int *top, int *bottom)
+{
+    const unsigned char *p = img->pixels, *g = bare->pixels;
+    double sx = 0, n = 0;
+    *top = H, *bottom = -1;
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            size_t k = (size_t)y * W + (size_t)x;
+            int d = 0;
+            for (int c = 0; c < 3; c++) d |= abs(p[4 * k + (size_t)c] - g[4 * k + (size_t)c]) > 12;
+            if (!d) continue;
+            if (y < *top) *top = y;
+            if (y > *bottom) *bottom = y;
+            if (y >= y0 && y < y1) sx += x, n++;
+        }
+    return n > 0 ? sx / n : -1.0;
+}
+
+/* Sway is the same at every level: one tree of each tree species, about
+ * 110 px tall, in a steady 20 m/s wind blowing east, across the view,
+ * drawn at LOD0, at LOD1 and as its impostor, each still and in the wind.
+ * Its top (the upper half of the rows it covers, in each frame) moves
+ * downwind, to the right, by the same number of pixels at every level,
+ * within 2 px of LOD0's. The mesh bends each vertex about the base and
+ * the impostor shears its card, so a narrower band at the very top (which
+ * the bent crown tilts out of) would tell them apart where the plant as a
+ * whole moves alike. */
+static int t_sway_same_at_every_level(void)
+{
+    forest *f = get_forest();
+    REQUIRE(f);
+    sy_error e = {0};
+    const terrain_heightfield *hf = &f->sc.terrain;
+    const veg_store *orig = f->sc.store;
+    veg_store_species table[SCENE_MAX_SPECIES];
+    int ns = veg_store_species_count(orig);
+    for (int k = 0; k < ns; k++) table[k] = *veg_store_species_info(orig, k);
+    wind_gust_desc gale = {.speed_min = 20, .speed_max = 20, .inc_min = 0.05f, .inc_max = 0.1f, .volatility = 50,
+                           .dir_min_deg = 90, .dir_max_deg = 90, .seed = 3};
+    REQUIRE(wind_field_set_gust(f->sc.wind, &gale, &e) == SY_OK);
+    wind_field_run(f->sc.wind, 60 * 60);
+    float px_per_m = 0.5f * H / tanf(25.0f * 3.14159265f / 180.0f), gx, gz;
+    flat_spot(hf, &gx, &gz);
+    int checked = 0;
+    for (int s = 0; s < f->sc.species_count; s++) {
+        const veg_species *sp = f->sc.species[s];
+        if (sp->kind != VEG_TREE) continue;
+        float h = sp->height, dist = h * px_per_m / 110.0f;
+        veg_store *st = NULL;
+        REQUIRE(veg_store_create(hf->size_x, hf->size_z, veg_store_cell_size(orig), table, ns, &st, &e) == SY_OK);
+        veg_instance in = {{gx, terrain_height(hf, gx, gz - dist), gz - dist}, 30.0f, 1.0f, {0, 0}, s, 0, 0.5f, 0.0f};
+        REQUIRE(veg_store_add(st, &in, 1, &e) == SY_OK && veg_store_finish(st, &e) == SY_OK);
+        render_camera cam = {{gx, terrain_height(hf, gx, gz) + 0.5f * h, gz}, 0.0f, 0.0f, 0};
+        /* A tree 110 px tall: lod_scale 3 makes it LOD0, 1.5 LOD1 (past
+         * 250 px / 1.5 of its band's fade), 0.5 an impostor. */
+        static const float scales[3] = {3.0f, 1.6f, 0.5f};
+        sy_image bare = {0};
+        {
+            render_frame_desc fd = {.width = W, .height = H, .sun_azimuth_deg = 205, .sun_elevation_deg = 34};
+            render_context_begin_frame(f->ctx);
+            render_world_draw(f->world, &cam, &fd, NULL);
+            REQUIRE(render_context_read(f->ctx, &bare, &e) == SY_OK);
+        }
+        double moved[3];
+        for (int l = 0; l < 3; l++) {
+            sy_image still = {0}, windy = {0};
+            render_stats rs[2];
+            for (int w = 0; w < 2; w++) {
+                render_frame_desc fd = {.width = W, .height = H, .sun_azimuth_deg = 205, .sun_elevation_deg = 34,
+                                        .lod_scale = scales[l], .plants = st, .wind = w ? f->sc.wind : NULL};
+                render_context_begin_frame(f->ctx);
+                render_world_draw(f->world, &cam, &fd, &rs[w]);
+                REQUIRE(render_context_read(f->ctx, w ? &windy : &still, &e) == SY_OK);
+            }
+            CHECK_MSG(rs[0].plants[l] == 1 && rs[1].plants[l] == 1, "%s: level %d not drawn alone", sp->name, l);
+            /* The upper half of the plant's rows, in each frame as drawn. */
+            int top[2], bottom[2];
+            plant_column(&still, &bare, 0, 0, &top[0], &bottom[0]);
+            plant_column(&windy, &bare, 0, 0, &top[1], &bottom[1]);
+            REQUIRE(bottom[0] > top[0] && bottom[1] > top[1]);
+            int t, b;
+            double c0 = plant_column(&still, &bare, top[0], top[0] + (bottom[0] - top[0] + 1) / 2, &t, &b);
+            double c1 = plant_column(&windy, &bare, top[1], top[1] + (bottom[1] - top[1] + 1) / 2, &t, &b);
+            moved[l] = c1 - c0;
+            sy_image_free(&still);
+            sy_image_free(&windy);
+        }
+        printf("%s in a 20 m/s wind across the view: its top moves %.1f px at LOD0, %.1f at LOD1, %.1f as an impostor\n",
+               sp->name, moved[0], moved[1], moved[2]);
+        CHECK_MSG(moved[0] > 1.0, "%s: the top moves %.1f px downwind at LOD0", sp->name, moved[0]);
+        CHECK_MSG(fabs(moved[1] - moved[0]) <= 2.0 && fabs(moved[2] - moved[0]) <= 2.0,
+                  "%s: the top moves %.1f, %.1f and %.1f px at the three levels", sp->name, moved[0], moved[1], moved[2]);
+        sy_image_free(&bare);
+        veg_store_destroy(st);
+        checked++;
+    }
+    CHECK(checked >= 2);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_sway_same_at_every_level), TEST(t_impostor_matches_mesh), TEST(t_crossfade_between_levels), TEST(t_no_pops), TEST(t_felled_trees_vanish), TEST(t_baselines_draw_every_plant))
