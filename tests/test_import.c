@@ -8,6 +8,7 @@
 #include <assimp/scene.h>
 
 #include <float.h>
+#include <math.h>
 #include <sys/stat.h>
 #include <stdlib.h>
 
@@ -1205,6 +1206,64 @@ static int t_weight_channel(void)
     return 0;
 }
 
+/* A model without normals keeps its hard edges: the normals made for it
+ * are smoothed only across edges under 60 degrees (as a modelling tool's
+ * default smoothing angle), so a cube stays a cube of flat faces, not a
+ * ball shaded through its corners, while a 16-sided column (faces 22.5
+ * degrees apart) still shades round. */
+static int t_hard_edges_without_normals(void)
+{
+    const char *cube = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+                       "f 1 4 3\nf 1 3 2\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\n"
+                       "f 4 8 7\nf 4 7 3\nf 1 5 8\nf 1 8 4\nf 2 3 7\nf 2 7 6\n";
+    const char *path = test_path("cube_no_normals.obj");
+    REQUIRE(test_write(path, cube, strlen(cube)));
+    veg_species_desc d = {.model = path, .up_axis = 1};
+    imported r = import_desc(&d);
+    REQUIRE(r.st == SY_OK);
+    check_mesh(&r);
+    size_t flat = 0;
+    for (size_t k = 0; k < r.mesh.vertex_count; k++) {
+        const float *n = r.mesh.vertices[k].normal;
+        float m = fmaxf(fabsf(n[0]), fmaxf(fabsf(n[1]), fabsf(n[2])));
+        flat += m > 0.9998f; /* within a degree of an axis */
+    }
+    printf("  cube without normals: %zu of %zu vertices with their face's normal\n", flat, r.mesh.vertex_count);
+    CHECK_MSG(flat == r.mesh.vertex_count, "%zu of %zu cube vertices are smoothed across its edges",
+              r.mesh.vertex_count - flat, r.mesh.vertex_count);
+    CHECK(r.mesh.vertex_count == 24);
+    release(&r);
+    /* The column: 16 sides, no caps, normals round about its axis. */
+    char obj[4096];
+    size_t len = 0;
+    for (int k = 0; k < 16; k++) {
+        double a = 6.283185307 * k / 16.0;
+        len += (size_t)snprintf(obj + len, sizeof obj - len, "v %.6f 0 %.6f\nv %.6f 2 %.6f\n", cos(a), sin(a), cos(a), sin(a));
+    }
+    for (int k = 0; k < 16; k++) {
+        int a0 = 2 * k + 1, a1 = a0 + 1, b0 = 2 * ((k + 1) % 16) + 1, b1 = b0 + 1;
+        len += (size_t)snprintf(obj + len, sizeof obj - len, "f %d %d %d\nf %d %d %d\n", a0, b1, b0, a0, a1, b1);
+    }
+    path = test_path("column_no_normals.obj");
+    REQUIRE(test_write(path, obj, len));
+    d = (veg_species_desc){.model = path, .up_axis = 1};
+    r = import_desc(&d);
+    REQUIRE(r.st == SY_OK);
+    size_t radial = 0;
+    for (size_t k = 0; k < r.mesh.vertex_count; k++) {
+        const veg_vertex *v = &r.mesh.vertices[k];
+        /* Round: the normal points away from the axis through the vertex,
+         * within 6 degrees (a flat face's is 11.25 degrees off it; assimp
+         * weights the faces unevenly, a few degrees). */
+        float px = v->pos[0], pz = v->pos[2], l = sqrtf(px * px + pz * pz);
+        radial += l > 0.5f && fabsf(v->normal[1]) < 1e-3f && (v->normal[0] * px + v->normal[2] * pz) / l > 0.9945f;
+    }
+    printf("  16-sided column: %zu of %zu vertices shaded round\n", radial, r.mesh.vertex_count);
+    CHECK_MSG(radial == r.mesh.vertex_count, "only %zu of %zu column vertices shade round", radial, r.mesh.vertex_count);
+    release(&r);
+    return 0;
+}
+
 /* ---- 7. up axis, scale and the base ---------------------------------------------- */
 
 static int t_axes_and_scale(void)
@@ -1260,6 +1319,6 @@ static int t_axes_and_scale(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_birch_obj), TEST(t_birch_bindings), TEST(t_formats), TEST(t_broken_files), TEST(t_material_textures), TEST(t_textures_by_name), TEST(t_birch_lod1),
+TEST_MAIN(TEST(t_birch_obj), TEST(t_birch_bindings), TEST(t_hard_edges_without_normals), TEST(t_formats), TEST(t_broken_files), TEST(t_material_textures), TEST(t_textures_by_name), TEST(t_birch_lod1),
           TEST(t_embedded_texture), TEST(t_hostile_gltf), TEST(t_isolation), TEST(t_weight_channel),
           TEST(t_axes_and_scale))

@@ -1697,6 +1697,11 @@ static sy_status _import_direct(const veg_species_desc *desc, int channel, unsig
     aiSetImportPropertyInteger(props, AI_CONFIG_IMPORT_FBX_READ_ANIMATIONS, 0);
     aiSetImportPropertyInteger(props, AI_CONFIG_IMPORT_FBX_READ_CAMERAS, 0);
     aiSetImportPropertyInteger(props, AI_CONFIG_IMPORT_FBX_READ_LIGHTS, 0);
+    /* Normals made for a model that has none are smoothed only across
+     * edges under 60 degrees, a modelling tool's usual smoothing angle:
+     * assimp's own default (175) would shade a cube as a ball and a
+     * low-poly trunk's flat facets into each other. */
+    aiSetImportPropertyFloat(props, AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, 60.0f);
     /* v = 0 is the top row of our images (assimp's native v = 0 is the bottom). */
     const unsigned steps = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
                            aiProcess_PreTransformVertices | aiProcess_SortByPType | aiProcess_ValidateDataStructure |
