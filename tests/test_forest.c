@@ -343,6 +343,27 @@ static void flat_spot(const terrain_heightfield *hf, float *gx, float *gz)
         }
 }
 
+/* Pixels a metre covers a metre from the eye in these pictures (50 degrees). */
+#define PX_PER_M (0.5f * H / tanf(25.0f * 3.14159265f / 180.0f))
+
+/* A store of the forest's species holding only these plants. */
+static veg_store *new_stand(const forest *f, const veg_instance *in, size_t n)
+{
+    sy_error e = {0};
+    const veg_store *orig = f->sc.store;
+    veg_store_species table[SCENE_MAX_SPECIES];
+    int ns = veg_store_species_count(orig);
+    for (int k = 0; k < ns; k++) table[k] = *veg_store_species_info(orig, k);
+    veg_store *st = NULL;
+    if (veg_store_create(f->sc.terrain.size_x, f->sc.terrain.size_z, veg_store_cell_size(orig), table, ns, &st, &e) ||
+        veg_store_add(st, in, n, &e) || veg_store_finish(st, &e)) {
+        fprintf(stderr, "stand: %s\n", e.msg);
+        veg_store_destroy(st);
+        return NULL;
+    }
+    return st;
+}
+
 /* Impostors match their mesh: a stand of each tree species (three trees,
  * three variants, bearings between the baked views) seen from eye height
  * where a tree is about 100 px tall, just under the switch to the
@@ -362,10 +383,6 @@ static int t_impostor_matches_mesh(void)
     REQUIRE(f);
     sy_error e = {0};
     const terrain_heightfield *hf = &f->sc.terrain;
-    const veg_store *orig = f->sc.store;
-    veg_store_species table[SCENE_MAX_SPECIES];
-    int ns = veg_store_species_count(orig);
-    for (int k = 0; k < ns; k++) table[k] = *veg_store_species_info(orig, k);
     float gx, gz;
     flat_spot(hf, &gx, &gz);
     int checked = 0;
@@ -373,17 +390,15 @@ static int t_impostor_matches_mesh(void)
         const veg_species *sp = f->sc.species[s];
         if (sp->kind != VEG_TREE) continue;
         /* Three trees side by side across the view, 25 m north of the eye. */
-        float px_per_m = 0.5f * H / tanf(25.0f * 3.14159265f / 180.0f), h = sp->height;
-        float dist = h * px_per_m / 100.0f, gap = 2.2f * sp->crown_radius;
-        veg_store *st = NULL;
-        REQUIRE(veg_store_create(hf->size_x, hf->size_z, veg_store_cell_size(orig), table, ns, &st, &e) == SY_OK);
+        float h = sp->height, dist = h * PX_PER_M / 100.0f, gap = 2.2f * sp->crown_radius;
         veg_instance in[3];
         for (int k = 0; k < 3; k++) {
             float x = gx + (float)(k - 1) * gap, z = gz - dist;
             in[k] = (veg_instance){{x, terrain_height(hf, x, z), z}, 40.0f + 110.0f * (float)k, 1.0f, {0, 0}, s, k,
                                    0.25f * (float)k, 0.3f * (float)k};
         }
-        REQUIRE(veg_store_add(st, in, 3, &e) == SY_OK && veg_store_finish(st, &e) == SY_OK);
+        veg_store *st = new_stand(f, in, 3);
+        REQUIRE(st);
         render_camera cam = {{gx, terrain_height(hf, gx, gz) + 0.45f * h, gz}, 0.0f, 0.0f, 0};
         sy_image img[3] = {{0}};
         render_stats rs[3];
@@ -458,20 +473,15 @@ static int t_crossfade_between_levels(void)
     REQUIRE(f);
     sy_error e = {0};
     const terrain_heightfield *hf = &f->sc.terrain;
-    const veg_store *orig = f->sc.store;
-    veg_store_species table[SCENE_MAX_SPECIES];
-    int ns = veg_store_species_count(orig), sp_i = -1;
-    for (int k = 0; k < ns; k++) table[k] = *veg_store_species_info(orig, k);
+    int sp_i = -1;
     for (int k = 0; k < f->sc.species_count; k++)
         if (strcmp(f->sc.species[k]->name, "broadleaf") == 0) sp_i = k;
     REQUIRE(sp_i >= 0);
     const veg_species *sp = f->sc.species[sp_i];
     float gx, gz;
     flat_spot(hf, &gx, &gz);
-    float h = sp->height, px_per_m = 0.5f * H / tanf(25.0f * 3.14159265f / 180.0f);
+    float h = sp->height, px_per_m = PX_PER_M;
     render_camera cam = {{gx, terrain_height(hf, gx, gz) + 0.45f * h, gz}, 0.0f, 0.0f, 0};
-    veg_store *st = NULL;
-    REQUIRE(veg_store_create(hf->size_x, hf->size_z, veg_store_cell_size(orig), table, ns, &st, &e) == SY_OK);
     veg_instance in[3];
     float radius = h * px_per_m / 100.0f, dist[3];
     for (int k = 0; k < 3; k++) {
@@ -480,7 +490,8 @@ static int t_crossfade_between_levels(void)
         float dy = y + 0.5f * h - cam.eye[1];
         dist[k] = sqrtf(radius * radius + dy * dy);
     }
-    REQUIRE(veg_store_add(st, in, 3, &e) == SY_OK && veg_store_finish(st, &e) == SY_OK);
+    veg_store *st = new_stand(f, in, 3);
+    REQUIRE(st);
     /* LOD1 ends at h * px_per_m * lod_scale / lod1_px and fades over the
      * last 15% before: halfway through at 0.925 of it. */
     veg_lod_policy pol = {0};
@@ -584,25 +595,20 @@ static int t_sway_same_at_every_level(void)
     REQUIRE(f);
     sy_error e = {0};
     const terrain_heightfield *hf = &f->sc.terrain;
-    const veg_store *orig = f->sc.store;
-    veg_store_species table[SCENE_MAX_SPECIES];
-    int ns = veg_store_species_count(orig);
-    for (int k = 0; k < ns; k++) table[k] = *veg_store_species_info(orig, k);
     wind_gust_desc gale = {.speed_min = 20, .speed_max = 20, .inc_min = 0.05f, .inc_max = 0.1f, .volatility = 50,
                            .dir_min_deg = 90, .dir_max_deg = 90, .seed = 3};
     REQUIRE(wind_field_set_gust(f->sc.wind, &gale, &e) == SY_OK);
     wind_field_run(f->sc.wind, 60 * 60);
-    float px_per_m = 0.5f * H / tanf(25.0f * 3.14159265f / 180.0f), gx, gz;
+    float px_per_m = PX_PER_M, gx, gz;
     flat_spot(hf, &gx, &gz);
     int checked = 0;
     for (int s = 0; s < f->sc.species_count; s++) {
         const veg_species *sp = f->sc.species[s];
         if (sp->kind != VEG_TREE) continue;
         float h = sp->height, dist = h * px_per_m / 110.0f;
-        veg_store *st = NULL;
-        REQUIRE(veg_store_create(hf->size_x, hf->size_z, veg_store_cell_size(orig), table, ns, &st, &e) == SY_OK);
         veg_instance in = {{gx, terrain_height(hf, gx, gz - dist), gz - dist}, 30.0f, 1.0f, {0, 0}, s, 0, 0.5f, 0.0f};
-        REQUIRE(veg_store_add(st, &in, 1, &e) == SY_OK && veg_store_finish(st, &e) == SY_OK);
+        veg_store *st = new_stand(f, &in, 1);
+        REQUIRE(st);
         render_camera cam = {{gx, terrain_height(hf, gx, gz) + 0.5f * h, gz}, 0.0f, 0.0f, 0};
         /* A tree 110 px tall: lod_scale 3 makes it LOD0, 1.5 LOD1 (past
          * 250 px / 1.5 of its band's fade), 0.5 an impostor. */
