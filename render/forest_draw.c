@@ -674,8 +674,19 @@ static void _common_uniforms(render_forest *f, GLuint p, const render_frame_stat
  * facing up and out from the slope, the hills' shadows, the open sky), and
  * kept as RGBA8: the lit colour gamma-encoded over [0, 2] (gamma 2, as the
  * terrain's surface: CANOPY_RANGE), and the cover. */
+/* A light map's value at (x, z) metres, bilinear between texel centres. */
+static float _map_at(const float *m, int w, int h, const terrain_heightfield *hf, float x, float z)
+{
+    float u = x / hf->size_x * (float)w - 0.5f, v = z / hf->size_z * (float)h - 0.5f;
+    u = fminf(fmaxf(u, 0.0f), (float)(w - 1)), v = fminf(fmaxf(v, 0.0f), (float)(h - 1));
+    int i = (int)u, j = (int)v, i1 = i + 1 < w ? i + 1 : i, j1 = j + 1 < h ? j + 1 : j;
+    float fu = u - (float)i, fv = v - (float)j;
+    const float *r0 = m + (size_t)j * (size_t)w, *r1 = m + (size_t)j1 * (size_t)w;
+    return (r0[i] * (1 - fu) + r0[i1] * fu) * (1 - fv) + (r1[i] * (1 - fu) + r1[i1] * fu) * fv;
+}
+
 static void _make_canopy(render_forest *f, const veg_store *store, const terrain_heightfield *hf,
-                         const render_frame_state *fs)
+                         const render_frame_state *fs, const render_light_maps *light)
 {
     int same_store = f->canopy_of == store && f->canopy_revision == veg_store_revision(store);
     if (same_store && memcmp(f->canopy_sun, fs->sun_dir, sizeof f->canopy_sun) == 0) return;
@@ -696,27 +707,27 @@ static void _make_canopy(render_forest *f, const veg_store *store, const terrain
     memcpy(f->canopy_sun, fs->sun_dir, sizeof f->canopy_sun);
     const veg_canopy *c = &f->canopy;
     size_t n = (size_t)c->width * (size_t)c->height;
-    int sw = (c->width + 1) / 2, sh = (c->height + 1) / 2; /* the sky term is smooth: half the texels */
     unsigned char *px = c->cover ? sy_malloc(n * 4) : NULL;
-    float *sun = c->cover ? sy_malloc(n * sizeof *sun) : NULL, *sky = c->cover ? sy_malloc((size_t)sw * (size_t)sh * sizeof *sky) : NULL;
-    if (px && sun && sky) {
-        terrain_sun_visibility(hf, fs->sun_dir, c->width, c->height, sun, 0);
-        terrain_sky_visibility(hf, sw, sh, sky, 0);
+    /* Lit from the ground's own bake of the hills' shadows and the open
+     * sky, sampled at each texel, rather than marched across the
+     * heightfield again. */
+    if (px && light->sun && light->sky) {
         const float ao = 0.75f; /* inside a crown */
         for (int j = 0; j < c->height; j++)
             for (int i = 0; i < c->width; i++) {
                 size_t t = (size_t)j * (size_t)c->width + (size_t)i;
-                float nt[3];
-                terrain_normal(hf, ((float)i + 0.5f) * c->texel_m, ((float)j + 0.5f) * c->texel_m, nt);
+                float nt[3], x = ((float)i + 0.5f) * c->texel_m, z = ((float)j + 0.5f) * c->texel_m;
+                float sun = _map_at(light->sun, light->sun_w, light->sun_h, hf, x, z);
+                float open = _map_at(light->sky, light->sky_w, light->sky_h, hf, x, z);
+                terrain_normal(hf, x, z, nt);
                 float nn[3] = {nt[0], nt[1] + 1.0f, nt[2]}, len = sqrtf(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
                 for (int k = 0; k < 3; k++) nn[k] /= len;
                 float ndl = nn[0] * fs->sun_dir[0] + nn[1] * fs->sun_dir[1] + nn[2] * fs->sun_dir[2];
                 float diffuse = fmaxf((ndl + 0.35f) / 1.35f, 0.0f), up = 0.5f + 0.5f * nn[1];
-                float open = sky[(size_t)(j / 2) * (size_t)sw + (size_t)(i / 2)];
                 for (int k = 0; k < 3; k++) {
                     float amb = (fs->sky_horizon[k] * 0.5f * (1.0f - up) + fs->sky_zenith[k] * 1.1f * up) * open;
                     float lit = c->rgb[3 * t + (size_t)k] *
-                                (fs->sun_color[k] * diffuse * 2.0f * sun[t] * (0.4f + 0.6f * ao) + amb * ao * 0.9f);
+                                (fs->sun_color[k] * diffuse * 2.0f * sun * (0.4f + 0.6f * ao) + amb * ao * 0.9f);
                     px[4 * t + (size_t)k] = (unsigned char)lrintf(255.0f * sqrtf(fminf(lit * 0.5f, 1.0f)));
                 }
                 px[4 * t + 3] = (unsigned char)lrintf(255.0f * c->cover[t]);
@@ -734,12 +745,10 @@ static void _make_canopy(render_forest *f, const veg_store *store, const terrain
         /* Without the layer the far forest is missing, not wrong: say so. */
         sy_log(SY_LOG_ERROR, "canopy layer: %s", err.msg[0] ? err.msg : "out of memory");
         if (f->canopy_tex) rgl.DeleteTextures(1, &f->canopy_tex);
-    veg_canopy_free(&f->canopy);
+        veg_canopy_free(&f->canopy);
         f->canopy_tex = 0;
     }
     sy_free(px);
-    sy_free(sun);
-    sy_free(sky);
 }
 
 /* The view and the level policy a frame picks its plants with. */
@@ -768,7 +777,7 @@ static void _view_policy(const render_frame_state *fs, const render_frame_desc *
 }
 
 void render_forest_far_field(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame,
-                             const terrain_heightfield *hf)
+                             const terrain_heightfield *hf, const render_light_maps *light)
 {
     f->canopy_band[0] = f->canopy_band[1] = INFINITY;
     if (!frame->plants) return;
@@ -778,7 +787,7 @@ void render_forest_far_field(render_forest *f, const render_frame_state *fs, con
     float start, end;
     veg_canopy_band(&policy, &view, veg_store_tallest(frame->plants, f->species), &start, &end);
     if (!isfinite(end)) return;
-    _make_canopy(f, frame->plants, hf, fs);
+    _make_canopy(f, frame->plants, hf, fs, light);
     if (f->canopy_tex) f->canopy_band[0] = start, f->canopy_band[1] = end;
 }
 

@@ -237,7 +237,10 @@ static void _draw(render_world *w, const float view[16], const float proj[16], c
      * threads while this one chooses the plants and transforms them. */
     if (terrain) {
         float band[2] = {0.0f, 0.0f};
-        if (plants) render_forest_far_field(w->forest, &fs, frame, w->hf);
+        if (plants) {
+            render_light_maps light = render_terrain_light_maps(w->terrain, &fs);
+            render_forest_far_field(w->forest, &fs, frame, w->hf, &light);
+        }
         render_terrain_set_canopy(w->terrain, plants ? render_forest_canopy(w->forest, band) : 0, band);
         render_terrain_draw(w->terrain, &fs, frame, fov_y, stats);
         fs.horizon = render_terrain_horizon(w->terrain);

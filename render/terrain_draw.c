@@ -48,6 +48,8 @@ struct render_terrain {
     GLuint program[2]; /* the ground without, and with, the canopy layer */
     GLuint normal_tex, light_tex;
     float light_sun[3]; /* the sun direction light_tex was baked for */
+    float *sun_vis;     /* that bake's sun visibility, light_w x light_h */
+    int light_w, light_h;
     float *sky;         /* sky visibility at half the light's resolution: the sun does not change it */
     GLuint bake_program, surface_tex;
     int surface_w, surface_h;
@@ -341,7 +343,8 @@ static void _bake_light(render_terrain *t, const float sun[3])
     if (!t->sky && (t->sky = sy_malloc((size_t)sw * (size_t)sh * sizeof(float))) != NULL)
         terrain_sky_visibility(hf, sw, sh, t->sky, 0);
     const float *skyv = t->sky;
-    float *sunv = sy_malloc(n * sizeof(float));
+    if (!t->sun_vis) t->sun_vis = sy_malloc(n * sizeof(float));
+    float *sunv = t->sun_vis;
     unsigned char *px = sy_malloc(n * 2);
     if (sunv && skyv && px) {
         terrain_sun_visibility(hf, sun, tw, th, sunv, 0);
@@ -358,11 +361,11 @@ static void _bake_light(render_terrain *t, const float sun[3])
         rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RG8, tw, th, 0, GL_RG, GL_UNSIGNED_BYTE, px);
         _texture_params();
         memcpy(t->light_sun, sun, sizeof t->light_sun);
+        t->light_w = tw, t->light_h = th;
         sy_log(SY_LOG_DEBUG, "terrain light baked at %dx%d in %.2f s", tw, th, sy_time_now() - t0);
     } else {
         sy_log(SY_LOG_ERROR, "out of memory baking terrain light");
     }
-    sy_free(sunv);
     sy_free(px);
 }
 
@@ -674,6 +677,7 @@ void render_terrain_destroy(render_terrain *t)
     if (t->normal_tex) rgl.DeleteTextures(1, &t->normal_tex);
     if (t->light_tex) rgl.DeleteTextures(1, &t->light_tex);
     sy_free(t->sky);
+    sy_free(t->sun_vis);
     if (t->grain_tex) rgl.DeleteTextures(1, &t->grain_tex);
     for (int l = 0; t->pools && l < t->chunks->lod_count; l++) {
         _pool *p = &t->pools[l];
@@ -978,6 +982,16 @@ GLuint render_terrain_light_texture(render_terrain *t, const render_frame_state 
 {
     _bake_light(t, fs->sun_dir);
     return t->light_tex;
+}
+
+render_light_maps render_terrain_light_maps(render_terrain *t, const render_frame_state *fs)
+{
+    _bake_light(t, fs->sun_dir);
+    render_light_maps m = {0};
+    if (!t->light_tex || !t->sun_vis || !t->sky) return m;
+    m.sun = t->sun_vis, m.sun_w = t->light_w, m.sun_h = t->light_h;
+    m.sky = t->sky, m.sky_w = (t->light_w + 1) / 2, m.sky_h = (t->light_h + 1) / 2;
+    return m;
 }
 
 const terrain_horizon *render_terrain_horizon(const render_terrain *t) { return t->horizon; }

@@ -57,6 +57,14 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
 /* The ground's sun and sky visibility for this frame's sun (the plants
  * are lit by it), baked now if the ground has not been drawn with it. */
 GLuint render_terrain_light_texture(render_terrain *t, const render_frame_state *fs);
+/* The same bake as plain arrays (0..1, row-major, texel centres spread
+ * evenly over the terrain), so the canopy layer is lit from it instead of
+ * marching the heightfield again; NULL maps when baking ran out of memory. */
+typedef struct render_light_maps {
+    const float *sun, *sky;
+    int sun_w, sun_h, sky_w, sky_h;
+} render_light_maps;
+render_light_maps render_terrain_light_maps(render_terrain *t, const render_frame_state *fs);
 /* The horizon of the ground its last draw left standing (hides nothing
  * when that draw hid nothing). */
 const terrain_horizon *render_terrain_horizon(const render_terrain *t);
@@ -71,7 +79,7 @@ void render_forest_destroy(render_forest *f);
  * band for this view, and the canopy layer (made the first time a store
  * is seen, lit again when the sun moves). */
 void render_forest_far_field(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame,
-                             const terrain_heightfield *hf);
+                             const terrain_heightfield *hf, const render_light_maps *light);
 /* Chooses this frame's plants and draws them. */
 void render_forest_draw(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame, GLuint light_tex,
                         const terrain_heightfield *hf, render_stats *stats);
