@@ -155,7 +155,8 @@ int cmd_explore(int argc, char **argv, int first)
     }
     render_camera cam = o.tour ? cli_tour_camera(&s.scene.terrain, 0.0f) : cli_camera(&o, &s.scene);
     explore_motion motion = {20.0f};
-    render_frame_desc frame = {0};
+    /* A sun step is relit across the next frames, not in one stalled frame. */
+    render_frame_desc frame = {.relight_over_frames = 1};
     cli_sun(&cam, &frame);
     cli_frame_plants(&s, &frame);
     /* A software rasteriser gets a coarser terrain and shorter plant LOD

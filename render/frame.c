@@ -212,6 +212,12 @@ static void _draw(render_world *w, const float view[16], const float proj[16], c
 {
     render_frame_state fs;
     _frame_state(w, view, proj, frame, &fs);
+    /* Until the ground's light has caught up with a new sun, the whole
+     * frame (ground, plants, sky) keeps the sun it was baked for. */
+    float baked[3];
+    if (frame->relight_over_frames && (what & RENDER_DRAW_TERRAIN) &&
+        !render_terrain_relight_step(w->terrain, fs.sun_dir, 0.020, baked))
+        memcpy(fs.sun_dir, baked, sizeof fs.sun_dir);
     float fov_y = 2.0f * atanf(1.0f / proj[5]);
     if (stats) memset(stats, 0, sizeof *stats);
     /* What the passes take for granted, whatever the host left. */

@@ -147,6 +147,11 @@ typedef struct render_frame_desc {
     float max_distance;        /* plants beyond are not drawn; 0: no limit */
     float visibility_m;        /* where the haze closes: nothing farther is drawn; 0: 3000 m */
     int plant_mode;            /* RENDER_PLANTS_* */
+    /* A new sun's light is baked across the coming frames (about 20 ms of
+     * each), the frames keeping the sun the light was baked for until it
+     * is done, instead of all in the frame that changed it: for an
+     * interactive view, where a stall shows and a late sun does not. */
+    int relight_over_frames;
 } render_frame_desc;
 
 typedef struct render_stats {

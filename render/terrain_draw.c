@@ -50,6 +50,11 @@ struct render_terrain {
     float light_sun[3]; /* the sun direction light_tex was baked for */
     float *sun_vis;     /* that bake's sun visibility, light_w x light_h */
     int light_w, light_h;
+    /* A bake for another sun under way (render_terrain_relight_step):
+     * its rows so far, pending_rows of them, for pending_sun. */
+    float *pending_vis;
+    float pending_sun[3];
+    int pending_rows;
     float *sky;         /* sky visibility at half the light's resolution: the sun does not change it */
     GLuint bake_program, surface_tex;
     int surface_w, surface_h;
@@ -330,43 +335,77 @@ static void _texture_params(void)
 }
 
 /* Sun and sky visibility, baked for one sun direction at up to 1024 texels
- * a side (they are soft terms) and re-baked when the sun moves. */
-static void _bake_light(render_terrain *t, const float sun[3])
+ * a side (they are soft terms) and re-baked when the sun moves. A bake
+ * goes row by row into pending_vis; when the last row is in, it becomes
+ * the light (sun_vis and light_tex). */
+static void _light_size(const render_terrain *t, int *tw, int *th)
 {
-    if (t->light_tex && memcmp(sun, t->light_sun, sizeof t->light_sun) == 0) return;
+    *tw = t->hf->width < 1024 ? t->hf->width : 1024;
+    *th = t->hf->height < 1024 ? t->hf->height : 1024;
+}
+
+/* Bakes pending rows for `sun` until they are all in or `until` (a
+ * sy_time_now) has passed; returns 1 when the light is now `sun`'s. */
+static int _light_rows(render_terrain *t, const float sun[3], double until)
+{
+    if (t->light_tex && memcmp(sun, t->light_sun, sizeof t->light_sun) == 0) return 1;
     const terrain_heightfield *hf = t->hf;
-    int tw = hf->width < 1024 ? hf->width : 1024, th = hf->height < 1024 ? hf->height : 1024;
+    int tw, th;
+    _light_size(t, &tw, &th);
     size_t n = (size_t)tw * (size_t)th;
     /* The sky term is smoother still: bake it at half resolution. */
     int sw = (tw + 1) / 2, sh = (th + 1) / 2;
-    double t0 = sy_time_now();
     if (!t->sky && (t->sky = sy_malloc((size_t)sw * (size_t)sh * sizeof(float))) != NULL)
         terrain_sky_visibility(hf, sw, sh, t->sky, 0);
-    const float *skyv = t->sky;
-    if (!t->sun_vis) t->sun_vis = sy_malloc(n * sizeof(float));
-    float *sunv = t->sun_vis;
-    unsigned char *px = sy_malloc(n * 2);
-    if (sunv && skyv && px) {
-        terrain_sun_visibility(hf, sun, tw, th, sunv, 0);
-        for (int j = 0; j < th; j++)
-            for (int i = 0; i < tw; i++) {
-                size_t k = (size_t)j * (size_t)tw + (size_t)i;
-                float sky = skyv[(size_t)(j / 2) * (size_t)sw + (size_t)(i / 2)];
-                px[2 * k] = (unsigned char)lrintf(sunv[k] * 255.0f);
-                px[2 * k + 1] = (unsigned char)lrintf(sky * 255.0f);
-            }
-        if (!t->light_tex) rgl.GenTextures(1, &t->light_tex);
-        rgl.BindTexture(GL_TEXTURE_2D, t->light_tex);
-        rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RG8, tw, th, 0, GL_RG, GL_UNSIGNED_BYTE, px);
-        _texture_params();
-        memcpy(t->light_sun, sun, sizeof t->light_sun);
-        t->light_w = tw, t->light_h = th;
-        sy_log(SY_LOG_DEBUG, "terrain light baked at %dx%d in %.2f s", tw, th, sy_time_now() - t0);
-    } else {
+    if (!t->pending_vis) t->pending_vis = sy_malloc(n * sizeof(float));
+    if (!t->sky || !t->pending_vis) {
         sy_log(SY_LOG_ERROR, "out of memory baking terrain light");
+        return 0;
     }
+    if (memcmp(sun, t->pending_sun, sizeof t->pending_sun) != 0) {
+        memcpy(t->pending_sun, sun, sizeof t->pending_sun);
+        t->pending_rows = 0;
+    }
+    while (t->pending_rows < th) {
+        int rows = th - t->pending_rows < 16 ? th - t->pending_rows : 16;
+        terrain_sun_visibility_rows(hf, sun, tw, th, t->pending_rows, rows, t->pending_vis, 0);
+        t->pending_rows += rows;
+        if (t->pending_rows < th && sy_time_now() > until) return 0;
+    }
+    unsigned char *px = sy_malloc(n * 2);
+    if (!px) {
+        sy_log(SY_LOG_ERROR, "out of memory baking terrain light");
+        return 0;
+    }
+    const float *sunv = t->pending_vis, *skyv = t->sky;
+    for (int j = 0; j < th; j++)
+        for (int i = 0; i < tw; i++) {
+            size_t k = (size_t)j * (size_t)tw + (size_t)i;
+            float sky = skyv[(size_t)(j / 2) * (size_t)sw + (size_t)(i / 2)];
+            px[2 * k] = (unsigned char)lrintf(sunv[k] * 255.0f);
+            px[2 * k + 1] = (unsigned char)lrintf(sky * 255.0f);
+        }
+    if (!t->light_tex) rgl.GenTextures(1, &t->light_tex);
+    rgl.BindTexture(GL_TEXTURE_2D, t->light_tex);
+    rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RG8, tw, th, 0, GL_RG, GL_UNSIGNED_BYTE, px);
+    _texture_params();
     sy_free(px);
+    /* The finished rows are the light now; the old buffer takes the next bake. */
+    float *old = t->sun_vis;
+    t->sun_vis = t->pending_vis, t->pending_vis = old;
+    memcpy(t->light_sun, sun, sizeof t->light_sun);
+    t->pending_sun[0] = t->pending_sun[1] = t->pending_sun[2] = NAN;
+    t->pending_rows = 0;
+    t->light_w = tw, t->light_h = th;
+    return 1;
+}
+
+static void _bake_light(render_terrain *t, const float sun[3])
+{
+    if (t->light_tex && memcmp(sun, t->light_sun, sizeof t->light_sun) == 0) return;
+    double t0 = sy_time_now();
+    if (_light_rows(t, sun, INFINITY)) sy_log(SY_LOG_DEBUG, "terrain light baked in %.2f s", sy_time_now() - t0);
 }
 
 /* The pixel footprint the bake faded its octaves with: length(fwidth(xz))
@@ -678,6 +717,7 @@ void render_terrain_destroy(render_terrain *t)
     if (t->light_tex) rgl.DeleteTextures(1, &t->light_tex);
     sy_free(t->sky);
     sy_free(t->sun_vis);
+    sy_free(t->pending_vis);
     if (t->grain_tex) rgl.DeleteTextures(1, &t->grain_tex);
     for (int l = 0; t->pools && l < t->chunks->lod_count; l++) {
         _pool *p = &t->pools[l];
@@ -982,6 +1022,14 @@ GLuint render_terrain_light_texture(render_terrain *t, const render_frame_state 
 {
     _bake_light(t, fs->sun_dir);
     return t->light_tex;
+}
+
+int render_terrain_relight_step(render_terrain *t, const float sun[3], double budget_s, float baked_sun[3])
+{
+    /* The first light is baked whole: there is none to show meanwhile. */
+    int ready = t->light_tex ? _light_rows(t, sun, sy_time_now() + budget_s) : (_bake_light(t, sun), 1);
+    memcpy(baked_sun, t->light_tex ? t->light_sun : sun, 3 * sizeof(float));
+    return ready;
 }
 
 render_light_maps render_terrain_light_maps(render_terrain *t, const render_frame_state *fs)

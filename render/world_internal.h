@@ -65,6 +65,10 @@ typedef struct render_light_maps {
     int sun_w, sun_h, sky_w, sky_h;
 } render_light_maps;
 render_light_maps render_terrain_light_maps(render_terrain *t, const render_frame_state *fs);
+/* Moves the ground's light toward `sun` by baking for about budget_s
+ * seconds; returns 1 once it is `sun`'s. baked_sun gets the sun the light
+ * stands for now, which the frame draws with until then. */
+int render_terrain_relight_step(render_terrain *t, const float sun[3], double budget_s, float baked_sun[3]);
 /* The horizon of the ground its last draw left standing (hides nothing
  * when that draw hid nothing). */
 const terrain_horizon *render_terrain_horizon(const render_terrain *t);

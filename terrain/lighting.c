@@ -11,6 +11,7 @@ typedef struct {
     int w, h;
     float *out;
     float dir[3];
+    size_t row0; /* the first row of the range handed out */
 } _bake;
 
 static float _step0(const terrain_heightfield *hf)
@@ -47,7 +48,7 @@ static void _sun_rows(size_t begin, size_t end, int thread, void *user)
     (void)thread;
     _bake *b = user;
     float step0 = _step0(b->hf);
-    for (size_t j = begin; j < end; j++)
+    for (size_t j = b->row0 + begin; j < b->row0 + end; j++)
         for (int i = 0; i < b->w; i++) {
             float x = b->hf->size_x * ((float)i + 0.5f) / (float)b->w;
             float z = b->hf->size_z * ((float)j + 0.5f) / (float)b->h;
@@ -55,11 +56,20 @@ static void _sun_rows(size_t begin, size_t end, int thread, void *user)
         }
 }
 
+void terrain_sun_visibility_rows(const terrain_heightfield *hf, const float sun_dir[3], int out_w, int out_h,
+                                 int row0, int rows, float *out, int threads)
+{
+    if (row0 < 0) rows += row0, row0 = 0;
+    if (rows > out_h - row0) rows = out_h - row0;
+    if (rows <= 0) return;
+    _bake b = {hf, out_w, out_h, out, {sun_dir[0], sun_dir[1], sun_dir[2]}, (size_t)row0};
+    sy_parallel_for((size_t)rows, 4, threads, _sun_rows, &b);
+}
+
 void terrain_sun_visibility(const terrain_heightfield *hf, const float sun_dir[3], int out_w,
                             int out_h, float *out, int threads)
 {
-    _bake b = {hf, out_w, out_h, out, {sun_dir[0], sun_dir[1], sun_dir[2]}};
-    sy_parallel_for((size_t)out_h, 4, threads, _sun_rows, &b);
+    terrain_sun_visibility_rows(hf, sun_dir, out_w, out_h, 0, out_h, out, threads);
 }
 
 /* Sky visibility from the horizon in eight directions within a radius of a
@@ -90,6 +100,6 @@ static void _sky_rows(size_t begin, size_t end, int thread, void *user)
 
 void terrain_sky_visibility(const terrain_heightfield *hf, int out_w, int out_h, float *out, int threads)
 {
-    _bake b = {hf, out_w, out_h, out, {0, 1, 0}};
+    _bake b = {hf, out_w, out_h, out, {0, 1, 0}, 0};
     sy_parallel_for((size_t)out_h, 4, threads, _sky_rows, &b);
 }

@@ -235,6 +235,11 @@ int terrain_horizon_hides(const terrain_horizon *h, const float lo[3], const flo
  * between. sun_dir points toward the sun. */
 void terrain_sun_visibility(const terrain_heightfield *hf, const float sun_dir[3], int out_w,
                             int out_h, float *out, int threads);
+/* The same for rows [row0, row0 + rows) of that grid only (out points at
+ * the whole grid), so a caller can spread one bake over several frames;
+ * the rows come out exactly as the whole bake makes them. */
+void terrain_sun_visibility_rows(const terrain_heightfield *hf, const float sun_dir[3], int out_w, int out_h,
+                                 int row0, int rows, float *out, int threads);
 /* Fills out_w * out_h values with the share of open sky seen by each point
  * (1 on an open plain or a crest, less in valleys and gullies). */
 void terrain_sky_visibility(const terrain_heightfield *hf, int out_w, int out_h, float *out,

@@ -262,6 +262,63 @@ static int t_terrain_updates_match_fresh(void)
     return 0;
 }
 
+/* A sun step relit across frames (relight_over_frames): each frame until
+ * the new light is baked shows the old sun exactly, byte for byte, and
+ * the first frame with the new sun is exactly what a world that bakes it
+ * at once draws. (A 513-sample terrain takes several 20 ms steps here;
+ * how many depends on the machine, so it is printed, not checked.) */
+static int t_relight_over_frames(void)
+{
+    sy_error e = {0};
+    scene_config *cfg;
+    scene sc;
+    REQUIRE(scene_config_create(&cfg, &e) == SY_OK);
+    REQUIRE(scene_config_set(cfg, "terrain.resolution=513", "--set", &e) == SY_OK && scene_build(cfg, &sc, &e) == SY_OK);
+    scene_config_destroy(cfg);
+    render_context *ctx;
+    REQUIRE(render_context_create(&(render_context_desc){.width = 320, .height = 180}, &ctx, &e) == SY_OK);
+    render_world *w, *at_once;
+    REQUIRE(render_world_create(&sc.terrain, &sc.chunks, &w, &e) == SY_OK);
+    REQUIRE(render_world_create(&sc.terrain, &sc.chunks, &at_once, &e) == SY_OK);
+    terrain_view v;
+    terrain_suggest_view(&sc.terrain, &v);
+    render_camera cam = {{v.eye[0], v.eye[1], v.eye[2]}, v.yaw_deg, v.pitch_deg, 0};
+    render_frame_desc f = {.width = 320, .height = 180, .sun_azimuth_deg = 300, .sun_elevation_deg = 30,
+                           .relight_over_frames = 1};
+    sy_image old_sun = {0}, new_sun = {0}, cur = {0};
+    render_context_begin_frame(ctx);
+    render_world_draw(w, &cam, &f, NULL); /* the first light: baked at once */
+    REQUIRE(render_context_read(ctx, &old_sun, &e) == SY_OK);
+    render_frame_desc g = f;
+    g.sun_azimuth_deg = 120, g.sun_elevation_deg = 12, g.relight_over_frames = 0;
+    render_context_begin_frame(ctx);
+    render_world_draw(at_once, &cam, &g, NULL);
+    REQUIRE(render_context_read(ctx, &new_sun, &e) == SY_OK);
+    size_t bytes = 320 * 180 * 4;
+    CHECK(memcmp(old_sun.pixels, new_sun.pixels, bytes) != 0);
+    f.sun_azimuth_deg = g.sun_azimuth_deg, f.sun_elevation_deg = g.sun_elevation_deg;
+    int frames = 0, done = 0, stale_ok = 1;
+    while (!done && frames < 500) {
+        render_context_begin_frame(ctx);
+        render_world_draw(w, &cam, &f, NULL);
+        REQUIRE(render_context_read(ctx, &cur, &e) == SY_OK);
+        frames++;
+        done = memcmp(cur.pixels, new_sun.pixels, bytes) == 0;
+        if (!done) stale_ok &= memcmp(cur.pixels, old_sun.pixels, bytes) == 0;
+        sy_image_free(&cur);
+    }
+    printf("relit over %d frames\n", frames);
+    CHECK_MSG(done, "the new sun never came in %d frames", frames);
+    CHECK_MSG(stale_ok, "a frame before the new light showed neither sun exactly");
+    sy_image_free(&old_sun);
+    sy_image_free(&new_sun);
+    render_world_destroy(w);
+    render_world_destroy(at_once);
+    render_context_destroy(ctx);
+    scene_free(&sc);
+    return 0;
+}
+
 static render_gl_proc no_proc(const char *name)
 {
     (void)name;
@@ -323,5 +380,5 @@ static int t_vertex_colours(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_osmesa), TEST(t_vertex_colours), TEST(t_egl), TEST(t_visibility_closes), TEST(t_terrain_budget), TEST(t_auto_and_bad_sizes), TEST(t_terrain_updates_match_fresh),
+TEST_MAIN(TEST(t_osmesa), TEST(t_vertex_colours), TEST(t_egl), TEST(t_visibility_closes), TEST(t_terrain_budget), TEST(t_auto_and_bad_sizes), TEST(t_terrain_updates_match_fresh), TEST(t_relight_over_frames),
           TEST(t_loader_reports_missing))

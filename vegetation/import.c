@@ -1700,10 +1700,14 @@ static sy_status _import_direct(const veg_species_desc *desc, int channel, unsig
     /* Normals made for a model that has none are smoothed only across
      * edges under 60 degrees, a modelling tool's usual smoothing angle:
      * assimp's own default (175) would shade a cube as a ball and a
-     * low-poly trunk's flat facets into each other. */
+     * low-poly trunk's flat facets into each other. With a limit assimp
+     * compares every corner at a point with every other, so an obstacle,
+     * whose normals nothing reads, gets none made: a file of a million
+     * faces on three vertices is then refused by its count at once. */
     aiSetImportPropertyFloat(props, AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, 60.0f);
     /* v = 0 is the top row of our images (assimp's native v = 0 is the bottom). */
-    const unsigned steps = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
+    const unsigned normals = (flags & _IMPORT_GEOMETRY) ? 0u : (unsigned)aiProcess_GenSmoothNormals;
+    const unsigned steps = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | normals |
                            aiProcess_PreTransformVertices | aiProcess_SortByPType | aiProcess_ValidateDataStructure |
                            aiProcess_FlipUVs;
     /* The C API catches what the importers throw and returns NULL. */
