@@ -668,12 +668,6 @@ static void _common_uniforms(render_forest *f, GLuint p, const render_frame_stat
     rgl.ActiveTexture(GL_TEXTURE0);
 }
 
-/* The canopy layer: its cover and colour made once per store (4 m texels,
- * coarser on a big terrain, at most 2048 a side, each species coloured by
- * its impostor's mean albedo), lit once per sun like the impostors (crowns
- * facing up and out from the slope, the hills' shadows, the open sky), and
- * kept as RGBA8: the lit colour gamma-encoded over [0, 2] (gamma 2, as the
- * terrain's surface: CANOPY_RANGE), and the cover. */
 /* A light map's value at (x, z) metres, bilinear between texel centres. */
 static float _map_at(const float *m, int w, int h, const terrain_heightfield *hf, float x, float z)
 {
@@ -685,6 +679,12 @@ static float _map_at(const float *m, int w, int h, const terrain_heightfield *hf
     return (r0[i] * (1 - fu) + r0[i1] * fu) * (1 - fv) + (r1[i] * (1 - fu) + r1[i1] * fu) * fv;
 }
 
+/* The canopy layer: its cover and colour made once per store (4 m texels,
+ * coarser on a big terrain, at most 2048 a side, each species coloured by
+ * its impostor's mean albedo), lit once per sun like the impostors (crowns
+ * facing up and out from the slope, the hills' shadows, the open sky), and
+ * kept as RGBA8: the lit colour gamma-encoded over [0, 2] (gamma 2, as the
+ * terrain's surface: CANOPY_RANGE), and the cover. */
 static void _make_canopy(render_forest *f, const veg_store *store, const terrain_heightfield *hf,
                          const render_frame_state *fs, const render_light_maps *light)
 {

@@ -337,21 +337,16 @@ static void _texture_params(void)
 /* Sun and sky visibility, baked for one sun direction at up to 1024 texels
  * a side (they are soft terms) and re-baked when the sun moves. A bake
  * goes row by row into pending_vis; when the last row is in, it becomes
- * the light (sun_vis and light_tex). */
-static void _light_size(const render_terrain *t, int *tw, int *th)
-{
-    *tw = t->hf->width < 1024 ? t->hf->width : 1024;
-    *th = t->hf->height < 1024 ? t->hf->height : 1024;
-}
-
-/* Bakes pending rows for `sun` until they are all in or `until` (a
+ * the light (sun_vis and light_tex). pending_sun is then the light's sun,
+ * so any other sun starts a bake of its own.
+ *
+ * Bakes pending rows for `sun` until they are all in or `until` (a
  * sy_time_now) has passed; returns 1 when the light is now `sun`'s. */
 static int _light_rows(render_terrain *t, const float sun[3], double until)
 {
     if (t->light_tex && memcmp(sun, t->light_sun, sizeof t->light_sun) == 0) return 1;
     const terrain_heightfield *hf = t->hf;
-    int tw, th;
-    _light_size(t, &tw, &th);
+    int tw = hf->width < 1024 ? hf->width : 1024, th = hf->height < 1024 ? hf->height : 1024;
     size_t n = (size_t)tw * (size_t)th;
     /* The sky term is smoother still: bake it at half resolution. */
     int sw = (tw + 1) / 2, sh = (th + 1) / 2;
@@ -395,8 +390,6 @@ static int _light_rows(render_terrain *t, const float sun[3], double until)
     float *old = t->sun_vis;
     t->sun_vis = t->pending_vis, t->pending_vis = old;
     memcpy(t->light_sun, sun, sizeof t->light_sun);
-    t->pending_sun[0] = t->pending_sun[1] = t->pending_sun[2] = NAN;
-    t->pending_rows = 0;
     t->light_w = tw, t->light_h = th;
     return 1;
 }

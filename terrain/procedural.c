@@ -161,7 +161,7 @@ typedef struct {
     float *hgt;
     int w, h;
     float brush[(2 * _RADIUS + 1) * (2 * _RADIUS + 1)]; /* normalised */
-    int tiles_x, tiles_z, round, colour;
+    int tiles_x, tiles_z, round;
     const int *tile_of; /* this colour's tiles, by the index of the call */
     const int *droplets; /* per tile: its droplets over all rounds */
     uint64_t seed;
@@ -284,12 +284,12 @@ static void _erode(float *hgt, int w, int h, uint64_t seed, int droplets, int th
     e.droplets = count;
     e.tile_of = order;
     for (e.round = 0; e.round < _ROUNDS; e.round++)
-        for (e.colour = 0; e.colour < 4; e.colour++) {
+        for (int colour = 0; colour < 4; colour++) {
             size_t n = 0;
-            for (int tz = e.colour / 2; tz < e.tiles_z; tz += 2)
-                for (int tx = e.colour % 2; tx < e.tiles_x; tx += 2) order[n++] = tz * e.tiles_x + tx;
+            for (int tz = colour / 2; tz < e.tiles_z; tz += 2)
+                for (int tx = colour % 2; tx < e.tiles_x; tx += 2) order[n++] = tz * e.tiles_x + tx;
             sy_parallel_for(n, 1, threads, _erode_tiles, &e);
-            _progress_at(&pr, (e.round * 4 + e.colour + 1) / (4.0 * _ROUNDS));
+            _progress_at(&pr, (e.round * 4 + colour + 1) / (4.0 * _ROUNDS));
         }
     sy_free(count);
     sy_free(order);
