@@ -54,6 +54,9 @@ find_package(meshoptimizer REQUIRED)
 pkg_check_modules(CGLM REQUIRED IMPORTED_TARGET cglm)
 pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+# JPEG through libjpeg-turbo: stb_image 2.27 (Debian 12's) shifts out of
+# range on corrupt entropy-coded data, which fuzzing reaches in a second.
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 find_library(MATH_LIBRARY m REQUIRED)
 include(cmake/backends.cmake)
 
@@ -87,7 +90,7 @@ sylva_module(core
   SOURCES core/error.c core/log.c core/rng.c core/alloc.c core/image.c
           core/file.c core/thread.c core/frustum.c ${CMAKE_BINARY_DIR}/generated/sylva_version.c
   LINKS ${MATH_LIBRARY} Threads::Threads
-  PRIVATE_LINKS sylva_stb_headers)
+  PRIVATE_LINKS sylva_stb_headers PkgConfig::TURBOJPEG)
 
 sylva_module(terrain
   SOURCES terrain/heightfield.c terrain/sources.c terrain/procedural.c

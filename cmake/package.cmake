@@ -75,7 +75,7 @@ add_custom_target(sylva_static ALL DEPENDS ${_sylva_a})
 # ---- what users of the static library link besides ------------------------
 # pkg-config: packages with a .pc file go to Requires.private, the rest to
 # Libs.private (as -l flags made from the libraries CMake found).
-set(SYLVA_PC_REQUIRES_PRIVATE assimp inih)
+set(SYLVA_PC_REQUIRES_PRIVATE assimp inih libturbojpeg)
 if(SYLVA_HAVE_GLFW)
   list(APPEND SYLVA_PC_REQUIRES_PRIVATE glfw3)
 endif()

@@ -8,11 +8,13 @@
  * sylva exports none of their names (a program with its own stb links
  * beside it, shared or static), and sanitizer builds check the code that
  * reads users' files along with ours. Only the formats sy_image_load
- * accepts are compiled in; nothing here reads or writes through stdio. */
+ * accepts are compiled in; nothing here reads or writes through stdio.
+ * JPEG is read by libjpeg-turbo instead: stb_image 2.27 shifts out of
+ * range on corrupt entropy-coded data (undefined behaviour that fuzzing
+ * finds in a second), fixed only in releases Debian 12 does not ship. */
 #define STB_IMAGE_STATIC
 #define STB_IMAGE_IMPLEMENTATION
 #define STBI_ONLY_PNG
-#define STBI_ONLY_JPEG
 #define STBI_ONLY_TGA
 #define STBI_ONLY_BMP
 #define STBI_NO_STDIO
@@ -30,6 +32,7 @@
 #pragma GCC diagnostic ignored "-Wmissing-braces"
 #include <stb_easy_font.h>
 #pragma GCC diagnostic pop
+#include <turbojpeg.h>
 
 void sy_image_free(sy_image *img)
 {
@@ -215,19 +218,14 @@ static double _sy_jpeg_blocks(const unsigned char *seg, size_t len)
 }
 
 /* The whole marker stream, from the start of image to its end, scans
- * included. stb 2.27 writes past its tables for a Huffman table of more
- * than 256 codes, and fills image data that runs out with grey: a JPEG cut
+ * included, before anything is allocated for the pixels: a JPEG cut
  * short, or with less coded data than one bit per block of its frame (no
- * encoder spends less), is refused. */
+ * encoder spends less; a few bytes claiming 15000x15000 would otherwise be
+ * decoded to grey), is refused. The decoder checks the tables itself. */
 static sy_status _sy_jpeg_check(const unsigned char *p, size_t n, const char *name, sy_error *err)
 {
     size_t pos = 2, coded = 0;
     double blocks = 0.0;
-    /* Tables defined so far (Huffman: bit 4 * class + id) and those the
-     * frame's components use: stb decodes with whatever its memory holds
-     * for a table that was never defined. */
-    unsigned huff = 0, quant = 0, quant_used = 0;
-    int progressive = 0;
     for (;;) {
         /* Fill bytes, and stray bytes before a marker (which decoders skip). */
         while (pos + 1 < n && (p[pos] != 0xff || p[pos + 1] == 0xff || p[pos + 1] == 0)) pos++;
@@ -245,38 +243,8 @@ static sy_status _sy_jpeg_check(const unsigned char *p, size_t n, const char *na
         if (len < 2 || len > n - pos - 2)
             return sy_fail(err, SY_ERR_INPUT, "%s: corrupt or truncated JPEG: segment at byte %zu claims %zu bytes",
                            name, pos, len);
-        if (m == 0xc4) {
-            for (size_t t = pos + 4, end = pos + 2 + len; t < end;) {
-                size_t codes = 0;
-                if (end - t < 17 || p[t] >> 4 > 1 || (p[t] & 15) > 3)
-                    return sy_fail(err, SY_ERR_INPUT, "%s: corrupt JPEG: bad Huffman table at byte %zu", name, t);
-                for (int k = 1; k <= 16; k++) codes += p[t + (size_t)k];
-                if (codes > 256 || codes > end - t - 17)
-                    return sy_fail(err, SY_ERR_INPUT, "%s: corrupt JPEG: bad Huffman table at byte %zu", name, t);
-                huff |= 1u << ((p[t] >> 4) * 4 + (p[t] & 15));
-                t += 17 + codes;
-            }
-        }
-        if (m == 0xdb) /* quantisation tables of 64 samples, 8 or 16 bits each */
-            for (size_t t = pos + 4, end = pos + 2 + len; t < end && (p[t] & 15) < 4; t += p[t] >> 4 ? 129u : 65u)
-                quant |= 1u << (p[t] & 15);
-        if (m >= 0xc0 && m <= 0xcf && m != 0xc4 && m != 0xc8 && m != 0xcc && blocks == 0.0) {
+        if (m >= 0xc0 && m <= 0xcf && m != 0xc4 && m != 0xc8 && m != 0xcc && blocks == 0.0)
             blocks = _sy_jpeg_blocks(p + pos + 2, len);
-            progressive = m == 0xc2;
-            size_t nf = len >= 8 ? p[pos + 9] : 0;
-            for (size_t c = 0; c < nf && 3 * c + 11 <= len; c++) quant_used |= 1u << (p[pos + 12 + 3 * c] & 15);
-        }
-        if (m == 0xda && len >= 6 && len == 6 + 2 * (size_t)p[pos + 4]) {
-            size_t ns = p[pos + 4], ss = p[pos + 5 + 2 * ns], ah = p[pos + 7 + 2 * ns] >> 4;
-            unsigned need = 0;
-            for (size_t c = 0; c < ns; c++) {
-                unsigned sel = p[pos + 6 + 2 * c], dc = 1u << (sel >> 4), ac = 1u << (4 + (sel & 15));
-                need |= !progressive ? dc | ac : ss == 0 ? (ah == 0 ? dc : 0) : ac;
-            }
-            if ((need & ~huff) || (quant_used & ~quant))
-                return sy_fail(err, SY_ERR_INPUT, "%s: corrupt JPEG: the scan at byte %zu uses a table never defined",
-                               name, pos);
-        }
         pos += 2 + len;
         if (m == 0xda) { /* coded data runs to the next marker that is not a restart */
             size_t start = pos;
@@ -342,6 +310,33 @@ static sy_status _sy_tga_check(const unsigned char *p, size_t n, const char *nam
     return sy_fail(err, SY_ERR_INPUT, "%s: truncated TGA: the file ends before its %ux%u pixels", name, w, h);
 }
 
+/* A JPEG's sides and channels (1 grey, 3 colour) from its header, and
+ * with `px` its pixels decoded to `want` channels (1, 3 or 4; alpha
+ * opaque) into px, w * h * want bytes. Any warning of libjpeg's (data
+ * that runs out, a corrupt code) is an error: it would decode grey. */
+static sy_status _sy_jpeg_decode(const unsigned char *p, size_t n, const char *name, int want, unsigned char *px,
+                                 int *w, int *h, int *comp, sy_error *err)
+{
+    tjhandle tj = tjInitDecompress();
+    if (!tj) return sy_fail(err, SY_ERR_RUNTIME, "%s: cannot start the JPEG decoder", name);
+    int sub = 0, space = 0;
+    sy_status st = SY_OK;
+    if (tjDecompressHeader3(tj, p, (unsigned long)n, w, h, &sub, &space))
+        st = sy_fail(err, SY_ERR_INPUT, "%s: not a readable JPEG (%s)", name, tjGetErrorStr2(tj));
+    else if (space == TJCS_CMYK || space == TJCS_YCCK)
+        st = sy_fail(err, SY_ERR_INPUT, "%s: a CMYK JPEG; save it as RGB", name);
+    else if (*w <= 0 || *h <= 0)
+        st = sy_fail(err, SY_ERR_INPUT, "%s: corrupt JPEG: its frame is %dx%d", name, *w, *h);
+    *comp = space == TJCS_GRAY ? 1 : 3;
+    if (st == SY_OK && px) {
+        int pf = want == 1 ? TJPF_GRAY : want == 4 ? TJPF_RGBA : TJPF_RGB;
+        if (tjDecompress2(tj, p, (unsigned long)n, px, *w, 0, *h, pf, TJFLAG_STOPONWARNING))
+            st = sy_fail(err, SY_ERR_INPUT, "%s: corrupt or truncated JPEG (%s)", name, tjGetErrorStr2(tj));
+    }
+    tjDestroy(tj);
+    return st;
+}
+
 typedef struct {
     _sy_format format;
     int width, height, comp, is16, empty_idat;
@@ -358,7 +353,7 @@ static sy_status _sy_image_check(const unsigned char *p, size_t n, const char *n
     if (n > (size_t)INT32_MAX) return sy_fail(err, SY_ERR_INPUT, "%s: file too large", name);
     sy_status st = _sy_format_of(p, n, name, &hd->format, err);
     if (st) return st;
-    /* The structure first: even stb's header reader decodes JPEG tables. */
+    /* The structure first: the header readers trust it. */
     switch (hd->format) {
     case _SY_FMT_PNG: st = _sy_png_check(p, n, name, &hd->empty_idat, err); break;
     case _SY_FMT_JPEG: st = _sy_jpeg_check(p, n, name, err); break;
@@ -366,7 +361,10 @@ static sy_status _sy_image_check(const unsigned char *p, size_t n, const char *n
     case _SY_FMT_TGA: st = _sy_tga_check(p, n, name, err); break;
     }
     if (st) return st;
-    if (!stbi_info_from_memory(p, (int)n, &hd->width, &hd->height, &hd->comp))
+    if (hd->format == _SY_FMT_JPEG) {
+        st = _sy_jpeg_decode(p, n, name, 0, NULL, &hd->width, &hd->height, &hd->comp, err);
+        if (st) return st;
+    } else if (!stbi_info_from_memory(p, (int)n, &hd->width, &hd->height, &hd->comp))
         return sy_fail(err, SY_ERR_INPUT, "%s: not a readable %s (%s)", name, _sy_format_name[hd->format],
                        stbi_failure_reason());
     hd->is16 = hd->format == _SY_FMT_PNG && stbi_is_16_bit_from_memory(p, (int)n);
@@ -407,6 +405,20 @@ sy_status sy_image_load_memory(const void *data, size_t size, const char *name,
         compact = _sy_png_drop_empty_idat(buf, size, &len);
         if (!compact) return sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", name);
         buf = compact;
+    }
+    if (hd.format == _SY_FMT_JPEG) {
+        /* Two channels (grey and alpha) are decoded as grey and spread. */
+        int want = want_channels ? want_channels : comp, tj = want == 2 ? 1 : want;
+        st = sy_image_alloc(out, w, h, want, 8, err);
+        if (st == SY_OK) st = _sy_jpeg_decode(buf, len, name, tj, out->pixels, &w, &h, &comp, err);
+        if (st) {
+            sy_image_free(out);
+            return st;
+        }
+        unsigned char *q = out->pixels;
+        if (want == 2)
+            for (size_t k = (size_t)w * (size_t)h; k-- > 0;) q[2 * k] = q[k], q[2 * k + 1] = 255;
+        return SY_OK;
     }
     int dw, dh;
     void *px = is16 ? (void *)stbi_load_16_from_memory(buf, (int)len, &dw, &dh, &comp, want_channels)

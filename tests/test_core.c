@@ -474,13 +474,13 @@ static int t_image_tga_bmp_jpeg(void)
     big[sos + 6] = 0x33;
     sy_error ue = {0};
     CHECK(sy_image_load_memory(big, sizeof big, "undef.jpg", 0, &t, &ue) == SY_ERR_INPUT &&
-          strstr(ue.msg, "undef.jpg: corrupt JPEG: the scan at byte"));
-    /* A Huffman table of more codes than stb has room for. */
+          strstr(ue.msg, "undef.jpg: ") && !strchr(ue.msg, '\n'));
+    /* A Huffman table of more codes than a table holds. */
     memcpy(big, jpg, sizeof jpg);
     big[dht + 5 + 15] = 250; /* codes of 16 bits */
     sy_error he = {0};
     CHECK(sy_image_load_memory(big, sizeof big, "huff.jpg", 0, &t, &he) == SY_ERR_INPUT &&
-          strstr(he.msg, "huff.jpg: corrupt JPEG: bad Huffman table"));
+          strstr(he.msg, "huff.jpg: ") && !strchr(he.msg, '\n'));
     /* Corrupt bytes anywhere in each: never a crash. */
     unsigned char *files[3] = {tga, bmp, NULL};
     unsigned char jcopy[sizeof jpg];
