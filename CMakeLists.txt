@@ -88,7 +88,7 @@ endfunction()
 
 sylva_module(core
   SOURCES core/error.c core/log.c core/rng.c core/alloc.c core/image.c
-          core/file.c core/thread.c core/frustum.c ${CMAKE_BINARY_DIR}/generated/sylva_version.c
+          core/file.c core/cache.c core/thread.c core/frustum.c ${CMAKE_BINARY_DIR}/generated/sylva_version.c
   LINKS ${MATH_LIBRARY} Threads::Threads
   PRIVATE_LINKS sylva_stb_headers PkgConfig::TURBOJPEG)
 
@@ -98,19 +98,23 @@ sylva_module(terrain
           terrain/lighting.c terrain/terrain_perlin.c terrain/cache.c
   LINKS core
   PRIVATE_LINKS embree sylva_stb_headers)
-# The terrain cache names its files by what made the samples: the
-# generator's sources and the compiler and flags that built them. An edit
-# of those sources runs CMake again, so a stale entry is never taken.
-set(_generator_sources terrain/procedural.c terrain/terrain_perlin.c terrain/terrain_perlin.h core/rng.c)
-get_directory_property(_options COMPILE_OPTIONS)
-set(_generator_id "${CMAKE_C_COMPILER_ID} ${CMAKE_C_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} ${CMAKE_C_FLAGS} ${_options}")
-foreach(f IN LISTS _generator_sources)
-  file(SHA256 ${CMAKE_SOURCE_DIR}/${f} _sum)
-  string(APPEND _generator_id " ${_sum}")
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${f})
-endforeach()
-string(SHA256 _generator_id "${_generator_id}")
-set_source_files_properties(terrain/cache.c PROPERTIES COMPILE_DEFINITIONS "TERRAIN_GENERATOR_ID=\"${_generator_id}\"")
+# Cache entries (terrain/cache.c, the renderer's bakes) are named by what
+# made them: sylva_code_id(FILE MACRO sources...) defines MACRO in FILE as a
+# hash of those sources and the compiler and flags that build them. An edit
+# of the sources runs CMake again, so a stale entry is never taken.
+function(sylva_code_id file macro)
+  get_directory_property(options COMPILE_OPTIONS)
+  set(id "${CMAKE_C_COMPILER_ID} ${CMAKE_C_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} ${CMAKE_C_FLAGS} ${options}")
+  foreach(f IN LISTS ARGN)
+    file(SHA256 ${CMAKE_SOURCE_DIR}/${f} sum)
+    string(APPEND id " ${sum}")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${f})
+  endforeach()
+  string(SHA256 id "${id}")
+  set_property(SOURCE ${file} APPEND PROPERTY COMPILE_DEFINITIONS "${macro}=\"${id}\"")
+endfunction()
+sylva_code_id(terrain/cache.c TERRAIN_GENERATOR_ID
+  terrain/procedural.c terrain/terrain_perlin.c terrain/terrain_perlin.h core/rng.c)
 
 add_custom_command(
   OUTPUT ${CMAKE_BINARY_DIR}/generated/scene_default_ini.c
@@ -145,6 +149,9 @@ sylva_module(render
           render/forest_draw.c
   LINKS core terrain vegetation wind
   PRIVATE_LINKS ${SYLVA_BACKEND_LINKS} PkgConfig::CGLM sylva_stb_headers)
+sylva_code_id(render/terrain_draw.c RENDER_LIGHT_ID terrain/lighting.c terrain/sample.c)
+sylva_code_id(render/forest_draw.c RENDER_IMPOSTOR_ID
+  render/forest_draw.c render/plant_draw.c render/shader.c vegetation/texture.c)
 # A backend left out still compiles: its entry points say so and fail.
 target_compile_definitions(render PRIVATE SYLVA_HAVE_GLFW=${SYLVA_HAVE_GLFW}
                            SYLVA_HAVE_EGL=${SYLVA_HAVE_EGL} SYLVA_HAVE_OSMESA=${SYLVA_HAVE_OSMESA})

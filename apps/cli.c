@@ -429,6 +429,9 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
                render_context_samples(s->ctx) > 1 ? "s" : "");
         st = render_world_create(hf, &s->scene.chunks, &s->world, err);
     }
+    char cache[4096];
+    if (st == SY_OK && !o->no_cache && cli_cache_dir(cache, sizeof cache))
+        st = render_world_set_cache(s->world, cache, err);
     if (st == SY_OK && s->scene.species_count > 0) {
         double tb = sy_time_now();
         st = render_world_set_plants(s->world, (const veg_species *const *)s->scene.species, s->scene.species_count, err);

@@ -181,6 +181,21 @@ void sy_atomic_abort(sy_atomic_file *af);
  * SIGINT or SIGTERM just before it exits (async-signal-safe). */
 void sy_atomic_remove_temporaries(void);
 
+/* ---- a cache on disk ---------------------------------------------------- */
+
+/* What slow steps made, kept in `dir` between runs: one file per entry,
+ * KIND-KEY.bin, where `key` hashes every input the data follows from (the
+ * code that made it included), so an entry is only taken for the same
+ * inputs. sy_cache_read returns 1 with the entry's `size` bytes in *data
+ * (sy_free'd); 0 when there is none, or when the file is damaged, cut
+ * short or of another size, which is said in one line (the caller makes
+ * the data again). sy_cache_write keeps an entry atomically; a failure
+ * costs a warning line, never the caller's work. A NULL or empty `dir` is
+ * no cache. The payload starts SY_CACHE_HEADER bytes into the file. */
+#define SY_CACHE_HEADER 32u
+int sy_cache_read(const char *dir, const char *kind, uint64_t key, size_t size, void **data);
+void sy_cache_write(const char *dir, const char *kind, uint64_t key, const void *data, size_t size);
+
 /* Last path component's extension, lower-cased into buf ("" when none). */
 const char *sy_path_ext(const char *path, char *buf, size_t bufsize);
 /* Directory part of path joined with rel (rel returned as is when absolute). */

@@ -47,6 +47,7 @@ struct render_forest {
     float *group_row; /* the last, partial row of the wind groups */
     size_t group_row_cap;
     int max_texture;  /* GL_MAX_TEXTURE_SIZE */
+    const char *cache_dir; /* impostor atlases kept between runs, or NULL */
 };
 
 /* Instance attributes: 4 (pos, scale), 5 (yaw, tilt x, tilt z, colour),
@@ -271,16 +272,30 @@ static const char *_bake_fs =
 
 /* An atlas's mipmaps built tile by tile: each view keeps its own alpha
  * coverage down the chain (one factor for the whole atlas would fill the
- * sparse tiles into blocks), and no tile bleeds into its neighbours. */
-static sy_status _upload_atlas(GLuint tex, const sy_image *atlas, int tw, int th, int rows, sy_error *err)
+ * sparse tiles into blocks), and no tile bleeds into its neighbours. The
+ * chain is every level's RGBA8 rows back to back, level 0 first. */
+static int _atlas_levels(int tw, int th)
 {
     int levels = 1;
     while ((tw >> levels) >= 1 && (th >> levels) >= 1 && levels < 8) levels++;
+    return levels;
+}
+
+static size_t _atlas_chain_bytes(int tw, int th, int rows)
+{
+    size_t bytes = 0;
+    for (int l = 0; l < _atlas_levels(tw, th); l++)
+        bytes += (size_t)((tw >> l) * _VIEWS) * (size_t)((th >> l) * rows) * 4u;
+    return bytes;
+}
+
+static sy_status _atlas_chain(const sy_image *atlas, int tw, int th, int rows, unsigned char *chain, sy_error *err)
+{
+    int levels = _atlas_levels(tw, th);
     veg_texture tiles[_VIEWS * 2 * VEG_MAX_VARIANTS];
     int ntiles = _VIEWS * rows;
-    sy_status st = SY_OK;
     sy_image tile;
-    st = sy_image_alloc(&tile, tw, th, 4, 8, err);
+    sy_status st = sy_image_alloc(&tile, tw, th, 4, 8, err);
     if (st) return st;
     for (int t = 0; t < ntiles && st == SY_OK; t++) {
         int tx = t % _VIEWS, ty = t / _VIEWS;
@@ -292,15 +307,9 @@ static sy_status _upload_atlas(GLuint tex, const sy_image *atlas, int tw, int th
         if (st) ntiles = t;
     }
     sy_image_free(&tile);
-    rgl.BindTexture(GL_TEXTURE_2D, tex);
-    rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    unsigned char *px = chain;
     for (int l = 0; l < levels && st == SY_OK; l++) {
-        int lw = tw >> l, lh = th >> l, w = lw * _VIEWS, h = lh * rows;
-        unsigned char *px = sy_malloc((size_t)w * (size_t)h * 4);
-        if (!px) {
-            st = sy_fail(err, SY_ERR_RUNTIME, "out of memory for impostors");
-            break;
-        }
+        int lw = tw >> l, lh = th >> l, w = lw * _VIEWS;
         for (int t = 0; t < ntiles; t++) {
             int tx = t % _VIEWS, ty = t / _VIEWS;
             const unsigned char *src = tiles[t].pixels + tiles[t].offset[l];
@@ -308,10 +317,22 @@ static sy_status _upload_atlas(GLuint tex, const sy_image *atlas, int tw, int th
                 memcpy(px + ((size_t)(ty * lh + y) * (size_t)w + (size_t)(tx * lw)) * 4, src + (size_t)y * (size_t)lw * 4,
                        (size_t)lw * 4);
         }
-        rgl.TexImage2D(GL_TEXTURE_2D, l, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
-        sy_free(px);
+        px += (size_t)w * (size_t)(lh * rows) * 4u;
     }
     for (int t = 0; t < ntiles; t++) veg_texture_free(&tiles[t]);
+    return st;
+}
+
+static void _upload_chain(GLuint tex, const unsigned char *chain, int tw, int th, int rows)
+{
+    int levels = _atlas_levels(tw, th);
+    rgl.BindTexture(GL_TEXTURE_2D, tex);
+    rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    for (int l = 0; l < levels; l++) {
+        int w = (tw >> l) * _VIEWS, h = (th >> l) * rows;
+        rgl.TexImage2D(GL_TEXTURE_2D, l, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, chain);
+        chain += (size_t)w * (size_t)h * 4u;
+    }
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, levels - 1);
     /* Nearest mip: half the texel reads of trilinear, and these are small
      * on screen; the coverage-keeping chain hides the level steps. */
@@ -319,7 +340,6 @@ static sy_status _upload_atlas(GLuint tex, const sy_image *atlas, int tw, int th
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    return st;
 }
 
 /* The impostor's card: the tile's box shrunk to the texels any view
@@ -401,6 +421,58 @@ static void _fit_card(const unsigned char *rgba, int tw, int th, int across, int
     sy_free(lo);
 }
 
+#ifndef RENDER_IMPOSTOR_ID
+#define RENDER_IMPOSTOR_ID "unversioned"
+#endif
+
+/* What an impostor's bake leaves besides its two atlases' chains, which
+ * follow it in a cache entry. */
+typedef struct {
+    float mean_rgb[3];
+    float card[_CARD][2];
+} _imp_kept;
+
+/* The cache key of a species' impostor: everything its bake reads. The
+ * code that bakes it and builds its mips (RENDER_IMPOSTOR_ID, from CMake),
+ * the GL that rasterises it, the tile layout, and the plant itself: each
+ * variant's full mesh and every material, its texture's pixels included. */
+static uint64_t _impostor_key(const veg_species *sp, const _impostor *imp)
+{
+    const char *parts[3] = {RENDER_IMPOSTOR_ID, (const char *)rgl.GetString(GL_RENDERER),
+                            (const char *)rgl.GetString(GL_VERSION)};
+    uint64_t k = SY_FNV_START;
+    for (int p = 0; p < 3; p++) k = sy_fnv1a64(k, parts[p] ? parts[p] : "", parts[p] ? strlen(parts[p]) + 1 : 1);
+    const int ints[5] = {sp->variant_count, imp->tile_w, imp->tile_h, imp->rows, (int)sp->kind};
+    const float dims[5] = {imp->width, imp->height, imp->bottom, sp->impostor_elevations[0], sp->impostor_elevations[1]};
+    k = sy_fnv1a64(k, ints, sizeof ints);
+    k = sy_fnv1a64(k, dims, sizeof dims);
+    for (int v = 0; v < sp->variant_count; v++) {
+        const veg_mesh *m = &sp->lod[v][0];
+        k = sy_fnv1a64(k, m->vertices, m->vertex_count * sizeof *m->vertices);
+        k = sy_fnv1a64(k, m->indices, m->index_count * sizeof *m->indices);
+        k = sy_fnv1a64(k, m->submeshes, (size_t)m->submesh_count * sizeof *m->submeshes);
+    }
+    for (int i = 0; i < sp->material_count; i++) {
+        const veg_material *mt = &sp->materials[i];
+        const int flags[6] = {mt->alpha_cutout, mt->two_sided, mt->foliage, mt->vertex_colors, mt->texture.width,
+                              mt->texture.height};
+        k = sy_fnv1a64(k, flags, sizeof flags);
+        k = sy_fnv1a64(k, mt->color, sizeof mt->color);
+        if (mt->texture.pixels)
+            k = sy_fnv1a64(k, mt->texture.pixels, (size_t)mt->texture.width * (size_t)mt->texture.height * 4u);
+    }
+    return sy_hash64(k);
+}
+
+static void _impostor_textures(_impostor *imp, const unsigned char *chains, size_t chain_bytes)
+{
+    GLuint out[2];
+    rgl.GenTextures(2, out);
+    for (int k = 0; k < 2; k++) _upload_chain(out[k], chains + (size_t)k * chain_bytes, imp->tile_w, imp->tile_h, imp->rows);
+    imp->albedo = out[0];
+    imp->normal = out[1];
+}
+
 static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_error *err)
 {
     const veg_species *sp = f->species[s];
@@ -421,6 +493,20 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_er
     imp->tile_w = _TILE;
     while (imp->tile_w > 16 && (float)(imp->tile_w / 2) >= (float)_TILE * imp->width / imp->height) imp->tile_w /= 2;
     int w = imp->tile_w * _VIEWS, h = imp->tile_h * imp->rows;
+    size_t chain = _atlas_chain_bytes(imp->tile_w, imp->tile_h, imp->rows), bytes = sizeof(_imp_kept) + 2 * chain;
+    uint64_t key = f->cache_dir ? _impostor_key(sp, imp) : 0;
+    unsigned char *entry = NULL;
+    if (sy_cache_read(f->cache_dir, "impostor", key, bytes, (void **)&entry)) {
+        _imp_kept kept;
+        memcpy(&kept, entry, sizeof kept);
+        memcpy(imp->mean_rgb, kept.mean_rgb, sizeof imp->mean_rgb);
+        memcpy(imp->card, kept.card, sizeof imp->card);
+        _impostor_textures(imp, entry + sizeof kept, chain);
+        sy_free(entry);
+        sy_log(SY_LOG_DEBUG, "impostor of %s from the cache", sp->name);
+        return SY_OK;
+    }
+    sy_free(entry);
     GLuint fbo, tex[2], depth;
     rgl.GenFramebuffers(1, &fbo);
     rgl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
@@ -500,11 +586,20 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_er
                 area += p[0] * q[1] - q[0] * p[1];
             }
             sy_log(SY_LOG_DEBUG, "impostor of %s: its card covers %.0f%% of the tile", sp->name, 50.0 * area);
-            GLuint out[2];
-            rgl.GenTextures(2, out);
-            for (int k = 0; k < 2 && st == SY_OK; k++) st = _upload_atlas(out[k], &img[k], imp->tile_w, imp->tile_h, imp->rows, err);
-            imp->albedo = out[0];
-            imp->normal = out[1];
+            entry = sy_malloc(bytes);
+            if (!entry) st = sy_fail(err, SY_ERR_RUNTIME, "out of memory for impostors");
+            for (int k = 0; k < 2 && st == SY_OK; k++)
+                st = _atlas_chain(&img[k], imp->tile_w, imp->tile_h, imp->rows, entry + sizeof(_imp_kept) + (size_t)k * chain,
+                                  err);
+            if (st == SY_OK) {
+                _imp_kept kept;
+                memcpy(kept.mean_rgb, imp->mean_rgb, sizeof kept.mean_rgb);
+                memcpy(kept.card, imp->card, sizeof kept.card);
+                memcpy(entry, &kept, sizeof kept);
+                _impostor_textures(imp, entry + sizeof kept, chain);
+                sy_cache_write(f->cache_dir, "impostor", key, entry, bytes);
+            }
+            sy_free(entry);
         }
         for (int k = 0; k < 2; k++) sy_image_free(&img[k]);
     }
@@ -514,13 +609,15 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_er
     return st;
 }
 
-sy_status render_forest_create(const veg_species *const *species, int count, render_forest **out, sy_error *err)
+sy_status render_forest_create(const veg_species *const *species, int count, const char *cache_dir, render_forest **out,
+                               sy_error *err)
 {
     *out = NULL;
     render_forest *f = sy_calloc(1, sizeof *f);
     if (!f) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     f->species = species;
     f->count = count;
+    f->cache_dir = cache_dir;
     f->plants = sy_calloc((size_t)(count ? count : 1), sizeof *f->plants);
     f->imp = sy_calloc((size_t)(count ? count : 1), sizeof *f->imp);
     if (!f->plants || !f->imp) {
@@ -568,6 +665,8 @@ sy_status render_forest_create(const veg_species *const *species, int count, ren
     *out = f;
     return SY_OK;
 }
+
+void render_forest_set_cache(render_forest *f, const char *cache_dir) { f->cache_dir = cache_dir; }
 
 void render_forest_destroy(render_forest *f)
 {

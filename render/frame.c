@@ -11,6 +11,7 @@ struct render_world {
     render_sky sky;
     render_terrain *terrain;
     render_forest *forest;
+    char *cache_dir; /* render_world_set_cache */
 };
 
 /* The GL state a world's calls change, saved before and put back after,
@@ -129,13 +130,25 @@ sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunk
     return SY_OK;
 }
 
+sy_status render_world_set_cache(render_world *w, const char *dir, sy_error *err)
+{
+    char *copy = NULL;
+    if (dir && dir[0] && !(copy = sy_malloc(strlen(dir) + 1))) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
+    if (copy) strcpy(copy, dir);
+    render_terrain_set_cache(w->terrain, copy);
+    if (w->forest) render_forest_set_cache(w->forest, copy);
+    sy_free(w->cache_dir);
+    w->cache_dir = copy;
+    return SY_OK;
+}
+
 sy_status render_world_set_plants(render_world *w, const veg_species *const *species, int count, sy_error *err)
 {
     _entry e;
     _enter(w, &e);
     render_forest_destroy(w->forest);
     w->forest = NULL;
-    sy_status st = count > 0 ? render_forest_create(species, count, &w->forest, err) : SY_OK;
+    sy_status st = count > 0 ? render_forest_create(species, count, w->cache_dir, &w->forest, err) : SY_OK;
     _leave(&e);
     return st;
 }
@@ -148,6 +161,7 @@ void render_world_destroy(render_world *w)
     render_sky_destroy(&w->sky);
     render_terrain_destroy(w->terrain);
     render_gl_bind(prev == &w->gl ? NULL : prev);
+    sy_free(w->cache_dir);
     sy_free(w);
 }
 

@@ -175,6 +175,11 @@ typedef struct render_world render_world;
 sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunks *chunks,
                               render_world **out, sy_error *err);
 void render_world_destroy(render_world *w);
+/* Where the world keeps what it bakes between runs (impostor atlases, the
+ * ground's sun and sky light), each entry keyed by everything it was made
+ * from, the GL that drew it included (see sy_cache_read); NULL keeps
+ * nothing. Set it before render_world_set_plants. */
+sy_status render_world_set_cache(render_world *w, const char *dir, sy_error *err);
 /* The species the world draws (their order is the store's species index):
  * uploads meshes and textures and bakes their impostors. */
 sy_status render_world_set_plants(render_world *w, const veg_species *const *species, int count, sy_error *err);

@@ -56,6 +56,8 @@ struct render_terrain {
     float pending_sun[3];
     int pending_rows;
     float *sky;         /* sky visibility at half the light's resolution: the sun does not change it */
+    const char *cache_dir; /* where the first light is kept between runs, or NULL */
+    uint64_t hf_key;       /* the heights' hash for its entries (0: not made yet) */
     GLuint bake_program, surface_tex;
     int surface_w, surface_h;
     GLuint canopy_tex;     /* the forest's far field, or 0 (render_terrain_set_canopy) */
@@ -342,6 +344,49 @@ static void _texture_params(void)
  *
  * Bakes pending rows for `sun` until they are all in or `until` (a
  * sy_time_now) has passed; returns 1 when the light is now `sun`'s. */
+#ifndef RENDER_LIGHT_ID
+#define RENDER_LIGHT_ID "unversioned"
+#endif
+
+/* The cache key of a light bake of w x h texels (kind "sky" or "sun"; the
+ * sun's direction for the latter): the ground's heights and size, and the
+ * code that bakes it (RENDER_LIGHT_ID, from CMake). */
+static uint64_t _light_key(render_terrain *t, const char *kind, const float *sun, int w, int h)
+{
+    const terrain_heightfield *hf = t->hf;
+    if (!t->hf_key) {
+        uint64_t k = sy_fnv1a64(SY_FNV_START, hf->h, (size_t)hf->width * (size_t)hf->height * sizeof(float));
+        const float dims[4] = {(float)hf->width, (float)hf->height, hf->size_x, hf->size_z};
+        t->hf_key = sy_fnv1a64(k, dims, sizeof dims) | 1u;
+    }
+    uint64_t k = sy_fnv1a64(t->hf_key, RENDER_LIGHT_ID, strlen(RENDER_LIGHT_ID));
+    const int sides[2] = {w, h};
+    k = sy_fnv1a64(k, kind, strlen(kind));
+    k = sy_fnv1a64(k, sides, sizeof sides);
+    if (sun) k = sy_fnv1a64(k, sun, 3 * sizeof(float));
+    return sy_hash64(k);
+}
+
+/* A light term from the cache into out (w x h floats in 0..1); 0 when it
+ * holds none, or one with values out of range. */
+static int _light_cached(render_terrain *t, const char *kind, const float *sun, int w, int h, float *out)
+{
+    if (!t->cache_dir) return 0;
+    size_t n = (size_t)w * (size_t)h;
+    float *kept = NULL;
+    int hit = sy_cache_read(t->cache_dir, kind, _light_key(t, kind, sun, w, h), n * sizeof(float), (void **)&kept);
+    for (size_t k = 0; hit && k < n; k++) hit = kept[k] >= 0.0f && kept[k] <= 1.0f;
+    if (hit) memcpy(out, kept, n * sizeof(float));
+    sy_free(kept);
+    return hit;
+}
+
+static void _light_keep(render_terrain *t, const char *kind, const float *sun, int w, int h, const float *v)
+{
+    if (t->cache_dir)
+        sy_cache_write(t->cache_dir, kind, _light_key(t, kind, sun, w, h), v, (size_t)w * (size_t)h * sizeof(float));
+}
+
 static int _light_rows(render_terrain *t, const float sun[3], double until)
 {
     if (t->light_tex && memcmp(sun, t->light_sun, sizeof t->light_sun) == 0) return 1;
@@ -350,23 +395,29 @@ static int _light_rows(render_terrain *t, const float sun[3], double until)
     size_t n = (size_t)tw * (size_t)th;
     /* The sky term is smoother still: bake it at half resolution. */
     int sw = (tw + 1) / 2, sh = (th + 1) / 2;
-    if (!t->sky && (t->sky = sy_malloc((size_t)sw * (size_t)sh * sizeof(float))) != NULL)
+    if (!t->sky && (t->sky = sy_malloc((size_t)sw * (size_t)sh * sizeof(float))) != NULL &&
+        !_light_cached(t, "sky", NULL, sw, sh, t->sky)) {
         terrain_sky_visibility(hf, sw, sh, t->sky, 0);
+        _light_keep(t, "sky", NULL, sw, sh, t->sky);
+    }
     if (!t->pending_vis) t->pending_vis = sy_malloc(n * sizeof(float));
     if (!t->sky || !t->pending_vis) {
         sy_log(SY_LOG_ERROR, "out of memory baking terrain light");
         return 0;
     }
-    if (memcmp(sun, t->pending_sun, sizeof t->pending_sun) != 0) {
+    if (memcmp(sun, t->pending_sun, sizeof t->pending_sun) != 0 || !t->pending_rows) {
         memcpy(t->pending_sun, sun, sizeof t->pending_sun);
-        t->pending_rows = 0;
+        t->pending_rows = _light_cached(t, "sun", sun, tw, th, t->pending_vis) ? th : 0;
     }
+    /* A bake done in one go is kept; the explorer's steps of the sun are not. */
+    int keep = t->pending_rows == 0 && until == INFINITY;
     while (t->pending_rows < th) {
         int rows = th - t->pending_rows < 16 ? th - t->pending_rows : 16;
         terrain_sun_visibility_rows(hf, sun, tw, th, t->pending_rows, rows, t->pending_vis, 0);
         t->pending_rows += rows;
         if (t->pending_rows < th && sy_time_now() > until) return 0;
     }
+    if (keep) _light_keep(t, "sun", sun, tw, th, t->pending_vis);
     unsigned char *px = sy_malloc(n * 2);
     if (!px) {
         sy_log(SY_LOG_ERROR, "out of memory baking terrain light");
@@ -698,6 +749,8 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
     *out = t;
     return SY_OK;
 }
+
+void render_terrain_set_cache(render_terrain *t, const char *cache_dir) { t->cache_dir = cache_dir; }
 
 void render_terrain_destroy(render_terrain *t)
 {

@@ -4,6 +4,7 @@
 #include "render/render.h"
 #include "scene/scene.h"
 
+#include <dirent.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -657,4 +658,102 @@ static int t_sway_same_at_every_level(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_sway_same_at_every_level), TEST(t_impostor_matches_mesh), TEST(t_crossfade_between_levels), TEST(t_no_pops), TEST(t_felled_trees_vanish), TEST(t_baselines_draw_every_plant))
+/* The entry of the cache in `dir` whose name starts with `kind`: the
+ * number of them, the last one's path in out. */
+static int cache_entries(const char *dir, const char *kind, char *out, size_t size)
+{
+    DIR *d = opendir(dir);
+    int n = 0;
+    struct dirent *e;
+    while (d && (e = readdir(d)))
+        if (strncmp(e->d_name, kind, strlen(kind)) == 0 && e->d_name[strlen(kind)] == '-')
+            n++, snprintf(out, size, "%s/%s", dir, e->d_name);
+    if (d) closedir(d);
+    return n;
+}
+
+/* A world of the forest's plants that keeps its bakes in `dir`, drawn
+ * from cam (wind still, sun as draw()). */
+static int draw_cached(forest *f, const char *dir, const render_camera *cam, sy_image *out)
+{
+    sy_error e = {0};
+    render_world *w, *keep = f->world;
+    if (render_world_create(&f->sc.terrain, &f->sc.chunks, &w, &e) || render_world_set_cache(w, dir, &e) ||
+        render_world_set_plants(w, (const veg_species *const *)f->sc.species, f->sc.species_count, &e)) {
+        fprintf(stderr, "cached world: %s\n", e.msg);
+        return 0;
+    }
+    render_stats st;
+    f->world = w;
+    int ok = draw(f, cam, 0, 1, out, &st);
+    f->world = keep;
+    render_world_destroy(w);
+    return ok;
+}
+
+/* Impostor atlases and the ground's light kept between runs: the picture
+ * made from the cache is the baked one byte for byte; an entry is read
+ * (one holding other, sound values changes the picture); a damaged or
+ * cut-short entry is baked again and rewritten as it was. */
+static int t_bakes_cached(void)
+{
+    forest *f = get_forest();
+    REQUIRE(f);
+    char dir[600], path[900];
+    snprintf(dir, sizeof dir, "%s/bake-cache", test_dir());
+    render_camera cam[3];
+    views(f, cam);
+    sy_image ref = {0}, img = {0};
+    render_stats st;
+    REQUIRE(draw(f, &cam[2], 0, 1, &ref, &st) && st.plants[2] > 0);
+    size_t bytes = (size_t)W * H * 4;
+    REQUIRE(draw_cached(f, dir, &cam[2], &img));
+    CHECK(memcmp(img.pixels, ref.pixels, bytes) == 0);
+    sy_image_free(&img);
+    CHECK(cache_entries(dir, "impostor", path, sizeof path) == f->sc.species_count);
+    const char *kinds[3] = {"impostor", "sun", "sky"};
+    for (int k = 0; k < 3; k++) {
+        REQUIRE(cache_entries(dir, kinds[k], path, sizeof path) >= 1);
+        void *data;
+        size_t size;
+        sy_error e = {0};
+        REQUIRE(sy_file_read(path, &data, &size, &e) == SY_OK && size > SY_CACHE_HEADER + 8);
+        unsigned char *b = data;
+        /* Read, not baked: a sound entry of other values shows. */
+        if (k == 1) {
+            unsigned char *dark = sy_malloc(size);
+            REQUIRE(dark);
+            memcpy(dark, b, SY_CACHE_HEADER);
+            memset(dark + SY_CACHE_HEADER, 0, size - SY_CACHE_HEADER - 8); /* no sun anywhere */
+            uint64_t sum = sy_fnv1a64(SY_FNV_START, dark, size - 8);
+            memcpy(dark + size - 8, &sum, 8);
+            REQUIRE(test_write(path, dark, size));
+            sy_free(dark);
+            REQUIRE(draw_cached(f, dir, &cam[2], &img));
+            CHECK_MSG(mad(&img, &ref) > 2.0, "the ground without sun differs by %.2f/255", mad(&img, &ref));
+            sy_image_free(&img);
+        }
+        /* One byte changed, then the file cut short: baked again, the
+         * same picture, and the entry written again (the baked one). */
+        for (int pass = 0; pass < 2; pass++) {
+            unsigned char keep = b[size / 2];
+            b[size / 2] ^= 0x5a;
+            REQUIRE(test_write(path, b, pass ? size / 3 : size));
+            b[size / 2] = keep;
+            REQUIRE(draw_cached(f, dir, &cam[2], &img));
+            CHECK_MSG(memcmp(img.pixels, ref.pixels, bytes) == 0, "%s entry damaged (pass %d): another picture", kinds[k],
+                      pass);
+            sy_image_free(&img);
+            void *again;
+            size_t n;
+            REQUIRE(sy_file_read(path, &again, &n, &e) == SY_OK);
+            CHECK(n == size && memcmp(again, b, size) == 0);
+            sy_free(again);
+        }
+        sy_free(data);
+    }
+    sy_image_free(&ref);
+    return 0;
+}
+
+TEST_MAIN(TEST(t_lod_keeps_the_look), TEST(t_sway_same_at_every_level), TEST(t_impostor_matches_mesh), TEST(t_crossfade_between_levels), TEST(t_no_pops), TEST(t_felled_trees_vanish), TEST(t_baselines_draw_every_plant), TEST(t_bakes_cached))

@@ -1,0 +1,95 @@
+#include "core/core.h"
+
+#include <inttypes.h>
+#include <stdio.h>
+#include <string.h>
+
+/* One file per entry, in the byte order of the machine that wrote it (a
+ * foreign one fails the checksum and is made again):
+ *
+ *   "SYLVACCH" | u32 version | u32 0 | u64 payload bytes | u64 key
+ *   | payload | u64 FNV-1a of everything before */
+
+#define _MAGIC "SYLVACCH"
+#define _VERSION 1u
+
+static char *_cache_path(const char *dir, const char *kind, uint64_t key)
+{
+    char name[96];
+    snprintf(name, sizeof name, "%.40s-%016" PRIx64 ".bin", kind, key);
+    return sy_path_join(dir, name);
+}
+
+/* NULL when `data` is the entry, else what is wrong with it. */
+static const char *_cache_check(const unsigned char *data, size_t size, uint64_t key, size_t payload)
+{
+    uint32_t head[2];
+    uint64_t bytes, k, sum;
+    if (size < SY_CACHE_HEADER + 8u || memcmp(data, _MAGIC, 8) != 0) return "not a cache file";
+    memcpy(head, data + 8, sizeof head);
+    memcpy(&bytes, data + 16, sizeof bytes);
+    memcpy(&k, data + 24, sizeof k);
+    if (head[0] != _VERSION) return "another version";
+    if (size != SY_CACHE_HEADER + payload + 8u || bytes != payload) return "truncated or of another size";
+    memcpy(&sum, data + size - 8, sizeof sum);
+    if (sy_fnv1a64(SY_FNV_START, data, size - 8) != sum) return "damaged (checksum mismatch)";
+    if (k != key) return "made from other inputs";
+    return NULL;
+}
+
+int sy_cache_read(const char *dir, const char *kind, uint64_t key, size_t size, void **data)
+{
+    *data = NULL;
+    if (!dir || !dir[0]) return 0;
+    char *path = _cache_path(dir, kind, key);
+    if (!path) return 0;
+    FILE *probe = fopen(path, "rb");
+    int hit = 0;
+    if (probe) {
+        fclose(probe);
+        void *file = NULL;
+        size_t n = 0;
+        sy_error e = {0};
+        if (sy_file_read(path, &file, &n, &e) == SY_OK) {
+            const char *why = _cache_check(file, n, key, size);
+            if (!why && (*data = sy_malloc(size ? size : 1)) != NULL) {
+                memcpy(*data, (const unsigned char *)file + SY_CACHE_HEADER, size);
+                hit = 1;
+            } else {
+                sy_log(SY_LOG_WARN, "%s: %s; made again", path, why ? why : "out of memory");
+            }
+        } else {
+            sy_log(SY_LOG_WARN, "%s; made again", e.msg);
+        }
+        sy_free(file);
+    }
+    sy_free(path);
+    return hit;
+}
+
+void sy_cache_write(const char *dir, const char *kind, uint64_t key, const void *data, size_t size)
+{
+    if (!dir || !dir[0]) return;
+    sy_error err = {0};
+    char *path = _cache_path(dir, kind, key);
+    size_t total = SY_CACHE_HEADER + size + 8u;
+    unsigned char *buf = path && total > size ? sy_malloc(total) : NULL;
+    if (!buf) {
+        sy_log(SY_LOG_WARN, "%s cache: out of memory; not kept", kind);
+        sy_free(path);
+        return;
+    }
+    uint32_t head[2] = {_VERSION, 0u};
+    uint64_t bytes = size;
+    memcpy(buf, _MAGIC, 8);
+    memcpy(buf + 8, head, sizeof head);
+    memcpy(buf + 16, &bytes, sizeof bytes);
+    memcpy(buf + 24, &key, sizeof key);
+    memcpy(buf + SY_CACHE_HEADER, data, size);
+    uint64_t sum = sy_fnv1a64(SY_FNV_START, buf, total - 8u);
+    memcpy(buf + total - 8u, &sum, sizeof sum);
+    if (sy_make_dirs(dir, &err) || sy_file_write_atomic(path, buf, total, &err))
+        sy_log(SY_LOG_WARN, "%s cache: %s; it is made again next time", kind, err.msg);
+    sy_free(buf);
+    sy_free(path);
+}
