@@ -406,7 +406,9 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
         } else {
             veg_place_stats ps;
             st = scene_place(&s->scene, 0, &ps, err);
-            if (st == SY_OK) sy_log(SY_LOG_INFO, "placed %zu plants (%.2f s)", ps.placed, sy_time_now() - tp);
+            if (st == SY_OK)
+                sy_log(SY_LOG_INFO, "placed %zu plants%s (%.2f s)", ps.placed, ps.cached ? ", from the cache" : "",
+                       sy_time_now() - tp);
         }
         if (st == SY_OK) _per_species(&s->scene);
         if (st) {
@@ -435,7 +437,7 @@ sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_
     if (st == SY_OK && s->scene.species_count > 0) {
         double tb = sy_time_now();
         st = render_world_set_plants(s->world, (const veg_species *const *)s->scene.species, s->scene.species_count, err);
-        if (st == SY_OK) sy_log(SY_LOG_INFO, "plants on the GPU, impostors baked (%.2f s)", sy_time_now() - tb);
+        if (st == SY_OK) sy_log(SY_LOG_INFO, "plants on the GPU with their impostors (%.2f s)", sy_time_now() - tb);
     }
     if (st) cli_session_close(s);
     return st;

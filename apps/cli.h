@@ -111,6 +111,9 @@ sy_status cli_write_png(const sy_image *img, sy_atomic_file *af, const char *pat
  * "sylva: interrupted" and status 128 + the signal. */
 extern volatile sig_atomic_t cli_graceful, cli_interrupted;
 void cli_catch_signals(void);
+/* sy_time_now() when main began: the explorer says how long its first
+ * frame took to reach the screen. */
+extern double cli_start_time;
 
 int cmd_render(int argc, char **argv, int first);
 int cmd_explore(int argc, char **argv, int first);

@@ -293,6 +293,10 @@ int cmd_explore(int argc, char **argv, int first)
         }
         if (in.screenshot) _screenshot(s.ctx);
         render_window_swap(s.ctx);
+        if (frames == 1) {
+            printf("explore: the first frame on screen %.2f s after start\n", sy_time_now() - cli_start_time);
+            fflush(stdout);
+        }
         if (now - title_t > 0.5) {
             char title[320], target[128] = "";
             if (target_ms > 0.0)

@@ -195,13 +195,18 @@ int cmd_scatter(int argc, char **argv, int first)
         double tr = sy_time_now();
         st = scene_place(&sc, 0, &ps, &err);
         double rt_s = sy_time_now() - tr - (ps.t_candidates + ps.t_raycast + ps.t_rules + ps.t_spacing + ps.t_store);
-        if (st == SY_OK) {
+        if (st == SY_OK && ps.cached)
+            printf("placement: %zu plants from the cache, as placed before (%.3f s; --no-cache places them again)\n",
+                   ps.placed, sy_time_now() - tr);
+        else if (st == SY_OK) {
             printf("placement on %d cores: %zu candidates, %zu rays -> %zu plants\n", sy_cpu_count(), ps.candidates, ps.rays,
                    ps.placed);
             printf("  embree scene %.3f s, candidates %.3f s, raycasts %.3f s (%.1f Mrays/s), rules %.3f s, "
                    "spacing %.3f s, store %.3f s; total %.3f s\n",
                    rt_s, ps.t_candidates, ps.t_raycast, (double)ps.rays / (ps.t_raycast > 0 ? ps.t_raycast : 1e-9) / 1e6,
                    ps.t_rules, ps.t_spacing, ps.t_store, sy_time_now() - tr);
+        }
+        if (st == SY_OK) {
             for (int k = 0; k < sc.species_count; k++) {
                 const veg_species *sp = sc.species[k];
                 unsigned char col[3];

@@ -55,9 +55,9 @@ static const char *_usage =
     "                         wind follow it unless their own seed is set)\n"
     "  --lod-scale X          same as --set scene.lod_scale=X: plant detail against\n"
     "                         cost, 0.05..20 (1: levels by height on screen)\n"
-    "  --no-cache             make the generated terrain anew instead of taking it\n"
-    "                         from $XDG_CACHE_HOME/sylva (~/.cache/sylva), and keep\n"
-    "                         nothing there\n"
+    "  --no-cache             make the generated terrain, LOD1 choices, impostors and\n"
+    "                         the ground's light anew instead of taking them from\n"
+    "                         $XDG_CACHE_HOME/sylva (~/.cache/sylva); keep nothing\n"
     "\n"
     "With no command, sylva opens the explorer when a display is present and\n"
     "otherwise renders the default scene to forest.png.\n"
@@ -105,8 +105,11 @@ static void _command_usage(const char *cmd)
     fputs(strstr(_usage, "\nscene options"), stdout);
 }
 
+double cli_start_time;
+
 int main(int argc, char **argv)
 {
+    cli_start_time = sy_time_now();
     cli_catch_signals();
     if (argc < 2) {
         if (render_window_available()) return cmd_explore(argc, argv, 1);

@@ -8,7 +8,7 @@
  * foreign one fails the checksum and is made again):
  *
  *   "SYLVACCH" | u32 version | u32 0 | u64 payload bytes | u64 key
- *   | payload | u64 FNV-1a of everything before */
+ *   | payload | u64 sy_hash_bytes(SY_FNV_START, everything before) */
 
 #define _MAGIC "SYLVACCH"
 #define _VERSION 1u
@@ -21,6 +21,7 @@ static char *_cache_path(const char *dir, const char *kind, uint64_t key)
 }
 
 /* NULL when `data` is the entry, else what is wrong with it. */
+/* payload SIZE_MAX: any. */
 static const char *_cache_check(const unsigned char *data, size_t size, uint64_t key, size_t payload)
 {
     uint32_t head[2];
@@ -30,14 +31,15 @@ static const char *_cache_check(const unsigned char *data, size_t size, uint64_t
     memcpy(&bytes, data + 16, sizeof bytes);
     memcpy(&k, data + 24, sizeof k);
     if (head[0] != _VERSION) return "another version";
+    if (payload == SIZE_MAX && bytes == size - SY_CACHE_HEADER - 8u) payload = (size_t)bytes;
     if (size != SY_CACHE_HEADER + payload + 8u || bytes != payload) return "truncated or of another size";
     memcpy(&sum, data + size - 8, sizeof sum);
-    if (sy_fnv1a64(SY_FNV_START, data, size - 8) != sum) return "damaged (checksum mismatch)";
+    if (sy_hash_bytes(SY_FNV_START, data, size - 8) != sum) return "damaged (checksum mismatch)";
     if (k != key) return "made from other inputs";
     return NULL;
 }
 
-int sy_cache_read(const char *dir, const char *kind, uint64_t key, size_t size, void **data)
+static int _cache_read(const char *dir, const char *kind, uint64_t key, size_t size, void **data, size_t *got)
 {
     *data = NULL;
     if (!dir || !dir[0]) return 0;
@@ -52,9 +54,11 @@ int sy_cache_read(const char *dir, const char *kind, uint64_t key, size_t size, 
         sy_error e = {0};
         if (sy_file_read(path, &file, &n, &e) == SY_OK) {
             const char *why = _cache_check(file, n, key, size);
+            if (!why) size = n - SY_CACHE_HEADER - 8u;
             if (!why && (*data = sy_malloc(size ? size : 1)) != NULL) {
                 memcpy(*data, (const unsigned char *)file + SY_CACHE_HEADER, size);
                 hit = 1;
+                if (got) *got = size;
             } else {
                 sy_log(SY_LOG_WARN, "%s: %s; made again", path, why ? why : "out of memory");
             }
@@ -65,6 +69,17 @@ int sy_cache_read(const char *dir, const char *kind, uint64_t key, size_t size, 
     }
     sy_free(path);
     return hit;
+}
+
+int sy_cache_read(const char *dir, const char *kind, uint64_t key, size_t size, void **data)
+{
+    return _cache_read(dir, kind, key, size, data, NULL);
+}
+
+int sy_cache_read_any(const char *dir, const char *kind, uint64_t key, void **data, size_t *size)
+{
+    *size = 0;
+    return _cache_read(dir, kind, key, SIZE_MAX, data, size);
 }
 
 void sy_cache_write(const char *dir, const char *kind, uint64_t key, const void *data, size_t size)
@@ -86,7 +101,7 @@ void sy_cache_write(const char *dir, const char *kind, uint64_t key, const void 
     memcpy(buf + 16, &bytes, sizeof bytes);
     memcpy(buf + 24, &key, sizeof key);
     memcpy(buf + SY_CACHE_HEADER, data, size);
-    uint64_t sum = sy_fnv1a64(SY_FNV_START, buf, total - 8u);
+    uint64_t sum = sy_hash_bytes(SY_FNV_START, buf, total - 8u);
     memcpy(buf + total - 8u, &sum, sizeof sum);
     if (sy_make_dirs(dir, &err) || sy_file_write_atomic(path, buf, total, &err))
         sy_log(SY_LOG_WARN, "%s cache: %s; it is made again next time", kind, err.msg);

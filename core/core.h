@@ -95,6 +95,9 @@ uint64_t sy_hash64(uint64_t x);
  * checksum of files sylva writes. */
 #define SY_FNV_START 1469598103934665603ull
 uint64_t sy_fnv1a64(uint64_t h, const void *data, size_t n);
+/* A hash of bytes, continuing from `h`, about ten times faster than
+ * FNV-1a on large data (four 64-bit lanes): cache keys and checksums. */
+uint64_t sy_hash_bytes(uint64_t h, const void *data, size_t n);
 
 /* ---- allocation hooks --------------------------------------------------- */
 
@@ -191,9 +194,12 @@ void sy_atomic_remove_temporaries(void);
  * short or of another size, which is said in one line (the caller makes
  * the data again). sy_cache_write keeps an entry atomically; a failure
  * costs a warning line, never the caller's work. A NULL or empty `dir` is
- * no cache. The payload starts SY_CACHE_HEADER bytes into the file. */
+ * no cache. The payload starts SY_CACHE_HEADER bytes into the file and is
+ * followed by sy_hash_bytes(SY_FNV_START, ...) of all that comes before. */
 #define SY_CACHE_HEADER 32u
 int sy_cache_read(const char *dir, const char *kind, uint64_t key, size_t size, void **data);
+/* The same for an entry of any size, which goes to *size. */
+int sy_cache_read_any(const char *dir, const char *kind, uint64_t key, void **data, size_t *size);
 void sy_cache_write(const char *dir, const char *kind, uint64_t key, const void *data, size_t size);
 
 /* Last path component's extension, lower-cased into buf ("" when none). */

@@ -1,4 +1,5 @@
 #include "core/core.h"
+#include <string.h>
 
 /* PCG32 (O'Neill, pcg-random.org): 64-bit LCG state, xorshift-rotate output. */
 
@@ -7,6 +8,23 @@ uint64_t sy_fnv1a64(uint64_t h, const void *data, size_t n)
     const unsigned char *p = data;
     for (size_t k = 0; k < n; k++) h = (h ^ p[k]) * 1099511628211ull;
     return h;
+}
+
+uint64_t sy_hash_bytes(uint64_t h, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    uint64_t lane[4] = {h, h ^ 0x9e3779b97f4a7c15ull, h ^ 0xbf58476d1ce4e5b9ull, h ^ 0x94d049bb133111ebull};
+    size_t k = 0;
+    for (; k + 32 <= n; k += 32)
+        for (int l = 0; l < 4; l++) {
+            uint64_t w;
+            memcpy(&w, p + k + 8 * (size_t)l, 8);
+            lane[l] = (lane[l] ^ w) * 0x9e3779b97f4a7c15ull;
+            lane[l] ^= lane[l] >> 32;
+        }
+    uint64_t out = sy_fnv1a64(n, p + k, n - k);
+    for (int l = 0; l < 4; l++) out = sy_hash64(out ^ lane[l]);
+    return out;
 }
 
 uint64_t sy_hash64(uint64_t x)

@@ -441,25 +441,25 @@ static uint64_t _impostor_key(const veg_species *sp, const _impostor *imp)
     const char *parts[3] = {RENDER_IMPOSTOR_ID, (const char *)rgl.GetString(GL_RENDERER),
                             (const char *)rgl.GetString(GL_VERSION)};
     uint64_t k = SY_FNV_START;
-    for (int p = 0; p < 3; p++) k = sy_fnv1a64(k, parts[p] ? parts[p] : "", parts[p] ? strlen(parts[p]) + 1 : 1);
+    for (int p = 0; p < 3; p++) k = sy_hash_bytes(k, parts[p] ? parts[p] : "", parts[p] ? strlen(parts[p]) + 1 : 1);
     const int ints[5] = {sp->variant_count, imp->tile_w, imp->tile_h, imp->rows, (int)sp->kind};
     const float dims[5] = {imp->width, imp->height, imp->bottom, sp->impostor_elevations[0], sp->impostor_elevations[1]};
-    k = sy_fnv1a64(k, ints, sizeof ints);
-    k = sy_fnv1a64(k, dims, sizeof dims);
+    k = sy_hash_bytes(k, ints, sizeof ints);
+    k = sy_hash_bytes(k, dims, sizeof dims);
     for (int v = 0; v < sp->variant_count; v++) {
         const veg_mesh *m = &sp->lod[v][0];
-        k = sy_fnv1a64(k, m->vertices, m->vertex_count * sizeof *m->vertices);
-        k = sy_fnv1a64(k, m->indices, m->index_count * sizeof *m->indices);
-        k = sy_fnv1a64(k, m->submeshes, (size_t)m->submesh_count * sizeof *m->submeshes);
+        k = sy_hash_bytes(k, m->vertices, m->vertex_count * sizeof *m->vertices);
+        k = sy_hash_bytes(k, m->indices, m->index_count * sizeof *m->indices);
+        k = sy_hash_bytes(k, m->submeshes, (size_t)m->submesh_count * sizeof *m->submeshes);
     }
     for (int i = 0; i < sp->material_count; i++) {
         const veg_material *mt = &sp->materials[i];
         const int flags[6] = {mt->alpha_cutout, mt->two_sided, mt->foliage, mt->vertex_colors, mt->texture.width,
                               mt->texture.height};
-        k = sy_fnv1a64(k, flags, sizeof flags);
-        k = sy_fnv1a64(k, mt->color, sizeof mt->color);
+        k = sy_hash_bytes(k, flags, sizeof flags);
+        k = sy_hash_bytes(k, mt->color, sizeof mt->color);
         if (mt->texture.pixels)
-            k = sy_fnv1a64(k, mt->texture.pixels, (size_t)mt->texture.width * (size_t)mt->texture.height * 4u);
+            k = sy_hash_bytes(k, mt->texture.pixels, (size_t)mt->texture.width * (size_t)mt->texture.height * 4u);
     }
     return sy_hash64(k);
 }
@@ -473,7 +473,8 @@ static void _impostor_textures(_impostor *imp, const unsigned char *chains, size
     imp->normal = out[1];
 }
 
-static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_error *err)
+/* Bakes species s's impostor, or takes it from the cache (*cached 1). */
+static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, int *cached, sy_error *err)
 {
     const veg_species *sp = f->species[s];
     _impostor *imp = &f->imp[s];
@@ -503,7 +504,7 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, sy_er
         memcpy(imp->card, kept.card, sizeof imp->card);
         _impostor_textures(imp, entry + sizeof kept, chain);
         sy_free(entry);
-        sy_log(SY_LOG_DEBUG, "impostor of %s from the cache", sp->name);
+        *cached = 1;
         return SY_OK;
     }
     sy_free(entry);
@@ -648,10 +649,14 @@ sy_status render_forest_create(const veg_species *const *species, int count, con
                                                   (const char *[]){render_plant_material_glsl, _bake_fs, NULL}, err)
                                  : 0;
     sy_status st = bake ? SY_OK : SY_ERR_RUNTIME;
+    int cached = 0;
     for (int s = 0; s < count && st == SY_OK; s++) {
+        int hit = 0;
         st = render_plant_create(species[s], &f->plants[s], err);
-        if (st == SY_OK) st = _bake_impostor(f, s, bake, err);
+        if (st == SY_OK) st = _bake_impostor(f, s, bake, &hit, err);
+        cached += hit;
     }
+    if (st == SY_OK && cached) sy_log(SY_LOG_INFO, "impostors of %d of %d species from the cache", cached, count);
     if (bake) rgl.DeleteProgram(bake);
     rgl.BindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);
     rgl.Viewport(vp[0], vp[1], vp[2], vp[3]);

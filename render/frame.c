@@ -133,8 +133,7 @@ sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunk
 sy_status render_world_set_cache(render_world *w, const char *dir, sy_error *err)
 {
     char *copy = NULL;
-    if (dir && dir[0] && !(copy = sy_malloc(strlen(dir) + 1))) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
-    if (copy) strcpy(copy, dir);
+    if (dir && dir[0] && !(copy = sy_strdup(dir))) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     render_terrain_set_cache(w->terrain, copy);
     if (w->forest) render_forest_set_cache(w->forest, copy);
     sy_free(w->cache_dir);

@@ -355,15 +355,15 @@ static uint64_t _light_key(render_terrain *t, const char *kind, const float *sun
 {
     const terrain_heightfield *hf = t->hf;
     if (!t->hf_key) {
-        uint64_t k = sy_fnv1a64(SY_FNV_START, hf->h, (size_t)hf->width * (size_t)hf->height * sizeof(float));
+        uint64_t k = sy_hash_bytes(SY_FNV_START, hf->h, (size_t)hf->width * (size_t)hf->height * sizeof(float));
         const float dims[4] = {(float)hf->width, (float)hf->height, hf->size_x, hf->size_z};
-        t->hf_key = sy_fnv1a64(k, dims, sizeof dims) | 1u;
+        t->hf_key = sy_hash_bytes(k, dims, sizeof dims) | 1u;
     }
-    uint64_t k = sy_fnv1a64(t->hf_key, RENDER_LIGHT_ID, strlen(RENDER_LIGHT_ID));
+    uint64_t k = sy_hash_bytes(t->hf_key, RENDER_LIGHT_ID, strlen(RENDER_LIGHT_ID));
     const int sides[2] = {w, h};
-    k = sy_fnv1a64(k, kind, strlen(kind));
-    k = sy_fnv1a64(k, sides, sizeof sides);
-    if (sun) k = sy_fnv1a64(k, sun, 3 * sizeof(float));
+    k = sy_hash_bytes(k, kind, strlen(kind));
+    k = sy_hash_bytes(k, sides, sizeof sides);
+    if (sun) k = sy_hash_bytes(k, sun, 3 * sizeof(float));
     return sy_hash64(k);
 }
 

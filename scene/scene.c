@@ -830,6 +830,7 @@ sy_status scene_config_species_desc(const scene_config *cfg, int index, veg_spec
         .weight_channel = wc && strcmp(wc, "height") != 0 ? wc : NULL,
         .lod1_ratio = (float)_num(cfg, section, "lod1_ratio"),
         .lod1_silhouette = (float)_num(cfg, section, "lod1_silhouette"),
+        .cache_dir = cfg->cache_dir,
         .scale = (float)_num(cfg, section, "scale"),
         .up_axis = up && strcmp(up, "y") == 0 ? 1 : up && strcmp(up, "z") == 0 ? 2 : 0,
         .length = (float)_num(cfg, section, "length"),
@@ -1137,6 +1138,7 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
     out->tile_m = (float)_num(cfg, "scene", "tile_m");
     out->lod_scale = (float)_num(cfg, "scene", "lod_scale");
     out->visibility_m = (float)_num(cfg, "scene", "visibility_m");
+    if (cfg->cache_dir && !(out->cache_dir = sy_strdup(cfg->cache_dir))) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     terrain_desc tdesc = scene_config_terrain(cfg);
     const terrain_desc *td = &tdesc;
     if (!(td->height_max_m > td->height_min_m))
@@ -1208,6 +1210,7 @@ void scene_free(scene *s)
     wind_field_destroy(s->wind);
     terrain_chunks_free(&s->chunks);
     terrain_free(&s->terrain);
+    sy_free(s->cache_dir);
     memset(s, 0, sizeof *s);
 }
 
@@ -1234,6 +1237,55 @@ static sy_status _make_ground(scene *s, sy_error *err)
     return veg_ground_cache_create(&pd, s->store, 32.0f, &s->ground, err);
 }
 
+/* The species as a store names them. */
+static int _store_species(const scene *s, veg_store_species table[64])
+{
+    int n = s->species_count < 64 ? s->species_count : 64;
+    for (int k = 0; k < n; k++) {
+        snprintf(table[k].name, sizeof table[k].name, "%s", s->species[k]->name);
+        table[k].scale_min = s->rules[k].scale_min;
+        table[k].scale_max = s->rules[k].scale_max;
+    }
+    return n;
+}
+
+#ifndef SCENE_PLACE_ID
+#define SCENE_PLACE_ID "unversioned"
+#endif
+
+/* The placement cache's key: what veg_place reads. The terrain, the
+ * species' names and the obstacles (scene_fingerprint), each species'
+ * kind and measures, its rules and mask, the seeds and sizes, and the
+ * code (SCENE_PLACE_ID, from CMake). */
+static uint64_t _place_key(const scene *s)
+{
+    uint64_t fp = scene_fingerprint(s), k = sy_hash_bytes(fp, SCENE_PLACE_ID, strlen(SCENE_PLACE_ID));
+    const float sizes[2] = {s->tile_m, s->cell_m};
+    k = sy_hash_bytes(k, &s->seed, sizeof s->seed);
+    k = sy_hash_bytes(k, sizes, sizeof sizes);
+    for (int i = 0; i < s->species_count; i++) {
+        const veg_species *sp = s->species[i];
+        const float m[3] = {sp->height, sp->crown_radius, sp->trunk_radius};
+        const int kind[2] = {(int)sp->kind, sp->variant_count};
+        const veg_rules *r = &s->rules[i];
+        const sy_image *mask = r->mask;
+        const float rule[14] = {r->density_per_ha, r->min_spacing_m, r->altitude_min_m, r->altitude_max_m,
+                                r->slope_min_deg,  r->slope_max_deg, r->cluster,        r->cluster_scale_m,
+                                r->scale_min,      r->scale_max,     r->yaw_min_deg,    r->yaw_max_deg,
+                                r->align_to_normal, (float)r->on_obstacles};
+        k = sy_hash_bytes(k, m, sizeof m);
+        k = sy_hash_bytes(k, kind, sizeof kind);
+        k = sy_hash_bytes(k, rule, sizeof rule);
+        if (mask && mask->pixels) {
+            const int shape[4] = {mask->width, mask->height, mask->channels, mask->bits};
+            k = sy_hash_bytes(k, shape, sizeof shape);
+            k = sy_hash_bytes(k, mask->pixels,
+                              (size_t)mask->width * (size_t)mask->height * (size_t)mask->channels * (size_t)(mask->bits / 8));
+        }
+    }
+    return sy_hash64(k);
+}
+
 sy_status scene_place(scene *s, int threads, veg_place_stats *stats, sy_error *err)
 {
     if (s->species_count == 0) return sy_fail(err, SY_ERR_INPUT, "the scene has no [species.NAME] to place");
@@ -1245,7 +1297,38 @@ sy_status scene_place(scene *s, int threads, veg_place_stats *stats, sy_error *e
     d.threads = threads;
     veg_store_destroy(s->store);
     s->store = NULL;
+    uint64_t key = s->cache_dir ? _place_key(s) : 0;
+    void *kept = NULL;
+    size_t size = 0;
+    if (sy_cache_read_any(s->cache_dir, "plants", key, &kept, &size)) {
+        veg_store_species table[64];
+        int n = _store_species(s, table);
+        sy_error local = {0};
+        if (veg_store_read_svi_memory(kept, size, "placement cache", scene_fingerprint(s), table, n, &s->store, &local) ==
+            SY_OK) {
+            sy_free(kept);
+            if (stats) {
+                memset(stats, 0, sizeof *stats);
+                stats->cached = 1;
+                stats->placed = veg_store_count(s->store);
+                for (size_t k = 0; k < stats->placed; k++) {
+                    veg_instance v;
+                    veg_store_get(s->store, k, &v);
+                    if (v.species >= 0 && v.species < 64) stats->placed_per_species[v.species]++;
+                }
+            }
+            return _make_ground(s, err);
+        }
+        sy_log(SY_LOG_WARN, "%s; placing the plants again", local.msg);
+    }
+    sy_free(kept);
     sy_status st = veg_place(&d, &s->store, stats, err);
+    if (st == SY_OK && s->cache_dir) {
+        sy_error local = {0};
+        if (veg_store_encode_svi(s->store, scene_fingerprint(s), &kept, &size, &local) == SY_OK)
+            sy_cache_write(s->cache_dir, "plants", key, kept, size);
+        sy_free(kept);
+    }
     return st ? st : _make_ground(s, err);
 }
 
@@ -1266,12 +1349,7 @@ sy_status scene_load_instances(scene *s, const char *path, sy_error *err)
 {
     if (s->species_count == 0) return sy_fail(err, SY_ERR_INPUT, "%s: the scene has no species to hold its plants", path);
     veg_store_species table[64];
-    int n = s->species_count < 64 ? s->species_count : 64;
-    for (int k = 0; k < n; k++) {
-        snprintf(table[k].name, sizeof table[k].name, "%s", s->species[k]->name);
-        table[k].scale_min = s->rules[k].scale_min;
-        table[k].scale_max = s->rules[k].scale_max;
-    }
+    int n = _store_species(s, table);
     char ext[8];
     sy_path_ext(path, ext, sizeof ext);
     veg_store *store = NULL;

@@ -140,6 +140,7 @@ typedef struct scene {
     veg_ground_cache *ground; /* ground cover around the eye, made with the store */
     scene_obstacle *obstacles; /* in scene order; in rt from scene_build on */
     int obstacle_count;
+    char *cache_dir;       /* the config's (scene_config_set_cache_dir): scene_place keeps its plants there */
 } scene;
 
 /* The whole scene in one call: the settings of the scene file at `path`
@@ -159,7 +160,10 @@ sy_status scene_open(const char *path, const char *const *sets, int set_count, s
 sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err);
 void scene_free(scene *s);
 /* Places the stored plants (trees, shrubs) into s->store, and makes the
- * ground cover's cache (s->ground) for them. */
+ * ground cover's cache (s->ground) for them. With a cache folder the
+ * plants are kept there as an instance file, by everything placement
+ * reads (terrain, obstacles, species, rules and masks, seeds, the code),
+ * and taken from there the next time (stats->cached set; no stage ran). */
 sy_status scene_place(scene *s, int threads, veg_place_stats *stats, sy_error *err);
 /* The placement descriptor of the scene (ground cover is made from it). */
 veg_place_desc scene_place_desc(const scene *s);

@@ -124,10 +124,16 @@ mkdir -p noargs
 (cd noargs && env -u DISPLAY -u WAYLAND_DISPLAY "$SYLVA" >/dev/null) || fail "sylva with no arguments"
 expect_png noargs/forest.png 1280 720
 
-# The generated terrain is kept in $XDG_CACHE_HOME/sylva and taken from it
-# again; --no-cache neither takes it nor keeps it.
-checks=$((checks + 3))
-ls cache/sylva/terrain-*.bin >/dev/null 2>&1 || fail "no terrain kept in the cache: $(ls -R cache)"
+# The generated terrain, each variant's LOD1 choice, the impostors and the
+# ground's light are kept in $XDG_CACHE_HOME/sylva (by the default runs
+# above) and taken from it again; --no-cache neither takes nor keeps them.
+checks=$((checks + 4))
+for kind in terrain lod1 impostor sun sky; do
+    ls cache/sylva/$kind-*.bin >/dev/null 2>&1 || fail "no $kind kept in the cache: $(ls -R cache)"
+done
+"$SYLVA" render --width 64 --height 36 --out cached.png >stdout.txt 2>stderr.txt || fail "render: $(cat stderr.txt)"
+grep -q "impostors of 4 of 4 species from the cache" stdout.txt ||
+    fail "the impostors were not taken from the cache: $(cat stdout.txt)"
 "$SYLVA" scatter --out cached.csv >stdout.txt 2>stderr.txt || fail "scatter: $(cat stderr.txt)"
 grep -q "terrain 1025x1025 from the cache" stdout.txt || fail "the default terrain was not taken from the cache: $(cat stdout.txt)"
 mv cache cache.kept
@@ -524,7 +530,8 @@ wait_for() {
     return 1
 }
 rm -f sig.png sig.png.tmp.*
-"$SYLVA" render $T --out sig.png >/dev/null 2>sig.txt &
+# A long wind warm-up keeps it busy: everything else comes from the cache.
+"$SYLVA" render $T --time 86400 --out sig.png >/dev/null 2>sig.txt &
 pid=$!
 wait_for "sig.png.tmp.*" "" || fail "render made no temporary to interrupt"
 kill -TERM $pid

@@ -725,7 +725,7 @@ static int t_bakes_cached(void)
             REQUIRE(dark);
             memcpy(dark, b, SY_CACHE_HEADER);
             memset(dark + SY_CACHE_HEADER, 0, size - SY_CACHE_HEADER - 8); /* no sun anywhere */
-            uint64_t sum = sy_fnv1a64(SY_FNV_START, dark, size - 8);
+            uint64_t sum = sy_hash_bytes(SY_FNV_START, dark, size - 8);
             memcpy(dark + size - 8, &sum, 8);
             REQUIRE(test_write(path, dark, size));
             sy_free(dark);

@@ -1,6 +1,7 @@
 #include "scene/scene.h"
 
 #include <ctype.h>
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <locale.h>
@@ -1142,7 +1143,86 @@ static int t_write_loads_back(void)
     return 0;
 }
 
+/* Stored plants kept in the cache: the second placement is the first
+ * byte for byte and says it came from the cache; another rule is placed
+ * anew; a damaged entry is placed again and rewritten as it was. */
+static sy_status cached_place(const char *dir, const char *set, scene *sc, veg_place_stats *ps, void **svi, size_t *size,
+                              sy_error *e)
+{
+    scene_config *cfg;
+    sy_status st = scene_config_create(&cfg, e);
+    if (st) return st;
+    st = scene_config_set(cfg, "terrain.resolution=129", "--set", e);
+    if (st == SY_OK) st = scene_config_set(cfg, "terrain.size_x_m=512", "--set", e);
+    if (st == SY_OK) st = scene_config_set(cfg, "terrain.size_z_m=512", "--set", e);
+    if (st == SY_OK && set) st = scene_config_set(cfg, set, "--set", e);
+    if (st == SY_OK) st = scene_config_set_cache_dir(cfg, dir, e);
+    if (st == SY_OK) st = scene_build(cfg, sc, e);
+    scene_config_destroy(cfg);
+    if (st == SY_OK) st = scene_place(sc, 0, ps, e);
+    if (st == SY_OK) st = veg_store_encode_svi(sc->store, scene_fingerprint(sc), svi, size, e);
+    return st;
+}
+
+static int t_placement_cached(void)
+{
+    char dir[600], path[900] = "";
+    snprintf(dir, sizeof dir, "%s/place-cache", test_dir());
+    sy_error e = {0};
+    scene a, b, c;
+    veg_place_stats pa, pb, pc;
+    void *sa, *sb, *sc_;
+    size_t na, nb, nc;
+    REQUIRE(cached_place(dir, NULL, &a, &pa, &sa, &na, &e) == SY_OK);
+    REQUIRE(cached_place(dir, NULL, &b, &pb, &sb, &nb, &e) == SY_OK);
+    CHECK(!pa.cached && pb.cached && pa.placed > 100 && pb.placed == pa.placed);
+    CHECK(na == nb && memcmp(sa, sb, na) == 0);
+    for (int k = 0; k < a.species_count; k++) CHECK(pa.placed_per_species[k] == pb.placed_per_species[k]);
+    CHECK(b.ground != NULL);
+    sy_free(sb), scene_free(&b);
+    REQUIRE(cached_place(dir, "species.pine.density_per_ha=40", &c, &pc, &sc_, &nc, &e) == SY_OK);
+    CHECK(!pc.cached && pc.placed != pa.placed);
+    sy_free(sc_), scene_free(&c);
+    DIR *d = opendir(dir);
+    REQUIRE(d);
+    struct dirent *de;
+    int entries = 0;
+    while ((de = readdir(d)))
+        if (strncmp(de->d_name, "plants-", 7) == 0) entries++;
+    closedir(d);
+    CHECK(entries == 2);
+    /* Damage the first scene's entry: placed again, and kept as it was. */
+    scene_free(&a);
+    REQUIRE(cached_place(dir, NULL, &a, &pa, &sb, &nb, &e) == SY_OK && pa.cached);
+    sy_free(sb), scene_free(&a);
+    d = opendir(dir);
+    REQUIRE(d);
+    void *entry = NULL;
+    size_t size = 0;
+    while ((de = readdir(d)) && !entry)
+        if (strncmp(de->d_name, "plants-", 7) == 0) {
+            snprintf(path, sizeof path, "%s/%s", dir, de->d_name);
+            REQUIRE(sy_file_read(path, &entry, &size, &e) == SY_OK);
+            if (size != SY_CACHE_HEADER + na + 8) sy_free(entry), entry = NULL; /* the other scene's */
+        }
+    closedir(d);
+    REQUIRE(entry);
+    ((unsigned char *)entry)[size / 2] ^= 0x21;
+    REQUIRE(test_write(path, entry, size));
+    ((unsigned char *)entry)[size / 2] ^= 0x21;
+    REQUIRE(cached_place(dir, NULL, &a, &pa, &sb, &nb, &e) == SY_OK);
+    CHECK(!pa.cached && nb == na && memcmp(sb, sa, na) == 0);
+    void *again;
+    size_t n;
+    REQUIRE(sy_file_read(path, &again, &n, &e) == SY_OK);
+    CHECK(n == size && memcmp(again, entry, size) == 0);
+    sy_free(again), sy_free(entry), sy_free(sb), sy_free(sa);
+    scene_free(&a);
+    return 0;
+}
+
 TEST_MAIN(TEST(t_wind_and_species), TEST(t_write_loads_back), TEST(t_default_scene), TEST(t_set_and_files), TEST(t_errors_name_file_and_line), TEST(t_build),
           TEST(t_long_names), TEST(t_user_default_ini), TEST(t_comma_locale), TEST(t_turkish_locale), TEST(t_obstacle_blocks),
           TEST(t_obstacle_carries), TEST(t_obstacle_model), TEST(t_obstacle_errors), TEST(t_default_scene_unchanged),
-          TEST(t_altitude_shares), TEST(t_altitude_share_errors), TEST(t_default_altitude_shares))
+          TEST(t_altitude_shares), TEST(t_altitude_share_errors), TEST(t_default_altitude_shares),
+          TEST(t_placement_cached))

@@ -1002,7 +1002,7 @@ static int t_cache(void)
         float v = k % 2 ? 0.25f : 0.75f;
         memcpy(b + 32 + 4 * k, &v, 4);
     }
-    uint64_t sum = sy_fnv1a64(SY_FNV_START, b, size - 8);
+    uint64_t sum = sy_hash_bytes(SY_FNV_START, b, size - 8);
     memcpy(b + size - 8, &sum, 8);
     REQUIRE(test_write(entry, b, size));
     REQUIRE(terrain_load(&d, &hf, &e) == SY_OK);

@@ -1,8 +1,10 @@
 #include "vegetation/vegetation.h"
 
+#include <dirent.h>
 #include <stdlib.h>
 
 #include "test.h"
+#include "test_util.h"
 
 static veg_species *make(const char *model, uint64_t seed, float ratio)
 {
@@ -243,5 +245,77 @@ static int t_bad_descriptors(void)
     return 0;
 }
 
+/* Each variant's LOD1 choice kept in the cache: a species made from the
+ * cache has the LOD1 the search made, byte for byte, and its agreement;
+ * an entry is read (one naming another choice changes LOD1); a damaged
+ * entry is searched again and rewritten as it was. */
+static int same_lod1(const veg_species *a, const veg_species *b)
+{
+    int same = a->variant_count == b->variant_count && a->lod1_silhouette == b->lod1_silhouette;
+    for (int v = 0; same && v < a->variant_count; v++) {
+        const veg_mesh *p = &a->lod[v][1], *q = &b->lod[v][1];
+        same = p->vertex_count == q->vertex_count && p->index_count == q->index_count &&
+               memcmp(p->vertices, q->vertices, p->vertex_count * sizeof *p->vertices) == 0 &&
+               memcmp(p->indices, q->indices, p->index_count * sizeof *p->indices) == 0;
+    }
+    return same;
+}
+
+static int t_lod1_cached(void)
+{
+    char dir[600];
+    snprintf(dir, sizeof dir, "%s/lod1-cache", test_dir());
+    veg_species *ref = make("builtin:broadleaf", 9, 0), *a = NULL, *b = NULL;
+    REQUIRE(ref);
+    sy_error e = {0};
+    veg_species_desc d = {.name = "t", .model = "builtin:broadleaf", .seed = 9, .cache_dir = dir};
+    REQUIRE(veg_species_create(&d, &a, &e) == SY_OK && veg_species_create(&d, &b, &e) == SY_OK);
+    CHECK(same_lod1(ref, a) && same_lod1(ref, b));
+    veg_species_destroy(a), veg_species_destroy(b);
+    DIR *dd = opendir(dir);
+    REQUIRE(dd);
+    char path[900] = "";
+    int n = 0;
+    struct dirent *de;
+    while ((de = readdir(dd)))
+        if (strncmp(de->d_name, "lod1-", 5) == 0) n++, snprintf(path, sizeof path, "%s/%s", dir, de->d_name);
+    closedir(dd);
+    CHECK(n == ref->variant_count);
+    void *data;
+    size_t size;
+    REQUIRE(sy_file_read(path, &data, &size, &e) == SY_OK && size == SY_CACHE_HEADER + 8 + 8);
+    /* Another sound choice: LOD0 itself. */
+    unsigned char *other = sy_malloc(size);
+    REQUIRE(other);
+    memcpy(other, data, size);
+    const int32_t copy = -1;
+    const float one = 1.0f;
+    memcpy(other + SY_CACHE_HEADER, &copy, 4);
+    memcpy(other + SY_CACHE_HEADER + 4, &one, 4);
+    uint64_t sum = sy_hash_bytes(SY_FNV_START, other, size - 8);
+    memcpy(other + size - 8, &sum, 8);
+    REQUIRE(test_write(path, other, size));
+    sy_free(other);
+    REQUIRE(veg_species_create(&d, &a, &e) == SY_OK);
+    int copied = 0;
+    for (int v = 0; v < a->variant_count; v++) copied += a->lod[v][1].index_count == a->lod[v][0].index_count;
+    CHECK_MSG(copied == 1, "%d variants took LOD0 as LOD1", copied);
+    veg_species_destroy(a);
+    /* Damaged: searched again, and the entry is as the search wrote it. */
+    ((unsigned char *)data)[size - 12] ^= 0x40;
+    REQUIRE(test_write(path, data, size));
+    ((unsigned char *)data)[size - 12] ^= 0x40;
+    REQUIRE(veg_species_create(&d, &a, &e) == SY_OK);
+    CHECK(same_lod1(ref, a));
+    void *again;
+    size_t m;
+    REQUIRE(sy_file_read(path, &again, &m, &e) == SY_OK);
+    CHECK(m == size && memcmp(again, data, size) == 0);
+    sy_free(again), sy_free(data);
+    veg_species_destroy(a), veg_species_destroy(ref);
+    return 0;
+}
+
 TEST_MAIN(TEST(t_weights_follow_height), TEST(t_builtins_budget_and_shape), TEST(t_deterministic_per_seed),
-          TEST(t_lod1_ratio), TEST(t_lod1_keeps_the_outline), TEST(t_textures_keep_coverage), TEST(t_bad_descriptors))
+          TEST(t_lod1_ratio), TEST(t_lod1_keeps_the_outline), TEST(t_textures_keep_coverage), TEST(t_bad_descriptors),
+          TEST(t_lod1_cached))

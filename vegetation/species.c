@@ -3,6 +3,8 @@
 #include <math.h>
 #include <string.h>
 
+#include <meshoptimizer.h>
+
 veg_species_desc veg_species_desc_defaults(const veg_species_desc *desc)
 {
     veg_species_desc d = desc ? *desc : (veg_species_desc){0};
@@ -98,15 +100,79 @@ static void _measure(veg_species *s, int measure_trunk)
  * lod1_ratio; where none does, lod1_ratio itself. */
 #define _LOD1_MIN_SAVING 64
 
-static sy_status _lod1(veg_species *s, int v, const veg_species_desc *d, float *agree, sy_error *err)
+static const float _ladder[] = {0.05f, 0.07f, 0.1f, 0.14f, 0.2f, 0.28f, 0.4f, 0.56f, 0.8f};
+enum { _LOD1_COPY = -1, _LOD1_CAP = -2 }; /* LOD0 itself; lod1_ratio of it */
+
+#ifndef VEG_LOD1_ID
+#define VEG_LOD1_ID "unversioned"
+#endif
+
+/* What a variant's search chose, kept in the cache by everything it reads:
+ * the search's code and meshoptimizer's version, the variant's LOD0 and
+ * the species' materials (mhash), the bounds and the seed. */
+typedef struct {
+    int32_t choice; /* a _ladder index, _LOD1_COPY or _LOD1_CAP */
+    float agree;
+} _lod1_kept;
+
+static uint64_t _lod1_key(const veg_mesh *lod0, uint64_t mhash, const veg_species_desc *d, uint64_t seed)
 {
-    static const float ladder[] = {0.05f, 0.07f, 0.1f, 0.14f, 0.2f, 0.28f, 0.4f, 0.56f, 0.8f};
+    uint64_t k = sy_hash_bytes(mhash, VEG_LOD1_ID, strlen(VEG_LOD1_ID));
+    const int32_t version = MESHOPTIMIZER_VERSION;
+    const float bounds[2] = {d->lod1_ratio, d->lod1_silhouette};
+    k = sy_hash_bytes(k, &version, sizeof version);
+    k = sy_hash_bytes(k, bounds, sizeof bounds);
+    k = sy_hash_bytes(k, &seed, sizeof seed);
+    k = sy_hash_bytes(k, lod0->vertices, lod0->vertex_count * sizeof *lod0->vertices);
+    k = sy_hash_bytes(k, lod0->indices, lod0->index_count * sizeof *lod0->indices);
+    k = sy_hash_bytes(k, lod0->submeshes, (size_t)lod0->submesh_count * sizeof *lod0->submeshes);
+    return sy_hash64(k);
+}
+
+static uint64_t _materials_hash(const veg_species *s)
+{
+    uint64_t k = SY_FNV_START;
+    for (int i = 0; i < s->material_count; i++) {
+        const veg_material *m = &s->materials[i];
+        const int flags[6] = {m->alpha_cutout, m->two_sided, m->foliage, m->vertex_colors, m->texture.width,
+                              m->texture.height};
+        k = sy_hash_bytes(k, flags, sizeof flags);
+        if (m->texture.pixels)
+            k = sy_hash_bytes(k, m->texture.pixels, (size_t)m->texture.width * (size_t)m->texture.height * 4u);
+    }
+    return k;
+}
+
+/* The LOD1 a choice stands for. */
+static sy_status _lod1_build(const veg_species *s, int v, const veg_species_desc *d, int choice, uint64_t seed,
+                             veg_mesh *out, sy_error *err)
+{
+    const veg_mesh *lod0 = &s->lod[v][0];
+    if (choice == _LOD1_COPY) return veg_mesh_copy(lod0, out, err);
+    return veg_lod_reduce(lod0, s->materials, choice == _LOD1_CAP ? d->lod1_ratio : _ladder[choice], seed, out, err);
+}
+
+static sy_status _lod1(veg_species *s, int v, const veg_species_desc *d, uint64_t mhash, float *agree, sy_error *err)
+{
     const veg_mesh *lod0 = &s->lod[v][0];
     uint64_t seed = d->seed + (uint64_t)v;
     size_t lo = 0, hi = 0;
-    while (hi < sizeof ladder / sizeof ladder[0] && ladder[hi] < d->lod1_ratio) hi++;
+    while (hi < sizeof _ladder / sizeof _ladder[0] && _ladder[hi] < d->lod1_ratio) hi++;
+    int search = d->lod1_silhouette < 1.0f && hi > 0;
+    uint64_t key = search && d->cache_dir ? _lod1_key(lod0, mhash, d, seed) : 0;
+    _lod1_kept *kept = NULL;
+    if (search && sy_cache_read(d->cache_dir, "lod1", key, sizeof *kept, (void **)&kept)) {
+        _lod1_kept k = *kept;
+        sy_free(kept);
+        if ((k.choice == _LOD1_COPY || k.choice == _LOD1_CAP || (k.choice >= 0 && (size_t)k.choice < hi)) &&
+            k.agree >= 0.0f && k.agree <= 1.0f) {
+            *agree = k.agree;
+            return _lod1_build(s, v, d, k.choice, seed, &s->lod[v][1], err);
+        }
+    }
+    sy_free(kept);
     unsigned char *full = NULL, *cur = NULL;
-    if (d->lod1_silhouette < 1.0f && hi > 0) {
+    if (search) {
         full = sy_malloc(2 * VEG_OUTLINE_BYTES);
         if (!full) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
         cur = full + VEG_OUTLINE_BYTES;
@@ -114,11 +180,12 @@ static sy_status _lod1(veg_species *s, int v, const veg_species_desc *d, float *
     }
     veg_mesh best = {0};
     float best_agree = 0.0f;
+    int choice = _LOD1_CAP;
     sy_status st = SY_OK;
-    while (full && lo < hi && !st) { /* ladder[hi], or the cap, is known to pass or be the last resort */
+    while (full && lo < hi && !st) { /* _ladder[hi], or the cap, is known to pass or be the last resort */
         size_t mid = (lo + hi) / 2;
         veg_mesh m;
-        st = veg_lod_reduce(lod0, s->materials, ladder[mid], seed, &m, err);
+        st = veg_lod_reduce(lod0, s->materials, _ladder[mid], seed, &m, err);
         if (st) break;
         veg_outline(lod0, &m, s->materials, cur);
         float a = veg_outline_agreement(full, cur);
@@ -126,6 +193,7 @@ static sy_status _lod1(veg_species *s, int v, const veg_species_desc *d, float *
             veg_mesh_free(&best);
             best = m;
             best_agree = a;
+            choice = (int)mid;
             hi = mid;
         } else {
             veg_mesh_free(&m);
@@ -139,21 +207,20 @@ static sy_status _lod1(veg_species *s, int v, const veg_species_desc *d, float *
     if (!st && full && d->lod1_ratio >= 1.0f &&
         (!best.vertices || veg_mesh_triangles(&best) + _LOD1_MIN_SAVING > n0)) {
         veg_mesh_free(&best);
-        st = veg_mesh_copy(lod0, &s->lod[v][1], err);
+        choice = _LOD1_COPY;
+        st = _lod1_build(s, v, d, choice, seed, &s->lod[v][1], err);
         *agree = 1.0f;
-        sy_free(full);
-        return st;
-    }
-    if (!st && best.vertices) {
+    } else if (!st && best.vertices) {
         s->lod[v][1] = best;
         *agree = best_agree;
     } else if (!st) {
-        st = veg_lod_reduce(lod0, s->materials, d->lod1_ratio, seed, &s->lod[v][1], err);
+        st = _lod1_build(s, v, d, _LOD1_CAP, seed, &s->lod[v][1], err);
         if (!st && full) veg_outline(lod0, &s->lod[v][1], s->materials, cur);
         *agree = st ? 0.0f : full ? veg_outline_agreement(full, cur) : veg_silhouette_agreement(lod0, &s->lod[v][1], s->materials);
     } else {
         veg_mesh_free(&best);
     }
+    if (!st && search) sy_cache_write(d->cache_dir, "lod1", key, &(_lod1_kept){choice, *agree}, sizeof(_lod1_kept));
     sy_free(full);
     return st;
 }
@@ -161,6 +228,7 @@ static sy_status _lod1(veg_species *s, int v, const veg_species_desc *d, float *
 typedef struct {
     veg_species *s;
     const veg_species_desc *d;
+    uint64_t mhash;
     sy_status st[VEG_MAX_VARIANTS];
     sy_error err[VEG_MAX_VARIANTS];
     float agree[VEG_MAX_VARIANTS];
@@ -173,7 +241,7 @@ static void _lod1_range(size_t begin, size_t end, int thread, void *user)
     for (size_t v = begin; v < end; v++) {
         j->err[v] = (sy_error){0};
         j->agree[v] = 0.0f;
-        j->st[v] = _lod1(j->s, (int)v, j->d, &j->agree[v], &j->err[v]);
+        j->st[v] = _lod1(j->s, (int)v, j->d, j->mhash, &j->agree[v], &j->err[v]);
     }
 }
 
@@ -211,7 +279,7 @@ sy_status veg_species_create(const veg_species_desc *desc, veg_species **out, sy
     /* The variants' searches on all cores: each reads its own LOD0 and the
      * shared materials, and writes its own LOD1. The first error in
      * variant order is the one told. */
-    _lod1_job job = {.s = s, .d = &d};
+    _lod1_job job = {.s = s, .d = &d, .mhash = d.cache_dir ? _materials_hash(s) : 0};
     sy_parallel_for((size_t)s->variant_count, 1, 0, _lod1_range, &job);
     s->lod1_silhouette = 1.0f;
     for (int v = 0; v < s->variant_count && st == SY_OK; v++) {

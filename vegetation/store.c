@@ -462,7 +462,7 @@ static void _putf(_buf *b, float f)
     _put32(b, u);
 }
 
-sy_status veg_store_write_svi(const veg_store *s, uint64_t scene_fingerprint, const char *path, sy_error *err)
+sy_status veg_store_encode_svi(const veg_store *s, uint64_t scene_fingerprint, void **data, size_t *size, sy_error *err)
 {
     _buf b = {0};
     _put(&b, "SYLVASVI", 8);
@@ -497,9 +497,22 @@ sy_status veg_store_write_svi(const veg_store *s, uint64_t scene_fingerprint, co
         _put(&b, r, 16);
     }
     if (!b.nomem) _put64(&b, sy_fnv1a64(SY_FNV_START, b.p, b.n));
-    sy_status st = b.nomem ? sy_fail(err, SY_ERR_RUNTIME, "%s: out of memory", path)
-                           : sy_file_write_atomic(path, b.p, b.n, err);
-    sy_free(b.p);
+    if (b.nomem) {
+        sy_free(b.p);
+        *data = NULL, *size = 0;
+        return sy_fail(err, SY_ERR_RUNTIME, "out of memory for the instance file");
+    }
+    *data = b.p, *size = b.n;
+    return SY_OK;
+}
+
+sy_status veg_store_write_svi(const veg_store *s, uint64_t scene_fingerprint, const char *path, sy_error *err)
+{
+    void *data;
+    size_t size;
+    sy_status st = veg_store_encode_svi(s, scene_fingerprint, &data, &size, err);
+    if (st == SY_OK) st = sy_file_write_atomic(path, data, size, err);
+    sy_free(data);
     return st;
 }
 

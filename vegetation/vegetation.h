@@ -116,6 +116,8 @@ typedef struct veg_species_desc {
     int up_axis;                /* models: 0 from the file, 1 y up, 2 z up */
     float length;               /* the seed pendulum's length; 0 -> the kind's default */
     float damping;              /* its damping; 0 -> the kind's default */
+    const char *cache_dir;      /* where each variant's LOD1 choice is kept between runs (by
+                                   everything the search reads), or NULL */
 } veg_species_desc;
 
 #define VEG_MAX_VARIANTS 16
@@ -281,6 +283,8 @@ sy_status veg_store_read_csv(const char *path, float size_x, float size_z, float
  * name, the cells and their packed instances, the scene's fingerprint and a
  * checksum; written atomically. */
 sy_status veg_store_write_svi(const veg_store *s, uint64_t scene_fingerprint, const char *path, sy_error *err);
+/* The same bytes in memory (*data sy_free'd). */
+sy_status veg_store_encode_svi(const veg_store *s, uint64_t scene_fingerprint, void **data, size_t *size, sy_error *err);
 /* Loads a .svi made for the scene with this fingerprint. A truncated,
  * corrupted, other-version or other-scene file is an input error. Its
  * species are mapped by name onto `species`; a name not there is an error. */
@@ -308,6 +312,7 @@ typedef struct veg_place_stats {
     double t_candidates, t_raycast, t_rules, t_spacing, t_store; /* seconds per stage */
     size_t candidates, rays, placed;
     size_t placed_per_species[64];
+    int cached; /* scene_place took the plants from its cache: no stage ran */
 } veg_place_stats;
 
 /* Places every tree and shrub (ground cover is made per cell on demand)
