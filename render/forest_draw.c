@@ -31,7 +31,7 @@ struct render_forest {
     int count;
     render_plant **plants;
     _impostor *imp;
-    GLuint program, imp_program;
+    GLuint program[2], imp_program; /* meshes: LOD0 lit per pixel, LOD1 per vertex */
     GLuint instance_vbo, group_tex, quad_vao;
     size_t instance_cap;
     int group_w, group_h, groups_too_many;
@@ -93,6 +93,10 @@ static const char *_forest_vs =
     "out float v_tint;\n"
     "out vec4 v_air;\n"      /* fog colour and amount */
     "out float v_through;\n"
+    "#if VERTEX_LIGHT\n"
+    "uniform int u_foliage;\n"
+    "out vec3 v_light;\n"
+    "#endif\n"
     "void main() {\n"
     "    vec4 g = wind_group();\n"
     "    vec3 axis = vec3(g.x, 0.0, g.y);\n"
@@ -112,6 +116,15 @@ static const char *_forest_vs =
     "    v_fade = i_phase_group_fade.z;\n"
     "    v_tint = i_yaw_tilt_color.w;\n"
     "    v_air = plant_air(v_world, v_through);\n"
+    "#if VERTEX_LIGHT\n"
+    /* LOD1 is lit per vertex (its crowns' normals are smooth, its bark
+     * thin): the light without the texture, the plant's tint in it, and
+     * bark turned toward the eye as the per-pixel flip turns it. */
+    "    vec3 nl = normalize(n);\n"
+    "    if (u_foliage == 0 && dot(nl, u_eye - v_world) < 0.0) nl = -nl;\n"
+    "    v_light = light_plant(mix(vec3(0.85, 1.0, 0.8), vec3(1.15, 1.05, 0.75), v_tint), nl, v_ao, v_shadow, u_foliage,\n"
+    "                          v_through);\n"
+    "#endif\n"
     "    gl_Position = u_view_proj * vec4(v_world, 1.0);\n"
     "}\n";
 
@@ -127,6 +140,14 @@ static const char *_forest_fs_main =
     "in vec4 v_air;\n"
     "in float v_through;\n"
     "out vec4 o_color;\n"
+    "#if VERTEX_LIGHT\n"
+    "in vec3 v_light;\n"
+    "void main() {\n"
+    "    vec3 albedo = plant_albedo(v_uv);\n"
+    "    crossfade(v_fade);\n"
+    "    o_color = vec4(to_display(mix(albedo * v_light, v_air.rgb, v_air.a)), 1.0);\n"
+    "}\n"
+    "#else\n"
     "void main() {\n"
     "    vec3 albedo = plant_albedo(v_uv);\n"
     "    crossfade(v_fade);\n"
@@ -137,7 +158,8 @@ static const char *_forest_fs_main =
     "    if (u_foliage == 0 && !gl_FrontFacing) n = -n;\n"
     "    vec3 c = light_plant(albedo, n, v_ao, v_shadow, u_foliage, v_through);\n"
     "    o_color = vec4(to_display(mix(c, v_air.rgb, v_air.a)), 1.0);\n"
-    "}\n";
+    "}\n"
+    "#endif\n";
 
 /* Impostors: a quad turned to face the eye about the vertical, fitted to
  * the plant, its top pushed downwind by the group's lean, showing the
@@ -630,14 +652,19 @@ sy_status render_forest_create(const veg_species *const *species, int count, con
     f->max_texture = max_texture < 1024 ? 1024 : max_texture;
     rgl.GetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fbo);
     rgl.GetIntegerv(GL_VIEWPORT, vp);
-    f->program = render_program("forest",
-                                (const char *[]){render_sky_glsl, render_plant_air_glsl, render_plant_vertex_glsl,
-                                                 render_plant_bend_glsl, _instance_glsl, _forest_vs, NULL},
-                                (const char *[]){render_sky_glsl, render_plant_crossfade_glsl, render_plant_light_glsl,
-                                                 render_plant_material_glsl, _forest_fs_main, NULL},
-                                err);
+    for (int l = 0; l < 2 && (l == 0 || f->program[0]); l++) {
+        const char *light = l ? "#define VERTEX_LIGHT 1\n" : "#define VERTEX_LIGHT 0\n";
+        f->program[l] = render_program(l ? "forest LOD1" : "forest",
+                                       (const char *[]){light, render_sky_glsl, render_plant_air_glsl,
+                                                        render_plant_light_glsl, render_plant_vertex_glsl,
+                                                        render_plant_bend_glsl, _instance_glsl, _forest_vs, NULL},
+                                       (const char *[]){light, render_sky_glsl, render_plant_crossfade_glsl,
+                                                        render_plant_light_glsl, render_plant_material_glsl,
+                                                        _forest_fs_main, NULL},
+                                       err);
+    }
     f->imp_program =
-        f->program ? render_program("impostor",
+        f->program[1] ? render_program("impostor",
                                     (const char *[]){render_sky_glsl, render_plant_air_glsl, render_plant_bend_glsl,
                                                      _instance_glsl, _imp_vs, NULL},
                                     (const char *[]){render_sky_glsl, render_plant_crossfade_glsl,
@@ -681,7 +708,8 @@ void render_forest_destroy(render_forest *f)
         if (f->imp && f->imp[s].albedo) rgl.DeleteTextures(1, &f->imp[s].albedo);
         if (f->imp && f->imp[s].normal) rgl.DeleteTextures(1, &f->imp[s].normal);
     }
-    if (f->program) rgl.DeleteProgram(f->program);
+    for (int l = 0; l < 2; l++)
+        if (f->program[l]) rgl.DeleteProgram(f->program[l]);
     if (f->imp_program) rgl.DeleteProgram(f->imp_program);
     if (f->instance_vbo) rgl.DeleteBuffers(1, &f->instance_vbo);
     if (f->group_tex) rgl.DeleteTextures(1, &f->group_tex);
@@ -947,7 +975,8 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
     if (frame->wireframe) rgl.PolygonMode(GL_FRONT_AND_BACK, GL_LINE);
 
     /* Meshes: LOD0 and LOD1. */
-    _common_uniforms(f, f->program, fs, frame, light_tex, hf);
+    _common_uniforms(f, f->program[1], fs, frame, light_tex, hf);
+    _common_uniforms(f, f->program[0], fs, frame, light_tex, hf);
     for (int s = 0; s < f->count; s++)
         for (int v = 0; v < f->species[s]->variant_count; v++)
             for (int l = 0; l < 2; l++) {
@@ -956,11 +985,11 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
                 size_t tris = 0, draws = 0;
                 if (frame->plant_mode == RENDER_PLANTS_NAIVE) {
                     for (size_t k = 0; k < sel->n[b]; k++)
-                        tris += render_plant_draw_instanced(f->plants[s], f->program, v, l, f->instance_vbo,
+                        tris += render_plant_draw_instanced(f->plants[s], f->program[l], v, l, f->instance_vbo,
                                                             sel->first[b] + k, 1, _instance_attribs);
                     draws = sel->n[b] * (size_t)f->species[s]->lod[v][l].submesh_count;
                 } else {
-                    tris = render_plant_draw_instanced(f->plants[s], f->program, v, l, f->instance_vbo, sel->first[b],
+                    tris = render_plant_draw_instanced(f->plants[s], f->program[l], v, l, f->instance_vbo, sel->first[b],
                                                        sel->n[b], _instance_attribs);
                     draws = (size_t)f->species[s]->lod[v][l].submesh_count;
                 }

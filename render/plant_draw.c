@@ -302,6 +302,7 @@ void render_plant_draw_raw(render_plant *p, GLuint program, int variant, int lod
 size_t render_plant_draw_instanced(render_plant *p, GLuint program, int variant, int lod, GLuint instance_vbo,
                                    size_t first, size_t count, void (*attrib)(size_t first))
 {
+    rgl.UseProgram(program);
     rgl.ActiveTexture(GL_TEXTURE0);
     rgl.BindVertexArray(p->vao[variant][lod]);
     rgl.BindBuffer(GL_ARRAY_BUFFER, instance_vbo);
