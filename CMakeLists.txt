@@ -149,7 +149,8 @@ sylva_module(render
           render/forest_draw.c
   LINKS core terrain vegetation wind
   PRIVATE_LINKS ${SYLVA_BACKEND_LINKS} PkgConfig::CGLM sylva_stb_headers)
-sylva_code_id(vegetation/species.c VEG_LOD1_ID vegetation/species.c vegetation/lod.c vegetation/mesh.c)
+sylva_code_id(vegetation/species.c VEG_LOD1_ID vegetation/species.c vegetation/lod.c vegetation/mesh.c
+  vegetation/texture.c core/rng.c)
 sylva_code_id(scene/scene.c SCENE_PLACE_ID vegetation/placement.c vegetation/store.c vegetation/veg_perlin.c
   core/rng.c terrain/raycast.c terrain/sample.c)
 sylva_code_id(render/terrain_draw.c RENDER_LIGHT_ID terrain/lighting.c terrain/sample.c)

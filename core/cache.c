@@ -54,13 +54,16 @@ static int _cache_read(const char *dir, const char *kind, uint64_t key, size_t s
         sy_error e = {0};
         if (sy_file_read(path, &file, &n, &e) == SY_OK) {
             const char *why = _cache_check(file, n, key, size);
-            if (!why) size = n - SY_CACHE_HEADER - 8u;
-            if (!why && (*data = sy_malloc(size ? size : 1)) != NULL) {
-                memcpy(*data, (const unsigned char *)file + SY_CACHE_HEADER, size);
+            if (!why) {
+                /* The payload to the front of the file's own buffer. */
+                size = n - SY_CACHE_HEADER - 8u;
+                memmove(file, (unsigned char *)file + SY_CACHE_HEADER, size);
+                *data = file;
+                file = NULL;
                 hit = 1;
                 if (got) *got = size;
             } else {
-                sy_log(SY_LOG_WARN, "%s: %s; made again", path, why ? why : "out of memory");
+                sy_log(SY_LOG_WARN, "%s: %s; made again", path, why);
             }
         } else {
             sy_log(SY_LOG_WARN, "%s; made again", e.msg);
@@ -100,7 +103,7 @@ void sy_cache_write(const char *dir, const char *kind, uint64_t key, const void 
     memcpy(buf + 8, head, sizeof head);
     memcpy(buf + 16, &bytes, sizeof bytes);
     memcpy(buf + 24, &key, sizeof key);
-    memcpy(buf + SY_CACHE_HEADER, data, size);
+    if (size) memcpy(buf + SY_CACHE_HEADER, data, size);
     uint64_t sum = sy_hash_bytes(SY_FNV_START, buf, total - 8u);
     memcpy(buf + total - 8u, &sum, sizeof sum);
     if (sy_make_dirs(dir, &err) || sy_file_write_atomic(path, buf, total, &err))

@@ -224,7 +224,7 @@ static double _sy_jpeg_blocks(const unsigned char *seg, size_t len)
  * decoded to grey), is refused. The decoder checks the tables itself. */
 static sy_status _sy_jpeg_check(const unsigned char *p, size_t n, const char *name, sy_error *err)
 {
-    size_t pos = 2, coded = 0;
+    size_t pos = 2, coded = 0, scans = 0;
     double blocks = 0.0;
     for (;;) {
         /* Fill bytes, and stray bytes before a marker (which decoders skip). */
@@ -246,6 +246,10 @@ static sy_status _sy_jpeg_check(const unsigned char *p, size_t n, const char *na
         if (m >= 0xc0 && m <= 0xcf && m != 0xc4 && m != 0xc8 && m != 0xcc && blocks == 0.0)
             blocks = _sy_jpeg_blocks(p + pos + 2, len);
         pos += 2 + len;
+        /* A progressive file has a dozen scans; thousands of tiny ones would
+         * each pass over the whole image. */
+        if (m == 0xda && ++scans > 500)
+            return sy_fail(err, SY_ERR_INPUT, "%s: corrupt JPEG: more than 500 scans", name);
         if (m == 0xda) { /* coded data runs to the next marker that is not a restart */
             size_t start = pos;
             while (pos + 1 < n && !(p[pos] == 0xff && p[pos + 1] != 0 && !(p[pos + 1] >= 0xd0 && p[pos + 1] <= 0xd7)))
@@ -310,10 +314,19 @@ static sy_status _sy_tga_check(const unsigned char *p, size_t n, const char *nam
     return sy_fail(err, SY_ERR_INPUT, "%s: truncated TGA: the file ends before its %ux%u pixels", name, w, h);
 }
 
+/* Whether libjpeg's warning left the pixels made up: data that ran out or
+ * a corrupt code (decoded as grey or garbage past it). Stray bytes between
+ * segments, odd scan parameters or a newer JFIF version are only told. */
+static int _sy_jpeg_warning_fatal(tjhandle tj)
+{
+    if (tjGetErrorCode(tj) != TJERR_WARNING) return 1;
+    const char *w = tjGetErrorStr2(tj);
+    return strstr(w, "remature end") || strstr(w, "Huffman") || strstr(w, "resync") || strstr(w, "too many");
+}
+
 /* A JPEG's sides and channels (1 grey, 3 colour) from its header, and
  * with `px` its pixels decoded to `want` channels (1, 3 or 4; alpha
- * opaque) into px, w * h * want bytes. Any warning of libjpeg's (data
- * that runs out, a corrupt code) is an error: it would decode grey. */
+ * opaque) into px, w * h * want bytes. */
 static sy_status _sy_jpeg_decode(const unsigned char *p, size_t n, const char *name, int want, unsigned char *px,
                                  int *w, int *h, int *comp, sy_error *err)
 {
@@ -321,7 +334,7 @@ static sy_status _sy_jpeg_decode(const unsigned char *p, size_t n, const char *n
     if (!tj) return sy_fail(err, SY_ERR_RUNTIME, "%s: cannot start the JPEG decoder", name);
     int sub = 0, space = 0;
     sy_status st = SY_OK;
-    if (tjDecompressHeader3(tj, p, (unsigned long)n, w, h, &sub, &space))
+    if (tjDecompressHeader3(tj, p, (unsigned long)n, w, h, &sub, &space) && _sy_jpeg_warning_fatal(tj))
         st = sy_fail(err, SY_ERR_INPUT, "%s: not a readable JPEG (%s)", name, tjGetErrorStr2(tj));
     else if (space == TJCS_CMYK || space == TJCS_YCCK)
         st = sy_fail(err, SY_ERR_INPUT, "%s: a CMYK JPEG; save it as RGB", name);
@@ -330,7 +343,7 @@ static sy_status _sy_jpeg_decode(const unsigned char *p, size_t n, const char *n
     *comp = space == TJCS_GRAY ? 1 : 3;
     if (st == SY_OK && px) {
         int pf = want == 1 ? TJPF_GRAY : want == 4 ? TJPF_RGBA : TJPF_RGB;
-        if (tjDecompress2(tj, p, (unsigned long)n, px, *w, 0, *h, pf, TJFLAG_STOPONWARNING))
+        if (tjDecompress2(tj, p, (unsigned long)n, px, *w, 0, *h, pf, 0) && _sy_jpeg_warning_fatal(tj))
             st = sy_fail(err, SY_ERR_INPUT, "%s: corrupt or truncated JPEG (%s)", name, tjGetErrorStr2(tj));
     }
     tjDestroy(tj);

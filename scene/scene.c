@@ -1138,7 +1138,6 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
     out->tile_m = (float)_num(cfg, "scene", "tile_m");
     out->lod_scale = (float)_num(cfg, "scene", "lod_scale");
     out->visibility_m = (float)_num(cfg, "scene", "visibility_m");
-    if (cfg->cache_dir && !(out->cache_dir = sy_strdup(cfg->cache_dir))) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     terrain_desc tdesc = scene_config_terrain(cfg);
     const terrain_desc *td = &tdesc;
     if (!(td->height_max_m > td->height_min_m))
@@ -1189,6 +1188,8 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
         }
     }
     if (st == SY_OK) st = _obstacles(cfg, out, err);
+    if (st == SY_OK && cfg->cache_dir && !(out->cache_dir = sy_strdup(cfg->cache_dir)))
+        st = sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     if (st) scene_free(out);
     return st;
 }
@@ -1257,9 +1258,9 @@ static int _store_species(const scene *s, veg_store_species table[64])
  * species' names and the obstacles (scene_fingerprint), each species'
  * kind and measures, its rules and mask, the seeds and sizes, and the
  * code (SCENE_PLACE_ID, from CMake). */
-static uint64_t _place_key(const scene *s)
+static uint64_t _place_key(const scene *s, uint64_t fp)
 {
-    uint64_t fp = scene_fingerprint(s), k = sy_hash_bytes(fp, SCENE_PLACE_ID, strlen(SCENE_PLACE_ID));
+    uint64_t k = sy_hash_bytes(fp, SCENE_PLACE_ID, strlen(SCENE_PLACE_ID));
     const float sizes[2] = {s->tile_m, s->cell_m};
     k = sy_hash_bytes(k, &s->seed, sizeof s->seed);
     k = sy_hash_bytes(k, sizes, sizeof sizes);
@@ -1297,15 +1298,14 @@ sy_status scene_place(scene *s, int threads, veg_place_stats *stats, sy_error *e
     d.threads = threads;
     veg_store_destroy(s->store);
     s->store = NULL;
-    uint64_t key = s->cache_dir ? _place_key(s) : 0;
+    uint64_t fp = s->cache_dir ? scene_fingerprint(s) : 0, key = s->cache_dir ? _place_key(s, fp) : 0;
     void *kept = NULL;
     size_t size = 0;
     if (sy_cache_read_any(s->cache_dir, "plants", key, &kept, &size)) {
         veg_store_species table[64];
         int n = _store_species(s, table);
         sy_error local = {0};
-        if (veg_store_read_svi_memory(kept, size, "placement cache", scene_fingerprint(s), table, n, &s->store, &local) ==
-            SY_OK) {
+        if (veg_store_read_svi_memory(kept, size, "placement cache", fp, table, n, &s->store, &local) == SY_OK) {
             sy_free(kept);
             if (stats) {
                 memset(stats, 0, sizeof *stats);
@@ -1325,7 +1325,7 @@ sy_status scene_place(scene *s, int threads, veg_place_stats *stats, sy_error *e
     sy_status st = veg_place(&d, &s->store, stats, err);
     if (st == SY_OK && s->cache_dir) {
         sy_error local = {0};
-        if (veg_store_encode_svi(s->store, scene_fingerprint(s), &kept, &size, &local) == SY_OK)
+        if (veg_store_encode_svi(s->store, fp, &kept, &size, &local) == SY_OK)
             sy_cache_write(s->cache_dir, "plants", key, kept, size);
         sy_free(kept);
     }

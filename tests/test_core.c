@@ -451,6 +451,19 @@ static int t_image_tga_bmp_jpeg(void)
     if (t.pixels) CHECK(((uint8_t *)t.pixels)[7] > ((uint8_t *)t.pixels)[0] + 10);
     sy_image_free(&t);
     CHECK(refuses_every_cut(jpg, sizeof jpg, "p.jpg"));
+    /* Two stray bytes before a marker: told by the decoder, and loaded,
+     * as any viewer loads them. */
+    unsigned char stray[sizeof jpg + 2];
+    size_t dqt = 0;
+    for (size_t k = 2; k + 1 < sizeof jpg && !dqt; k++)
+        if (jpg[k] == 0xff && jpg[k + 1] == 0xdb) dqt = k;
+    REQUIRE(dqt);
+    memcpy(stray, jpg, dqt);
+    stray[dqt] = stray[dqt + 1] = 0;
+    memcpy(stray + dqt + 2, jpg + dqt, sizeof jpg - dqt);
+    sy_error se = {0};
+    CHECK_MSG(sy_image_load_memory(stray, sizeof stray, "stray.jpg", 1, &t, &se) == SY_OK && t.width == 8, "%s", se.msg);
+    sy_image_free(&t);
     unsigned char big[sizeof jpg];
     size_t sof = 0, dht = 0;
     for (size_t k = 2; k + 1 < sizeof jpg; k++) {

@@ -164,6 +164,7 @@ static sy_status _lod1(veg_species *s, int v, const veg_species_desc *d, uint64_
     if (search && sy_cache_read(d->cache_dir, "lod1", key, sizeof *kept, (void **)&kept)) {
         _lod1_kept k = *kept;
         sy_free(kept);
+        kept = NULL;
         if ((k.choice == _LOD1_COPY || k.choice == _LOD1_CAP || (k.choice >= 0 && (size_t)k.choice < hi)) &&
             k.agree >= 0.0f && k.agree <= 1.0f) {
             *agree = k.agree;
