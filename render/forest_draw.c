@@ -253,7 +253,7 @@ static const char *_imp_fs_main =
     "    float c0 = (1.0 - v_views.z) * t0.a, c1 = v_views.z * t1.a, cover = c0 + c1;\n"
     "    if (cover < 0.5 - 0.25 * (1.0 - abs(2.0 * v_views.z - 1.0))) discard;\n"
     "    vec3 rgb = (t0.rgb * c0 + t1.rgb * c1) / cover;\n"
-    "    vec3 n = texture(u_normals, v_views.z < 0.5 ? uv0 : uv1).xyz * 2.0 - 1.0;\n"
+    "    vec3 n = texture(u_normals, c1 > c0 ? uv1 : uv0).xyz * 2.0 - 1.0;\n"
     "    n = normalize(vec3(v_yaw.x * n.x + v_yaw.y * n.z, n.y, -v_yaw.y * n.x + v_yaw.x * n.z));\n"
     "    vec3 c = light_plant(rgb * rgb * v_tint, n, 1.0, v_shadow, 1, v_through);\n"
     "    o_color = vec4(to_display(mix(c, v_fog.rgb, v_fog.w)), 1.0);\n"

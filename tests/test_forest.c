@@ -371,12 +371,14 @@ static veg_store *new_stand(const forest *f, const veg_instance *in, size_t n)
  * impostor, drawn once with every plant at LOD0 and once with every plant
  * as an impostor. Over the pixels either shows plants in, the two agree in
  * mean colour (the same lighting model: sun, sky, shadow, tint and fog)
- * within 10/255 in every channel, and the impostors cover as many pixels
- * as the meshes within 15%. Measured: the pine 1.7/255 and 0.96x; the
- * broadleaf 8.4/255 and 1.09x, where the blend of two views 45 degrees
- * apart fills the gaps of one crown with the other's leaves. Before the
- * elevation rows switched in their middle third, the broadleaf was
- * 11.1/255 and 1.16x. Pixel by pixel the two differ by much more (a leaf
+ * within 6/255 in every channel, and the impostors cover as many pixels
+ * as the meshes within 15%. Measured: the pine 4.3/255 and 0.96x; the
+ * broadleaf 4.9/255 and 1.09x (the blend of two views 45 degrees apart
+ * fills the gaps of one crown with the other's leaves). Before the normal
+ * came from the view that covers the pixel, a gap one view filled took
+ * the other view's empty texel as its normal, pointing down and away:
+ * the broadleaf was 8.4/255 darker (11.1/255 and 1.16x before the
+ * elevation rows switched in their middle third). Pixel by pixel the two differ by much more (a leaf
  * is not where its impostor's texel is); that is printed, not bounded. */
 static int t_impostor_matches_mesh(void)
 {
@@ -449,7 +451,7 @@ static int t_impostor_matches_mesh(void)
             snprintf(name, sizeof name, "%s/stand_%s_impostor.png", keep, sp->name);
             sy_image_write_png(name, &img[1], &e);
         }
-        CHECK_MSG(bias < 10.0, "%s: the impostor's mean colour is %.2f/255 off its mesh's", sp->name, bias);
+        CHECK_MSG(bias < 6.0, "%s: the impostor's mean colour is %.2f/255 off its mesh's", sp->name, bias);
         CHECK_MSG(cover > 0.85 && cover < 1.15, "%s: the impostor covers %.2fx its mesh's pixels", sp->name, cover);
         for (int v = 0; v < 3; v++) sy_image_free(&img[v]);
         veg_store_destroy(st);
