@@ -336,14 +336,6 @@ static void _texture_params(void)
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
 }
 
-/* Sun and sky visibility, baked for one sun direction at up to 1024 texels
- * a side (they are soft terms) and re-baked when the sun moves. A bake
- * goes row by row into pending_vis; when the last row is in, it becomes
- * the light (sun_vis and light_tex). pending_sun is then the light's sun,
- * so any other sun starts a bake of its own.
- *
- * Bakes pending rows for `sun` until they are all in or `until` (a
- * sy_time_now) has passed; returns 1 when the light is now `sun`'s. */
 #ifndef RENDER_LIGHT_ID
 #define RENDER_LIGHT_ID "unversioned"
 #endif
@@ -387,6 +379,14 @@ static void _light_keep(render_terrain *t, const char *kind, const float *sun, i
         sy_cache_write(t->cache_dir, kind, _light_key(t, kind, sun, w, h), v, (size_t)w * (size_t)h * sizeof(float));
 }
 
+/* Sun and sky visibility, baked for one sun direction at up to 1024 texels
+ * a side (they are soft terms) and re-baked when the sun moves. A bake
+ * goes row by row into pending_vis; when the last row is in, it becomes
+ * the light (sun_vis and light_tex). pending_sun is then the light's sun,
+ * so any other sun starts a bake of its own.
+ *
+ * Bakes pending rows for `sun` until they are all in or `until` (a
+ * sy_time_now) has passed; returns 1 when the light is now `sun`'s. */
 static int _light_rows(render_terrain *t, const float sun[3], double until)
 {
     if (t->light_tex && memcmp(sun, t->light_sun, sizeof t->light_sun) == 0) return 1;

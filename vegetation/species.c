@@ -152,6 +152,8 @@ static sy_status _lod1_build(const veg_species *s, int v, const veg_species_desc
     return veg_lod_reduce(lod0, s->materials, choice == _LOD1_CAP ? d->lod1_ratio : _ladder[choice], seed, out, err);
 }
 
+/* Variant v's LOD1 by that search, or by the choice the cache kept for
+ * the same inputs. */
 static sy_status _lod1(veg_species *s, int v, const veg_species_desc *d, uint64_t mhash, float *agree, sy_error *err)
 {
     const veg_mesh *lod0 = &s->lod[v][0];
