@@ -153,7 +153,8 @@ sylva_code_id(vegetation/species.c VEG_LOD1_ID vegetation/species.c vegetation/l
   vegetation/texture.c core/rng.c)
 sylva_code_id(scene/scene.c SCENE_PLACE_ID vegetation/placement.c vegetation/store.c vegetation/veg_perlin.c
   core/rng.c terrain/raycast.c terrain/sample.c)
-sylva_code_id(render/terrain_draw.c RENDER_LIGHT_ID terrain/lighting.c terrain/sample.c)
+sylva_code_id(render/terrain_draw.c RENDER_LIGHT_ID terrain/lighting.c terrain/sample.c render/terrain_draw.c
+  render/sky.c render/shader.c)
 sylva_code_id(render/forest_draw.c RENDER_IMPOSTOR_ID
   render/forest_draw.c render/plant_draw.c render/shader.c vegetation/texture.c)
 # A backend left out still compiles: its entry points say so and fail.

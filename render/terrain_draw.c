@@ -343,7 +343,7 @@ static void _texture_params(void)
 /* The cache key of a light bake of w x h texels (kind "sky" or "sun"; the
  * sun's direction for the latter): the ground's heights and size, and the
  * code that bakes it (RENDER_LIGHT_ID, from CMake). */
-static uint64_t _light_key(render_terrain *t, const char *kind, const float *sun, int w, int h)
+static uint64_t _hf_key(render_terrain *t)
 {
     const terrain_heightfield *hf = t->hf;
     if (!t->hf_key) {
@@ -351,7 +351,12 @@ static uint64_t _light_key(render_terrain *t, const char *kind, const float *sun
         const float dims[4] = {(float)hf->width, (float)hf->height, hf->size_x, hf->size_z};
         t->hf_key = sy_hash_bytes(k, dims, sizeof dims) | 1u;
     }
-    uint64_t k = sy_hash_bytes(t->hf_key, RENDER_LIGHT_ID, strlen(RENDER_LIGHT_ID));
+    return t->hf_key;
+}
+
+static uint64_t _light_key(render_terrain *t, const char *kind, const float *sun, int w, int h)
+{
+    uint64_t k = sy_hash_bytes(_hf_key(t), RENDER_LIGHT_ID, strlen(RENDER_LIGHT_ID));
     const int sides[2] = {w, h};
     k = sy_hash_bytes(k, kind, strlen(kind));
     k = sy_hash_bytes(k, sides, sizeof sides);
@@ -479,11 +484,48 @@ static int _detail_first(float bake_px, float base_freq, float gain)
  * texture, over the terrain seen from straight above, with heights from a
  * texture of the heightfield. The caller's framebuffer and viewport come
  * back as they were. */
+/* The surface bake's cache key: the heights, the bake's size and code
+ * (RENDER_LIGHT_ID covers this file), the GL that draws it, and what of
+ * the frame it reads: the sun's direction and the sun's and sky's colours
+ * (nothing of the eye: one bake serves every view). */
+static uint64_t _surface_key(render_terrain *t, const render_frame_state *fs)
+{
+    uint64_t k = sy_hash_bytes(_hf_key(t), RENDER_LIGHT_ID, strlen(RENDER_LIGHT_ID));
+    const char *gl[2] = {(const char *)rgl.GetString(GL_RENDERER), (const char *)rgl.GetString(GL_VERSION)};
+    for (int i = 0; i < 2; i++) k = sy_hash_bytes(k, gl[i] ? gl[i] : "", gl[i] ? strlen(gl[i]) : 0);
+    const int sides[2] = {t->surface_w, t->surface_h};
+    k = sy_hash_bytes(k, sides, sizeof sides);
+    k = sy_hash_bytes(k, fs->sun_dir, 3 * sizeof(float));
+    k = sy_hash_bytes(k, fs->sun_color, 3 * sizeof(float));
+    k = sy_hash_bytes(k, fs->sky_zenith, 3 * sizeof(float));
+    k = sy_hash_bytes(k, fs->sky_horizon, 3 * sizeof(float));
+    return sy_hash64(k);
+}
+
 static void _bake_surface(render_terrain *t, const render_frame_state *fs)
 {
     if (t->surface_tex && memcmp(fs->sun_dir, t->surface_sun, sizeof t->surface_sun) == 0) return;
     const terrain_heightfield *hf = t->hf;
     double t0 = sy_time_now();
+    /* The first bake is kept in the cache (the explorer's sun steps are
+     * not); any bake may come from it. */
+    int first = !t->surface_tex;
+    size_t bytes = (size_t)t->surface_w * (size_t)t->surface_h * 4u;
+    uint64_t key = t->cache_dir ? _surface_key(t, fs) : 0;
+    unsigned char *kept = NULL;
+    if (sy_cache_read(t->cache_dir, "surface", key, bytes, (void **)&kept)) {
+        rgl.ActiveTexture(GL_TEXTURE0);
+        if (!t->surface_tex) rgl.GenTextures(1, &t->surface_tex);
+        rgl.BindTexture(GL_TEXTURE_2D, t->surface_tex);
+        rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t->surface_w, t->surface_h, 0, GL_RGBA, GL_UNSIGNED_BYTE, kept);
+        rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        _texture_params();
+        memcpy(t->surface_sun, fs->sun_dir, sizeof t->surface_sun);
+        sy_free(kept);
+        return;
+    }
+    sy_free(kept);
     /* 16 bits over the height range: millimetres on any real terrain. A
      * heightfield finer than the bake is resampled to a texel per sample. */
     int hw = hf->width < t->surface_w + 1 ? hf->width : t->surface_w + 1;
@@ -554,6 +596,13 @@ static void _bake_surface(render_terrain *t, const render_frame_state *fs)
         rgl.BindVertexArray(0);
         rgl.DeleteVertexArrays(1, &vao);
         rgl.Enable(GL_DEPTH_TEST);
+        if (first && t->cache_dir && (kept = sy_malloc(bytes)) != NULL) {
+            rgl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+            rgl.PixelStorei(GL_PACK_ALIGNMENT, 4);
+            rgl.ReadPixels(0, 0, t->surface_w, t->surface_h, GL_RGBA, GL_UNSIGNED_BYTE, kept);
+            sy_cache_write(t->cache_dir, "surface", key, kept, bytes);
+            sy_free(kept);
+        }
         rgl.BindTexture(GL_TEXTURE_2D, t->surface_tex);
         _texture_params();
         memcpy(t->surface_sun, fs->sun_dir, sizeof t->surface_sun);

@@ -693,7 +693,7 @@ static int draw_cached(forest *f, const char *dir, const render_camera *cam, sy_
     return ok;
 }
 
-/* Impostor atlases and the ground's light kept between runs: the picture
+/* Impostor atlases, the ground's light and its baked surface kept between runs: the picture
  * made from the cache is the baked one byte for byte; an entry is read
  * (one holding other, sound values changes the picture); a damaged or
  * cut-short entry is baked again and rewritten as it was. */
@@ -713,8 +713,8 @@ static int t_bakes_cached(void)
     CHECK(memcmp(img.pixels, ref.pixels, bytes) == 0);
     sy_image_free(&img);
     CHECK(cache_entries(dir, "impostor", path, sizeof path) == f->sc.species_count);
-    const char *kinds[3] = {"impostor", "sun", "sky"};
-    for (int k = 0; k < 3; k++) {
+    const char *kinds[4] = {"impostor", "sun", "sky", "surface"};
+    for (int k = 0; k < 4; k++) {
         REQUIRE(cache_entries(dir, kinds[k], path, sizeof path) >= 1);
         void *data;
         size_t size;
