@@ -400,22 +400,28 @@ static int _light_rows(render_terrain *t, const float sun[3], double until)
     size_t n = (size_t)tw * (size_t)th;
     /* The sky term is smoother still: bake it at half resolution. */
     int sw = (tw + 1) / 2, sh = (th + 1) / 2;
-    if (!t->sky && (t->sky = sy_malloc((size_t)sw * (size_t)sh * sizeof(float))) != NULL &&
-        !_light_cached(t, "sky", NULL, sw, sh, t->sky)) {
-        terrain_sky_visibility(hf, sw, sh, t->sky, 0);
-        _light_keep(t, "sky", NULL, sw, sh, t->sky);
-    }
+    int sky_new = !t->sky;
+    if (!t->sky) t->sky = sy_malloc((size_t)sw * (size_t)sh * sizeof(float));
     if (!t->pending_vis) t->pending_vis = sy_malloc(n * sizeof(float));
     if (!t->sky || !t->pending_vis) {
         sy_log(SY_LOG_ERROR, "out of memory baking terrain light");
         return 0;
     }
+    if (sky_new) sky_new = !_light_cached(t, "sky", NULL, sw, sh, t->sky);
     if (memcmp(sun, t->pending_sun, sizeof t->pending_sun) != 0 || !t->pending_rows) {
         memcpy(t->pending_sun, sun, sizeof t->pending_sun);
         t->pending_rows = _light_cached(t, "sun", sun, tw, th, t->pending_vis) ? th : 0;
     }
-    /* A bake done in one go is kept; the explorer's steps of the sun are not. */
+    /* A bake done in one go is kept (and said, as it may take seconds); the
+     * explorer's steps of the sun are not. */
     int keep = t->pending_rows == 0 && until == INFINITY;
+    if (keep || (sky_new && until == INFINITY))
+        sy_log(SY_LOG_INFO, "baking the ground's %s light at %dx%d", keep && sky_new ? "sun and sky" : keep ? "sun" : "sky",
+               tw, th);
+    if (sky_new) {
+        terrain_sky_visibility(hf, sw, sh, t->sky, 0);
+        _light_keep(t, "sky", NULL, sw, sh, t->sky);
+    }
     while (t->pending_rows < th) {
         int rows = th - t->pending_rows < 16 ? th - t->pending_rows : 16;
         terrain_sun_visibility_rows(hf, sun, tw, th, t->pending_rows, rows, t->pending_vis, 0);
@@ -526,6 +532,7 @@ static void _bake_surface(render_terrain *t, const render_frame_state *fs)
         return;
     }
     sy_free(kept);
+    if (first) sy_log(SY_LOG_INFO, "baking the ground's surface at %dx%d", t->surface_w, t->surface_h);
     /* 16 bits over the height range: millimetres on any real terrain. A
      * heightfield finer than the bake is resampled to a texel per sample. */
     int hw = hf->width < t->surface_w + 1 ? hf->width : t->surface_w + 1;
