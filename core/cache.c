@@ -20,8 +20,8 @@ static char *_cache_path(const char *dir, const char *kind, uint64_t key)
     return sy_path_join(dir, name);
 }
 
-/* NULL when `data` is the entry, else what is wrong with it. */
-/* payload SIZE_MAX: any. */
+/* NULL when `data` is the entry of `payload` bytes (SIZE_MAX: any), else
+ * what is wrong with it. */
 static const char *_cache_check(const unsigned char *data, size_t size, uint64_t key, size_t payload)
 {
     uint32_t head[2];

@@ -47,7 +47,6 @@ struct render_forest {
     float *group_row; /* the last, partial row of the wind groups */
     size_t group_row_cap;
     int max_texture;  /* GL_MAX_TEXTURE_SIZE */
-    const char *cache_dir; /* impostor atlases kept between runs, or NULL */
 };
 
 /* Instance attributes: 4 (pos, scale), 5 (yaw, tilt x, tilt z, colour),
@@ -460,30 +459,13 @@ typedef struct {
  * variant's full mesh and every material, its texture's pixels included. */
 static uint64_t _impostor_key(const veg_species *sp, const _impostor *imp)
 {
-    const char *parts[3] = {RENDER_IMPOSTOR_ID, (const char *)rgl.GetString(GL_RENDERER),
-                            (const char *)rgl.GetString(GL_VERSION)};
-    uint64_t k = SY_FNV_START;
-    for (int p = 0; p < 3; p++) k = sy_hash_bytes(k, parts[p] ? parts[p] : "", parts[p] ? strlen(parts[p]) + 1 : 1);
+    uint64_t k = render_gl_key(sy_hash_bytes(SY_FNV_START, RENDER_IMPOSTOR_ID, strlen(RENDER_IMPOSTOR_ID)));
     const int ints[5] = {sp->variant_count, imp->tile_w, imp->tile_h, imp->rows, (int)sp->kind};
     const float dims[5] = {imp->width, imp->height, imp->bottom, sp->impostor_elevations[0], sp->impostor_elevations[1]};
     k = sy_hash_bytes(k, ints, sizeof ints);
     k = sy_hash_bytes(k, dims, sizeof dims);
-    for (int v = 0; v < sp->variant_count; v++) {
-        const veg_mesh *m = &sp->lod[v][0];
-        k = sy_hash_bytes(k, m->vertices, m->vertex_count * sizeof *m->vertices);
-        k = sy_hash_bytes(k, m->indices, m->index_count * sizeof *m->indices);
-        k = sy_hash_bytes(k, m->submeshes, (size_t)m->submesh_count * sizeof *m->submeshes);
-    }
-    for (int i = 0; i < sp->material_count; i++) {
-        const veg_material *mt = &sp->materials[i];
-        const int flags[6] = {mt->alpha_cutout, mt->two_sided, mt->foliage, mt->vertex_colors, mt->texture.width,
-                              mt->texture.height};
-        k = sy_hash_bytes(k, flags, sizeof flags);
-        k = sy_hash_bytes(k, mt->color, sizeof mt->color);
-        if (mt->texture.pixels)
-            k = sy_hash_bytes(k, mt->texture.pixels, (size_t)mt->texture.width * (size_t)mt->texture.height * 4u);
-    }
-    return sy_hash64(k);
+    for (int v = 0; v < sp->variant_count; v++) k = veg_mesh_hash(&sp->lod[v][0], k);
+    return sy_hash64(veg_materials_hash(sp->materials, sp->material_count, k));
 }
 
 static void _impostor_textures(_impostor *imp, const unsigned char *chains, size_t chain_bytes)
@@ -495,8 +477,10 @@ static void _impostor_textures(_impostor *imp, const unsigned char *chains, size
     imp->normal = out[1];
 }
 
-/* Bakes species s's impostor, or takes it from the cache (*cached 1). */
-static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, int *cached, sy_error *err)
+/* Bakes species s's impostor, or takes it from the cache in cache_dir
+ * (*cached 1). */
+static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, const char *cache_dir, int *cached,
+                                sy_error *err)
 {
     const veg_species *sp = f->species[s];
     _impostor *imp = &f->imp[s];
@@ -517,9 +501,9 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, int *
     while (imp->tile_w > 16 && (float)(imp->tile_w / 2) >= (float)_TILE * imp->width / imp->height) imp->tile_w /= 2;
     int w = imp->tile_w * _VIEWS, h = imp->tile_h * imp->rows;
     size_t chain = _atlas_chain_bytes(imp->tile_w, imp->tile_h, imp->rows), bytes = sizeof(_imp_kept) + 2 * chain;
-    uint64_t key = f->cache_dir ? _impostor_key(sp, imp) : 0;
+    uint64_t key = cache_dir ? _impostor_key(sp, imp) : 0;
     unsigned char *entry = NULL;
-    if (sy_cache_read(f->cache_dir, "impostor", key, bytes, (void **)&entry)) {
+    if (sy_cache_read(cache_dir, "impostor", key, bytes, (void **)&entry)) {
         _imp_kept kept;
         memcpy(&kept, entry, sizeof kept);
         memcpy(imp->mean_rgb, kept.mean_rgb, sizeof imp->mean_rgb);
@@ -620,7 +604,7 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, int *
                 memcpy(kept.card, imp->card, sizeof kept.card);
                 memcpy(entry, &kept, sizeof kept);
                 _impostor_textures(imp, entry + sizeof kept, chain);
-                sy_cache_write(f->cache_dir, "impostor", key, entry, bytes);
+                sy_cache_write(cache_dir, "impostor", key, entry, bytes);
             }
             sy_free(entry);
         }
@@ -640,7 +624,6 @@ sy_status render_forest_create(const veg_species *const *species, int count, con
     if (!f) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     f->species = species;
     f->count = count;
-    f->cache_dir = cache_dir;
     f->plants = sy_calloc((size_t)(count ? count : 1), sizeof *f->plants);
     f->imp = sy_calloc((size_t)(count ? count : 1), sizeof *f->imp);
     if (!f->plants || !f->imp) {
@@ -680,7 +663,7 @@ sy_status render_forest_create(const veg_species *const *species, int count, con
     for (int s = 0; s < count && st == SY_OK; s++) {
         int hit = 0;
         st = render_plant_create(species[s], &f->plants[s], err);
-        if (st == SY_OK) st = _bake_impostor(f, s, bake, &hit, err);
+        if (st == SY_OK) st = _bake_impostor(f, s, bake, cache_dir, &hit, err);
         cached += hit;
     }
     if (st == SY_OK && cached) sy_log(SY_LOG_INFO, "impostors of %d of %d species from the cache", cached, count);
@@ -697,8 +680,6 @@ sy_status render_forest_create(const veg_species *const *species, int count, con
     *out = f;
     return SY_OK;
 }
-
-void render_forest_set_cache(render_forest *f, const char *cache_dir) { f->cache_dir = cache_dir; }
 
 void render_forest_destroy(render_forest *f)
 {

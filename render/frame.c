@@ -135,7 +135,6 @@ sy_status render_world_set_cache(render_world *w, const char *dir, sy_error *err
     char *copy = NULL;
     if (dir && dir[0] && !(copy = sy_strdup(dir))) return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     render_terrain_set_cache(w->terrain, copy);
-    if (w->forest) render_forest_set_cache(w->forest, copy);
     sy_free(w->cache_dir);
     w->cache_dir = copy;
     return SY_OK;

@@ -138,6 +138,9 @@ int render_gl_filled(const render_gl_table *t);
  * order, each list ending with NULL. */
 GLuint render_program(const char *name, const char *const *vs, const char *const *fs, sy_error *err);
 GLint render_uniform(GLuint program, const char *name);
+/* h continued by the current context's GL_RENDERER and GL_VERSION: what a
+ * cached bake of this GL must be keyed by. */
+uint64_t render_gl_key(uint64_t h);
 
 #pragma GCC visibility pop
 

@@ -176,7 +176,7 @@ sy_status render_world_create(const terrain_heightfield *hf, const terrain_chunk
                               render_world **out, sy_error *err);
 void render_world_destroy(render_world *w);
 /* Where the world keeps what it bakes between runs (impostor atlases, the
- * ground's sun and sky light), each entry keyed by everything it was made
+ * ground's sun and sky light and its baked surface), each entry keyed by everything it was made
  * from, the GL that drew it included (see sy_cache_read); NULL keeps
  * nothing. Set it before render_world_set_plants. */
 sy_status render_world_set_cache(render_world *w, const char *dir, sy_error *err);

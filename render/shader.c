@@ -2,6 +2,8 @@
 
 #include "gl.h"
 
+#include <string.h>
+
 static int _shader_ok(GLuint obj, int is_program, const char *name, const char *stage, sy_error *err)
 {
     GLint ok = 0;
@@ -63,3 +65,13 @@ GLuint render_program(const char *name, const char *const *vs, const char *const
 }
 
 GLint render_uniform(GLuint program, const char *name) { return rgl.GetUniformLocation(program, name); }
+
+uint64_t render_gl_key(uint64_t h)
+{
+    const GLenum names[2] = {GL_RENDERER, GL_VERSION};
+    for (int i = 0; i < 2; i++) {
+        const char *s = (const char *)rgl.GetString(names[i]);
+        h = sy_hash_bytes(h, s ? s : "", s ? strlen(s) + 1 : 1);
+    }
+    return h;
+}

@@ -340,9 +340,7 @@ static void _texture_params(void)
 #define RENDER_LIGHT_ID "unversioned"
 #endif
 
-/* The cache key of a light bake of w x h texels (kind "sky" or "sun"; the
- * sun's direction for the latter): the ground's heights and size, and the
- * code that bakes it (RENDER_LIGHT_ID, from CMake). */
+/* The heights' and size's hash, made once: every bake's key starts from it. */
 static uint64_t _hf_key(render_terrain *t)
 {
     const terrain_heightfield *hf = t->hf;
@@ -354,6 +352,9 @@ static uint64_t _hf_key(render_terrain *t)
     return t->hf_key;
 }
 
+/* The cache key of a light bake of w x h texels (kind "sky" or "sun"; the
+ * sun's direction for the latter): the ground's heights and size, and the
+ * code that bakes it (RENDER_LIGHT_ID, from CMake). */
 static uint64_t _light_key(render_terrain *t, const char *kind, const float *sun, int w, int h)
 {
     uint64_t k = sy_hash_bytes(_hf_key(t), RENDER_LIGHT_ID, strlen(RENDER_LIGHT_ID));
@@ -496,9 +497,7 @@ static int _detail_first(float bake_px, float base_freq, float gain)
  * (nothing of the eye: one bake serves every view). */
 static uint64_t _surface_key(render_terrain *t, const render_frame_state *fs)
 {
-    uint64_t k = sy_hash_bytes(_hf_key(t), RENDER_LIGHT_ID, strlen(RENDER_LIGHT_ID));
-    const char *gl[2] = {(const char *)rgl.GetString(GL_RENDERER), (const char *)rgl.GetString(GL_VERSION)};
-    for (int i = 0; i < 2; i++) k = sy_hash_bytes(k, gl[i] ? gl[i] : "", gl[i] ? strlen(gl[i]) : 0);
+    uint64_t k = render_gl_key(sy_hash_bytes(_hf_key(t), RENDER_LIGHT_ID, strlen(RENDER_LIGHT_ID)));
     const int sides[2] = {t->surface_w, t->surface_h};
     k = sy_hash_bytes(k, sides, sizeof sides);
     k = sy_hash_bytes(k, fs->sun_dir, 3 * sizeof(float));

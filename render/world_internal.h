@@ -51,7 +51,7 @@ typedef struct render_terrain render_terrain;
 sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chunks *chunks,
                                 render_terrain **out, sy_error *err);
 void render_terrain_destroy(render_terrain *t);
-/* Where the ground's first light bake is kept between runs (NULL: nowhere);
+/* Where the ground's first light and surface bakes are kept between runs (NULL: nowhere);
  * the string must outlive the terrain or the next call. */
 void render_terrain_set_cache(render_terrain *t, const char *cache_dir);
 void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const render_frame_desc *frame,
@@ -81,11 +81,10 @@ void render_terrain_set_canopy(render_terrain *t, GLuint tex, const float band[2
 
 typedef struct render_forest render_forest;
 /* cache_dir (or NULL): where impostor atlases are kept between runs, by
- * everything their bake reads; it must outlive the forest. */
+ * everything their bake reads. */
 sy_status render_forest_create(const veg_species *const *species, int count, const char *cache_dir, render_forest **out,
                                sy_error *err);
 void render_forest_destroy(render_forest *f);
-void render_forest_set_cache(render_forest *f, const char *cache_dir);
 /* The far field of a frame, before the ground that draws it: the canopy
  * band for this view, and the canopy layer (made the first time a store
  * is seen, lit again when the sun moves). */

@@ -94,6 +94,26 @@ sy_status veg_mesh_copy(const veg_mesh *src, veg_mesh *dst, sy_error *err)
 
 size_t veg_mesh_triangles(const veg_mesh *m) { return m->index_count / 3; }
 
+uint64_t veg_mesh_hash(const veg_mesh *m, uint64_t h)
+{
+    h = sy_hash_bytes(h, m->vertices, m->vertex_count * sizeof *m->vertices);
+    h = sy_hash_bytes(h, m->indices, m->index_count * sizeof *m->indices);
+    return sy_hash_bytes(h, m->submeshes, (size_t)m->submesh_count * sizeof *m->submeshes);
+}
+
+uint64_t veg_materials_hash(const veg_material *m, int count, uint64_t h)
+{
+    for (int i = 0; i < count; i++) {
+        const int flags[6] = {m[i].alpha_cutout, m[i].two_sided, m[i].foliage, m[i].vertex_colors, m[i].texture.width,
+                              m[i].texture.height};
+        h = sy_hash_bytes(h, flags, sizeof flags);
+        h = sy_hash_bytes(h, m[i].color, sizeof m[i].color);
+        if (m[i].texture.pixels)
+            h = sy_hash_bytes(h, m[i].texture.pixels, (size_t)m[i].texture.width * (size_t)m[i].texture.height * 4u);
+    }
+    return h;
+}
+
 void veg_mesh_bounds(const veg_mesh *m, float lo[3], float hi[3])
 {
     for (int a = 0; a < 3; a++) lo[a] = INFINITY, hi[a] = -INFINITY;

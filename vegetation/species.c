@@ -123,24 +123,7 @@ static uint64_t _lod1_key(const veg_mesh *lod0, uint64_t mhash, const veg_specie
     k = sy_hash_bytes(k, &version, sizeof version);
     k = sy_hash_bytes(k, bounds, sizeof bounds);
     k = sy_hash_bytes(k, &seed, sizeof seed);
-    k = sy_hash_bytes(k, lod0->vertices, lod0->vertex_count * sizeof *lod0->vertices);
-    k = sy_hash_bytes(k, lod0->indices, lod0->index_count * sizeof *lod0->indices);
-    k = sy_hash_bytes(k, lod0->submeshes, (size_t)lod0->submesh_count * sizeof *lod0->submeshes);
-    return sy_hash64(k);
-}
-
-static uint64_t _materials_hash(const veg_species *s)
-{
-    uint64_t k = SY_FNV_START;
-    for (int i = 0; i < s->material_count; i++) {
-        const veg_material *m = &s->materials[i];
-        const int flags[6] = {m->alpha_cutout, m->two_sided, m->foliage, m->vertex_colors, m->texture.width,
-                              m->texture.height};
-        k = sy_hash_bytes(k, flags, sizeof flags);
-        if (m->texture.pixels)
-            k = sy_hash_bytes(k, m->texture.pixels, (size_t)m->texture.width * (size_t)m->texture.height * 4u);
-    }
-    return k;
+    return sy_hash64(veg_mesh_hash(lod0, k));
 }
 
 /* The LOD1 a choice stands for. */
@@ -282,7 +265,7 @@ sy_status veg_species_create(const veg_species_desc *desc, veg_species **out, sy
     /* The variants' searches on all cores: each reads its own LOD0 and the
      * shared materials, and writes its own LOD1. The first error in
      * variant order is the one told. */
-    _lod1_job job = {.s = s, .d = &d, .mhash = d.cache_dir ? _materials_hash(s) : 0};
+    _lod1_job job = {.s = s, .d = &d, .mhash = d.cache_dir ? veg_materials_hash(s->materials, s->material_count, SY_FNV_START) : 0};
     sy_parallel_for((size_t)s->variant_count, 1, 0, _lod1_range, &job);
     s->lod1_silhouette = 1.0f;
     for (int v = 0; v < s->variant_count && st == SY_OK; v++) {

@@ -57,6 +57,10 @@ typedef struct veg_mesh {
 } veg_mesh;
 
 size_t veg_mesh_triangles(const veg_mesh *m);
+/* Hashes of what a plant's looks follow from, continuing from h (cache
+ * keys of what is made from them): a mesh's vertices, indices and
+ * submeshes; materials' flags, colours and textures' level-0 pixels. */
+uint64_t veg_mesh_hash(const veg_mesh *m, uint64_t h);
 
 /* ---- materials ------------------------------------------------------------ */
 
@@ -82,6 +86,7 @@ typedef struct veg_material {
  * level 0: leaves do not melt away in the distance. */
 sy_status veg_texture_from_image(const sy_image *rgba, int alpha_cutout, veg_texture *out, sy_error *err);
 void veg_texture_free(veg_texture *t);
+uint64_t veg_materials_hash(const veg_material *m, int count, uint64_t h);
 /* Share of texels of a level with alpha >= 128. */
 float veg_texture_coverage(const veg_texture *t, int level);
 
