@@ -367,8 +367,8 @@ static veg_store *new_stand(const forest *f, const veg_instance *in, size_t n)
 
 /* Impostors match their mesh: a stand of each tree species (three trees,
  * three variants, bearings between the baked views) seen from eye height
- * where a tree is about 100 px tall, just under the switch to the
- * impostor, drawn once with every plant at LOD0 and once with every plant
+ * where a tree is about 100 px tall (as tall as the picture allows; the
+ * impostor takes over at 165 px), drawn once with every plant at LOD0 and once with every plant
  * as an impostor. Over the pixels either shows plants in, the two agree in
  * mean colour (the same lighting model: sun, sky, shadow, tint and fog)
  * within 6/255 in every channel, and the impostors cover as many pixels
@@ -613,9 +613,10 @@ static int t_sway_same_at_every_level(void)
         veg_store *st = new_stand(f, &in, 1);
         REQUIRE(st);
         render_camera cam = {{gx, terrain_height(hf, gx, gz) + 0.5f * h, gz}, 0.0f, 0.0f, 0};
-        /* A tree 110 px tall: lod_scale 3 makes it LOD0, 1.5 LOD1 (past
-         * 250 px / 1.5 of its band's fade), 0.5 an impostor. */
-        static const float scales[3] = {3.0f, 1.6f, 0.5f};
+        /* A tree 110 px tall: lod_scale 3 makes it LOD0; 1.9 LOD1 (it
+         * counts as 209 px, past LOD0's 250 px band and short of the fade
+         * into the impostor at 165 px); 0.5 an impostor. */
+        static const float scales[3] = {3.0f, 1.9f, 0.5f};
         sy_image bare = {0};
         {
             render_frame_desc fd = {.width = W, .height = H, .sun_azimuth_deg = 205, .sun_elevation_deg = 34};

@@ -694,8 +694,8 @@ static int t_levels_by_pixels(void)
     CHECK_MSG(fabsf(sw[1][0] / sw[0][0] - 2.0f) < 1e-3f && fabsf(sw[1][1] / sw[0][1] - 2.0f) < 1e-3f,
               "switches at %.1f, %.1f m and at twice the resolution %.1f, %.1f m", (double)sw[0][0], (double)sw[0][1],
               (double)sw[1][0], (double)sw[1][1]);
-    /* The pixel sizes themselves: 250 px for LOD0, 110 for LOD1. */
-    CHECK(fabsf(15.0f * 772.0f / sw[0][0] - 250.0f) < 0.5f && fabsf(15.0f * 772.0f / sw[0][1] - 110.0f) < 0.5f);
+    /* The pixel sizes themselves: 250 px for LOD0, 165 for LOD1. */
+    CHECK(fabsf(15.0f * 772.0f / sw[0][0] - 250.0f) < 0.5f && fabsf(15.0f * 772.0f / sw[0][1] - 165.0f) < 0.5f);
     /* lod_scale scales every switch. */
     v.px_per_m = 772.0f, v.lod_scale = 0.5f;
     float fade;

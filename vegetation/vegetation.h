@@ -372,7 +372,7 @@ typedef struct veg_view {
  * of each band (in distance) crossfades into the next level. */
 typedef struct veg_lod_policy {
     float lod0_px;     /* 0: 250 */
-    float lod1_px;     /* 0: 110 (about where a 128-texel impostor tile is 1:1) */
+    float lod1_px;     /* 0: 165 (a 128-texel impostor tile is about 0.7 texel a pixel there) */
     float canopy_px;   /* 0: 8; negative: no canopy, impostors to the horizon */
     float min_px;      /* a plant under this many pixels tall is not drawn (it fades out first); 0: 1.5 */
     float fade_share;  /* 0: 0.15 */
