@@ -23,7 +23,7 @@ void veg_lod_policy_defaults(veg_lod_policy *p)
     if (p->lod0_px == 0.0f) p->lod0_px = 250.0f;
     if (p->lod1_px == 0.0f) p->lod1_px = 165.0f;
     if (p->canopy_px == 0.0f) p->canopy_px = 8.0f;
-    if (p->min_px == 0.0f) p->min_px = 1.5f;
+    if (p->min_px == 0.0f) p->min_px = 3.0f;
     if (p->fade_share == 0.0f) p->fade_share = 0.15f;
     if (p->ground_m == 0.0f) p->ground_m = 70.0f;
 }

@@ -374,7 +374,7 @@ typedef struct veg_lod_policy {
     float lod0_px;     /* 0: 250 */
     float lod1_px;     /* 0: 165 (a 128-texel impostor tile is about 0.7 texel a pixel there) */
     float canopy_px;   /* 0: 8; negative: no canopy, impostors to the horizon */
-    float min_px;      /* a plant under this many pixels tall is not drawn (it fades out first); 0: 1.5 */
+    float min_px;      /* a plant under this many pixels tall is not drawn (it fades out first); 0: 3 */
     float fade_share;  /* 0: 0.15 */
     float ground_m;    /* ground cover is drawn within this at 772 px per m (720 rows at 50 degrees),
                           farther in proportion to px_per_m and lod_scale; 0: 70 */
