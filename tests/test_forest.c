@@ -368,18 +368,19 @@ static veg_store *new_stand(const forest *f, const veg_instance *in, size_t n)
 /* Impostors match their mesh: a stand of each tree species (three trees,
  * three variants, bearings between the baked views) seen from eye height
  * where a tree is about 100 px tall (as tall as the picture allows; the
- * impostor takes over at 165 px), drawn once with every plant at LOD0 and once with every plant
- * as an impostor. Over the pixels either shows plants in, the two agree in
- * mean colour (the same lighting model: sun, sky, shadow, tint and fog)
- * within 6/255 in every channel, and the impostors cover as many pixels
- * as the meshes within 15%. Measured: the pine 4.3/255 and 0.96x; the
- * broadleaf 4.9/255 and 1.09x (the blend of two views 45 degrees apart
- * fills the gaps of one crown with the other's leaves). Before the normal
- * came from the view that covers the pixel, a gap one view filled took
- * the other view's empty texel as its normal, pointing down and away:
- * the broadleaf was 8.4/255 darker (11.1/255 and 1.16x before the
- * elevation rows switched in their middle third). Pixel by pixel the two differ by much more (a leaf
- * is not where its impostor's texel is); that is printed, not bounded. */
+ * impostor takes over at 165 px), drawn once with every plant at LOD0
+ * and once with every plant as an impostor. Over the pixels either shows
+ * plants in, the two agree in mean colour (the same lighting model: sun,
+ * sky, shadow, tint and fog) within 6/255 in every channel, and the
+ * impostors cover as many pixels as the meshes within 15%. Measured: the
+ * pine 4.3/255 and 0.96x; the broadleaf 4.9/255 and 1.09x (the blend of
+ * two views 45 degrees apart fills the gaps of one crown with the other's
+ * leaves). Before the normal came from the view that covers the pixel, a
+ * gap one view filled took the other view's empty texel as its normal,
+ * pointing down and away: the broadleaf was 8.4/255 darker (11.1/255 and
+ * 1.16x before the elevation rows switched in their middle third). Pixel
+ * by pixel the two differ by much more (a leaf is not where its
+ * impostor's texel is); that is printed, not bounded. */
 static int t_impostor_matches_mesh(void)
 {
     forest *f = get_forest();
