@@ -504,6 +504,14 @@ int cmd_bench(int argc, char **argv, int first)
                 (double)r->sum.terrain_error_px / n, _per_frame((size_t)r->sum.terrain_chunks_drawn, r),
                 _per_frame((size_t)r->sum.terrain_chunks_hidden, r), _per_frame(r->sum.plant_draws, r), (double)lod_scale,
                 cli_interrupted ? "true" : "false");
+        /* Each frame in flight order, so a slow one can be found on the
+         * path (and kept with --png-every 1 for a look). */
+        for (int k = 0; k < 2; k++) {
+            const double *v = k ? r->cpu_ms : r->ms;
+            fprintf(json.fp, ",\n  \"%s\": [", k ? "frame_cpu_ms" : "frame_ms");
+            for (int f = 0; f < r->frames; f++) fprintf(json.fp, "%s%.3f", f ? ", " : "", v[f]);
+            fprintf(json.fp, "]");
+        }
         if (b.target)
             fprintf(json.fp,
                     ",\n  \"target\": {\"target_ms\": %.4f, \"state\": \"%s\", \"reached\": %s, \"lod_scale\": %.4f, "
