@@ -85,6 +85,18 @@ int sy_cache_read_any(const char *dir, const char *kind, uint64_t key, void **da
     return _cache_read(dir, kind, key, SIZE_MAX, data, size);
 }
 
+int sy_cache_read_unit(const char *dir, const char *kind, uint64_t key, size_t n, float *out)
+{
+    float *kept = NULL;
+    if (!sy_cache_read(dir, kind, key, n * sizeof(float), (void **)&kept)) return 0;
+    size_t k = 0;
+    while (k < n && kept[k] >= 0.0f && kept[k] <= 1.0f) k++;
+    if (k == n) memcpy(out, kept, n * sizeof *out);
+    else sy_log(SY_LOG_WARN, "%s cache entry %016" PRIx64 " holds values outside 0..1; made again", kind, key);
+    sy_free(kept);
+    return k == n;
+}
+
 void sy_cache_write(const char *dir, const char *kind, uint64_t key, const void *data, size_t size)
 {
     if (!dir || !dir[0]) return;

@@ -200,6 +200,9 @@ void sy_atomic_remove_temporaries(void);
 int sy_cache_read(const char *dir, const char *kind, uint64_t key, size_t size, void **data);
 /* The same for an entry of any size, which goes to *size. */
 int sy_cache_read_any(const char *dir, const char *kind, uint64_t key, void **data, size_t *size);
+/* An entry of n floats, each in 0..1, into out (a sound entry with a value
+ * outside is said and not taken, as a damaged one): 1 when taken. */
+int sy_cache_read_unit(const char *dir, const char *kind, uint64_t key, size_t n, float *out);
 void sy_cache_write(const char *dir, const char *kind, uint64_t key, const void *data, size_t size);
 
 /* Last path component's extension, lower-cased into buf ("" when none). */

@@ -369,14 +369,7 @@ static uint64_t _light_key(render_terrain *t, const char *kind, const float *sun
  * holds none, or one with values out of range. */
 static int _light_cached(render_terrain *t, const char *kind, const float *sun, int w, int h, float *out)
 {
-    if (!t->cache_dir) return 0;
-    size_t n = (size_t)w * (size_t)h;
-    float *kept = NULL;
-    int hit = sy_cache_read(t->cache_dir, kind, _light_key(t, kind, sun, w, h), n * sizeof(float), (void **)&kept);
-    for (size_t k = 0; hit && k < n; k++) hit = kept[k] >= 0.0f && kept[k] <= 1.0f;
-    if (hit) memcpy(out, kept, n * sizeof(float));
-    sy_free(kept);
-    return hit;
+    return t->cache_dir && sy_cache_read_unit(t->cache_dir, kind, _light_key(t, kind, sun, w, h), (size_t)w * (size_t)h, out);
 }
 
 static void _light_keep(render_terrain *t, const char *kind, const float *sun, int w, int h, const float *v)

@@ -1,8 +1,5 @@
 #include "terrain_internal.h"
 
-#include <inttypes.h>
-#include <math.h>
-#include <stdio.h>
 #include <string.h>
 
 /* Generated terrains kept on disk, one file per set of inputs, so a second
@@ -35,22 +32,12 @@ sy_status terrain_procedural_cached(const char *cache_dir, int w, int h, float s
 {
     uint64_t key = _key(w, h, size_x, size_z, relief_m, seed);
     size_t n = (size_t)w * (size_t)h;
-    float *kept = NULL;
-    if (sy_cache_read(cache_dir, "terrain", key, n * sizeof(float), (void **)&kept)) {
-        /* Even a sound entry is taken only with samples the generator
-         * could have made. */
-        size_t k = 0;
-        while (k < n && kept[k] >= 0.0f && kept[k] <= 1.0f) k++;
-        if (k == n) {
-            memcpy(out01, kept, n * sizeof(float));
-            sy_free(kept);
-            sy_log(SY_LOG_INFO, "terrain %dx%d from the cache (%s)", w, h, cache_dir);
-            return SY_OK;
-        }
-        sy_log(SY_LOG_WARN, "terrain cache entry %016" PRIx64 " holds samples outside 0..1; making the terrain again",
-               key);
+    /* Even a sound entry is taken only with samples the generator could
+     * have made. */
+    if (sy_cache_read_unit(cache_dir, "terrain", key, n, out01)) {
+        sy_log(SY_LOG_INFO, "terrain %dx%d from the cache (%s)", w, h, cache_dir);
+        return SY_OK;
     }
-    sy_free(kept);
     sy_status st = terrain_procedural(w, h, size_x, size_z, relief_m, seed, threads, out01, err);
     if (st == SY_OK) sy_cache_write(cache_dir, "terrain", key, out01, n * sizeof(float));
     return st;
