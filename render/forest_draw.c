@@ -23,7 +23,9 @@ typedef struct {
     int tile_w, tile_h;    /* texels */
     int rows;
     float mean_rgb[3];     /* linear albedo over the covered texels (the canopy's colour) */
-    float card[_CARD][2];  /* the card's corners in tile coordinates, a convex fan (_fit_card) */
+    /* Per row and view k, the card of views k and k + 1 blended: its
+     * corners in tile coordinates, a convex fan (_fit_card). */
+    float card[2 * VEG_MAX_VARIANTS][_VIEWS][_CARD][2];
 } _impostor;
 
 struct render_forest {
@@ -177,7 +179,7 @@ static const char *_imp_vs =
     "uniform vec2 u_elevations;\n" /* of the two baked rows, radians */
     "uniform float u_variant;\n"
     "uniform float u_rows;\n"
-    "uniform vec2 u_card[8];\n" /* the card's corners, a fan in tile coordinates */
+    "uniform vec2 u_card[128];\n" /* the variant's cards: per row, per view pair, 8 corners */
     "uniform float u_px_per_m;\n" /* pixels a metre covers a metre from the eye */
     "out vec2 v_uv;\n"
     "out float v_fade;\n"
@@ -191,14 +193,27 @@ static const char *_imp_vs =
     "    vec3 base = i_pos_scale.xyz;\n"
     "    vec3 tile = u_tile * i_pos_scale.w;\n"
     "    vec3 to_eye = u_eye - base;\n"
+    /* The eye's bearing in the plant's own frame, in views. */
+    "    float a = fract((atan(to_eye.x, to_eye.z) - i_yaw_tilt_color.x) / 6.2831853) * 8.0;\n"
+    "    float elev = atan(to_eye.y, length(to_eye.xz));\n"
+    "    float e = clamp((elev - u_elevations.x) / (u_elevations.y - u_elevations.x), 0.0, 1.0);\n"
+    /* Each plant switches row at its own point of the middle third, so
+     * the wood turns over gradually, yet no plant shows a view more than
+     * two thirds of the way to the other row. */
+    "    int upper = e > 0.35 + 0.3 * i_phase_group_fade.x ? 1 : 0;\n"
+    "    float row = u_variant * 2.0 + float(upper);\n"
+    "    float v0 = floor(a);\n"
+    /* The card of this row's views v0 and v0 + 1. */
+    "    int card = (upper * 8 + int(v0)) * 8;\n"
+    "    vec2 q = u_card[card + gl_VertexID];\n"
     /* A software rasteriser shades each triangle in blocks of 4x4 pixels,
      * so a small card's six triangles cost more than the empty corners
      * they cut off. Under SMALL_CARD_PX tall the fan folds onto the
      * card's box: two triangles, the other four of no area. */
-    "    vec2 q = u_card[gl_VertexID];\n"
     "    if (tile.y * u_px_per_m < SMALL_CARD_PX * length(to_eye)) {\n"
     "        int c = (gl_VertexID + 1) / 2;\n" /* the box corner: 0 bottom left, then counter-clockwise */
-    "        q = vec2(c == 1 || c == 2 ? u_card[2].x : u_card[6].x, c == 2 || c == 3 ? u_card[4].y : u_card[0].y);\n"
+    "        q = vec2(c == 1 || c == 2 ? u_card[card + 2].x : u_card[card + 6].x,\n"
+    "                 c == 2 || c == 3 ? u_card[card + 4].y : u_card[card].y);\n"
     "    }\n"
     "    vec3 side = normalize(vec3(to_eye.z, 0.0, -to_eye.x));\n"
     "    float y = tile.z + q.y * tile.y;\n"
@@ -209,15 +224,6 @@ static const char *_imp_vs =
     "    p += lean * g.z * (1.0 - u_upper_weight) * up * up * (tile.y + tile.z);\n"
     "    v_uv = q;\n"
     "    v_fade = i_phase_group_fade.z;\n"
-    /* The eye's bearing in the plant's own frame, in views. */
-    "    float a = fract((atan(to_eye.x, to_eye.z) - i_yaw_tilt_color.x) / 6.2831853) * 8.0;\n"
-    "    float elev = atan(to_eye.y, length(to_eye.xz));\n"
-    "    float e = clamp((elev - u_elevations.x) / (u_elevations.y - u_elevations.x), 0.0, 1.0);\n"
-    /* Each plant switches row at its own point of the middle third, so
-     * the wood turns over gradually, yet no plant shows a view more than
-     * two thirds of the way to the other row. */
-    "    float row = u_variant * 2.0 + (e > 0.35 + 0.3 * i_phase_group_fade.x ? 1.0 : 0.0);\n"
-    "    float v0 = floor(a);\n"
     "    v_views = vec4(v0 / 8.0, mod(v0 + 1.0, 8.0) / 8.0, fract(a), row / u_rows);\n"
     "    v_yaw = vec2(cos(i_yaw_tilt_color.x), sin(i_yaw_tilt_color.x));\n"
     "    v_tint = mix(vec3(0.85, 1.0, 0.8), vec3(1.15, 1.05, 0.75), i_yaw_tilt_color.w);\n"
@@ -363,18 +369,19 @@ static void _upload_chain(GLuint tex, const unsigned char *chain, int tw, int th
     rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
 }
 
-/* The impostor's card: the tile's box shrunk to the texels any view
- * covers, its four corners cut off as far as no covered texel is lost,
+/* An impostor's card: the tile's box shrunk to the texels its views
+ * cover, its four corners cut off as far as no covered texel is lost,
  * each along whichever of a few slopes cuts off the most. A pine's
  * triangle or a round crown leaves a third or more of its rectangle
  * empty, and on a software rasteriser every fragment inside the card
  * costs, discarded or not. Coverage is dilated by MARGIN texels first,
  * for the filtering and the coarser mips that spread it. `rgba` is the
  * albedo atlas as read back, rows from the bottom: tiles of tw x th,
- * `across` x `down` of them. Measured on the default scene's bench path,
- * the cards rasterise 38-42% fewer impostor fragments than whole tiles.
- * A card under SMALL_CARD_PX tall on screen is drawn as its box (_imp_vs). */
-static void _fit_card(const unsigned char *rgba, int tw, int th, int across, int down, float card[_CARD][2])
+ * `across` of them a row; the card fits the n tiles listed (index
+ * row * across + column). A card under SMALL_CARD_PX tall on screen is
+ * drawn as its box (_imp_vs). */
+static void _fit_card(const unsigned char *rgba, int tw, int th, int across, const int *tiles, int n,
+                      float card[_CARD][2])
 {
     enum { MARGIN = 2 };
     int *lo = sy_malloc((size_t)th * 2 * sizeof *lo), *hi = lo ? lo + th : NULL;
@@ -383,8 +390,9 @@ static void _fit_card(const unsigned char *rgba, int tw, int th, int across, int
     if (!lo) return;
     for (int y = 0; y < th; y++) lo[y] = tw, hi[y] = -1;
     int w = tw * across;
-    for (int t = 0; t < across * down; t++)
+    for (int i = 0; i < n; i++)
         for (int y = 0; y < th; y++) {
+            int t = tiles[i];
             const unsigned char *row = rgba + ((size_t)((t / across) * th + y) * (size_t)w + (size_t)((t % across) * tw)) * 4;
             for (int x = 0; x < tw; x++)
                 if (row[4 * x + 3]) {
@@ -450,7 +458,7 @@ static void _fit_card(const unsigned char *rgba, int tw, int th, int across, int
  * follow it in a cache entry. */
 typedef struct {
     float mean_rgb[3];
-    float card[_CARD][2];
+    float card[2 * VEG_MAX_VARIANTS][_VIEWS][_CARD][2];
 } _imp_kept;
 
 /* The cache key of a species' impostor: everything its bake reads. The
@@ -586,13 +594,20 @@ static sy_status _bake_impostor(render_forest *f, int s, GLuint bake_prog, const
                 covered++;
             }
             for (int c = 0; c < 3; c++) imp->mean_rgb[c] = covered > 0 ? (float)(sum[c] / covered) : 0.1f;
-            _fit_card(a, imp->tile_w, imp->tile_h, _VIEWS, imp->rows, imp->card);
+            /* A plant shows two neighbouring views of one row blended: a
+             * card per pair fits the two silhouettes, not the union of
+             * every view and variant (half again as many fragments). */
             float area = 0.0f;
-            for (int c = 0; c < _CARD; c++) {
-                const float *p = imp->card[c], *q = imp->card[(c + 1) % _CARD];
-                area += p[0] * q[1] - q[0] * p[1];
-            }
-            sy_log(SY_LOG_DEBUG, "impostor of %s: its card covers %.0f%% of the tile", sp->name, 50.0 * area);
+            for (int row = 0; row < imp->rows; row++)
+                for (int k = 0; k < _VIEWS; k++) {
+                    const int pair[2] = {row * _VIEWS + k, row * _VIEWS + (k + 1) % _VIEWS};
+                    float(*card)[2] = imp->card[row][k];
+                    _fit_card(a, imp->tile_w, imp->tile_h, _VIEWS, pair, 2, card);
+                    for (int c = 0; c < _CARD; c++)
+                        area += card[c][0] * card[(c + 1) % _CARD][1] - card[(c + 1) % _CARD][0] * card[c][1];
+                }
+            sy_log(SY_LOG_DEBUG, "impostor of %s: its cards cover %.0f%% of the tile", sp->name,
+                   50.0 * area / (float)(imp->rows * _VIEWS));
             entry = sy_malloc(bytes);
             if (!entry) st = sy_fail(err, SY_ERR_RUNTIME, "out of memory for impostors");
             for (int k = 0; k < 2 && st == SY_OK; k++)
@@ -992,7 +1007,6 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
         const _impostor *imp = &f->imp[s];
         rgl.Uniform3f(render_uniform(ip, "u_tile"), imp->width, imp->height, imp->bottom);
         rgl.Uniform1f(render_uniform(ip, "u_rows"), (float)imp->rows);
-        rgl.Uniform2fv(render_uniform(ip, "u_card"), _CARD, &imp->card[0][0]);
         rgl.Uniform1f(render_uniform(ip, "u_px_per_m"), fs->px_per_m);
         rgl.Uniform1f(render_uniform(ip, "u_upper_weight"), f->species[s]->upper_weight);
         rgl.Uniform2f(render_uniform(ip, "u_elevations"), glm_rad(f->species[s]->impostor_elevations[0]),
@@ -1005,6 +1019,7 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
             size_t b = ((size_t)s * VEG_MAX_VARIANTS + (size_t)v) * VEG_LODS + VEG_IMPOSTOR;
             if (!sel->n[b]) continue;
             rgl.Uniform1f(render_uniform(ip, "u_variant"), (float)v);
+            rgl.Uniform2fv(render_uniform(ip, "u_card"), 2 * _VIEWS * _CARD, &imp->card[2 * v][0][0][0]);
             _instance_attribs(sel->first[b]);
             rgl.DrawArraysInstanced(GL_TRIANGLE_FAN, 0, _CARD, (GLsizei)sel->n[b]);
             if (stats) {
