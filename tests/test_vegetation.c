@@ -201,7 +201,15 @@ static int t_textures_keep_coverage(void)
     veg_species *sp = make("builtin:broadleaf", 3, 0);
     REQUIRE(sp);
     const veg_texture *t = &sp->materials[1].texture;
-    CHECK(t->width == 512 && t->levels == 10);
+    /* The 512x512 canvas cropped to its leaves, in whole blocks of 32 ... */
+    CHECK(t->width < 512 && t->width % 32 == 0 && t->height == 512 && t->levels == 10);
+    /* ... with every covered texel kept: a clear margin on both sides. */
+    int margin_clear = 1;
+    for (int y = 0; y < t->height; y++)
+        for (int x = 0; x < 4; x++)
+            margin_clear &= t->pixels[4 * ((size_t)y * (size_t)t->width + (size_t)x) + 3] == 0 &&
+                            t->pixels[4 * ((size_t)y * (size_t)t->width + (size_t)(t->width - 1 - x)) + 3] == 0;
+    CHECK(margin_clear);
     float c0 = veg_texture_coverage(t, 0);
     CHECK(c0 > 0.2f && c0 < 0.9f);
     for (int l = 1; l < 7; l++) CHECK_MSG(fabsf(veg_texture_coverage(t, l) - c0) < 0.05f, "level %d", l);

@@ -141,18 +141,57 @@ static float _tnoise(float x, float y, int px, int py, uint32_t seed)
     return (a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy;
 }
 
-static sy_status _canvas_texture(_canvas *c, int cutout, veg_material *m, sy_error *err)
+/* The span a cut-out texture keeps of a canvas side n long whose covered
+ * texels run from a to b: pad more on each side, grown to whole blocks
+ * about its middle and kept on the canvas. */
+static void _keep_span(int a, int b, int n, int pad, int block, int *lo, int *hi)
 {
+    int len = (b - a + 2 * pad + block - 1) / block * block;
+    if (len >= n) {
+        *lo = 0, *hi = n;
+        return;
+    }
+    int start = a - pad - (len - (b - a + 2 * pad)) / 2;
+    start = start < 0 ? 0 : start + len > n ? n - len : start;
+    *lo = start, *hi = start + len;
+}
+
+/* The canvas as m's texture. A cut-out texture keeps only the box around
+ * what it covers, a few texels wider and a whole number of blocks of 32
+ * (so mips halve exactly): `crop` gets that box in the canvas's texture coordinates
+ * (u0, v0, u1, v1), and the cards shrink to it (_card), so the rasteriser
+ * skips the empty margins instead of shading and discarding them. */
+static sy_status _canvas_texture(_canvas *c, int cutout, veg_material *m, float crop[4], sy_error *err)
+{
+    enum { PAD = 4, BLOCK = 32 };
+    int x0 = 0, y0 = 0, x1 = c->w, y1 = c->h;
+    if (cutout) {
+        int bx0 = c->w, by0 = c->h, bx1 = 0, by1 = 0;
+        for (int y = 0; y < c->h; y++)
+            for (int x = 0; x < c->w; x++)
+                if (c->px[4 * ((size_t)y * (size_t)c->w + (size_t)x) + 3] * 255.0f >= 0.5f) {
+                    bx0 = x < bx0 ? x : bx0, bx1 = x + 1 > bx1 ? x + 1 : bx1;
+                    by0 = y < by0 ? y : by0, by1 = y + 1 > by1 ? y + 1 : by1;
+                }
+        if (bx1 > bx0) {
+            _keep_span(bx0, bx1, c->w, PAD, BLOCK, &x0, &x1);
+            _keep_span(by0, by1, c->h, PAD, BLOCK, &y0, &y1);
+        }
+    }
+    crop[0] = (float)x0 / (float)c->w, crop[1] = (float)y0 / (float)c->h;
+    crop[2] = (float)x1 / (float)c->w, crop[3] = (float)y1 / (float)c->h;
     sy_image img;
-    sy_status st = sy_image_alloc(&img, c->w, c->h, 4, 8, err);
+    sy_status st = sy_image_alloc(&img, x1 - x0, y1 - y0, 4, 8, err);
     if (st == SY_OK) {
         unsigned char *p = img.pixels;
-        for (size_t k = 0; k < 4 * (size_t)c->w * (size_t)c->h; k++) {
-            float v = c->px[k];
-            /* Colours are painted linear; store them as sRGB like photographs. */
-            if ((k & 3) != 3) v = powf(fminf(fmaxf(v, 0.0f), 1.0f), 1.0f / 2.2f);
-            p[k] = (unsigned char)lrintf(fminf(fmaxf(v, 0.0f), 1.0f) * 255.0f);
-        }
+        for (int y = y0; y < y1; y++)
+            for (int x = x0; x < x1; x++)
+                for (int ch = 0; ch < 4; ch++) {
+                    float v = c->px[4 * ((size_t)y * (size_t)c->w + (size_t)x) + (size_t)ch];
+                    /* Colours are painted linear; store them as sRGB like photographs. */
+                    if (ch != 3) v = powf(fminf(fmaxf(v, 0.0f), 1.0f), 1.0f / 2.2f);
+                    *p++ = (unsigned char)lrintf(fminf(fmaxf(v, 0.0f), 1.0f) * 255.0f);
+                }
         st = veg_texture_from_image(&img, cutout, &m->texture, err);
         sy_image_free(&img);
     }
@@ -184,12 +223,13 @@ static sy_status _bark(veg_material *m, const float base[3], const float dark[3]
             float *p = c.px + 4 * ((size_t)y * 256 + (size_t)x);
             for (int k = 0; k < 3; k++) p[k] = (base[k] * t) * (1.0f - crack) + dark[k] * crack;
         }
-    return _canvas_texture(&c, 0, m, err);
+    float whole[4];
+    return _canvas_texture(&c, 0, m, whole, err);
 }
 
 /* A twig with leaves, growing up the card from the bottom centre. */
 static sy_status _leaf_cluster(veg_material *m, int leaves, float leaf_len, float leaf_wid, const float green[3],
-                               const float yellow[3], uint32_t seed, sy_error *err)
+                               const float yellow[3], uint32_t seed, float crop[4], sy_error *err)
 {
     _canvas c;
     if (!_canvas_new(&c, 512, 512, green[0], green[1], green[2], 0))
@@ -222,12 +262,12 @@ static sy_status _leaf_cluster(veg_material *m, int leaves, float leaf_len, floa
         float s = _rr(&r, 0.75f, 1.2f);
         _leaf(&c, bx, by, ang, leaf_len * s, leaf_wid * s, col);
     }
-    return _canvas_texture(&c, 1, m, err);
+    return _canvas_texture(&c, 1, m, crop, err);
 }
 
 /* A conifer branch seen from above: a twig up the card with side shoots,
  * all thick with needles. */
-static sy_status _needles(veg_material *m, uint32_t seed, sy_error *err)
+static sy_status _needles(veg_material *m, uint32_t seed, float crop[4], sy_error *err)
 {
     const float green[3] = {0.020f, 0.060f, 0.025f}, light[3] = {0.05f, 0.12f, 0.045f};
     _canvas c;
@@ -264,11 +304,11 @@ static sy_status _needles(veg_material *m, uint32_t seed, sy_error *err)
             }
         }
     }
-    return _canvas_texture(&c, 1, m, err);
+    return _canvas_texture(&c, 1, m, crop, err);
 }
 
 /* Grass blades fanning up from the bottom edge. */
-static sy_status _blades(veg_material *m, uint32_t seed, sy_error *err)
+static sy_status _blades(veg_material *m, uint32_t seed, float crop[4], sy_error *err)
 {
     const float base[3] = {0.035f, 0.075f, 0.015f}, tip[3] = {0.20f, 0.26f, 0.07f};
     _canvas c;
@@ -294,7 +334,7 @@ static sy_status _blades(veg_material *m, uint32_t seed, sy_error *err)
             y = ny;
         }
     }
-    return _canvas_texture(&c, 1, m, err);
+    return _canvas_texture(&c, 1, m, crop, err);
 }
 
 /* ---- geometry ------------------------------------------------------------------ */
@@ -304,6 +344,7 @@ typedef struct {
     sy_rng *r;
     v3 crown_c;      /* centre of the crown, for foliage normals and shade */
     float crown_r;
+    float crop[4];   /* the foliage texture's part of its canvas (_canvas_texture) */
 } _grow;
 
 static veg_vertex _vtx(v3 p, v3 n, float u, float v, float flutter, float phase, float ao)
@@ -370,14 +411,33 @@ static void _card(_grow *g, v3 base, v3 up, v3 across, float width, float height
     float low = fminf(fminf(corners[0].y, corners[1].y), fminf(corners[2].y, corners[3].y));
     if (low < 0.0f)
         for (int k = 0; k < 4; k++) corners[k].y -= low;
+    /* The whole card's corners (canvas coordinates u across, v down from
+     * the top) and what they carry; the card drawn is the part its texture
+     * kept, with each corner's values taken bilinearly from those. */
     const float uv[4][2] = {{0, 1}, {1, 1}, {1, 0}, {0, 0}};
-    uint32_t id[4];
+    v3 normal[4];
+    float ao[4];
     for (int k = 0; k < 4; k++) {
         v3 out = v3_sub(corners[k], g->crown_c);
         out.y += 0.3f * g->crown_r;
-        v3 n = v3_norm(v3_lerp(face, v3_norm(out), normal_bend));
-        float fl = flutter * (k < 2 ? 0.4f : 1.0f);
-        veg_vertex vx = _vtx(corners[k], n, uv[k][0], uv[k][1], fl, phase, _ao(g, corners[k]));
+        normal[k] = v3_norm(v3_lerp(face, v3_norm(out), normal_bend));
+        ao[k] = _ao(g, corners[k]);
+    }
+    const float *crop = g->crop; /* cards are foliage */
+    uint32_t id[4];
+    for (int k = 0; k < 4; k++) {
+        float u = uv[k][0] ? crop[2] : crop[0], v = uv[k][1] ? crop[3] : crop[1];
+        /* Weights of the corners 0 (0, 1), 1 (1, 1), 2 (1, 0), 3 (0, 0). */
+        const float wt[4] = {(1 - u) * v, u * v, u * (1 - v), (1 - u) * (1 - v)};
+        v3 p = v3_make(0, 0, 0), n = v3_make(0, 0, 0);
+        float a = 0.0f;
+        for (int j = 0; j < 4; j++) {
+            p = v3_add(p, v3_scale(corners[j], wt[j]));
+            n = v3_add(n, v3_scale(normal[j], wt[j]));
+            a += ao[j] * wt[j];
+        }
+        float fl = flutter * (0.4f + 0.6f * (1.0f - v)); /* 0.4 at the foot, 1 at the top */
+        veg_vertex vx = _vtx(p, v3_norm(n), uv[k][0], uv[k][1], fl, phase, a);
         id[k] = veg_build_vertex(g->b, &vx);
     }
     veg_build_tri(g->b, id[0], id[1], id[2], material);
@@ -678,25 +738,26 @@ sy_status veg_builtin_create(const veg_species_desc *desc, veg_species *s, sy_er
     snprintf(s->materials[0].name, sizeof s->materials[0].name, "bark");
     snprintf(s->materials[1].name, sizeof s->materials[1].name, "foliage");
     uint32_t tseed = (uint32_t)sy_hash64(desc->seed);
+    float crop[4]; /* what the foliage texture kept of its canvas */
     sy_status st;
     if (b->kind == VEG_TREE && strcmp(b->name, "builtin:pine") == 0) {
         const float base[3] = {0.16f, 0.085f, 0.05f}, dark[3] = {0.035f, 0.02f, 0.015f};
         st = _bark(&s->materials[0], base, dark, 1.5f, tseed, err);
-        if (st == SY_OK) st = _needles(&s->materials[1], tseed, err);
+        if (st == SY_OK) st = _needles(&s->materials[1], tseed, crop, err);
     } else if (b->kind == VEG_TREE) {
         const float base[3] = {0.13f, 0.115f, 0.095f}, dark[3] = {0.04f, 0.035f, 0.03f};
         const float green[3] = {0.045f, 0.11f, 0.025f}, yellow[3] = {0.16f, 0.20f, 0.04f};
         st = _bark(&s->materials[0], base, dark, 0.7f, tseed, err);
-        if (st == SY_OK) st = _leaf_cluster(&s->materials[1], 46, 62.0f, 20.0f, green, yellow, tseed, err);
+        if (st == SY_OK) st = _leaf_cluster(&s->materials[1], 46, 62.0f, 20.0f, green, yellow, tseed, crop, err);
     } else if (b->kind == VEG_SHRUB) {
         const float base[3] = {0.10f, 0.08f, 0.06f}, dark[3] = {0.03f, 0.025f, 0.02f};
         const float green[3] = {0.03f, 0.085f, 0.03f}, yellow[3] = {0.09f, 0.15f, 0.03f};
         st = _bark(&s->materials[0], base, dark, 1.0f, tseed, err);
-        if (st == SY_OK) st = _leaf_cluster(&s->materials[1], 90, 40.0f, 13.0f, green, yellow, tseed, err);
+        if (st == SY_OK) st = _leaf_cluster(&s->materials[1], 90, 40.0f, 13.0f, green, yellow, tseed, crop, err);
     } else {
         const float base[3] = {0.05f, 0.08f, 0.02f}, dark[3] = {0.03f, 0.05f, 0.01f};
         st = _bark(&s->materials[0], base, dark, 1.0f, tseed, err);
-        if (st == SY_OK) st = _blades(&s->materials[1], tseed, err);
+        if (st == SY_OK) st = _blades(&s->materials[1], tseed, crop, err);
     }
     if (st) return st;
 
@@ -706,7 +767,7 @@ sy_status veg_builtin_create(const veg_species_desc *desc, veg_species *s, sy_er
         sy_rng r;
         sy_rng_init(&r, desc->seed, 0xb7a9c000ull + (unsigned)v);
         veg_build bld = {0};
-        _grow g = {&bld, &r, v3_make(0, 0, 0), 1.0f};
+        _grow g = {&bld, &r, v3_make(0, 0, 0), 1.0f, {crop[0], crop[1], crop[2], crop[3]}};
         float height = _rr(&r, b->height_lo, b->height_hi), tr = 0, cr = 0;
         if (b->kind == VEG_GROUND_COVER) _grass(&g, height, &tr, &cr);
         else if (b->kind == VEG_SHRUB) _shrub(&g, height, &tr, &cr);
