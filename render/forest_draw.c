@@ -169,8 +169,9 @@ static const char *_forest_fs_main =
  * view. Between the two baked elevations each plant takes the upper one
  * past its own threshold, so a rising eye turns the wood over gradually.
  * Impostors are the forest's most numerous fragments: everything that is
- * the same across the quad (fog, light through the crown, sun shadow,
- * tint) is worked out per vertex. */
+ * the same across the card (fog, light through the crown, sun shadow,
+ * tint, fade) is worked out once for it and passed flat, so no pixel
+ * interpolates it. */
 static const char *_imp_vs =
     "const float SMALL_CARD_PX = 64.0;\n"
     "uniform mat4 u_view_proj;\n"
@@ -182,13 +183,11 @@ static const char *_imp_vs =
     "uniform vec2 u_card[128];\n" /* the variant's cards: per row, per view pair, 8 corners */
     "uniform float u_px_per_m;\n" /* pixels a metre covers a metre from the eye */
     "out vec2 v_uv;\n"
-    "out float v_fade;\n"
     "flat out vec4 v_views;\n" /* u of the first azimuth, of the next, their blend, the row's v */
     "flat out vec2 v_yaw;\n"   /* cos, sin */
     "flat out vec3 v_tint;\n"
-    "out float v_shadow;\n"
-    "out float v_through;\n"
-    "out vec4 v_fog;\n"        /* fog colour, amount */
+    "flat out vec3 v_fade_shadow_through;\n"
+    "flat out vec4 v_fog;\n"   /* fog colour, amount */
     "void main() {\n"
     "    vec3 base = i_pos_scale.xyz;\n"
     "    vec3 tile = u_tile * i_pos_scale.w;\n"
@@ -223,12 +222,14 @@ static const char *_imp_vs =
     "    float up = max(y, 0.0) / max(tile.y + tile.z, 1e-3);\n"
     "    p += lean * g.z * (1.0 - u_upper_weight) * up * up * (tile.y + tile.z);\n"
     "    v_uv = q;\n"
-    "    v_fade = i_phase_group_fade.z;\n"
     "    v_views = vec4(v0 / 8.0, mod(v0 + 1.0, 8.0) / 8.0, fract(a), row / u_rows);\n"
     "    v_yaw = vec2(cos(i_yaw_tilt_color.x), sin(i_yaw_tilt_color.x));\n"
     "    v_tint = mix(vec3(0.85, 1.0, 0.8), vec3(1.15, 1.05, 0.75), i_yaw_tilt_color.w);\n"
-    "    v_shadow = sun_shadow();\n"
-    "    v_fog = plant_air(p, v_through);\n"
+    /* Fog and the light through the crown at the card's middle: the same
+     * at every corner, so no triangle of the fan shows a seam. */
+    "    float through;\n"
+    "    v_fog = plant_air(base + vec3(0.0, tile.z + 0.5 * tile.y, 0.0), through);\n"
+    "    v_fade_shadow_through = vec3(i_phase_group_fade.z, sun_shadow(), through);\n"
     "    gl_Position = u_view_proj * vec4(p, 1.0);\n"
     "}\n";
 
@@ -239,19 +240,17 @@ static const char *_imp_vs =
  * is the covered taps' weighted mean, the normal the nearer view's. */
 static const char *_imp_fs_main =
     "in vec2 v_uv;\n"
-    "in float v_fade;\n"
     "flat in vec4 v_views;\n"
     "flat in vec2 v_yaw;\n"
     "flat in vec3 v_tint;\n"
-    "in float v_shadow;\n"
-    "in float v_through;\n"
-    "in vec4 v_fog;\n"
+    "flat in vec3 v_fade_shadow_through;\n"
+    "flat in vec4 v_fog;\n"
     "uniform sampler2D u_albedo;\n"
     "uniform sampler2D u_normals;\n"
     "uniform float u_rows;\n"
     "out vec4 o_color;\n"
     "void main() {\n"
-    "    crossfade(v_fade);\n"
+    "    crossfade(v_fade_shadow_through.x);\n"
     "    vec2 tile = vec2(v_uv.x / 8.0, v_uv.y / u_rows);\n"
     "    vec2 uv0 = vec2(v_views.x, v_views.w) + tile, uv1 = vec2(v_views.y, v_views.w) + tile;\n"
     "    vec4 t0 = texture(u_albedo, uv0), t1 = texture(u_albedo, uv1);\n"
@@ -260,7 +259,7 @@ static const char *_imp_fs_main =
     "    vec3 rgb = (t0.rgb * c0 + t1.rgb * c1) / cover;\n"
     "    vec3 n = texture(u_normals, c1 > c0 ? uv1 : uv0).xyz * 2.0 - 1.0;\n"
     "    n = normalize(vec3(v_yaw.x * n.x + v_yaw.y * n.z, n.y, -v_yaw.y * n.x + v_yaw.x * n.z));\n"
-    "    vec3 c = light_plant(rgb * rgb * v_tint, n, 1.0, v_shadow, 1, v_through);\n"
+    "    vec3 c = light_plant(rgb * rgb * v_tint, n, 1.0, v_fade_shadow_through.y, 1, v_fade_shadow_through.z);\n"
     "    o_color = vec4(to_display(mix(c, v_fog.rgb, v_fog.w)), 1.0);\n"
     "}\n";
 
