@@ -426,7 +426,7 @@ static void _card(_grow *g, v3 base, v3 up, v3 across, float width, float height
     const float *crop = g->crop; /* cards are foliage */
     uint32_t id[4];
     for (int k = 0; k < 4; k++) {
-        float u = uv[k][0] ? crop[2] : crop[0], v = uv[k][1] ? crop[3] : crop[1];
+        float u = uv[k][0] != 0.0f ? crop[2] : crop[0], v = uv[k][1] != 0.0f ? crop[3] : crop[1];
         /* Weights of the corners 0 (0, 1), 1 (1, 1), 2 (1, 0), 3 (0, 0). */
         const float wt[4] = {(1 - u) * v, u * v, u * (1 - v), (1 - u) * (1 - v)};
         v3 p = v3_make(0, 0, 0), n = v3_make(0, 0, 0);
