@@ -48,6 +48,9 @@ struct render_forest {
     float canopy_band[2];
     float *group_row; /* the last, partial row of the wind groups */
     size_t group_row_cap;
+    veg_draw *small;  /* _split_small's scratch */
+    size_t small_cap;
+    size_t *big;      /* per (species, variant): this frame's impostors drawn as whole cards */
     int max_texture;  /* GL_MAX_TEXTURE_SIZE */
 };
 
@@ -89,9 +92,9 @@ static const char *_forest_vs =
     "out vec3 v_normal;\n"
     "out vec2 v_uv;\n"
     "out float v_ao;\n"
-    "out float v_shadow;\n"
-    "out float v_fade;\n"
-    "out float v_tint;\n"
+    "flat out float v_shadow;\n" /* the same for the whole plant */
+    "flat out float v_fade;\n"
+    "flat out float v_tint;\n"
     "out vec4 v_air;\n"      /* fog colour and amount */
     "out float v_through;\n"
     "#if VERTEX_LIGHT\n"
@@ -135,9 +138,9 @@ static const char *_forest_fs_main =
     "in vec3 v_normal;\n"
     "in vec2 v_uv;\n"
     "in float v_ao;\n"
-    "in float v_shadow;\n"
-    "in float v_fade;\n"
-    "in float v_tint;\n"
+    "flat in float v_shadow;\n"
+    "flat in float v_fade;\n"
+    "flat in float v_tint;\n"
     "in vec4 v_air;\n"
     "in float v_through;\n"
     "out vec4 o_color;\n"
@@ -173,7 +176,6 @@ static const char *_forest_fs_main =
  * tint, fade) is worked out once for it and passed flat, so no pixel
  * interpolates it. */
 static const char *_imp_vs =
-    "const float SMALL_CARD_PX = 64.0;\n"
     "uniform mat4 u_view_proj;\n"
     "uniform vec3 u_tile;\n" /* width, height, bottom above the base */
     "uniform float u_upper_weight;\n"
@@ -181,7 +183,7 @@ static const char *_imp_vs =
     "uniform float u_variant;\n"
     "uniform float u_rows;\n"
     "uniform vec2 u_card[128];\n" /* the variant's cards: per row, per view pair, 8 corners */
-    "uniform float u_px_per_m;\n" /* pixels a metre covers a metre from the eye */
+    "uniform int u_box;\n" /* 1: four corners, the card's box */
     "out vec2 v_uv;\n"
     "flat out vec4 v_views;\n" /* u of the first azimuth, of the next, their blend, the row's v */
     "flat out vec2 v_yaw;\n"   /* cos, sin */
@@ -205,14 +207,10 @@ static const char *_imp_vs =
     /* The card of this row's views v0 and v0 + 1. */
     "    int card = (upper * 8 + int(v0)) * 8;\n"
     "    vec2 q = u_card[card + gl_VertexID];\n"
-    /* A software rasteriser shades each triangle in blocks of 4x4 pixels,
-     * so a small card's six triangles cost more than the empty corners
-     * they cut off. Under SMALL_CARD_PX tall the fan folds onto the
-     * card's box: two triangles, the other four of no area. */
-    "    if (tile.y * u_px_per_m < SMALL_CARD_PX * length(to_eye)) {\n"
-    "        int c = (gl_VertexID + 1) / 2;\n" /* the box corner: 0 bottom left, then counter-clockwise */
+    "    if (u_box != 0) {\n" /* corner 0 bottom left, then counter-clockwise */
+    "        int c = gl_VertexID;\n"
     "        q = vec2(c == 1 || c == 2 ? u_card[card + 2].x : u_card[card + 6].x,\n"
-    "                 c == 2 || c == 3 ? u_card[card + 4].y : u_card[card].y);\n"
+    "                 c >= 2 ? u_card[card + 4].y : u_card[card].y);\n"
     "    }\n"
     "    vec3 side = normalize(vec3(to_eye.z, 0.0, -to_eye.x));\n"
     "    float y = tile.z + q.y * tile.y;\n"
@@ -378,7 +376,7 @@ static void _upload_chain(GLuint tex, const unsigned char *chain, int tw, int th
  * albedo atlas as read back, rows from the bottom: tiles of tw x th,
  * `across` of them a row; the card fits the n tiles listed (index
  * row * across + column). A card under SMALL_CARD_PX tall on screen is
- * drawn as its box (_imp_vs). */
+ * drawn as its box (_split_small). */
 static void _fit_card(const unsigned char *rgba, int tw, int th, int across, const int *tiles, int n,
                       float card[_CARD][2])
 {
@@ -640,7 +638,8 @@ sy_status render_forest_create(const veg_species *const *species, int count, con
     f->count = count;
     f->plants = sy_calloc((size_t)(count ? count : 1), sizeof *f->plants);
     f->imp = sy_calloc((size_t)(count ? count : 1), sizeof *f->imp);
-    if (!f->plants || !f->imp) {
+    f->big = sy_calloc((size_t)(count ? count : 1) * VEG_MAX_VARIANTS, sizeof *f->big);
+    if (!f->plants || !f->imp || !f->big) {
         render_forest_destroy(f);
         return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
     }
@@ -713,6 +712,8 @@ void render_forest_destroy(render_forest *f)
     veg_canopy_free(&f->canopy);
     veg_selection_free(&f->sel);
     sy_free(f->group_row);
+    sy_free(f->small);
+    sy_free(f->big);
     sy_free(f->plants);
     sy_free(f->imp);
     sy_free(f);
@@ -953,12 +954,43 @@ GLuint render_forest_canopy(const render_forest *f, float band[2])
     return isfinite(band[1]) ? f->canopy_tex : 0;
 }
 
+/* A software rasteriser shades each triangle in blocks of 4x4 pixels, so
+ * a small card's six triangles cost more than the empty corners they cut
+ * off, and its eight corners twice the vertex work of four. Each
+ * impostor run is reordered so the cards at least SMALL_CARD_PX tall come
+ * first (f->big counts them), the rest after them as their boxes; both
+ * keep their order, nearest first. */
+#define SMALL_CARD_PX 64.0f
+static void _split_small(render_forest *f, const render_frame_state *fs)
+{
+    veg_selection *sel = &f->sel;
+    for (int s = 0; s < f->count; s++)
+        for (int v = 0; v < f->species[s]->variant_count; v++) {
+            size_t b = ((size_t)s * VEG_MAX_VARIANTS + (size_t)v) * VEG_LODS + VEG_IMPOSTOR, n = sel->n[b];
+            size_t *big = &f->big[(size_t)s * VEG_MAX_VARIANTS + (size_t)v];
+            *big = n;
+            if (!n || !sy_grow((void **)&f->small, &f->small_cap, n, sizeof *f->small)) continue;
+            veg_draw *run = sel->items + sel->first[b];
+            float tall = f->imp[s].height * fs->px_per_m;
+            size_t kept = 0, small = 0;
+            for (size_t k = 0; k < n; k++) {
+                const float *p = run[k].pos;
+                float dx = fs->eye[0] - p[0], dy = fs->eye[1] - p[1], dz = fs->eye[2] - p[2];
+                if (tall * run[k].scale >= SMALL_CARD_PX * sqrtf(dx * dx + dy * dy + dz * dz)) run[kept++] = run[k];
+                else f->small[small++] = run[k];
+            }
+            memcpy(run + kept, f->small, small * sizeof *run);
+            *big = kept;
+        }
+}
+
 void render_forest_draw(render_forest *f, const render_frame_state *fs, const render_frame_desc *frame, GLuint light_tex,
                         const terrain_heightfield *hf, render_stats *stats)
 {
     _select(f, fs, frame, stats);
     const veg_selection *sel = &f->sel;
     if (!sel->count) return;
+    _split_small(f, fs);
     rgl.BindBuffer(GL_ARRAY_BUFFER, f->instance_vbo);
     if (sel->count > f->instance_cap) {
         f->instance_cap = sel->count + sel->count / 2;
@@ -1006,7 +1038,6 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
         const _impostor *imp = &f->imp[s];
         rgl.Uniform3f(render_uniform(ip, "u_tile"), imp->width, imp->height, imp->bottom);
         rgl.Uniform1f(render_uniform(ip, "u_rows"), (float)imp->rows);
-        rgl.Uniform1f(render_uniform(ip, "u_px_per_m"), fs->px_per_m);
         rgl.Uniform1f(render_uniform(ip, "u_upper_weight"), f->species[s]->upper_weight);
         rgl.Uniform2f(render_uniform(ip, "u_elevations"), glm_rad(f->species[s]->impostor_elevations[0]),
                       glm_rad(f->species[s]->impostor_elevations[1]));
@@ -1019,13 +1050,18 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
             if (!sel->n[b]) continue;
             rgl.Uniform1f(render_uniform(ip, "u_variant"), (float)v);
             rgl.Uniform2fv(render_uniform(ip, "u_card"), 2 * _VIEWS * _CARD, &imp->card[2 * v][0][0][0]);
-            _instance_attribs(sel->first[b]);
-            rgl.DrawArraysInstanced(GL_TRIANGLE_FAN, 0, _CARD, (GLsizei)sel->n[b]);
-            if (stats) {
-                stats->plants[VEG_IMPOSTOR] += sel->n[b];
-                stats->plant_triangles += (_CARD - 2) * sel->n[b];
-                stats->plant_draws++;
+            size_t big = f->big[(size_t)s * VEG_MAX_VARIANTS + (size_t)v], part[2] = {big, sel->n[b] - big};
+            for (int box = 0; box < 2; box++) {
+                if (!part[box]) continue;
+                rgl.Uniform1i(render_uniform(ip, "u_box"), box);
+                _instance_attribs(sel->first[b] + (box ? big : 0));
+                rgl.DrawArraysInstanced(GL_TRIANGLE_FAN, 0, box ? 4 : _CARD, (GLsizei)part[box]);
+                if (stats) {
+                    stats->plant_triangles += (size_t)(box ? 2 : _CARD - 2) * part[box];
+                    stats->plant_draws++;
+                }
             }
+            if (stats) stats->plants[VEG_IMPOSTOR] += sel->n[b];
         }
     }
     rgl.BindVertexArray(0);
