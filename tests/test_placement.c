@@ -333,7 +333,7 @@ static int t_ground_cover(void)
                 }
             }
         }
-    CHECK(total > 9 * 64 * 64 * 3 * 0.5); /* dense: several clumps a square metre */
+    CHECK((double)total > 9 * 64 * 64 * 3 * 0.5); /* dense: several clumps a square metre */
     CHECK_MSG(near_trunk == 0 && too_close == 0 && off == 0, "%zu in trunks, %zu too close, %zu off", near_trunk, too_close,
               off);
     /* Cells fit together: one 128 m cell holds exactly the clumps of the

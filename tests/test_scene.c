@@ -315,7 +315,7 @@ static int t_obstacle_blocks(void)
     count_around(&sc, 128, 128, 30, 20, &inside, &ring, &ylo, &yhi);
     CHECK_MSG(inside == 0, "%zu plants inside the barn's walls", inside);
     /* The ring around it (0.46 ha) is planted as densely as anywhere. */
-    CHECK_MSG(ring > 0.7 * 1500 * (80.0 * 80.0 - 42.0 * 42.0) / 1e4, "%zu plants around the barn", ring);
+    CHECK_MSG((double)ring > 0.7 * 1500 * (80.0 * 80.0 - 42.0 * 42.0) / 1e4, "%zu plants around the barn", ring);
     /* A .svi is the barn's: it loads here, not into the scene without it. */
     CHECK(scene_fingerprint(&sc) != open_fingerprint);
     const char *svi = test_path("barn.svi");
@@ -348,10 +348,10 @@ static int t_obstacle_carries(void)
     float ylo, yhi;
     count_around(&sc, 128, 128, 30, 20, &inside, &ring, &ylo, &yhi);
     /* The roof (0.16 ha) is planted, every plant on it at its height. */
-    CHECK_MSG(inside > 0.7 * 1500 * 0.16, "%zu plants on the roof", inside);
+    CHECK_MSG((double)inside > 0.7 * 1500 * 0.16, "%zu plants on the roof", inside);
     CHECK_NEAR(ylo, top, 0.02);
     CHECK_NEAR(yhi, top, 0.02);
-    CHECK(ring > 0.7 * 1500 * (80.0 * 80.0 - 42.0 * 42.0) / 1e4);
+    CHECK((double)ring > 0.7 * 1500 * (80.0 * 80.0 - 42.0 * 42.0) / 1e4);
     scene_free(&sc);
     /* A species that keeps off obstacles keeps off this one too. */
     snprintf(text, sizeof text, "%son_obstacles = no\n%smode = carries\n", OBSTACLE_GROUND,
@@ -431,7 +431,7 @@ static int t_obstacle_model(void)
             near += v.pos[0] > 40 && v.pos[0] < 110 && v.pos[2] > 40 && v.pos[2] < 92 &&
                     !(v.pos[0] > 59 && v.pos[0] < 91 && v.pos[2] > 59 && v.pos[2] < 73);
         }
-        CHECK_MSG(inside == 0 && near > 0.7 * 1500 * (70.0 * 52.0 - 32.0 * 14.0) / 1e4, "%zu inside, %zu near",
+        CHECK_MSG(inside == 0 && (double)near > 0.7 * 1500 * (70.0 * 52.0 - 32.0 * 14.0) / 1e4, "%zu inside, %zu near",
                   inside, near);
         scene_free(&sc);
     }

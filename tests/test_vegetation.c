@@ -11,7 +11,7 @@ static veg_species *make(const char *model, uint64_t seed, float ratio)
     sy_error e = {0};
     veg_species *sp = NULL;
     /* A ratio given: LOD1 at that ratio, not the cheapest that keeps the outline. */
-    veg_species_desc d = {.name = "t", .model = model, .seed = seed, .lod1_ratio = ratio, .lod1_silhouette = ratio ? 1.0f : 0.0f};
+    veg_species_desc d = {.name = "t", .model = model, .seed = seed, .lod1_ratio = ratio, .lod1_silhouette = ratio != 0.0f ? 1.0f : 0.0f};
     if (veg_species_create(&d, &sp, &e) != SY_OK) fprintf(stderr, "%s: %s\n", model, e.msg);
     return sp;
 }

@@ -51,14 +51,14 @@ static void gust_statistics(const gust_case *gc)
               (double)d->volatility, (unsigned long long)g.gusts, gc->ticks, expect);
     if (d->speed_max > d->speed_min) {
         for (int b = 0; b < 4; b++)
-            CHECK_MSG(peak_bins[b] > 0.18 * (double)g.gusts, "peak quarter %d holds %ld of %llu", b, peak_bins[b],
+            CHECK_MSG((double)peak_bins[b] > 0.18 * (double)g.gusts, "peak quarter %d holds %ld of %llu", b, peak_bins[b],
                       (unsigned long long)g.gusts);
         CHECK(peak_lo < d->speed_min + 0.05 * (d->speed_max - d->speed_min));
         CHECK(peak_hi > d->speed_max - 0.05 * (d->speed_max - d->speed_min));
     }
     if (span > 0)
         for (int b = 0; b < 8; b++)
-            CHECK_MSG(dir_bins[b] > 0.08 * (double)g.gusts, "arc %g..%g: eighth %d holds %ld of %llu",
+            CHECK_MSG((double)dir_bins[b] > 0.08 * (double)g.gusts, "arc %g..%g: eighth %d holds %ld of %llu",
                       (double)d->dir_min_deg, (double)d->dir_max_deg, b, dir_bins[b], (unsigned long long)g.gusts);
 }
 
