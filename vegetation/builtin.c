@@ -158,9 +158,10 @@ static void _keep_span(int a, int b, int n, int pad, int block, int *lo, int *hi
 
 /* The canvas as m's texture. A cut-out texture keeps only the box around
  * what it covers, a few texels wider and a whole number of blocks of 32
- * (so mips halve exactly): `crop` gets that box in the canvas's texture coordinates
- * (u0, v0, u1, v1), and the cards shrink to it (_card), so the rasteriser
- * skips the empty margins instead of shading and discarding them. */
+ * (so mips halve exactly): `crop` (NULL for an opaque one) gets that box
+ * in the canvas's texture coordinates (u0, v0, u1, v1), and the cards
+ * shrink to it (_card), so the rasteriser skips the empty margins
+ * instead of shading and discarding them. */
 static sy_status _canvas_texture(_canvas *c, int cutout, veg_material *m, float crop[4], sy_error *err)
 {
     enum { PAD = 4, BLOCK = 32 };
@@ -178,8 +179,10 @@ static sy_status _canvas_texture(_canvas *c, int cutout, veg_material *m, float 
             _keep_span(by0, by1, c->h, PAD, BLOCK, &y0, &y1);
         }
     }
-    crop[0] = (float)x0 / (float)c->w, crop[1] = (float)y0 / (float)c->h;
-    crop[2] = (float)x1 / (float)c->w, crop[3] = (float)y1 / (float)c->h;
+    if (crop) {
+        crop[0] = (float)x0 / (float)c->w, crop[1] = (float)y0 / (float)c->h;
+        crop[2] = (float)x1 / (float)c->w, crop[3] = (float)y1 / (float)c->h;
+    }
     sy_image img;
     sy_status st = sy_image_alloc(&img, x1 - x0, y1 - y0, 4, 8, err);
     if (st == SY_OK) {
@@ -223,8 +226,7 @@ static sy_status _bark(veg_material *m, const float base[3], const float dark[3]
             float *p = c.px + 4 * ((size_t)y * 256 + (size_t)x);
             for (int k = 0; k < 3; k++) p[k] = (base[k] * t) * (1.0f - crack) + dark[k] * crack;
         }
-    float whole[4];
-    return _canvas_texture(&c, 0, m, whole, err);
+    return _canvas_texture(&c, 0, m, NULL, err);
 }
 
 /* A twig with leaves, growing up the card from the bottom centre. */
