@@ -55,7 +55,7 @@ struct render_forest {
 };
 
 /* Instance attributes: 4 (pos, scale), 5 (yaw, tilt x, tilt z, colour),
- * 6 (phase, group, fade, -). */
+ * 6 (phase, group, fade, distance from the eye). */
 static const char *_instance_glsl =
     "layout(location = 4) in vec4 i_pos_scale;\n"
     "layout(location = 5) in vec4 i_yaw_tilt_color;\n"
@@ -961,22 +961,27 @@ GLuint render_forest_canopy(const render_forest *f, float band[2])
  * first (f->big counts them), the rest after them as their boxes; both
  * keep their order, nearest first. */
 #define SMALL_CARD_PX 64.0f
+
+/* The draw list veg_select fills for species s, variant v at level l. */
+static size_t _run(int s, int v, int l)
+{
+    return ((size_t)s * VEG_MAX_VARIANTS + (size_t)v) * VEG_LODS + (size_t)l;
+}
+
 static void _split_small(render_forest *f, const render_frame_state *fs)
 {
     veg_selection *sel = &f->sel;
     for (int s = 0; s < f->count; s++)
         for (int v = 0; v < f->species[s]->variant_count; v++) {
-            size_t b = ((size_t)s * VEG_MAX_VARIANTS + (size_t)v) * VEG_LODS + VEG_IMPOSTOR, n = sel->n[b];
-            size_t *big = &f->big[(size_t)s * VEG_MAX_VARIANTS + (size_t)v];
+            size_t b = _run(s, v, VEG_IMPOSTOR), n = sel->n[b];
+            size_t *big = &f->big[b / VEG_LODS];
             *big = n;
             if (!n || !sy_grow((void **)&f->small, &f->small_cap, n, sizeof *f->small)) continue;
             veg_draw *run = sel->items + sel->first[b];
             float tall = f->imp[s].height * fs->px_per_m;
             size_t kept = 0, small = 0;
             for (size_t k = 0; k < n; k++) {
-                const float *p = run[k].pos;
-                float dx = fs->eye[0] - p[0], dy = fs->eye[1] - p[1], dz = fs->eye[2] - p[2];
-                if (tall * run[k].scale >= SMALL_CARD_PX * sqrtf(dx * dx + dy * dy + dz * dz)) run[kept++] = run[k];
+                if (tall * run[k].scale >= SMALL_CARD_PX * run[k].dist) run[kept++] = run[k];
                 else f->small[small++] = run[k];
             }
             memcpy(run + kept, f->small, small * sizeof *run);
@@ -1007,7 +1012,7 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
     for (int s = 0; s < f->count; s++)
         for (int v = 0; v < f->species[s]->variant_count; v++)
             for (int l = 0; l < 2; l++) {
-                size_t b = ((size_t)s * VEG_MAX_VARIANTS + (size_t)v) * VEG_LODS + (size_t)l;
+                size_t b = _run(s, v, l);
                 if (!sel->n[b]) continue;
                 size_t tris = 0, draws = 0;
                 if (frame->plant_mode == RENDER_PLANTS_NAIVE) {
@@ -1046,11 +1051,11 @@ void render_forest_draw(render_forest *f, const render_frame_state *fs, const re
         rgl.ActiveTexture(GL_TEXTURE0);
         rgl.BindTexture(GL_TEXTURE_2D, imp->albedo);
         for (int v = 0; v < f->species[s]->variant_count; v++) {
-            size_t b = ((size_t)s * VEG_MAX_VARIANTS + (size_t)v) * VEG_LODS + VEG_IMPOSTOR;
+            size_t b = _run(s, v, VEG_IMPOSTOR);
             if (!sel->n[b]) continue;
             rgl.Uniform1f(render_uniform(ip, "u_variant"), (float)v);
             rgl.Uniform2fv(render_uniform(ip, "u_card"), 2 * _VIEWS * _CARD, &imp->card[2 * v][0][0][0]);
-            size_t big = f->big[(size_t)s * VEG_MAX_VARIANTS + (size_t)v], part[2] = {big, sel->n[b] - big};
+            size_t big = f->big[b / VEG_LODS], part[2] = {big, sel->n[b] - big};
             for (int box = 0; box < 2; box++) {
                 if (!part[box]) continue;
                 rgl.Uniform1i(render_uniform(ip, "u_box"), box);

@@ -751,15 +751,23 @@ static int t_whole_cells(void)
     }
     CHECK_MSG(beyond == 0 && fading > 0 && bad_fade == 0, "%zu beyond the canopy, %zu fading (%zu without a fade)",
               beyond, fading, bad_fade);
-    /* Runs are near to far. */
-    size_t unordered = 0;
+    /* Runs are near to far, and each plant carries its distance from the
+     * eye (what the renderer sorts its small impostors out by). */
+    size_t unordered = 0, wrong_dist = 0;
     for (size_t bk = 0; bk < buckets; bk++)
-        for (size_t k = a.first[bk] + 1; k < a.first[bk] + a.n[bk]; k++) {
-            const float *p0 = a.items[k - 1].pos, *p1 = a.items[k].pos;
-            float d0 = hypotf(p0[0] - view.eye[0], p0[2] - view.eye[2]), d1 = hypotf(p1[0] - view.eye[0], p1[2] - view.eye[2]);
-            unordered += d1 + 1.0f < d0;
+        for (size_t k = a.first[bk]; k < a.first[bk] + a.n[bk]; k++) {
+            const float *p1 = a.items[k].pos;
+            float d1 = sqrtf((p1[0] - view.eye[0]) * (p1[0] - view.eye[0]) + (p1[1] - view.eye[1]) * (p1[1] - view.eye[1]) +
+                             (p1[2] - view.eye[2]) * (p1[2] - view.eye[2]));
+            wrong_dist += !(fabsf(a.items[k].dist - d1) <= 1e-4f * d1 + 1e-3f);
+            if (k > a.first[bk]) {
+                const float *p0 = a.items[k - 1].pos;
+                float d0 = hypotf(p0[0] - view.eye[0], p0[2] - view.eye[2]);
+                unordered += hypotf(p1[0] - view.eye[0], p1[2] - view.eye[2]) + 1.0f < d0;
+            }
         }
-    CHECK_MSG(unordered == 0, "%zu plants drawn before a nearer one of their run", unordered);
+    CHECK_MSG(unordered == 0 && wrong_dist == 0, "%zu plants drawn before a nearer one of their run, %zu with a wrong distance",
+              unordered, wrong_dist);
     /* The reference draws every plant at LOD0 with no canopy. */
     veg_lod_policy ref = {.all_lod0 = 1};
     REQUIRE(veg_select(s, sp, 2, &view, &ref, NULL, 0, NULL, NULL, &b, &e) == SY_OK);

@@ -313,16 +313,16 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
     for (size_t k = 0; k < np; k++) {
         const float *p = picks[k].d.pos;
         float d2 = (p[0] - eye[0]) * (p[0] - eye[0]) + (p[1] - eye[1]) * (p[1] - eye[1]) + (p[2] - eye[2]) * (p[2] - eye[2]);
-        picks[k].d.pad = sqrtf(d2);
-        far = fmaxf(far, picks[k].d.pad);
+        picks[k].d.dist = sqrtf(d2);
+        far = fmaxf(far, picks[k].d.dist);
         order[k] = (uint32_t)k;
     }
     float q = far > 0.0f ? 65535.0f / far : 0.0f;
     for (int pass = 0; pass < 2; pass++) {
         size_t count[257] = {0};
-        for (size_t k = 0; k < np; k++) count[((uint32_t)(picks[order[k]].d.pad * q) >> (8 * pass) & 255u) + 1]++;
+        for (size_t k = 0; k < np; k++) count[((uint32_t)(picks[order[k]].d.dist * q) >> (8 * pass) & 255u) + 1]++;
         for (int c = 0; c < 256; c++) count[c + 1] += count[c];
-        for (size_t k = 0; k < np; k++) tmp[count[(uint32_t)(picks[order[k]].d.pad * q) >> (8 * pass) & 255u]++] = order[k];
+        for (size_t k = 0; k < np; k++) tmp[count[(uint32_t)(picks[order[k]].d.dist * q) >> (8 * pass) & 255u]++] = order[k];
         uint32_t *t = order;
         order = tmp, tmp = t;
     }
@@ -335,7 +335,6 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
         const _pick *pk = &picks[order[k]];
         size_t b = pk->bucket;
         out->items[out->first[b] + out->n[b]++] = pk->d;
-        out->items[out->first[b] + out->n[b] - 1].pad = 0.0f;
     }
     out->count = np;
     return SY_OK;

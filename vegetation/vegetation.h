@@ -348,7 +348,7 @@ typedef struct veg_draw {
     float phase;
     float group;      /* wind group index (exact as a float below 2^24) */
     float fade;       /* crossfade: > 0 dissolving into the next level, < 0 appearing from the previous */
-    float pad;
+    float dist;       /* metres from the eye to pos: what each run is sorted by */
 } veg_draw;
 
 enum { VEG_LOD0 = 0, VEG_LOD1 = 1, VEG_IMPOSTOR = 2, VEG_LODS = 3 };
