@@ -102,6 +102,21 @@ static sy_status _outputs_not_inputs(const cli_options *o, const char *scene_fil
     return SY_OK;
 }
 
+/* SYLVA_CACHE_MAX_MB: how big the cache folder may grow, in MiB (0: no
+ * limit); unset, the core's default. */
+static sy_status _cache_limit(sy_error *err)
+{
+    const char *v = getenv("SYLVA_CACHE_MAX_MB");
+    if (!v) return SY_OK;
+    char *end;
+    errno = 0;
+    unsigned long long mb = strtoull(v, &end, 10);
+    if (end == v || *end || errno || v[0] < '0' || v[0] > '9' || mb > 16777216ull)
+        return sy_fail(err, SY_ERR_INPUT, "SYLVA_CACHE_MAX_MB '%s': must be whole megabytes, 0 (no limit) to 16777216", v);
+    sy_cache_set_limit((uint64_t)mb << 20);
+    return SY_OK;
+}
+
 sy_status cli_parse(int argc, char **argv, int first, const char *command, unsigned allowed,
                     cli_options *o, sy_error *err)
 {
@@ -298,6 +313,7 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
     }
     if (st == SY_OK) st = _outputs_not_inputs(o, scene_file, err);
     char cache[4200];
+    if (st == SY_OK && (allowed & CLI_SCENE) && !o->no_cache) st = _cache_limit(err);
     if (st == SY_OK && (allowed & CLI_SCENE) && !o->no_cache && cli_cache_dir(cache, sizeof cache))
         st = scene_config_set_cache_dir(o->config, cache, err);
     if (st) cli_free(o);

@@ -59,6 +59,8 @@ static const char *_usage =
     "                         bake (LOD1 choices, impostors, the ground's light and\n"
     "                         surface) anew instead of taking them from\n"
     "                         $XDG_CACHE_HOME/sylva (~/.cache/sylva); keep nothing\n"
+    "                         (the folder is kept under SYLVA_CACHE_MAX_MB, 1024 MiB\n"
+    "                         unless set; 0: no limit; the least recently used go)\n"
     "\n"
     "With no command, sylva opens the explorer when a display is present and\n"
     "otherwise renders the default scene to forest.png.\n"

@@ -142,6 +142,21 @@ mv cache cache.kept
 [ ! -e cache ] || fail "--no-cache kept: $(ls -R cache)"
 mv cache.kept cache
 
+# The cache folder is kept under SYLVA_CACHE_MAX_MB: what was used longest
+# ago goes; a bad limit is bad input.
+checks=$((checks + 2))
+cp -R cache cache.limited
+SYLVA_CACHE_MAX_MB=1 XDG_CACHE_HOME="$work/cache.limited" "$SYLVA" scatter --set terrain.seed=9 \
+    --set terrain.resolution=129 --out limited.csv >/dev/null 2>stderr.txt || fail "scatter under a 1 MiB cache: $(cat stderr.txt)"
+newest=$(ls -t cache.limited/sylva/*.bin | head -n 1)
+rest=$(ls cache.limited/sylva/*.bin | grep -vxF "$newest" | xargs cat | wc -c)
+[ "$rest" -le 1048576 ] || fail "SYLVA_CACHE_MAX_MB=1 left $rest bytes besides the newest entry"
+[ "$(ls cache.limited/sylva/*.bin | wc -l)" -lt "$(ls cache/sylva/*.bin | wc -l)" ] || fail "SYLVA_CACHE_MAX_MB=1 removed nothing"
+rm -rf cache.limited limited.csv
+export SYLVA_CACHE_MAX_MB=lots
+expect_bad "SYLVA_CACHE_MAX_MB 'lots'" render --width 64 --height 36 --out out.png
+unset SYLVA_CACHE_MAX_MB
+
 # One plant's sheet: four sides at LOD0 over LOD1, with triangle counts.
 "$SYLVA" render --species pine --width 640 --height 360 --out pine.png >stdout.txt 2>stderr.txt ||
     fail "render --species pine: $(cat stderr.txt)"

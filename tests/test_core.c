@@ -1,5 +1,8 @@
 #include "core/core.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+
 #include "test.h"
 #include "test_util.h"
 
@@ -622,7 +625,59 @@ static int t_image_text(void)
     return 0;
 }
 
+/* Entry k of the limit test, and whether it is there. */
+static int cache_has(const char *dir, int k)
+{
+    char p[700];
+    snprintf(p, sizeof p, "%s/t-%016x.bin", dir, k);
+    return test_exists(p);
+}
+
+/* The cache folder keeps what was used last within its limit: a read
+ * counts as a use, the newest entry stays even alone over the limit, a
+ * write keeps the entry it wrote, and files that are not entries stay. */
+static int t_cache_limit(void)
+{
+    char dir[600], p[700];
+    snprintf(dir, sizeof dir, "%s/cache-limit", test_dir());
+    sy_error e = {0};
+    REQUIRE(sy_make_dirs(dir, &e) == SY_OK);
+    snprintf(p, sizeof p, "%s/notes.txt", dir);
+    REQUIRE(sy_file_write_atomic(p, "keep", 4, &e) == SY_OK);
+    static unsigned char payload[1000];
+    const uint64_t entry = SY_CACHE_HEADER + sizeof payload + 8u;
+    sy_cache_set_limit(0);
+    for (int k = 0; k < 5; k++) {
+        payload[0] = (unsigned char)k;
+        sy_cache_write(dir, "t", (uint64_t)k, payload, sizeof payload);
+        /* Entry k last used k minutes after a day long ago. */
+        snprintf(p, sizeof p, "%s/t-%016x.bin", dir, k);
+        struct timespec when[2] = {{1000000000 + 60 * k, 0}, {1000000000 + 60 * k, 0}};
+        REQUIRE(utimensat(AT_FDCWD, p, when, 0) == 0);
+    }
+    CHECK(sy_cache_trim(dir, 5 * entry) == 0);
+    /* Reading the oldest makes it the newest. */
+    void *d = NULL;
+    CHECK(sy_cache_read(dir, "t", 0, sizeof payload, &d) == 1 && ((unsigned char *)d)[0] == 0);
+    sy_free(d);
+    CHECK(sy_cache_trim(dir, 3 * entry + 10) == 2);
+    CHECK(cache_has(dir, 0) && !cache_has(dir, 1) && !cache_has(dir, 2) && cache_has(dir, 3) && cache_has(dir, 4));
+    CHECK(sy_cache_trim(dir, 1) == 2);
+    CHECK(cache_has(dir, 0) && !cache_has(dir, 3) && !cache_has(dir, 4));
+    /* Writes trim to the limit, keeping what they wrote. */
+    sy_cache_set_limit(2 * entry + 10);
+    for (int k = 5; k < 8; k++) sy_cache_write(dir, "t", (uint64_t)k, payload, sizeof payload);
+    int left = 0;
+    for (int k = 0; k < 8; k++) left += cache_has(dir, k);
+    CHECK_MSG(left == 2 && cache_has(dir, 7), "%d entries left after the writes, the last %s", left,
+              cache_has(dir, 7) ? "among them" : "gone");
+    snprintf(p, sizeof p, "%s/notes.txt", dir);
+    CHECK(test_exists(p));
+    sy_cache_set_limit(SY_CACHE_LIMIT_DEFAULT);
+    return 0;
+}
+
 TEST_MAIN(TEST(t_error_first_wins), TEST(t_image_text), TEST(t_log_capture), TEST(t_rng), TEST(t_alloc_hooks),
           TEST(t_png_roundtrip), TEST(t_png_truncated_every_length), TEST(t_png_empty_idat),
-          TEST(t_image_format_by_name), TEST(t_image_tga_bmp_jpeg), TEST(t_atomic_write), TEST(t_paths),
+          TEST(t_image_format_by_name), TEST(t_image_tga_bmp_jpeg), TEST(t_atomic_write), TEST(t_cache_limit), TEST(t_paths),
           TEST(t_parallel_for))
