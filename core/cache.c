@@ -1,13 +1,12 @@
 #include "core/core.h"
 
 #include <dirent.h>
-#include <errno.h>
 #include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <fcntl.h>
+#include <sys/stat.h>
 
 /* One file per entry, in the byte order of the machine that wrote it (a
  * foreign one fails the checksum and is made again):
@@ -16,9 +15,10 @@
  *   | payload | u64 sy_hash_bytes(SY_FNV_START, everything before) */
 
 #define _MAGIC "SYLVACCH"
-static uint64_t _limit = SY_CACHE_LIMIT_DEFAULT;
-static size_t _trim(const char *dir, uint64_t max_bytes, const char *keep);
 #define _VERSION 1u
+
+static uint64_t _limit = SY_CACHE_LIMIT_DEFAULT; /* sy_cache_set_limit */
+static size_t _trim(const char *dir, uint64_t max_bytes, const char *keep);
 
 static char *_cache_path(const char *dir, const char *kind, uint64_t key)
 {
@@ -198,8 +198,9 @@ static size_t _trim(const char *dir, uint64_t max_bytes, const char *keep)
     for (size_t k = 0; k < n; k++) {
         if (k != keep_at) {
             kept += e[k].bytes;
-            /* Another run may have removed it first: the same to us. */
-            if (kept > max_bytes && (remove(e[k].path) == 0 || errno == ENOENT)) removed++;
+            /* One another run removed first, or a read-only folder's, stays
+             * as it is. */
+            if (kept > max_bytes && remove(e[k].path) == 0) removed++;
         }
         sy_free(e[k].path);
     }
