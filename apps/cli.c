@@ -103,7 +103,7 @@ static sy_status _outputs_not_inputs(const cli_options *o, const char *scene_fil
 }
 
 /* SYLVA_CACHE_MAX_MB: how big the cache folder may grow, in MiB (0: no
- * limit), into *limit and the core; unset, the core's default. */
+ * limit), into *limit; unset, *limit is left as it is. */
 static sy_status _cache_limit(uint64_t *limit, sy_error *err)
 {
     const char *v = getenv("SYLVA_CACHE_MAX_MB");
@@ -114,7 +114,6 @@ static sy_status _cache_limit(uint64_t *limit, sy_error *err)
     if (end == v || *end || errno || v[0] < '0' || v[0] > '9' || mb > 16777216ull)
         return sy_fail(err, SY_ERR_INPUT, "SYLVA_CACHE_MAX_MB '%s': must be whole megabytes, 0 (no limit) to 16777216", v);
     *limit = (uint64_t)mb << 20;
-    sy_cache_set_limit(*limit);
     return SY_OK;
 }
 
@@ -315,7 +314,8 @@ sy_status cli_parse(int argc, char **argv, int first, const char *command, unsig
     if (st == SY_OK) st = _outputs_not_inputs(o, scene_file, err);
     char cache[4200];
     uint64_t limit = SY_CACHE_LIMIT_DEFAULT;
-    if (st == SY_OK && (allowed & CLI_SCENE) && !o->no_cache) st = _cache_limit(&limit, err);
+    if (st == SY_OK && (allowed & CLI_SCENE) && !o->no_cache && (st = _cache_limit(&limit, err)) == SY_OK)
+        sy_cache_set_limit(limit);
     if (st == SY_OK && (allowed & CLI_SCENE) && !o->no_cache && cli_cache_dir(cache, sizeof cache)) {
         st = scene_config_set_cache_dir(o->config, cache, err);
         /* A folder already over the limit (one just lowered, say) comes

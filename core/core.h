@@ -206,12 +206,12 @@ int sy_cache_read_unit(const char *dir, const char *kind, uint64_t key, size_t n
 void sy_cache_write(const char *dir, const char *kind, uint64_t key, const void *data, size_t size);
 /* The folder is kept under a size: after each write the entries used
  * longest ago (a read counts as a use) are removed until the rest fit in
- * `max_bytes`; the newest entry always stays, and files that are not
- * entries are never touched. 0: no limit. Process-wide; set it before
+ * `max_bytes`; the entry just written always stays, and files that are
+ * not entries are never touched. 0: no limit. Process-wide; set it before
  * other threads write. The default is SY_CACHE_LIMIT_DEFAULT. */
 #define SY_CACHE_LIMIT_DEFAULT ((uint64_t)1024 << 20)
 void sy_cache_set_limit(uint64_t max_bytes);
-/* The trim on its own: how many entries it removed. */
+/* The trim on its own, keeping the newest entry: how many it removed. */
 size_t sy_cache_trim(const char *dir, uint64_t max_bytes);
 
 /* Last path component's extension, lower-cased into buf ("" when none). */
