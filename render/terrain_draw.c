@@ -9,8 +9,8 @@
  * pages, added as more of its chunks are drawn and dropped when they empty,
  * so memory follows the LODs in use rather than the full-detail worst case.
  * When LODs change, only the chunks whose mesh changes (their own LOD, or
- * the stitching to a neighbour) are made again, and only once they are in
- * view; out of view their stale meshes give their slots back. Chunks
+ * a neighbour's, whose edge they share) are made again, and only once they
+ * are in view; out of view their stale meshes give their slots back. Chunks
  * behind nearer ground are skipped (terrain_chunks_hidden), and the rest
  * drawn nearest first, those short of the canopy band by a shader
  * without it.
@@ -648,11 +648,14 @@ static sy_status _pools_create(render_terrain *t, sy_error *err)
     if (!t->pools) return sy_fail(err, SY_ERR_RUNTIME, "out of memory for terrain chunk storage");
     for (int l = 0; l < c->lod_count; l++) {
         _pool *p = &t->pools[l];
-        /* A chunk spans at most chunk_quads quads; at step 2^l that is
-         * chunk_quads / 2^l of them, its last row and column included. */
-        size_t q = (size_t)(c->chunk_quads >> l);
-        p->slot_v = (q + 1) * (q + 1);
-        p->slot_i = q * q * 6;
+        /* The LOD's largest mesh: a triangulated patch of T triangles
+         * and B edges on its rim has 1 + (T + B) / 2 vertices, and a
+         * chunk's rim is at most 4 chunk_quads edges. */
+        size_t tris = terrain_chunk_level_triangles(c, l), full = terrain_chunk_vertex_bound(c);
+        size_t verts = 1 + (tris + 4 * (size_t)c->chunk_quads + 1) / 2;
+        tris = tris < 1 ? 1 : tris;
+        p->slot_v = verts < full ? verts : full;
+        p->slot_i = tris * 3;
         /* About a MiB a page: few draws, little room left over. */
         size_t bytes = p->slot_v * 3 * sizeof(float) + p->slot_i * sizeof(uint32_t);
         size_t per = ((size_t)1 << 20) / bytes;
@@ -906,21 +909,14 @@ static void _update_meshes(render_terrain *t, size_t nvisible)
     if (lost) sy_log(SY_LOG_ERROR, "no storage for %d terrain chunks: not drawn", lost);
 }
 
-/* Triangles of the visible chunks at this frame's LODs, without the few
- * more the stitching to coarser neighbours adds. */
+/* Triangles of the visible chunks at this frame's LODs. */
 static size_t _visible_triangles(const render_terrain *t, size_t nvisible)
 {
     const terrain_chunks *c = t->chunks;
-    int cq = c->chunk_quads;
     size_t n = 0;
     for (size_t v = 0; v < nvisible; v++) {
         size_t k = t->visible[v];
-        int cx = (int)(k % (size_t)c->chunks_x), cz = (int)(k / (size_t)c->chunks_x), l = t->lod[k];
-        int qx = (cx + 1) * cq < t->hf->width - 1 ? cq : t->hf->width - 1 - cx * cq;
-        int qz = (cz + 1) * cq < t->hf->height - 1 ? cq : t->hf->height - 1 - cz * cq;
-        qx = qx >> l > 0 ? qx >> l : 1;
-        qz = qz >> l > 0 ? qz >> l : 1;
-        n += 2 * (size_t)qx * (size_t)qz;
+        n += c->triangles[k * (size_t)c->lod_count + (size_t)t->lod[k]];
     }
     return n;
 }

@@ -4,9 +4,20 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* A chunk covers quads [i0, i1) x [j0, j1). At LOD l it keeps every 2^l-th
- * column and row counted from its own corner, plus its last column and row,
- * so chunks at the terrain's ragged east and south edges still close. */
+/* A chunk covers quads [i0, i1) x [j0, j1). LOD 0 is its full grid. A
+ * square chunk (chunk_quads a side) at LOD l >= 1 is a right-triangle
+ * bisection of that grid (a right-triangulated irregular network): each
+ * triangle is split at the middle of its long edge only where the
+ * samples under it depart from it by more than the level's tolerance,
+ * so a wood's gullies keep their samples and the smooth ground between
+ * them takes big triangles. A chunk at the terrain's ragged east or
+ * south edge keeps its full grid at every LOD.
+ *
+ * Neighbours meet without cracks: along a shared edge each side's
+ * bisection keeps an ancestor-closed set of the edge's samples (a sample
+ * on the edge is kept only with the ones its long edge ends at), so the
+ * samples both keep are a polyline both can lie on; each moves the edge
+ * samples only it keeps onto that polyline. */
 
 static void _span(int c, int cq, int quads, int *a, int *b)
 {
@@ -14,30 +25,199 @@ static void _span(int c, int cq, int quads, int *a, int *b)
     *b = *a + cq < quads ? *a + cq : quads;
 }
 
-/* Coarse samples bracketing fine index k on a span starting at a0 and ending
- * at a1 with step s. */
-static void _bracket(int k, int a0, int a1, int s, int *lo, int *hi, float *t)
-{
-    int l = a0 + ((k - a0) / s) * s;
-    int h = l + s < a1 ? l + s : a1;
-    *lo = l;
-    *hi = h;
-    *t = h > l ? (float)(k - l) / (float)(h - l) : 0.0f;
-}
-
 static float _lerp(float a, float b, float t) { return a + (b - a) * t; }
 
-/* Height of the LOD surface (triangulated on its coarse grid) at a node. */
-static float _lod_height(const terrain_heightfield *hf, int i, int j, int i0, int i1, int j0, int j1, int s)
+/* The tolerance of LOD l >= 1, in metres: an eighth of the sample
+ * spacing at LOD 1, doubling with each level. */
+static float _tolerance(const terrain_heightfield *hf, int l)
 {
-    int ia, ib, ja, jb;
-    float fx, fz;
-    _bracket(i, i0, i1, s, &ia, &ib, &fx);
-    _bracket(j, j0, j1, s, &ja, &jb, &fz);
-    float h0 = terrain_sample(hf, ia, ja), h1 = terrain_sample(hf, ib, ja);
-    float h2 = terrain_sample(hf, ib, jb), h3 = terrain_sample(hf, ia, jb);
-    if (fx + fz <= 1.0f) return h0 + fx * (h1 - h0) + fz * (h3 - h0);
-    return h2 + (1.0f - fx) * (h3 - h2) + (1.0f - fz) * (h1 - h2);
+    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
+    return fmaxf(dx, dz) * ldexpf(1.0f, l - 4);
+}
+
+static int _square(const terrain_heightfield *hf, int cq, int cx, int cz)
+{
+    return (cx + 1) * cq <= hf->width - 1 && (cz + 1) * cq <= hf->height - 1;
+}
+
+/* ---- the bisection of one square chunk ----------------------------------------- */
+
+/* Triangle `id` of the bisection hierarchy of an n x n grid (t = n - 1
+ * quads a side): ids 2 and 3 are the two halves of the square, and the
+ * children of id are 2 id (the half at a) and 2 id + 1 (the half at b).
+ * a and b end its long edge, c is its right angle; x across, z down. */
+static void _tri(int t, unsigned id, int a[2], int b[2], int c[2])
+{
+    int bit = -1;
+    for (unsigned k = id; k > 1; k >>= 1) bit++;
+    if ((id >> bit) & 1) a[0] = 0, a[1] = 0, b[0] = t, b[1] = t, c[0] = t, c[1] = 0;
+    else a[0] = t, a[1] = t, b[0] = 0, b[1] = 0, c[0] = 0, c[1] = t;
+    while (bit-- > 0) {
+        int m[2] = {(a[0] + b[0]) / 2, (a[1] + b[1]) / 2};
+        if ((id >> bit) & 1) a[0] = b[0], a[1] = b[1], b[0] = c[0], b[1] = c[1]; /* child 2 id + 1: b's half */
+        else b[0] = a[0], b[1] = a[1], a[0] = c[0], a[1] = c[1];                /* child 2 id: a's half */
+        c[0] = m[0], c[1] = m[1];
+    }
+}
+
+/* Per sample of the chunk's n x n grid (heights h), how far the surface
+ * moves when the triangles split there are left whole: the sample's own
+ * distance from its long edge's midpoint, and that of every sample under
+ * it. A sample is kept at tolerance tau exactly when its value exceeds
+ * tau, which keeps the ones its triangle's split depends on. */
+static void _errors(int n, const float *h, float *err)
+{
+    int t = n - 1;
+    size_t cells = (size_t)n * (size_t)n;
+    for (size_t k = 0; k < cells; k++) err[k] = 0.0f;
+    if (t < 2) return;
+    /* Every triangle whose long edge has a sample at its middle, smallest
+     * first: 2 t^2 - 2 of them, the last t^2 without such children. */
+    unsigned count = 2u * (unsigned)t * (unsigned)t - 2u, parents = count - (unsigned)t * (unsigned)t;
+    for (unsigned i = count; i-- > 0;) {
+        int a[2], b[2], c[2];
+        _tri(t, i + 2, a, b, c);
+        int mx = (a[0] + b[0]) / 2, mz = (a[1] + b[1]) / 2;
+        size_t m = (size_t)mz * (size_t)n + (size_t)mx;
+        float e = fabsf(0.5f * (h[(size_t)a[1] * (size_t)n + (size_t)a[0]] + h[(size_t)b[1] * (size_t)n + (size_t)b[0]]) - h[m]);
+        if (e > err[m]) err[m] = e;
+        if (i < parents) {
+            size_t l = (size_t)((a[1] + c[1]) / 2) * (size_t)n + (size_t)((a[0] + c[0]) / 2);
+            size_t r = (size_t)((b[1] + c[1]) / 2) * (size_t)n + (size_t)((b[0] + c[0]) / 2);
+            if (err[l] > err[m]) err[m] = err[l];
+            if (err[r] > err[m]) err[m] = err[r];
+        }
+    }
+}
+
+/* A chunk's samples, n x n from (i0, j0), clamped at the terrain's edge. */
+static void _gather(const terrain_heightfield *hf, int i0, int j0, int n, float *h)
+{
+    for (int z = 0; z < n; z++)
+        for (int x = 0; x < n; x++) h[(size_t)z * (size_t)n + (size_t)x] = terrain_sample(hf, i0 + x, j0 + z);
+}
+
+/* The triangles of the bisection at tolerance tau, each counter-clockwise
+ * from above. With `map` (n x n, all -1) they go out as indices into the
+ * vertices they use, numbered in first use (vert[k] their grid index);
+ * with `h`, the worst height of a sample off them is kept in `worst`. */
+typedef struct _cut {
+    int n, lod;
+    const unsigned char *keep; /* per sample: the coarsest LOD that keeps it */
+    const float *h;
+    float worst;
+    int *map, *vert;
+    uint32_t *idx;
+    size_t ni, nv, tris;
+} _cut;
+
+static uint32_t _use(_cut *e, int x, int z)
+{
+    size_t g = (size_t)z * (size_t)e->n + (size_t)x;
+    if (e->map[g] < 0) e->vert[e->nv] = (int)g, e->map[g] = (int)e->nv++;
+    return (uint32_t)e->map[g];
+}
+
+/* The worst height off triangle (a, b, c) of the samples inside it. */
+static void _worst_off(_cut *e, const int a[2], const int b[2], const int c[2])
+{
+    int x0 = a[0] < b[0] ? a[0] : b[0], x1 = a[0] > b[0] ? a[0] : b[0];
+    int z0 = a[1] < b[1] ? a[1] : b[1], z1 = a[1] > b[1] ? a[1] : b[1];
+    x0 = c[0] < x0 ? c[0] : x0, x1 = c[0] > x1 ? c[0] : x1;
+    z0 = c[1] < z0 ? c[1] : z0, z1 = c[1] > z1 ? c[1] : z1;
+    int n = e->n;
+    float ha = e->h[a[1] * n + a[0]], hb = e->h[b[1] * n + b[0]], hc = e->h[c[1] * n + c[0]];
+    int den = (b[1] - c[1]) * (a[0] - c[0]) + (c[0] - b[0]) * (a[1] - c[1]);
+    for (int z = z0; z <= z1; z++)
+        for (int x = x0; x <= x1; x++) {
+            int wa = (b[1] - c[1]) * (x - c[0]) + (c[0] - b[0]) * (z - c[1]);
+            int wb = (c[1] - a[1]) * (x - c[0]) + (a[0] - c[0]) * (z - c[1]);
+            int wc = den - wa - wb;
+            if ((den > 0 && (wa < 0 || wb < 0 || wc < 0)) || (den < 0 && (wa > 0 || wb > 0 || wc > 0))) continue;
+            float y = ((float)wa * ha + (float)wb * hb + (float)wc * hc) / (float)den;
+            float d = fabsf(y - e->h[z * n + x]);
+            if (d > e->worst) e->worst = d;
+        }
+}
+
+static void _split(_cut *e, const int a[2], const int b[2], const int c[2])
+{
+    int m[2] = {(a[0] + b[0]) / 2, (a[1] + b[1]) / 2};
+    if (abs(a[0] - c[0]) + abs(a[1] - c[1]) > 1 && e->keep[m[1] * e->n + m[0]] >= e->lod) {
+        _split(e, c, a, m);
+        _split(e, b, c, m);
+        return;
+    }
+    e->tris++;
+    if (e->h) _worst_off(e, a, b, c);
+    if (!e->map) return;
+    /* Counter-clockwise from above (x east, z south, y up). */
+    const int *p = b, *q = c;
+    if ((b[1] - a[1]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[1] - a[1]) < 0) p = c, q = b;
+    e->idx[e->ni++] = _use(e, a[0], a[1]);
+    e->idx[e->ni++] = _use(e, p[0], p[1]);
+    e->idx[e->ni++] = _use(e, q[0], q[1]);
+}
+
+static void _cut_all(_cut *e)
+{
+    int t = e->n - 1;
+    int a[2] = {0, 0}, b[2] = {t, t}, c[2] = {t, 0}, d[2] = {0, t};
+    _split(e, a, b, c);
+    _split(e, b, a, d);
+}
+
+typedef struct _create {
+    const terrain_heightfield *hf;
+    terrain_chunks *c;
+    float **scratch; /* per thread: a chunk's heights and errors */
+} _create;
+
+/* Bounds, and per LOD the worst error and the triangle count, of the
+ * chunks [begin, end). */
+static void _create_chunks(size_t begin, size_t end, int thread, void *user)
+{
+    (void)thread;
+    const _create *cr = user;
+    const terrain_heightfield *hf = cr->hf;
+    terrain_chunks *c = cr->c;
+    int cq = c->chunk_quads, n = cq + 1, lods = c->lod_count;
+    size_t cells = (size_t)n * (size_t)n;
+    float *h = cr->scratch[thread], *err = h + cells;
+    for (size_t k = begin; k < end; k++) {
+        int cx = (int)(k % (size_t)c->chunks_x), cz = (int)(k / (size_t)c->chunks_x);
+        int i0, i1, j0, j1;
+        _span(cx, cq, hf->width - 1, &i0, &i1);
+        _span(cz, cq, hf->height - 1, &j0, &j1);
+        float lo = INFINITY, hi = -INFINITY;
+        for (int j = j0; j <= j1; j++)
+            for (int i = i0; i <= i1; i++) {
+                float y = terrain_sample(hf, i, j);
+                lo = y < lo ? y : lo;
+                hi = y > hi ? y : hi;
+            }
+        c->bounds[2 * k] = lo;
+        c->bounds[2 * k + 1] = hi;
+        float *e = c->error_m + k * (size_t)lods;
+        uint32_t *tris = c->triangles + k * (size_t)lods;
+        uint32_t grid = 2u * (uint32_t)(i1 - i0) * (uint32_t)(j1 - j0);
+        for (int l = 0; l < lods; l++) e[l] = 0.0f, tris[l] = grid;
+        if (!_square(hf, cq, cx, cz)) continue;
+        _gather(hf, i0, j0, n, h);
+        _errors(n, h, err);
+        unsigned char *keep = c->keep + k * cells;
+        for (size_t g = 0; g < cells; g++) {
+            int l = 0;
+            while (l + 1 < lods && err[g] > _tolerance(hf, l + 1)) l++;
+            keep[g] = (unsigned char)l;
+        }
+        for (int l = 1; l < lods; l++) {
+            _cut cut = {.n = n, .lod = l, .keep = keep, .h = h};
+            _cut_all(&cut);
+            e[l] = fmaxf(cut.worst, e[l - 1]);
+            tris[l] = (uint32_t)cut.tris;
+        }
+    }
 }
 
 sy_status terrain_chunks_create(const terrain_heightfield *hf, int chunk_quads,
@@ -47,9 +227,8 @@ sy_status terrain_chunks_create(const terrain_heightfield *hf, int chunk_quads,
     int qx = hf->width - 1, qz = hf->height - 1, longest = qx > qz ? qx : qz;
     int cq = chunk_quads;
     if (cq <= 0) {
-        /* Small chunks fit their LOD to the relief more closely (a fifth
-         * fewer triangles than 32 for the same pixel error on the default
-         * terrain); past 128 a side, the per-chunk work of a frame grows. */
+        /* Small chunks fit their LOD to the relief more closely; past 128
+         * a side, the per-chunk work of a frame grows. */
         cq = 16;
         while ((longest + cq - 1) / cq > 128) cq *= 2;
     }
@@ -58,42 +237,28 @@ sy_status terrain_chunks_create(const terrain_heightfield *hf, int chunk_quads,
     out->chunk_quads = cq;
     out->chunks_x = (qx + cq - 1) / cq;
     out->chunks_z = (qz + cq - 1) / cq;
-    int lods = 1;
-    while ((1 << (lods - 1)) < cq) lods++;
-    out->lod_count = lods;
+    out->lod_count = TERRAIN_LODS;
     size_t nc = (size_t)out->chunks_x * (size_t)out->chunks_z;
-    out->error_m = sy_calloc(nc * (size_t)lods, sizeof(float));
+    out->error_m = sy_calloc(nc * (size_t)TERRAIN_LODS, sizeof(float));
+    out->triangles = sy_calloc(nc * (size_t)TERRAIN_LODS, sizeof(uint32_t));
     out->bounds = sy_calloc(nc * 2, sizeof(float));
-    if (!out->error_m || !out->bounds) {
+    out->keep = sy_calloc(nc * (size_t)(cq + 1) * (size_t)(cq + 1), 1);
+    int threads = sy_cpu_count();
+    threads = threads < 1 ? 1 : threads;
+    float **scratch = sy_calloc((size_t)threads, sizeof *scratch);
+    int ok = out->error_m && out->triangles && out->bounds && out->keep && scratch;
+    for (int t = 0; ok && t < threads; t++)
+        ok = (scratch[t] = sy_malloc((size_t)(cq + 1) * (size_t)(cq + 1) * 2 * sizeof(float))) != NULL;
+    if (ok) {
+        _create cr = {hf, out, scratch};
+        sy_parallel_for(nc, 16, threads, _create_chunks, &cr);
+    }
+    for (int t = 0; scratch && t < threads; t++) sy_free(scratch[t]);
+    sy_free(scratch);
+    if (!ok) {
         terrain_chunks_free(out);
         return sy_fail(err, SY_ERR_RUNTIME, "out of memory for terrain chunks");
     }
-    for (int cz = 0; cz < out->chunks_z; cz++)
-        for (int cx = 0; cx < out->chunks_x; cx++) {
-            size_t c = (size_t)cz * (size_t)out->chunks_x + (size_t)cx;
-            int i0, i1, j0, j1;
-            _span(cx, cq, qx, &i0, &i1);
-            _span(cz, cq, qz, &j0, &j1);
-            float lo = INFINITY, hi = -INFINITY;
-            for (int j = j0; j <= j1; j++)
-                for (int i = i0; i <= i1; i++) {
-                    float h = terrain_sample(hf, i, j);
-                    lo = h < lo ? h : lo;
-                    hi = h > hi ? h : hi;
-                }
-            out->bounds[2 * c] = lo;
-            out->bounds[2 * c + 1] = hi;
-            float *e = out->error_m + c * (size_t)lods;
-            for (int l = 1; l < lods; l++) {
-                float worst = e[l - 1];
-                for (int j = j0; j <= j1; j++)
-                    for (int i = i0; i <= i1; i++) {
-                        float d = fabsf(terrain_sample(hf, i, j) - _lod_height(hf, i, j, i0, i1, j0, j1, 1 << l));
-                        worst = d > worst ? d : worst;
-                    }
-                e[l] = worst;
-            }
-        }
     return SY_OK;
 }
 
@@ -101,6 +266,8 @@ void terrain_chunks_free(terrain_chunks *c)
 {
     if (!c) return;
     sy_free(c->error_m);
+    sy_free(c->triangles);
+    sy_free(c->keep);
     sy_free(c->bounds);
     memset(c, 0, sizeof *c);
 }
@@ -115,13 +282,26 @@ size_t terrain_chunk_index_bound(const terrain_chunks *c)
     return (size_t)c->chunk_quads * (size_t)c->chunk_quads * 6u;
 }
 
-/* The sample indices of a span at step s: a0, a0+s, ..., then a1. */
-static int _samples(int a0, int a1, int s, int *out)
+size_t terrain_chunk_level_triangles(const terrain_chunks *c, int lod)
 {
-    int n = 0;
-    for (int k = a0; k < a1; k += s) out[n++] = k;
-    out[n++] = a1;
-    return n;
+    size_t nc = (size_t)c->chunks_x * (size_t)c->chunks_z, most = 0;
+    for (size_t k = 0; k < nc; k++) {
+        size_t t = c->triangles[k * (size_t)c->lod_count + (size_t)lod];
+        most = t > most ? t : most;
+    }
+    return most;
+}
+
+/* Whether the sample at position p along edge `edge` of chunk (cx, cz),
+ * at `lod`, is one of its mesh's vertices. */
+static int _keeps(const terrain_heightfield *hf, const terrain_chunks *c, int cx, int cz, int lod, int edge, int p)
+{
+    int cq = c->chunk_quads, n = cq + 1;
+    if (lod == 0 || !_square(hf, cq, cx, cz) || p == 0 || p == cq) return 1;
+    int x = edge == TERRAIN_WEST ? 0 : edge == TERRAIN_EAST ? cq : p;
+    int z = edge == TERRAIN_NORTH ? 0 : edge == TERRAIN_SOUTH ? cq : p;
+    size_t k = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
+    return c->keep[k * (size_t)n * (size_t)n + (size_t)z * (size_t)n + (size_t)x] >= lod;
 }
 
 size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c, int cx, int cz,
@@ -131,59 +311,67 @@ size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c
     int cq = c->chunk_quads, i0, i1, j0, j1;
     _span(cx, cq, hf->width - 1, &i0, &i1);
     _span(cz, cq, hf->height - 1, &j0, &j1);
-    int s = 1 << lod;
-    int cols[4097], rows[4097];
-    int nx = _samples(i0, i1, s, cols), nz = _samples(j0, j1, s, rows);
+    int qx = i1 - i0, qz = j1 - j0, nx = qx + 1;
     float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
-    int nb[4];
-    for (int e = 0; e < 4; e++) nb[e] = neighbour_lod && neighbour_lod[e] > lod ? 1 << neighbour_lod[e] : 0;
-
-    size_t v = 0;
-    for (int b = 0; b < nz; b++)
-        for (int a = 0; a < nx; a++) {
-            int i = cols[a], j = rows[b];
-            float y = terrain_sample(hf, i, j);
-            int lo, hi;
-            float t;
-            /* On an edge shared with a coarser chunk, lie on its edge. */
-            if (a == 0 && nb[TERRAIN_WEST]) {
-                _bracket(j, j0, j1, nb[TERRAIN_WEST], &lo, &hi, &t);
-                y = _lerp(terrain_sample(hf, i, lo), terrain_sample(hf, i, hi), t);
-            } else if (a == nx - 1 && nb[TERRAIN_EAST]) {
-                _bracket(j, j0, j1, nb[TERRAIN_EAST], &lo, &hi, &t);
-                y = _lerp(terrain_sample(hf, i, lo), terrain_sample(hf, i, hi), t);
-            } else if (b == 0 && nb[TERRAIN_NORTH]) {
-                _bracket(i, i0, i1, nb[TERRAIN_NORTH], &lo, &hi, &t);
-                y = _lerp(terrain_sample(hf, lo, j), terrain_sample(hf, hi, j), t);
-            } else if (b == nz - 1 && nb[TERRAIN_SOUTH]) {
-                _bracket(i, i0, i1, nb[TERRAIN_SOUTH], &lo, &hi, &t);
-                y = _lerp(terrain_sample(hf, lo, j), terrain_sample(hf, hi, j), t);
+    int square = _square(hf, cq, cx, cz), n = cq + 1;
+    size_t cells = (size_t)n * (size_t)n;
+    /* Scratch: the vertex map and the vertices' grid indices. */
+    int *map = sy_malloc(cells * 2 * sizeof(int)), *vert = map ? map + cells : NULL;
+    *out_vertex_count = 0;
+    if (!map) return 0;
+    size_t ni = 0, nv = 0;
+    if (lod == 0 || !square) {
+        /* The full grid, split along (i+1, j)-(i, j+1). */
+        for (int z = 0; z <= qz; z++)
+            for (int x = 0; x <= qx; x++) map[z * nx + x] = z * nx + x, vert[nv++] = z * nx + x;
+        for (int z = 0; z < qz; z++)
+            for (int x = 0; x < qx; x++) {
+                uint32_t v0 = (uint32_t)(z * nx + x), v1 = v0 + 1, v3 = v0 + (uint32_t)nx, v2 = v3 + 1;
+                out_indices[ni++] = v0, out_indices[ni++] = v3, out_indices[ni++] = v1;
+                out_indices[ni++] = v2, out_indices[ni++] = v1, out_indices[ni++] = v3;
             }
-            out_xyz[3 * v + 0] = (float)i * dx;
-            out_xyz[3 * v + 1] = y;
-            out_xyz[3 * v + 2] = (float)j * dz;
-            v++;
+    } else {
+        for (size_t g = 0; g < cells; g++) map[g] = -1;
+        size_t k = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
+        _cut cut = {.n = n, .lod = lod, .keep = c->keep + k * cells, .map = map, .vert = vert, .idx = out_indices};
+        _cut_all(&cut);
+        ni = cut.ni, nv = cut.nv;
+    }
+    for (size_t v = 0; v < nv; v++) {
+        int x = vert[v] % nx, z = vert[v] / nx;
+        out_xyz[3 * v + 0] = (float)(i0 + x) * dx;
+        out_xyz[3 * v + 1] = terrain_sample(hf, i0 + x, j0 + z);
+        out_xyz[3 * v + 2] = (float)(j0 + z) * dz;
+    }
+    /* Along each edge, the samples only this side keeps go onto the
+     * polyline of those both keep. */
+    static const int step[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+    static const int across[4] = {TERRAIN_EAST, TERRAIN_WEST, TERRAIN_SOUTH, TERRAIN_NORTH};
+    for (int e = 0; e < 4 && neighbour_lod; e++) {
+        int ncx = cx + step[e][0], ncz = cz + step[e][1], nl = neighbour_lod[e];
+        if (nl < 0 || ncx < 0 || ncz < 0 || ncx >= c->chunks_x || ncz >= c->chunks_z) continue;
+        if (nl == 0 || !_square(hf, cq, ncx, ncz)) continue; /* it keeps every sample */
+        int len = e < 2 ? qz : qx, prev = 0;
+        for (int p = 1; p <= len; p++) {
+            int both = _keeps(hf, c, cx, cz, lod, e, p) && _keeps(hf, c, ncx, ncz, nl, across[e], p);
+            if (!both) continue;
+            /* Samples prev+1 .. p-1 this side keeps lie on prev..p. */
+            for (int q = prev + 1; q < p; q++) {
+                int x = e == TERRAIN_WEST ? 0 : e == TERRAIN_EAST ? qx : q;
+                int z = e == TERRAIN_NORTH ? 0 : e == TERRAIN_SOUTH ? qz : q;
+                int g = z * nx + x;
+                if (map[g] < 0) continue;
+                int xa = e < 2 ? x : prev, za = e < 2 ? prev : z, xb = e < 2 ? x : p, zb = e < 2 ? p : z;
+                out_xyz[3 * (size_t)map[g] + 1] =
+                    _lerp(terrain_sample(hf, i0 + xa, j0 + za), terrain_sample(hf, i0 + xb, j0 + zb),
+                          (float)(q - prev) / (float)(p - prev));
+            }
+            prev = p;
         }
-    *out_vertex_count = v;
-
-    size_t n = 0;
-    for (int b = 0; b + 1 < nz; b++)
-        for (int a = 0; a + 1 < nx; a++) {
-            uint32_t v0 = (uint32_t)(b * nx + a), v1 = v0 + 1, v3 = v0 + (uint32_t)nx, v2 = v3 + 1;
-            /* Split along (i+1, j)-(i, j+1), counter-clockwise from above. */
-            out_indices[n++] = v0, out_indices[n++] = v3, out_indices[n++] = v1;
-            out_indices[n++] = v2, out_indices[n++] = v1, out_indices[n++] = v3;
-        }
-    return n;
-}
-
-/* What an edge's stitching follows: the neighbour's LOD where it is
- * coarser, else nothing (-1, also past the terrain's border). */
-static int _stitch(const int *lods, const terrain_chunks *c, int cx, int cz, int own)
-{
-    if (cx < 0 || cz < 0 || cx >= c->chunks_x || cz >= c->chunks_z) return -1;
-    int n = lods[(size_t)cz * (size_t)c->chunks_x + (size_t)cx];
-    return n > own ? n : -1;
+    }
+    sy_free(map);
+    *out_vertex_count = nv;
+    return ni;
 }
 
 size_t terrain_chunks_dirty(const terrain_chunks *c, const int *old_lods, const int *new_lods,
@@ -194,10 +382,13 @@ size_t terrain_chunks_dirty(const terrain_chunks *c, const int *old_lods, const 
     for (int cz = 0; cz < c->chunks_z; cz++)
         for (int cx = 0; cx < c->chunks_x; cx++) {
             size_t k = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
-            int own = new_lods[k], dirty = !old_lods || old_lods[k] != own;
-            for (int e = 0; e < 4 && !dirty; e++)
-                dirty = _stitch(old_lods, c, cx + step[e][0], cz + step[e][1], own) !=
-                        _stitch(new_lods, c, cx + step[e][0], cz + step[e][1], own);
+            int dirty = !old_lods || old_lods[k] != new_lods[k];
+            for (int e = 0; e < 4 && !dirty; e++) {
+                int nx = cx + step[e][0], nz = cz + step[e][1];
+                if (nx < 0 || nz < 0 || nx >= c->chunks_x || nz >= c->chunks_z) continue;
+                size_t n = (size_t)nz * (size_t)c->chunks_x + (size_t)nx;
+                dirty = old_lods[n] != new_lods[n];
+            }
             out_dirty[k] = (unsigned char)dirty;
             marked += (size_t)dirty;
         }

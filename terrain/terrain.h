@@ -156,12 +156,24 @@ int terrain_raycast(const terrain_rt *rt, const float origin[3], const float dir
 
 /* ---- chunked meshes with levels of detail -------------------------------- */
 
+/* LOD 0 of a chunk is its full grid. At LOD l >= 1 a square chunk is a
+ * right-triangle bisection of the grid that keeps a sample only where
+ * leaving it out would move the surface by more than the level's
+ * tolerance (an eighth of the sample spacing at LOD 1, twice as much at
+ * each level after), so triangles follow the relief instead of a
+ * chunk's roughest corner. A chunk at the terrain's ragged east or south
+ * edge keeps its full grid at every LOD. */
+#define TERRAIN_LODS 10
+
 typedef struct terrain_chunks {
     int chunk_quads; /* quads per chunk side at full detail (power of two) */
     int chunks_x;
     int chunks_z;
-    int lod_count;   /* LOD l samples every 2^l-th row and column */
-    float *error_m;  /* chunks_x * chunks_z * lod_count: worst height error of each LOD */
+    int lod_count;   /* TERRAIN_LODS */
+    float *error_m;  /* chunks_x * chunks_z * lod_count: worst height error of each LOD, never
+                        less than the LOD before */
+    uint32_t *triangles; /* chunks_x * chunks_z * lod_count: triangles of each LOD */
+    unsigned char *keep; /* per chunk, (chunk_quads + 1)^2 samples: the coarsest LOD that keeps each */
     float *bounds;   /* per chunk: min_y, max_y */
 } terrain_chunks;
 
@@ -170,27 +182,31 @@ typedef struct terrain_chunks {
 sy_status terrain_chunks_create(const terrain_heightfield *hf, int chunk_quads,
                                 terrain_chunks *out, sy_error *err);
 void terrain_chunks_free(terrain_chunks *c);
+/* The most vertices and indices any chunk mesh takes, and the most
+ * triangles any chunk has at `lod`. */
 size_t terrain_chunk_vertex_bound(const terrain_chunks *c);
 size_t terrain_chunk_index_bound(const terrain_chunks *c);
+size_t terrain_chunk_level_triangles(const terrain_chunks *c, int lod);
 
 /* Edge order for neighbour LODs. */
 enum { TERRAIN_WEST = 0, TERRAIN_EAST = 1, TERRAIN_NORTH = 2, TERRAIN_SOUTH = 3 };
 
 /* Builds chunk (cx, cz) at `lod`. neighbour_lod[edge] is the LOD of the chunk
- * across that edge (or -1 at the terrain border); where it is coarser, the
- * edge vertices are placed on the coarser neighbour's edge so the two meshes
- * meet without cracks. Writes xyz triples and triangle indices (counter-
- * clockwise seen from above) and returns the index count. */
+ * across that edge (or -1 at the terrain border). Along a shared edge the
+ * samples only one side keeps are placed on the polyline of the samples
+ * both keep, so the two meshes meet without cracks. Writes xyz triples and
+ * triangle indices (counter-clockwise seen from above) and returns the
+ * index count; 0 with no vertices when out of memory. */
 size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c, int cx, int cz,
                           int lod, const int neighbour_lod[4], float *out_xyz,
                           uint32_t *out_indices, size_t *out_vertex_count);
 
 /* Which chunk meshes change when the chunks' LODs go from old_lods to
  * new_lods (chunks_x * chunks_z each; old_lods NULL: nothing built yet).
- * A chunk's mesh follows its own LOD and, along each edge, the LOD of a
- * coarser neighbour it stitches to; so it changes with its own LOD, or when
- * a neighbour's change moves that stitching. Sets out_dirty[k] to 1 for
- * those, 0 for the rest, and returns how many were marked. */
+ * A chunk's mesh follows its own LOD and, along each edge, the LOD of the
+ * neighbour it meets there; so it changes when either changes. Sets
+ * out_dirty[k] to 1 for those, 0 for the rest, and returns how many were
+ * marked. */
 size_t terrain_chunks_dirty(const terrain_chunks *c, const int *old_lods, const int *new_lods,
                             unsigned char *out_dirty);
 

@@ -142,7 +142,7 @@ static int t_egl(void)
 }
 
 /* Past the visibility the haze is total and nothing is drawn: a short one
- * draws fewer ground triangles, and the far half of the picture turns to
+ * draws fewer ground chunks and triangles, and the far half of the picture turns to
  * the haze's colour, brighter and bluer than the ground. */
 static int t_visibility_closes(void)
 {
@@ -152,7 +152,9 @@ static int t_visibility_closes(void)
         !draw_seen(RENDER_BACKEND_EGL, 320, 180, 0, 0, 150.0f, &close, &st_close)) {
         CHECK_MSG(0, "could not draw");
     } else {
-        CHECK_MSG(st_close.terrain_triangles < st_open.terrain_triangles / 2, "%zu of %zu triangles",
+        CHECK_MSG(st_close.terrain_chunks_drawn < st_open.terrain_chunks_drawn / 2, "%d of %d chunks",
+                  st_close.terrain_chunks_drawn, st_open.terrain_chunks_drawn);
+        CHECK_MSG(st_close.terrain_triangles < st_open.terrain_triangles, "%zu of %zu triangles",
                   st_close.terrain_triangles, st_open.terrain_triangles);
         rgb a = mean_rows(&open, 90, 130), b = mean_rows(&close, 90, 130);
         CHECK_MSG(b.b > a.b + 20 && b.b > b.g, "ground %.0f %.0f %.0f, hazed %.0f %.0f %.0f", a.r, a.g, a.b, b.r, b.g,

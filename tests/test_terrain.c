@@ -564,7 +564,7 @@ static int t_chunks_no_cracks(void)
     REQUIRE(make_surface(129, 99, 128, 98, rough, &hf)); /* ragged last chunks */
     terrain_chunks c;
     REQUIRE(terrain_chunks_create(&hf, 16, &c, &e) == SY_OK);
-    CHECK(c.chunks_x == 8 && c.chunks_z == 7 && c.lod_count == 5);
+    CHECK(c.chunks_x == 8 && c.chunks_z == 7 && c.lod_count == TERRAIN_LODS);
     int nc = c.chunks_x * c.chunks_z;
     mesh *m = calloc((size_t)nc, sizeof *m);
     int *lod = malloc((size_t)nc * sizeof(int));
@@ -583,6 +583,9 @@ static int t_chunks_no_cracks(void)
                 m[k].idx = malloc(terrain_chunk_index_bound(&c) * sizeof(uint32_t));
                 m[k].ni = terrain_chunk_mesh(&hf, &c, cx, cz, lod[k], nb, m[k].xyz, m[k].idx, &m[k].nv);
                 CHECK(m[k].nv <= terrain_chunk_vertex_bound(&c) && m[k].ni <= terrain_chunk_index_bound(&c));
+                /* The neighbours move vertices, never the triangles. */
+                CHECK(m[k].ni == 3 * (size_t)c.triangles[(size_t)k * TERRAIN_LODS + (size_t)lod[k]]);
+                CHECK(m[k].ni / 3 <= terrain_chunk_level_triangles(&c, lod[k]));
                 /* Every triangle faces up: counter-clockwise from above. */
                 for (size_t t = 0; t < m[k].ni; t += 3) {
                     const float *a = m[k].xyz + 3 * m[k].idx[t], *b = m[k].xyz + 3 * m[k].idx[t + 1],
@@ -616,6 +619,44 @@ static int t_chunks_no_cracks(void)
             }
         CHECK_MSG(gaps == 0, "trial %d: %d of %d edge vertices off the neighbour's edge", trial, gaps, checked);
         CHECK(checked > 0);
+        /* Every sample lies within the worst error of the LODs that meet
+         * around it; trial 1 has all chunks at one LOD past 0. */
+        if (trial == 1)
+            for (int k = 0; k < nc; k++) lod[k] = 3;
+        if (trial != 1) continue;
+        for (int cz = 0; cz < c.chunks_z; cz++)
+            for (int cx = 0; cx < c.chunks_x; cx++) {
+                int k = cz * c.chunks_x + cx;
+                int nb[4] = {cx > 0 ? 3 : -1, cx + 1 < c.chunks_x ? 3 : -1, cz > 0 ? 3 : -1, cz + 1 < c.chunks_z ? 3 : -1};
+                m[k].ni = terrain_chunk_mesh(&hf, &c, cx, cz, 3, nb, m[k].xyz, m[k].idx, &m[k].nv);
+                float allowed = 0.0f;
+                for (int dz = -1; dz <= 1; dz++)
+                    for (int dx = -1; dx <= 1; dx++) {
+                        int x = cx + dx, z = cz + dz;
+                        if (x >= 0 && z >= 0 && x < c.chunks_x && z < c.chunks_z)
+                            allowed = fmaxf(allowed, c.error_m[(size_t)(z * c.chunks_x + x) * TERRAIN_LODS + 3]);
+                    }
+                float worst = 0.0f;
+                for (int j = cz * 16; j <= (cz + 1) * 16 && j < 99; j++)
+                    for (int i = cx * 16; i <= (cx + 1) * 16 && i < 129; i++) {
+                        float x = (float)i, z = (float)j, y = NAN;
+                        for (size_t t = 0; t < m[k].ni && isnan(y); t += 3) {
+                            const float *a = m[k].xyz + 3 * m[k].idx[t], *b = m[k].xyz + 3 * m[k].idx[t + 1],
+                                        *d = m[k].xyz + 3 * m[k].idx[t + 2];
+                            float den = (b[2] - d[2]) * (a[0] - d[0]) + (d[0] - b[0]) * (a[2] - d[2]);
+                            float l1 = ((b[2] - d[2]) * (x - d[0]) + (d[0] - b[0]) * (z - d[2])) / den;
+                            float l2 = ((d[2] - a[2]) * (x - d[0]) + (a[0] - d[0]) * (z - d[2])) / den;
+                            if (l1 >= -1e-5f && l2 >= -1e-5f && 1 - l1 - l2 >= -1e-5f) y = l1 * a[1] + l2 * b[1] + (1 - l1 - l2) * d[1];
+                        }
+                        CHECK(!isnan(y));
+                        if (!isnan(y)) worst = fmaxf(worst, fabsf(y - terrain_sample(&hf, i, j)));
+                    }
+                CHECK_MSG(worst <= allowed + 1e-3f, "chunk %d: %.3f m off, LODs around allow %.3f", k, (double)worst,
+                          (double)allowed);
+            }
+        /* Past LOD 0 the bisection leaves out what the rough surface lets
+         * it: fewer triangles than the full grid. */
+        CHECK(c.triangles[3 * TERRAIN_LODS + 3] < c.triangles[3 * TERRAIN_LODS]);
     }
     /* At full detail the mesh is the terrain's triangulated surface. */
     for (int k = 0; k < 2000; k++) {
@@ -694,33 +735,23 @@ static int t_chunks_dirty(void)
     CHECK(terrain_chunks_dirty(&c, old_lods, new_lods, dirty) == 0);
     for (int k = 0; k < nc; k++) CHECK(dirty[k] == 0);
 
-    /* One chunk in the middle of a field at LOD 1. */
+    /* One chunk in the middle of a field changes LOD: it and the four it
+     * meets, whose edges follow it, whether it gets finer or coarser. */
     int mid = 3 * w + 4, around[4] = {mid - 1, mid + 1, mid - w, mid + w};
-    struct {
-        int field, from, to;
-        int neighbours; /* whether the 4 neighbours' stitching changes */
-    } cases[] = {
-        {1, 1, 2, 1}, /* coarser than its neighbours: they stitch to it */
-        {1, 2, 1, 1}, /* back to their LOD: they stop stitching */
-        {1, 1, 0, 0}, /* finer: it stitches to them, they do not change */
-        {3, 1, 2, 0}, /* still finer than its neighbours */
-        {0, 1, 2, 1}, /* coarser than neighbours that stitched to it already */
-        {1, 2, 3, 1}, /* coarser still: their stitching moves */
-    };
+    int cases[][3] = {{1, 1, 2}, {1, 2, 1}, {1, 1, 0}, {3, 1, 2}, {0, 1, 2}, {1, 2, 3}};
     for (size_t t = 0; t < sizeof cases / sizeof cases[0]; t++) {
-        for (int k = 0; k < nc; k++) old_lods[k] = new_lods[k] = cases[t].field;
-        old_lods[mid] = cases[t].from;
-        new_lods[mid] = cases[t].to;
-        size_t want = 1 + (cases[t].neighbours ? 4u : 0u);
-        CHECK_MSG(terrain_chunks_dirty(&c, old_lods, new_lods, dirty) == want, "case %zu", t);
+        for (int k = 0; k < nc; k++) old_lods[k] = new_lods[k] = cases[t][0];
+        old_lods[mid] = cases[t][1];
+        new_lods[mid] = cases[t][2];
+        CHECK_MSG(terrain_chunks_dirty(&c, old_lods, new_lods, dirty) == 5, "case %zu", t);
         CHECK(dirty[mid] == 1);
-        for (int n = 0; n < 4; n++) CHECK_MSG(dirty[around[n]] == cases[t].neighbours, "case %zu edge %d", t, n);
+        for (int n = 0; n < 4; n++) CHECK_MSG(dirty[around[n]] == 1, "case %zu edge %d", t, n);
     }
 
-    /* Random changes: a chunk left clean keeps exactly its mesh, and a
-     * chunk marked dirty really gets another one (the surface is rough),
-     * except in the last row, two quads tall, where stitching to LOD 1 or
-     * coarser gives the same short edge. */
+    /* Random changes: exactly the chunks whose own or a neighbour's LOD
+     * changed are marked; a chunk left clean keeps exactly its mesh, and a
+     * square chunk whose new LOD has another triangle count really gets
+     * another mesh (the last row, two quads tall, keeps its grid). */
     sy_rng r;
     sy_rng_init(&r, 7, 3);
     for (int trial = 0; trial < 20; trial++) {
@@ -730,11 +761,19 @@ static int t_chunks_dirty(void)
         }
         size_t marked = terrain_chunks_dirty(&c, old_lods, new_lods, dirty), count = 0;
         for (int k = 0; k < nc; k++) {
+            int x = k % w, z = k / w, moved = old_lods[k] != new_lods[k];
+            for (int n = 0; n < 4; n++) {
+                int nx = x + (n == 1) - (n == 0), nz = z + (n == 3) - (n == 2);
+                if (nx >= 0 && nz >= 0 && nx < w && nz < c.chunks_z) moved |= old_lods[nz * w + nx] != new_lods[nz * w + nx];
+            }
+            CHECK_MSG(dirty[k] == moved, "trial %d: chunk %d", trial, k);
             chunk_mesh_for(&hf, &c, old_lods, k, &ma);
             chunk_mesh_for(&hf, &c, new_lods, k, &mb);
             int same = same_mesh(&ma, &mb);
             if (!dirty[k]) CHECK_MSG(same, "trial %d: chunk %d changed unmarked", trial, k);
-            else if (k / w < c.chunks_z - 1) CHECK_MSG(!same, "trial %d: chunk %d marked, unchanged", trial, k);
+            else if (z < c.chunks_z - 1 && c.triangles[(size_t)k * TERRAIN_LODS + (size_t)old_lods[k]] !=
+                                               c.triangles[(size_t)k * TERRAIN_LODS + (size_t)new_lods[k]])
+                CHECK_MSG(!same, "trial %d: chunk %d changed LOD, same mesh", trial, k);
             count += dirty[k];
         }
         CHECK(count == marked);
