@@ -149,7 +149,8 @@ static void _split(_cut *e, const int a[2], const int b[2], const int c[2])
         return;
     }
     e->tris++;
-    if (e->h) _worst_off(e, a, b, c);
+    /* A triangle of unit legs holds no sample but its corners. */
+    if (e->h && abs(a[0] - c[0]) + abs(a[1] - c[1]) > 1) _worst_off(e, a, b, c);
     if (!e->map) return;
     /* Counter-clockwise from above (x east, z south, y up). */
     const int *p = b, *q = c;
@@ -171,6 +172,7 @@ typedef struct _create {
     const terrain_heightfield *hf;
     terrain_chunks *c;
     float **scratch; /* per thread: a chunk's heights and errors */
+    float tolerance[TERRAIN_LODS];
 } _create;
 
 /* Bounds, and per LOD the worst error and the triangle count, of the
@@ -206,12 +208,19 @@ static void _create_chunks(size_t begin, size_t end, int thread, void *user)
         _gather(hf, i0, j0, n, h);
         _errors(n, h, err);
         unsigned char *keep = c->keep + k * cells;
+        int last[TERRAIN_LODS] = {0}; /* how many samples each LOD keeps last */
         for (size_t g = 0; g < cells; g++) {
             int l = 0;
-            while (l + 1 < lods && err[g] > _tolerance(hf, l + 1)) l++;
+            while (l + 1 < lods && err[g] > cr->tolerance[l + 1]) l++;
             keep[g] = (unsigned char)l;
+            last[l]++;
         }
         for (int l = 1; l < lods; l++) {
+            /* No sample LOD l - 1 was the last to keep: the same mesh. */
+            if (!last[l - 1] && l > 1) {
+                e[l] = e[l - 1], tris[l] = tris[l - 1];
+                continue;
+            }
             _cut cut = {.n = n, .lod = l, .keep = keep, .h = h};
             _cut_all(&cut);
             e[l] = fmaxf(cut.worst, e[l - 1]);
@@ -250,7 +259,8 @@ sy_status terrain_chunks_create(const terrain_heightfield *hf, int chunk_quads,
     for (int t = 0; ok && t < threads; t++)
         ok = (scratch[t] = sy_malloc((size_t)(cq + 1) * (size_t)(cq + 1) * 2 * sizeof(float))) != NULL;
     if (ok) {
-        _create cr = {hf, out, scratch};
+        _create cr = {hf, out, scratch, {0}};
+        for (int l = 1; l < TERRAIN_LODS; l++) cr.tolerance[l] = _tolerance(hf, l);
         sy_parallel_for(nc, 16, threads, _create_chunks, &cr);
     }
     for (int t = 0; scratch && t < threads; t++) sy_free(scratch[t]);
