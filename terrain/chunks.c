@@ -90,17 +90,19 @@ static void _errors(int n, const float *h, float *err)
     }
 }
 
-/* A chunk's samples, n x n from (i0, j0), clamped at the terrain's edge. */
+/* A square chunk's samples, n x n from (i0, j0). */
 static void _gather(const terrain_heightfield *hf, int i0, int j0, int n, float *h)
 {
     for (int z = 0; z < n; z++)
         for (int x = 0; x < n; x++) h[(size_t)z * (size_t)n + (size_t)x] = terrain_sample(hf, i0 + x, j0 + z);
 }
 
-/* The triangles of the bisection at tolerance tau, each counter-clockwise
- * from above. With `map` (n x n, all -1) they go out as indices into the
- * vertices they use, numbered in first use (vert[k] their grid index);
- * with `h`, the worst height of a sample off them is kept in `worst`. */
+/* The triangles of the bisection at `lod` (a triangle is split where the
+ * sample at its long edge's middle is kept at that LOD), each
+ * counter-clockwise from above. With `map` (n x n, all -1) they go out as
+ * indices into the vertices they use, numbered in first use (vert[k]
+ * their grid index); with `h`, the worst height of a sample off them is
+ * kept in `worst`. */
 typedef struct _cut {
     int n, lod;
     const unsigned char *keep; /* per sample: the coarsest LOD that keeps it */
@@ -179,7 +181,6 @@ typedef struct _create {
  * chunks [begin, end). */
 static void _create_chunks(size_t begin, size_t end, int thread, void *user)
 {
-    (void)thread;
     const _create *cr = user;
     const terrain_heightfield *hf = cr->hf;
     terrain_chunks *c = cr->c;

@@ -173,7 +173,8 @@ typedef struct terrain_chunks {
     float *error_m;  /* chunks_x * chunks_z * lod_count: worst height error of each LOD, never
                         less than the LOD before */
     uint32_t *triangles; /* chunks_x * chunks_z * lod_count: triangles of each LOD */
-    unsigned char *keep; /* per chunk, (chunk_quads + 1)^2 samples: the coarsest LOD that keeps each */
+    unsigned char *keep; /* per chunk, (chunk_quads + 1)^2 samples: the coarsest LOD that keeps each
+                            (a byte a sample, a quarter of the heights' own memory) */
     float *bounds;   /* per chunk: min_y, max_y */
 } terrain_chunks;
 
