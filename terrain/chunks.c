@@ -361,7 +361,6 @@ size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c
     for (int e = 0; e < 4 && neighbour_lod; e++) {
         int ncx = cx + step[e][0], ncz = cz + step[e][1], nl = neighbour_lod[e];
         if (nl < 0 || ncx < 0 || ncz < 0 || ncx >= c->chunks_x || ncz >= c->chunks_z) continue;
-        if (nl == 0 || !_square(hf, cq, ncx, ncz)) continue; /* it keeps every sample */
         int len = e < 2 ? qz : qx, prev = 0;
         for (int p = 1; p <= len; p++) {
             int both = _keeps(hf, c, cx, cz, lod, e, p) && _keeps(hf, c, ncx, ncz, nl, across[e], p);
