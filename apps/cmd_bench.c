@@ -9,7 +9,8 @@
 /* sylva bench: frames flown headless along a fixed path over the scene,
  * timed to completion (glFinish), with the plants drawn by sylva (culled,
  * LOD, impostors), plain instancing or one draw per plant; or, with
- * --compare, all of them and the bare terrain one after another. */
+ * --compare, all of them and the bare terrain: sylva and the bare terrain
+ * side by side, frame by frame, then the baselines. */
 
 static int _fail(const sy_error *err)
 {
@@ -71,6 +72,8 @@ typedef struct {
     double select_ms;
 } _run;
 
+#define _MAX_PAIRED 2 /* runs flown side by side (_fly) */
+
 typedef struct {
     cli_session *s;
     int path_frames; /* the path's length: a capped run flies its first frames */
@@ -90,57 +93,76 @@ static sy_status _keep_frame(const _bench *b, const char *mode, int frame, sy_er
     return st;
 }
 
-/* Flies `r->frames` frames of the path with `frame`, after one unmeasured
- * frame (shaders compile and buffers grow on the first), saying on stderr
- * how it goes every few seconds. Kept frames are read back after their
- * time is taken. Interrupted, it stops between frames and keeps in
- * `r->frames` those it measured. */
-static sy_status _fly(const _bench *b, render_frame_desc frame, _run *r, double *scratch, sy_error *err)
+/* Flies the path once for each of n runs side by side: each frame of the
+ * path is drawn once per run, the runs taking turns at going first (so
+ * none always finds the caches the other left), each after one
+ * unmeasured frame (shaders compile and buffers grow on the first). A run
+ * flies `r->frames` frames; runs[0] the most. A load that comes and goes
+ * on the host weighs on every run alike, so their ratio holds. Says on
+ * stderr how it goes every few seconds. Kept frames are read back after
+ * their time is taken. Interrupted, it stops between frames and keeps in
+ * each `r->frames` those it measured. */
+static sy_status _fly(const _bench *b, const render_frame_desc *frames, _run *const *runs, int n, double *scratch,
+                      sy_error *err)
 {
     cli_session *s = b->s;
     render_stats st = {0};
     double told = sy_time_now();
-    int planned = r->frames, done = 0;
+    int planned = runs[0]->frames, done[_MAX_PAIRED] = {0};
     for (int f = -1; f < planned && !cli_interrupted; f++) {
         render_camera cam = _path(&s->scene.terrain, f < 0 ? 0 : f, b->path_frames);
         if (s->scene.wind) wind_field_run(s->scene.wind, 1);
-        frame.time_s = (float)(f + 1) / 60.0f;
-        if (b->target && f >= 0) {
-            frame.lod_scale = b->target->lod_scale;
-            frame.pixel_error = b->target->pixel_error;
+        for (int turn = 0; turn < n && !cli_interrupted; turn++) {
+            int k = (f + 1 + turn) % n;
+            _run *r = runs[k];
+            if (f >= r->frames) continue;
+            render_frame_desc frame = frames[k];
+            frame.time_s = (float)(f + 1) / 60.0f;
+            if (b->target && f >= 0) {
+                frame.lod_scale = b->target->lod_scale;
+                frame.pixel_error = b->target->pixel_error;
+            }
+            double a = sy_time_now(), cpu_a = sy_cpu_time_now();
+            render_context_begin_frame(s->ctx);
+            render_world_draw(s->world, &cam, &frame, &st);
+            render_context_finish(s->ctx);
+            double now = sy_time_now(), cpu_now = sy_cpu_time_now();
+            if (f < 0) continue;
+            r->ms[f] = (now - a) * 1e3;
+            r->cpu_ms[f] = (cpu_now - cpu_a) * 1e3;
+            done[k] = f + 1;
+            if (b->png_every && f % b->png_every == 0) {
+                sy_status kept = _keep_frame(b, r->name, f + 1, err);
+                if (kept) return kept;
+            }
+            if (b->target) frame_target_update(b->target, r->ms[f]);
+            for (int l = 0; l < 3; l++) r->sum.plants[l] += st.plants[l];
+            r->sum.ground_cover += st.ground_cover;
+            r->sum.terrain_error_px += st.terrain_error_px;
+            r->sum.plant_triangles += st.plant_triangles;
+            r->sum.terrain_triangles += st.terrain_triangles;
+            r->sum.terrain_chunks_drawn += st.terrain_chunks_drawn;
+            r->sum.terrain_chunks_hidden += st.terrain_chunks_hidden;
+            r->sum.plant_draws += st.plant_draws;
+            r->select_ms += st.select_ms;
         }
-        double a = sy_time_now(), cpu_a = sy_cpu_time_now();
-        render_context_begin_frame(s->ctx);
-        render_world_draw(s->world, &cam, &frame, &st);
-        render_context_finish(s->ctx);
-        double now = sy_time_now(), cpu_now = sy_cpu_time_now();
-        if (f < 0) continue;
-        r->ms[f] = (now - a) * 1e3;
-        r->cpu_ms[f] = (cpu_now - cpu_a) * 1e3;
-        done = f + 1;
-        if (b->png_every && f % b->png_every == 0) {
-            sy_status kept = _keep_frame(b, r->name, f + 1, err);
-            if (kept) return kept;
-        }
-        if (b->target) frame_target_update(b->target, r->ms[f]);
-        for (int l = 0; l < 3; l++) r->sum.plants[l] += st.plants[l];
-        r->sum.ground_cover += st.ground_cover;
-        r->sum.terrain_error_px += st.terrain_error_px;
-        r->sum.plant_triangles += st.plant_triangles;
-        r->sum.terrain_triangles += st.terrain_triangles;
-        r->sum.terrain_chunks_drawn += st.terrain_chunks_drawn;
-        r->sum.terrain_chunks_hidden += st.terrain_chunks_hidden;
-        r->sum.plant_draws += st.plant_draws;
-        r->select_ms += st.select_ms;
-        if (f + 1 == planned || now - told >= 2.0) {
-            fprintf(stderr, "bench %s: %d/%d frames, running median %.2f ms\n", r->name, f + 1, planned,
-                    _median_of(r->ms, f + 1, scratch));
+        double now = sy_time_now();
+        if (f >= 0 && (f + 1 == planned || now - told >= 2.0)) {
+            for (int k = 0; k < n; k++)
+                fprintf(stderr, "%s%s", k ? "+" : "bench ", runs[k]->name);
+            fprintf(stderr, ": %d/%d frames, running median", f + 1, planned);
+            for (int k = 0; k < n; k++)
+                fprintf(stderr, "%s %.2f ms", k ? "," : "", done[k] ? _median_of(runs[k]->ms, done[k], scratch) : 0.0);
+            fprintf(stderr, "\n");
             told = now;
         }
     }
-    r->frames = done;
-    r->st = _order_stats(memcpy(scratch, r->ms, (size_t)done * sizeof *scratch), done);
-    r->cpu = _order_stats(memcpy(scratch, r->cpu_ms, (size_t)done * sizeof *scratch), done);
+    for (int k = 0; k < n; k++) {
+        _run *r = runs[k];
+        r->frames = done[k];
+        r->st = _order_stats(memcpy(scratch, r->ms, (size_t)done[k] * sizeof *scratch), done[k]);
+        r->cpu = _order_stats(memcpy(scratch, r->cpu_ms, (size_t)done[k] * sizeof *scratch), done[k]);
+    }
     return SY_OK;
 }
 
@@ -284,7 +306,8 @@ static int _sweep(cli_options *o, int frames, sy_atomic_file *json, sy_error *er
         char name[32];
         snprintf(name, sizeof name, "sylva %ld", w->want);
         w->run = (_run){.name = name, .frames = frames, .planned = frames, .ms = buf, .cpu_ms = buf + frames};
-        st = _fly(&b, frame, &w->run, buf + 2 * frames, err);
+        _run *one = &w->run;
+        st = _fly(&b, &frame, &one, 1, buf + 2 * frames, err);
         w->run.name = NULL;
         w->resident = _resident_bytes();
         cli_session_close(&s);
@@ -402,18 +425,27 @@ int cmd_bench(int argc, char **argv, int first)
     _bench b = {&s, frames, o.target_ms > 0.0 ? &target : NULL, o.png_every};
     for (int m = 0; m < _NMODES; m++) runs[m].name = _mode_names[m];
     cli_graceful = 1; /* Ctrl-C stops between frames; what was measured is reported */
-    for (int k = 0; k < nruns && !cli_interrupted; k++) {
+    render_frame_desc descs[_NMODES];
+    for (int k = 0; k < nruns; k++) {
         int m = order[k];
         _run *r = &runs[m];
         int cap = m == _NAIVE ? _NAIVE_CAP : m == _INSTANCED ? _INSTANCED_CAP : frames;
         r->frames = r->planned = o.compare && frames > cap ? cap : frames;
         r->ms = buf + (size_t)(2 * k) * (size_t)frames;
         r->cpu_ms = r->ms + frames;
-        render_frame_desc f = frame;
-        f.plant_mode = _plant_modes[m];
-        if (m == _BARE) f.plants = NULL, f.ground = NULL; /* what scene.plants=off draws */
-        rc = _fly(&b, f, r, scratch, &err);
-        if (rc) break;
+        descs[m] = frame;
+        descs[m].plant_mode = _plant_modes[m];
+        if (m == _BARE) descs[m].plants = NULL, descs[m].ground = NULL; /* what scene.plants=off draws */
+    }
+    /* A compare flies sylva and the bare terrain side by side, frame by
+     * frame, so their ratio is measured under one load; the capped
+     * baselines after them. */
+    for (int k = 0; k < nruns && !rc && !cli_interrupted; k++) {
+        int m = order[k], paired = o.compare && m == _SYLVA;
+        if (o.compare && m == _BARE) continue;
+        _run *group[2] = {&runs[m], &runs[_BARE]};
+        render_frame_desc group_desc[2] = {descs[m], descs[_BARE]};
+        rc = _fly(&b, group_desc, group, paired ? 2 : 1, scratch, &err);
     }
     cli_graceful = 0;
     const _run *main_run = &runs[order[0]];
@@ -465,7 +497,7 @@ int cmd_bench(int argc, char **argv, int first)
         }
         if (all_flown)
             printf("  ratios of medians: naive/sylva %.1fx (over the first %d frames of each), instanced/sylva %.1fx (first "
-               "%d), sylva/bare %.2fx\n",
+               "%d), sylva/bare %.2fx (flown side by side)\n",
                naive_ratio, naive_frames, instanced_ratio, runs[_INSTANCED].frames, bare_ratio);
         if (all_flown)
             printf("  ratios of CPU medians: naive/sylva %.1fx, sylva/bare %.2fx\n", naive_cpu_ratio, bare_cpu_ratio);

@@ -263,9 +263,15 @@ for m in sylva instanced naive bare; do
     grep -q "^  $m  *median  *[0-9.]* ms, mean" stdout.txt || fail "bench --compare lacks $m: $(cat stdout.txt)"
     grep -q "^    \"$m\": {\"frames\": [0-9]*, \"frame_ms_median\": [0-9.]*, \"frame_ms_mean\": [0-9.]*, \"frame_ms_p95\": [0-9.]*" \
         cmp.json || fail "bench --compare JSON lacks $m: $(cat cmp.json)"
-    grep -q "^bench $m: [0-9]*/[0-9]* frames, running median" stderr.txt || fail "no progress for $m: $(cat stderr.txt)"
-    checks=$((checks + 3))
+    checks=$((checks + 2))
 done
+# Sylva and the bare terrain fly side by side, a frame of each in turn; the
+# baselines on their own after them.
+grep -q "^bench sylva+bare: 4/4 frames, running median [0-9.]* ms, [0-9.]* ms" stderr.txt &&
+    grep -q "^bench instanced: [0-9]*/[0-9]* frames, running median" stderr.txt &&
+    grep -q "^bench naive: [0-9]*/[0-9]* frames, running median" stderr.txt || fail "bench --compare progress: $(cat stderr.txt)"
+grep -q 'sylva/bare [0-9.]*x (flown side by side)' stdout.txt || fail "bench --compare pairing: $(cat stdout.txt)"
+checks=$((checks + 2))
 grep -q 'naive .*(capped' stdout.txt && grep -q '"naive": {"frames": 3,' cmp.json || fail "naive not capped: $(cat stdout.txt)"
 grep -q '"bare": {"frames": 4,.*"plant_triangles": 0,' cmp.json || fail "bare drew plants: $(cat cmp.json)"
 grep -q 'naive/sylva [0-9.]*x (over the first 3 frames of each), instanced/sylva [0-9.]*x (first 4), sylva/bare [0-9.]*x' stdout.txt ||
