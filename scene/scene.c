@@ -369,6 +369,7 @@ static sy_status _assign(scene_config *cfg, const char *section, const char *key
         sy_free(e->where);
     } else {
         e = &cfg->e[cfg->n];
+        e->builtin = builtin; /* new here: nothing to move below */
         e->section = sy_strdup(section);
         e->key = sy_strdup(key);
         if (!e->section || !e->key) {
