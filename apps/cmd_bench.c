@@ -105,6 +105,7 @@ static sy_status _keep_frame(const _bench *b, const char *mode, int frame, sy_er
 static sy_status _fly(const _bench *b, const render_frame_desc *frames, _run *const *runs, int n, double *scratch,
                       sy_error *err)
 {
+    if (n < 1 || n > _MAX_PAIRED) return sy_fail(err, SY_ERR_RUNTIME, "bench: %d runs side by side", n);
     cli_session *s = b->s;
     render_stats st = {0};
     double told = sy_time_now();
