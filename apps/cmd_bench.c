@@ -426,7 +426,7 @@ int cmd_bench(int argc, char **argv, int first)
     _bench b = {&s, frames, o.target_ms > 0.0 ? &target : NULL, o.png_every};
     for (int m = 0; m < _NMODES; m++) runs[m].name = _mode_names[m];
     cli_graceful = 1; /* Ctrl-C stops between frames; what was measured is reported */
-    render_frame_desc descs[_NMODES];
+    render_frame_desc descs[_NMODES] = {{0}};
     for (int k = 0; k < nruns; k++) {
         int m = order[k];
         _run *r = &runs[m];
