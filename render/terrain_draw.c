@@ -921,6 +921,18 @@ static size_t _visible_triangles(const render_terrain *t, size_t nvisible)
     return n;
 }
 
+/* What the haze leaves of the ground's contrast at `dist` metres: one less
+ * the fog amount of the shaders' air(). A misplaced ridge seen through
+ * half the haze shows half as much, so the far ground, whose chunks are
+ * the most and the smallest on screen, may err in proportion. */
+static float _contrast(float dist, void *user)
+{
+    const render_frame_state *fs = user;
+    float x = fminf(fmaxf((dist - 0.6f * fs->fog_end) / (0.4f * fs->fog_end), 0.0f), 1.0f);
+    float fog = fmaxf(1.0f - expf(-dist * fs->fog_density), x * x * (3.0f - 2.0f * x));
+    return 1.0f - fog;
+}
+
 /* The LODs for the pixel error, or, when the chunks in view would take more
  * triangles than the budget, for the smallest error (found by bisection,
  * within 5%) that keeps them under it: a view over many ridges or a huge
@@ -930,7 +942,7 @@ static float _select_lods(render_terrain *t, const render_frame_state *fs, const
 {
     const terrain_chunks *c = t->chunks;
     float err_px = frame->pixel_error > 0 ? frame->pixel_error : RENDER_PIXEL_ERROR_DEFAULT;
-    terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, err_px, t->lod);
+    terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, err_px, _contrast, (void *)fs, t->lod);
     size_t budget = frame->terrain_triangles_max;
     if (!budget) {
         /* Half a triangle per pixel, and never under what any renderer
@@ -943,17 +955,17 @@ static float _select_lods(render_terrain *t, const render_frame_state *fs, const
     do {
         lo = hi;
         hi *= 2.0f;
-        terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, hi, t->lod);
+        terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, hi, _contrast, (void *)fs, t->lod);
     } while (_visible_triangles(t, nvisible) > budget && hi < 4096.0f);
     int at_hi = 1; /* t->lod holds the LODs for hi */
     while (hi > 1.05f * lo) {
         float mid = 0.5f * (lo + hi);
-        terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, mid, t->lod);
+        terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, mid, _contrast, (void *)fs, t->lod);
         at_hi = _visible_triangles(t, nvisible) <= budget;
         if (at_hi) hi = mid;
         else lo = mid;
     }
-    if (!at_hi) terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, hi, t->lod);
+    if (!at_hi) terrain_chunks_select(c, t->hf, fs->eye, fov_y, (float)frame->height, hi, _contrast, (void *)fs, t->lod);
     return hi;
 }
 

@@ -407,7 +407,7 @@ size_t terrain_chunks_dirty(const terrain_chunks *c, const int *old_lods, const 
 
 void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *hf,
                            const float eye[3], float fov_y, float viewport_h, float pixel_error,
-                           int *out_lods)
+                           terrain_contrast_fn contrast, void *user, int *out_lods)
 {
     float k = viewport_h / (2.0f * tanf(fov_y * 0.5f));
     float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
@@ -424,8 +424,13 @@ void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *h
             float by = fmaxf(fmaxf(c->bounds[2 * ci] - eye[1], 0.0f), eye[1] - c->bounds[2 * ci + 1]);
             float d = sqrtf(bx * bx + by * by + bz * bz);
             const float *e = c->error_m + ci * (size_t)c->lod_count;
+            float allowed = pixel_error;
+            if (contrast) {
+                float shown = contrast(d, user);
+                allowed /= shown >= 0.05f ? fminf(shown, 1.0f) : 0.05f; /* NaN too */
+            }
             int lod = 0;
-            while (lod + 1 < c->lod_count && e[lod + 1] * k <= pixel_error * d) lod++;
+            while (lod + 1 < c->lod_count && e[lod + 1] * k <= allowed * d) lod++;
             out_lods[ci] = lod;
         }
 }

@@ -211,12 +211,19 @@ size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c
 size_t terrain_chunks_dirty(const terrain_chunks *c, const int *old_lods, const int *new_lods,
                             unsigned char *out_dirty);
 
+/* The share of the ground's contrast a view keeps at `dist_m` metres from
+ * the eye, 1 in clear air falling toward 0 where haze closes. */
+typedef float (*terrain_contrast_fn)(float dist_m, void *user);
+
 /* Picks a LOD per chunk so that its height error seen from `eye` stays under
  * `pixel_error` pixels on a viewport `viewport_h` pixels tall with vertical
- * field of view `fov_y` (radians). Fills chunks_x * chunks_z LODs. */
+ * field of view `fov_y` (radians). With `contrast` (may be NULL), an error
+ * seen through haze counts for what shows of it: a chunk may be off by
+ * pixel_error / contrast(d) pixels, d its nearest distance, contrast taken
+ * as at least 1/20. Fills chunks_x * chunks_z LODs. */
 void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *hf,
                            const float eye[3], float fov_y, float viewport_h, float pixel_error,
-                           int *out_lods);
+                           terrain_contrast_fn contrast, void *user, int *out_lods);
 
 /* Which of the `n` chunks listed (indices into the chunks_x * chunks_z
  * grid, e.g. those in a view) nearer ground hides from `eye`, for any

@@ -792,6 +792,16 @@ static int t_chunks_dirty(void)
 
 static float hills(float x, float z) { return 50.0f * sinf(x / 100.0f) * cosf(z / 130.0f); }
 
+/* Shares of contrast for terrain_chunks_select: one value everywhere, or
+ * a haze that halves it every `reach` metres. */
+static float _constant_share(float dist, void *user)
+{
+    (void)dist;
+    return *(const float *)user;
+}
+
+static float _haze_share(float dist, void *user) { return exp2f(-dist / *(const float *)user); }
+
 static int t_chunks_lod_select(void)
 {
     sy_error e = {0};
@@ -813,12 +823,31 @@ static int t_chunks_lod_select(void)
     }
     int lods[64];
     float eye[3] = {16, 30, 16};
-    terrain_chunks_select(&c, &hf, eye, 0.9f, 720, 1.5f, lods);
+    terrain_chunks_select(&c, &hf, eye, 0.9f, 720, 1.5f, NULL, NULL, lods);
     CHECK(lods[0] == 0);                 /* under the eye: full detail */
     CHECK(lods[nc - 1] > lods[0]);       /* the far corner: coarser */
     for (int cx = 1; cx < c.chunks_x; cx++) CHECK(lods[cx] >= lods[cx - 1]); /* never finer farther away */
     float high[3] = {16, 1000, 16};
-    terrain_chunks_select(&c, &hf, high, 0.9f, 720, 1e9f, lods);
+    /* Through haze an error shows less: half the contrast allows twice the
+     * error, a haze closing with distance coarsens only the far chunks,
+     * and a contrast of nothing (or not a number) allows 20 times. */
+    int hazy[64], twice[64];
+    float half = 0.5f, nan_share = NAN;
+    terrain_chunks_select(&c, &hf, eye, 0.9f, 720, 1.5f, _constant_share, &half, hazy);
+    terrain_chunks_select(&c, &hf, eye, 0.9f, 720, 3.0f, NULL, NULL, twice);
+    CHECK(memcmp(hazy, twice, sizeof(int) * (size_t)nc) == 0);
+    terrain_chunks_select(&c, &hf, eye, 0.9f, 720, 1.5f, _constant_share, &nan_share, hazy);
+    terrain_chunks_select(&c, &hf, eye, 0.9f, 720, 30.0f, NULL, NULL, twice);
+    CHECK(memcmp(hazy, twice, sizeof(int) * (size_t)nc) == 0);
+    float reach = 60.0f;
+    terrain_chunks_select(&c, &hf, eye, 0.9f, 720, 1.5f, _haze_share, &reach, hazy);
+    int coarser = 0;
+    for (int k = 0; k < nc; k++) {
+        CHECK(hazy[k] >= lods[k]);
+        coarser += hazy[k] > lods[k];
+    }
+    CHECK(hazy[0] == lods[0] && coarser > 0);
+    terrain_chunks_select(&c, &hf, high, 0.9f, 720, 1e9f, NULL, NULL, lods);
     for (int k = 0; k < nc; k++) CHECK(lods[k] == c.lod_count - 1);
     sy_error be = {0};
     terrain_chunks bad;
