@@ -48,6 +48,7 @@ const char *render_sky_glsl =
     "    vec3 d = world - u_eye;\n"
     "    float dist = length(d);\n"
     "    d /= max(dist, 1e-3);\n"
+    /* The terrain's LOD choice weighs errors by the same fog (_contrast in terrain_draw.c). */
     "    float fog = max(1.0 - exp(-dist * u_fog.x), smoothstep(0.6 * u_fog.y, u_fog.y, dist));\n"
     "    return vec4(sky_color(normalize(vec3(d.x, max(d.y, 0.0) * 0.3, d.z))), fog);\n"
     "}\n"

@@ -192,10 +192,14 @@ static void _create_chunks(size_t begin, size_t end, int thread, void *user)
         int i0, i1, j0, j1;
         _span(cx, cq, hf->width - 1, &i0, &i1);
         _span(cz, cq, hf->height - 1, &j0, &j1);
+        /* A square chunk's samples are read once, into h, for its bounds
+         * and its bisection alike. */
+        int square = _square(hf, cq, cx, cz);
+        if (square) _gather(hf, i0, j0, n, h);
         float lo = INFINITY, hi = -INFINITY;
         for (int j = j0; j <= j1; j++)
             for (int i = i0; i <= i1; i++) {
-                float y = terrain_sample(hf, i, j);
+                float y = square ? h[(size_t)(j - j0) * (size_t)n + (size_t)(i - i0)] : terrain_sample(hf, i, j);
                 lo = y < lo ? y : lo;
                 hi = y > hi ? y : hi;
             }
@@ -205,8 +209,7 @@ static void _create_chunks(size_t begin, size_t end, int thread, void *user)
         uint32_t *tris = c->triangles + k * (size_t)lods;
         uint32_t grid = 2u * (uint32_t)(i1 - i0) * (uint32_t)(j1 - j0);
         for (int l = 0; l < lods; l++) e[l] = 0.0f, tris[l] = grid;
-        if (!_square(hf, cq, cx, cz)) continue;
-        _gather(hf, i0, j0, n, h);
+        if (!square) continue;
         _errors(n, h, err);
         unsigned char *keep = c->keep + k * cells;
         int last[TERRAIN_LODS] = {0}; /* how many samples each LOD keeps last */
