@@ -75,8 +75,9 @@ struct render_terrain {
     unsigned char *stale; /* per chunk: stored mesh out of date, or none */
     unsigned char *hidden; /* per chunk in view: behind nearer ground (terrain_chunks_hidden) */
     terrain_horizon *horizon; /* what the chunks drawn raise, for the plants */
-    float *xyz;           /* one chunk's mesh, being made */
-    uint32_t *idx;
+    size_t *todo;         /* the chunks whose meshes a frame makes */
+    float *morph;         /* per chunk: this frame's morph toward its next LOD */
+    GLuint morph_tex;     /* the same, chunks_x x chunks_z, for the vertex shader */
     /* draw lists, nearest chunk first */
     size_t *visible;
     _near *order;
@@ -85,16 +86,39 @@ struct render_terrain {
     GLint *draw_base;
 };
 
+/* A vertex: its position, its morph targets (terrain_chunk_morph_targets)
+ * and its chunk's index. */
+enum { _VERTEX = 8 };
+
 /* Per vertex, what is smooth across a triangle: the haze, and how far into
- * the band where the canopy takes over from the plants the vertex lies. */
+ * the band where the canopy takes over from the plants the vertex lies.
+ * First the vertex morphs with its chunk (and the neighbour whose edge
+ * it lies on) toward the next LOD: terrain_morph_height, term for term. */
 static const char *_terrain_vs_main =
-    "layout(location = 0) in vec3 a_pos;\n"
+    "layout(location = 0) in vec3 a_xyz;\n"
+    "layout(location = 1) in vec4 a_morph;\n" /* height at own, neighbour's, both morphs; 1 + edge or 0 */
+    "layout(location = 2) in float a_chunk;\n"
     "uniform mat4 u_view_proj;\n"
     "uniform vec3 u_canopy_band;\n" /* start, end (m from the eye), 1 when there is a canopy */
+    "uniform sampler2D u_morph;\n"
+    "uniform int u_chunks_x;\n"
     "out vec3 v_world;\n"
     "out vec4 v_air;\n"
     "out vec2 v_canopy;\n" /* the canopy's weight, and the layers of it a slanting view crosses */
+    "float morph_of(int k) { return texelFetch(u_morph, ivec2(k % u_chunks_x, k / u_chunks_x), 0).r; }\n"
     "void main() {\n"
+    "    int own = int(a_chunk + 0.5), edge = int(a_morph.w + 0.5) - 1;\n"
+    "    float ma = morph_of(own), y = a_xyz.y;\n"
+    "    if (edge < 0) {\n"
+    "        y = y + (a_morph.x - y) * ma;\n"
+    "    } else {\n"
+    "        int nb = own + (edge == 0 ? -1 : edge == 1 ? 1 : edge == 2 ? -u_chunks_x : u_chunks_x);\n"
+    "        float mb = morph_of(nb), b = a_morph.x, c = a_morph.y;\n"
+    "        if (own > nb) { b = a_morph.y; c = a_morph.x; float m = ma; ma = mb; mb = m; }\n"
+    "        float lo = y + (b - y) * ma, hi = c + (a_morph.z - c) * ma;\n"
+    "        y = lo + (hi - lo) * mb;\n"
+    "    }\n"
+    "    vec3 a_pos = vec3(a_xyz.x, y, a_xyz.z);\n"
     "    v_world = a_pos;\n"
     "    v_air = air(a_pos);\n"
     "    vec3 d = a_pos - u_eye;\n"
@@ -657,7 +681,7 @@ static sy_status _pools_create(render_terrain *t, sy_error *err)
         p->slot_v = verts < full ? verts : full;
         p->slot_i = tris * 3;
         /* About a MiB a page: few draws, little room left over. */
-        size_t bytes = p->slot_v * 3 * sizeof(float) + p->slot_i * sizeof(uint32_t);
+        size_t bytes = p->slot_v * _VERTEX * sizeof(float) + p->slot_i * sizeof(uint32_t);
         size_t per = ((size_t)1 << 20) / bytes;
         per = per < 1 ? 1 : per > t->nchunks ? t->nchunks : per;
         p->per_page = (int)per;
@@ -678,13 +702,18 @@ static int _page_add(_pool *p)
     rgl.GenBuffers(1, &g->ibo);
     rgl.BindVertexArray(g->vao);
     rgl.BindBuffer(GL_ARRAY_BUFFER, g->vbo);
-    rgl.BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(p->slot_v * (size_t)p->per_page * 3 * sizeof(float)), NULL,
+    rgl.BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(p->slot_v * (size_t)p->per_page * _VERTEX * sizeof(float)), NULL,
                    GL_DYNAMIC_DRAW);
     rgl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g->ibo);
     rgl.BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(p->slot_i * (size_t)p->per_page * sizeof(uint32_t)), NULL,
                    GL_DYNAMIC_DRAW);
+    const GLsizei stride = _VERTEX * sizeof(float);
     rgl.EnableVertexAttribArray(0);
-    rgl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), (const void *)0);
+    rgl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, (const void *)0);
+    rgl.EnableVertexAttribArray(1);
+    rgl.VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride, (const void *)(3 * sizeof(float)));
+    rgl.EnableVertexAttribArray(2);
+    rgl.VertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, stride, (const void *)(7 * sizeof(float)));
     rgl.BindVertexArray(0);
     g->used = 0;
     p->npages++;
@@ -757,14 +786,14 @@ sy_status render_terrain_create(const terrain_heightfield *hf, const terrain_chu
         render_terrain_destroy(t);
         return SY_ERR_RUNTIME;
     }
-    t->xyz = sy_calloc(terrain_chunk_vertex_bound(chunks) * 3, sizeof *t->xyz);
-    t->idx = sy_calloc(terrain_chunk_index_bound(chunks), sizeof *t->idx);
+    t->todo = sy_calloc(n, sizeof *t->todo);
+    t->morph = sy_calloc(n, sizeof *t->morph);
     t->visible = sy_calloc(n, sizeof *t->visible);
     t->order = sy_calloc(n, sizeof *t->order);
     t->draw_count = sy_calloc(n, sizeof *t->draw_count);
     t->draw_offset = sy_calloc(n, sizeof *t->draw_offset);
     t->draw_base = sy_calloc(n, sizeof *t->draw_base);
-    if (!t->lod || !t->prev_lod || !t->stale || !t->built_lod || !t->slot || !t->count || !t->dirty || !t->hidden || !t->xyz || !t->idx || !t->visible ||
+    if (!t->lod || !t->prev_lod || !t->stale || !t->built_lod || !t->slot || !t->count || !t->dirty || !t->hidden || !t->todo || !t->morph || !t->visible ||
         !t->order || !t->draw_count || !t->draw_offset || !t->draw_base) {
         render_terrain_destroy(t);
         return sy_fail(err, SY_ERR_RUNTIME, "out of memory");
@@ -832,8 +861,9 @@ void render_terrain_destroy(render_terrain *t)
     sy_free(t->dirty);
     sy_free(t->hidden);
     terrain_horizon_destroy(t->horizon);
-    sy_free(t->xyz);
-    sy_free(t->idx);
+    sy_free(t->todo);
+    sy_free(t->morph);
+    if (t->morph_tex) rgl.DeleteTextures(1, &t->morph_tex);
     sy_free(t->visible);
     sy_free(t->order);
     sy_free(t->draw_count);
@@ -849,40 +879,80 @@ static int _lod_at(const render_terrain *t, int cx, int cz)
     return t->lod[(size_t)cz * (size_t)c->chunks_x + (size_t)cx];
 }
 
-/* Stores chunk k's mesh for the current LODs in a slot of its LOD's pool;
- * 0 when there is no storage for it. */
-static int _store_mesh(render_terrain *t, size_t k)
+/* Gives chunk k a slot in its LOD's pool for the current LODs; 0 when
+ * there is no storage for it. */
+static int _take_slot(render_terrain *t, size_t k)
 {
-    const terrain_chunks *c = t->chunks;
-    int l = t->lod[k], cx = (int)(k % (size_t)c->chunks_x), cz = (int)(k / (size_t)c->chunks_x);
+    int l = t->lod[k];
     if (t->slot[k] >= 0 && t->built_lod[k] != l) {
         _slot_give(&t->pools[t->built_lod[k]], t->slot[k]);
         t->slot[k] = -1;
     }
-    _pool *p = &t->pools[l];
-    if (t->slot[k] < 0) t->slot[k] = _slot_take(p);
+    if (t->slot[k] < 0) t->slot[k] = _slot_take(&t->pools[l]);
     t->built_lod[k] = t->slot[k] >= 0 ? l : -1;
     t->count[k] = 0;
-    if (t->slot[k] < 0) return 0;
-    int nb[4] = {_lod_at(t, cx - 1, cz), _lod_at(t, cx + 1, cz), _lod_at(t, cx, cz - 1), _lod_at(t, cx, cz + 1)};
-    size_t nv = 0, ni = terrain_chunk_mesh(t->hf, c, cx, cz, l, nb, t->xyz, t->idx, &nv);
+    return t->slot[k] >= 0;
+}
+
+/* Chunks' meshes being made, a batch at a time: their vertices as the
+ * vertex buffer holds them and their indices, each in its stretch. */
+typedef struct {
+    render_terrain *t;
+    const size_t *chunks;
+    float *vertices;   /* per chunk, vertex bound * _VERTEX */
+    uint32_t *indices; /* per chunk, index bound */
+    size_t *nv, *ni;
+} _batch;
+
+static void _make_meshes(size_t begin, size_t end, int thread, void *user)
+{
+    (void)thread;
+    const _batch *b = user;
+    const render_terrain *t = b->t;
+    const terrain_chunks *c = t->chunks;
+    size_t vb = terrain_chunk_vertex_bound(c), ib = terrain_chunk_index_bound(c);
+    float *xyz = sy_malloc(vb * 7 * sizeof(float)), *targets = xyz ? xyz + vb * 3 : NULL;
+    for (size_t q = begin; q < end; q++) {
+        size_t k = b->chunks[q];
+        int l = t->lod[k], cx = (int)(k % (size_t)c->chunks_x), cz = (int)(k / (size_t)c->chunks_x);
+        int nb[4] = {_lod_at(t, cx - 1, cz), _lod_at(t, cx + 1, cz), _lod_at(t, cx, cz - 1), _lod_at(t, cx, cz + 1)};
+        size_t nv = 0, ni = xyz ? terrain_chunk_mesh(t->hf, c, cx, cz, l, nb, xyz, b->indices + q * ib, &nv) : 0;
+        if (ni) terrain_chunk_morph_targets(t->hf, c, cx, cz, l, nb, xyz, nv, targets);
+        for (size_t v = 0; v < nv; v++) {
+            float *o = b->vertices + (q * vb + v) * _VERTEX;
+            memcpy(o, xyz + 3 * v, 3 * sizeof(float));
+            memcpy(o + 3, targets + 4 * v, 4 * sizeof(float));
+            o[7] = (float)k;
+        }
+        b->nv[q] = nv, b->ni[q] = ni;
+    }
+    sy_free(xyz);
+}
+
+/* Puts chunk k's mesh, made in stretch q of the batch, in its slot. */
+static void _upload_mesh(render_terrain *t, const _batch *b, size_t q, size_t k)
+{
+    const terrain_chunks *c = t->chunks;
+    size_t vb = terrain_chunk_vertex_bound(c), ib = terrain_chunk_index_bound(c);
+    const _pool *p = &t->pools[t->built_lod[k]];
     const _page *g = &p->pages[t->slot[k] / p->per_page];
     size_t at = (size_t)(t->slot[k] % p->per_page);
     /* Binding the page's VAO makes its index buffer the element buffer. */
     rgl.BindVertexArray(g->vao);
     rgl.BindBuffer(GL_ARRAY_BUFFER, g->vbo);
-    rgl.BufferSubData(GL_ARRAY_BUFFER, (GLintptr)(at * p->slot_v * 3 * sizeof(float)),
-                      (GLsizeiptr)(nv * 3 * sizeof(float)), t->xyz);
+    rgl.BufferSubData(GL_ARRAY_BUFFER, (GLintptr)(at * p->slot_v * _VERTEX * sizeof(float)),
+                      (GLsizeiptr)(b->nv[q] * _VERTEX * sizeof(float)), b->vertices + q * vb * _VERTEX);
     rgl.BufferSubData(GL_ELEMENT_ARRAY_BUFFER, (GLintptr)(at * p->slot_i * sizeof(uint32_t)),
-                      (GLsizeiptr)(ni * sizeof(uint32_t)), t->idx);
-    t->count[k] = (GLsizei)ni;
-    return 1;
+                      (GLsizeiptr)(b->ni[q] * sizeof(uint32_t)), b->indices + q * ib);
+    t->count[k] = (GLsizei)b->ni[q];
 }
 
 /* Marks stale the chunks whose mesh this frame's LODs change, drops the
  * stale meshes of chunks out of view (their storage goes back to the
  * pools) and makes again those in view: a chunk's mesh is only made
- * when it is to be drawn. */
+ * when it is to be drawn. The meshes and their morph targets are made on
+ * every core, a batch of a few MiB at a time, before the frame's first
+ * draw leaves the cores to the rasteriser. */
 static void _update_meshes(render_terrain *t, size_t nvisible)
 {
     const terrain_chunks *c = t->chunks;
@@ -898,11 +968,39 @@ static void _update_meshes(render_terrain *t, size_t nvisible)
         }
     }
     int lost = 0;
+    size_t todo = 0;
     for (size_t v = 0; v < nvisible; v++) {
         size_t k = t->visible[v];
         if (!t->stale[k]) continue;
-        if (_store_mesh(t, k)) t->stale[k] = 0;
+        if (_take_slot(t, k)) t->todo[todo++] = k;
         else lost++;
+    }
+    size_t vb = terrain_chunk_vertex_bound(c), ib = terrain_chunk_index_bound(c);
+    size_t per_chunk = vb * _VERTEX * sizeof(float) + ib * sizeof(uint32_t) + 2 * sizeof(size_t);
+    size_t most = ((size_t)8 << 20) / per_chunk, made = 0;
+    most = most < 1 ? 1 : most;
+    while (made < todo) {
+        size_t n = todo - made < most ? todo - made : most;
+        _batch b = {t, t->todo + made, sy_malloc(n * vb * _VERTEX * sizeof(float)),
+                    sy_malloc(n * ib * sizeof(uint32_t)), sy_malloc(n * 2 * sizeof(size_t)), NULL};
+        if (!b.vertices || !b.indices || !b.nv) {
+            sy_free(b.vertices), sy_free(b.indices), sy_free(b.nv);
+            for (size_t q = made; q < todo; q++) lost++;
+            break;
+        }
+        b.ni = b.nv + n;
+        sy_parallel_for(n, 4, 0, _make_meshes, &b);
+        for (size_t q = 0; q < n; q++) {
+            size_t k = b.chunks[q];
+            if (b.ni[q]) {
+                _upload_mesh(t, &b, q, k);
+                t->stale[k] = 0;
+            } else {
+                lost++;
+            }
+        }
+        sy_free(b.vertices), sy_free(b.indices), sy_free(b.nv);
+        made += n;
     }
     rgl.BindVertexArray(0);
     for (int l = 0; l < c->lod_count; l++) _pool_trim(&t->pools[l]);
@@ -1026,11 +1124,33 @@ static void _set_uniforms(const render_terrain *t, GLuint p, const render_frame_
     rgl.Uniform1i(render_uniform(p, "u_surface"), 0);
     rgl.Uniform1i(render_uniform(p, "u_canopy"), 1);
     rgl.Uniform1i(render_uniform(p, "u_grain"), 2);
+    rgl.Uniform1i(render_uniform(p, "u_morph"), 3);
+    rgl.Uniform1i(render_uniform(p, "u_chunks_x"), t->chunks->chunks_x);
     rgl.Uniform3f(render_uniform(p, "u_canopy_band"), t->canopy_tex ? t->canopy_band[0] : 0.0f,
                   t->canopy_tex ? t->canopy_band[1] : 1.0f, t->canopy_tex ? 1.0f : 0.0f);
     rgl.Uniform1f(render_uniform(p, "u_bake_px"), _bake_footprint(t));
     rgl.Uniform1i(render_uniform(p, "u_octaves"), 5);
     render_sky_set_uniforms(p, fs);
+}
+
+/* This frame's morphs, a texel per chunk, for the vertex shader. */
+static void _upload_morph(render_terrain *t)
+{
+    const terrain_chunks *c = t->chunks;
+    rgl.ActiveTexture(GL_TEXTURE3);
+    if (!t->morph_tex) {
+        rgl.GenTextures(1, &t->morph_tex);
+        rgl.BindTexture(GL_TEXTURE_2D, t->morph_tex);
+        rgl.TexImage2D(GL_TEXTURE_2D, 0, GL_R32F, c->chunks_x, c->chunks_z, 0, GL_RED, GL_FLOAT, NULL);
+        rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        rgl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    }
+    rgl.BindTexture(GL_TEXTURE_2D, t->morph_tex);
+    rgl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    rgl.TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, c->chunks_x, c->chunks_z, GL_RED, GL_FLOAT, t->morph);
+    rgl.ActiveTexture(GL_TEXTURE0);
 }
 
 static GLuint _chunk_vao(const render_terrain *t, size_t k)
@@ -1063,6 +1183,11 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     float err_px = 0.0f;
     if (frame->full_detail) memset(t->lod, 0, t->nchunks * sizeof(int));
     else err_px = _select_lods(t, fs, frame, fov_y, nvisible);
+    if (frame->full_detail) memset(t->morph, 0, t->nchunks * sizeof *t->morph);
+    else
+        terrain_chunks_morph(t->chunks, hf, fs->eye, fov_y, (float)frame->height, err_px, _contrast, (void *)fs, t->lod,
+                             t->morph);
+    _upload_morph(t);
     _update_meshes(t, nvisible);
     _bake_light(t, fs->sun_dir);
     _bake_surface(t, fs);
@@ -1100,6 +1225,8 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
     rgl.BindTexture(GL_TEXTURE_2D, t->canopy_tex);
     rgl.ActiveTexture(GL_TEXTURE2);
     rgl.BindTexture(GL_TEXTURE_2D, t->grain_tex);
+    rgl.ActiveTexture(GL_TEXTURE3);
+    rgl.BindTexture(GL_TEXTURE_2D, t->morph_tex);
     rgl.ActiveTexture(GL_TEXTURE0);
     rgl.BindTexture(GL_TEXTURE_2D, t->surface_tex);
     rgl.Enable(GL_CULL_FACE);

@@ -4,7 +4,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* A chunk covers quads [i0, i1) x [j0, j1). LOD 0 is its full grid. A
+/* A chunk covers quads [i0, i1) x [j0, j1). LOD 0 is its full grid (with
+ * a middle vertex in the quads LOD 1 cuts the other way, so it can morph
+ * into LOD 1). A
  * square chunk (chunk_quads a side) at LOD l >= 1 is a right-triangle
  * bisection of that grid (a right-triangulated irregular network): each
  * triangle is split at the middle of its long edge only where the
@@ -17,7 +19,13 @@
  * bisection keeps an ancestor-closed set of the edge's samples (a sample
  * on the edge is kept only with the ones its long edge ends at), so the
  * samples both keep are a polyline both can lie on; each moves the edge
- * samples only it keeps onto that polyline. */
+ * samples only it keeps onto that polyline.
+ *
+ * No chunk pops when its LOD changes: as its allowed error nears the next
+ * level's, its vertices move onto the next level's surface (the edge's
+ * vertices onto the polylines the next levels of both sides keep), so it
+ * switches to a mesh that looks the same. LOD l's triangles lie inside
+ * LOD l + 1's, which makes the morphed surface exactly the next one. */
 
 static void _span(int c, int cq, int quads, int *a, int *b)
 {
@@ -170,6 +178,34 @@ static void _cut_all(_cut *e)
     _split(e, b, a, d);
 }
 
+/* Marks in back (cq x cq, cq = n - 1) the quads LOD 1 of a square chunk
+ * (its samples' keep levels) cuts along the diagonal from (i, j) to
+ * (i+1, j+1), the other way than the terrain splits them, and returns how
+ * many. map, vert and idx are scratch of n x n, n x n and the index
+ * bound. */
+static size_t _back_quads(int n, const unsigned char *keep, int *map, int *vert, uint32_t *idx, unsigned char *back)
+{
+    int cq = n - 1;
+    size_t cells = (size_t)n * (size_t)n, marked = 0;
+    memset(back, 0, (size_t)cq * (size_t)cq);
+    for (size_t g = 0; g < cells; g++) map[g] = -1;
+    _cut cut = {.n = n, .lod = 1, .keep = keep, .map = map, .vert = vert, .idx = idx};
+    _cut_all(&cut);
+    for (size_t t = 0; t < cut.ni; t += 3)
+        for (int q = 0; q < 3; q++) {
+            int a = vert[idx[t + (size_t)q]], b = vert[idx[t + (size_t)(q + 1) % 3]];
+            int ax = a % n, az = a / n, bx = b % n, bz = b / n;
+            if (abs(bx - ax) != abs(bz - az) || (bx - ax) * (bz - az) <= 0) continue;
+            int x0 = ax < bx ? ax : bx, z0 = ax < bx ? az : bz;
+            for (int d = 0; d < abs(bx - ax); d++) {
+                unsigned char *m = &back[(size_t)(z0 + d) * (size_t)cq + (size_t)(x0 + d)];
+                marked += !*m;
+                *m = 1;
+            }
+        }
+    return marked;
+}
+
 typedef struct _create {
     const terrain_heightfield *hf;
     terrain_chunks *c;
@@ -219,6 +255,16 @@ static void _create_chunks(size_t begin, size_t end, int thread, void *user)
             keep[g] = (unsigned char)l;
             last[l]++;
         }
+        /* LOD 0 takes four triangles for each quad LOD 1 cuts the other
+         * way than the terrain (terrain_chunk_mesh). */
+        int *map = lods > 1 ? sy_malloc(cells * 2 * sizeof(int)) : NULL;
+        uint32_t *idx = map ? sy_malloc((size_t)cq * (size_t)cq * 6 * sizeof(uint32_t)) : NULL;
+        unsigned char *back = idx ? sy_malloc((size_t)cq * (size_t)cq) : NULL;
+        if (back) tris[0] = grid + 2u * (uint32_t)_back_quads(n, keep, map, map + cells, idx, back);
+        else if (lods > 1) tris[0] = 2u * grid; /* at most, should the count be out of reach */
+        sy_free(map);
+        sy_free(idx);
+        sy_free(back);
         for (int l = 1; l < lods; l++) {
             /* No sample LOD l - 1 was the last to keep: the same mesh. */
             if (!last[l - 1] && l > 1) {
@@ -288,12 +334,12 @@ void terrain_chunks_free(terrain_chunks *c)
 
 size_t terrain_chunk_vertex_bound(const terrain_chunks *c)
 {
-    return (size_t)(c->chunk_quads + 1) * (size_t)(c->chunk_quads + 1);
+    return (size_t)(c->chunk_quads + 1) * (size_t)(c->chunk_quads + 1) + (size_t)c->chunk_quads * (size_t)c->chunk_quads;
 }
 
 size_t terrain_chunk_index_bound(const terrain_chunks *c)
 {
-    return (size_t)c->chunk_quads * (size_t)c->chunk_quads * 6u;
+    return (size_t)c->chunk_quads * (size_t)c->chunk_quads * 12u;
 }
 
 size_t terrain_chunk_level_triangles(const terrain_chunks *c, int lod)
@@ -330,11 +376,11 @@ size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c
     int square = _square(hf, cq, cx, cz), n = cq + 1;
     size_t cells = (size_t)n * (size_t)n;
     /* Scratch: the vertex map and the vertices' grid indices. */
-    int *map = sy_malloc(cells * 2 * sizeof(int)), *vert = map ? map + cells : NULL;
+    int *map = sy_malloc(cells * 3 * sizeof(int)), *vert = map ? map + cells : NULL; /* vert: samples, then middles */
     *out_vertex_count = 0;
     if (!map) return 0;
     size_t ni = 0, nv = 0;
-    if (lod == 0 || !square) {
+    if (!square) {
         /* The full grid, split along (i+1, j)-(i, j+1). */
         for (int z = 0; z <= qz; z++)
             for (int x = 0; x <= qx; x++) map[z * nx + x] = z * nx + x, vert[nv++] = z * nx + x;
@@ -344,6 +390,34 @@ size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c
                 out_indices[ni++] = v0, out_indices[ni++] = v3, out_indices[ni++] = v1;
                 out_indices[ni++] = v2, out_indices[ni++] = v1, out_indices[ni++] = v3;
             }
+    } else if (lod == 0) {
+        /* The full grid split from (i+1, j) to (i, j+1), the terrain's own
+         * surface; but a quad that LOD 1 cuts the other way is four
+         * triangles about its middle, which lies on the terrain's split
+         * and moves onto LOD 1 as the corners do, so LOD 0 morphs into
+         * LOD 1 exactly. The middles follow the samples, their quads in
+         * vert too. */
+        size_t k = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
+        unsigned char *back = sy_malloc((size_t)cq * (size_t)cq);
+        if (back) _back_quads(n, c->keep + k * cells, map, vert, out_indices, back);
+        for (int z = 0; z <= qz; z++)
+            for (int x = 0; x <= qx; x++) map[z * nx + x] = z * nx + x, vert[nv++] = z * nx + x;
+        for (int z = 0; z < qz; z++)
+            for (int x = 0; x < qx; x++) {
+                uint32_t v0 = (uint32_t)(z * nx + x), v1 = v0 + 1, v3 = v0 + (uint32_t)nx, v2 = v3 + 1;
+                if (!back || !back[(size_t)z * (size_t)cq + (size_t)x]) {
+                    out_indices[ni++] = v0, out_indices[ni++] = v3, out_indices[ni++] = v1;
+                    out_indices[ni++] = v2, out_indices[ni++] = v1, out_indices[ni++] = v3;
+                    continue;
+                }
+                uint32_t m = (uint32_t)nv;
+                vert[nv++] = z * cq + x;
+                out_indices[ni++] = v0, out_indices[ni++] = v3, out_indices[ni++] = m;
+                out_indices[ni++] = v3, out_indices[ni++] = v2, out_indices[ni++] = m;
+                out_indices[ni++] = v2, out_indices[ni++] = v1, out_indices[ni++] = m;
+                out_indices[ni++] = v1, out_indices[ni++] = v0, out_indices[ni++] = m;
+            }
+        sy_free(back);
     } else {
         for (size_t g = 0; g < cells; g++) map[g] = -1;
         size_t k = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
@@ -351,11 +425,18 @@ size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c
         _cut_all(&cut);
         ni = cut.ni, nv = cut.nv;
     }
-    for (size_t v = 0; v < nv; v++) {
+    size_t samples = lod == 0 && square ? cells : nv;
+    for (size_t v = 0; v < samples; v++) {
         int x = vert[v] % nx, z = vert[v] / nx;
         out_xyz[3 * v + 0] = (float)(i0 + x) * dx;
         out_xyz[3 * v + 1] = terrain_sample(hf, i0 + x, j0 + z);
         out_xyz[3 * v + 2] = (float)(j0 + z) * dz;
+    }
+    for (size_t v = samples; v < nv; v++) {
+        int x = vert[v] % cq, z = vert[v] / cq;
+        out_xyz[3 * v + 0] = ((float)(i0 + x) + 0.5f) * dx;
+        out_xyz[3 * v + 1] = 0.5f * (terrain_sample(hf, i0 + x + 1, j0 + z) + terrain_sample(hf, i0 + x, j0 + z + 1));
+        out_xyz[3 * v + 2] = ((float)(j0 + z) + 0.5f) * dz;
     }
     /* Along each edge, the samples only this side keeps go onto the
      * polyline of those both keep. */
@@ -408,34 +489,240 @@ size_t terrain_chunks_dirty(const terrain_chunks *c, const int *old_lods, const 
     return marked;
 }
 
+/* Chunk ci's nearest distance from the eye times the pixel error it may
+ * show there (contrast lowering what shows of an error): its LOD is the
+ * coarsest whose error times k stays under this. */
+static float _allowed(const terrain_chunks *c, const terrain_heightfield *hf, const float eye[3], float pixel_error,
+                      terrain_contrast_fn contrast, void *user, size_t ci)
+{
+    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
+    int cq = c->chunk_quads, cx = (int)(ci % (size_t)c->chunks_x), cz = (int)(ci / (size_t)c->chunks_x);
+    int i0, i1, j0, j1;
+    _span(cx, cq, hf->width - 1, &i0, &i1);
+    _span(cz, cq, hf->height - 1, &j0, &j1);
+    /* Distance from the eye to the chunk's box. */
+    float bx = fmaxf(fmaxf((float)i0 * dx - eye[0], 0.0f), eye[0] - (float)i1 * dx);
+    float bz = fmaxf(fmaxf((float)j0 * dz - eye[2], 0.0f), eye[2] - (float)j1 * dz);
+    float by = fmaxf(fmaxf(c->bounds[2 * ci] - eye[1], 0.0f), eye[1] - c->bounds[2 * ci + 1]);
+    float d = sqrtf(bx * bx + by * by + bz * bz), allowed = pixel_error;
+    if (contrast) {
+        float shown = contrast(d, user);
+        allowed /= shown >= 0.05f ? fminf(shown, 1.0f) : 0.05f; /* NaN too */
+    }
+    return allowed * d;
+}
+
+/* The LOD chunk ci goes to from `lod` as its allowed error grows: the
+ * first with at least half as much error again (from a level without
+ * error, any with more), and of those with that same error the coarsest,
+ * since levels of one error are one mesh or never needed. The levels
+ * skipped are never chosen: a morph across error steps of a few percent
+ * would be a pop in all but name. `lod` itself at the coarsest. */
+static int _next_lod(const terrain_chunks *c, size_t ci, int lod)
+{
+    const float *e = c->error_m + ci * (size_t)c->lod_count;
+    if (lod < 0) return 0;
+    if (lod + 1 >= c->lod_count) return lod;
+    int n = lod + 1;
+    while (n + 1 < c->lod_count && e[lod] > 0.0f && e[n] < 1.5f * e[lod]) n++;
+    while (n + 1 < c->lod_count && e[n + 1] <= e[n]) n++;
+    return n;
+}
+
+int terrain_chunk_next_lod(const terrain_chunks *c, int cx, int cz, int lod)
+{
+    return _next_lod(c, (size_t)cz * (size_t)c->chunks_x + (size_t)cx, lod);
+}
+
 void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *hf,
                            const float eye[3], float fov_y, float viewport_h, float pixel_error,
                            terrain_contrast_fn contrast, void *user, int *out_lods)
 {
     float k = viewport_h / (2.0f * tanf(fov_y * 0.5f));
-    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
-    int cq = c->chunk_quads;
-    for (int cz = 0; cz < c->chunks_z; cz++)
-        for (int cx = 0; cx < c->chunks_x; cx++) {
-            size_t ci = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
-            int i0, i1, j0, j1;
-            _span(cx, cq, hf->width - 1, &i0, &i1);
-            _span(cz, cq, hf->height - 1, &j0, &j1);
-            /* Distance from the eye to the chunk's box. */
-            float bx = fmaxf(fmaxf((float)i0 * dx - eye[0], 0.0f), eye[0] - (float)i1 * dx);
-            float bz = fmaxf(fmaxf((float)j0 * dz - eye[2], 0.0f), eye[2] - (float)j1 * dz);
-            float by = fmaxf(fmaxf(c->bounds[2 * ci] - eye[1], 0.0f), eye[1] - c->bounds[2 * ci + 1]);
-            float d = sqrtf(bx * bx + by * by + bz * bz);
-            const float *e = c->error_m + ci * (size_t)c->lod_count;
-            float allowed = pixel_error;
-            if (contrast) {
-                float shown = contrast(d, user);
-                allowed /= shown >= 0.05f ? fminf(shown, 1.0f) : 0.05f; /* NaN too */
-            }
-            int lod = 0;
-            while (lod + 1 < c->lod_count && e[lod + 1] * k <= allowed * d) lod++;
-            out_lods[ci] = lod;
+    size_t nc = (size_t)c->chunks_x * (size_t)c->chunks_z;
+    for (size_t ci = 0; ci < nc; ci++) {
+        const float *e = c->error_m + ci * (size_t)c->lod_count;
+        float a = _allowed(c, hf, eye, pixel_error, contrast, user, ci);
+        int lod = 0;
+        for (int next = _next_lod(c, ci, lod); next > lod && e[next] * k <= a; next = _next_lod(c, ci, lod)) lod = next;
+        out_lods[ci] = lod;
+    }
+}
+
+/* ---- morphing between levels ----------------------------------------------------- */
+
+void terrain_chunks_morph(const terrain_chunks *c, const terrain_heightfield *hf, const float eye[3], float fov_y,
+                          float viewport_h, float pixel_error, terrain_contrast_fn contrast, void *user,
+                          const int *lods, float *out_morph)
+{
+    float k = viewport_h / (2.0f * tanf(fov_y * 0.5f));
+    size_t nc = (size_t)c->chunks_x * (size_t)c->chunks_z;
+    for (size_t ci = 0; ci < nc; ci++) {
+        const float *e = c->error_m + ci * (size_t)c->lod_count;
+        int lod = lods[ci], next = _next_lod(c, ci, lod);
+        float m = 0.0f;
+        if (next > lod && e[next] > 0.0f) {
+            /* Where the allowed error lies between this level's and the
+             * next's: by its logarithm, since each level's error about
+             * doubles the last; by itself from a level without error. */
+            float a = _allowed(c, hf, eye, pixel_error, contrast, user, ci), lo = e[lod] * k, hi = e[next] * k;
+            float u = lo > 0.0f ? logf(a / lo) / logf(hi / lo) : a / hi;
+            /* Under way from halfway, whole at the switch; the surface
+             * shown stays within the allowed error throughout. */
+            m = (u - 0.5f) / 0.5f;
+            m = m > 0.0f ? (m < 1.0f ? m : 1.0f) : 0.0f; /* NaN: 0 */
         }
+        out_morph[ci] = m;
+    }
+}
+
+/* The height at position p along edge `edge` of chunk (cx, cz) (its
+ * samples from (i0, j0), qx x qz quads) of the polyline through the edge
+ * samples this chunk keeps at `lod` and the neighbour (ncx, ncz) at
+ * `nlod`: the polyline terrain_chunk_mesh puts that edge on. */
+static float _edge_at(const terrain_heightfield *hf, const terrain_chunks *c, int cx, int cz, int lod, int ncx,
+                      int ncz, int nlod, int edge, int p, int i0, int j0, int qx, int qz)
+{
+    static const int across[4] = {TERRAIN_EAST, TERRAIN_WEST, TERRAIN_SOUTH, TERRAIN_NORTH};
+    int vertical = edge == TERRAIN_WEST || edge == TERRAIN_EAST, len = vertical ? qz : qx, a = p, b = p;
+    while (a > 0 && !(_keeps(hf, c, cx, cz, lod, edge, a) && _keeps(hf, c, ncx, ncz, nlod, across[edge], a))) a--;
+    while (b < len && !(_keeps(hf, c, cx, cz, lod, edge, b) && _keeps(hf, c, ncx, ncz, nlod, across[edge], b))) b++;
+    int x = edge == TERRAIN_EAST ? qx : 0, z = edge == TERRAIN_SOUTH ? qz : 0;
+    float ha = vertical ? terrain_sample(hf, i0 + x, j0 + a) : terrain_sample(hf, i0 + a, j0 + z);
+    if (a == b) return ha;
+    float hb = vertical ? terrain_sample(hf, i0 + x, j0 + b) : terrain_sample(hf, i0 + b, j0 + z);
+    return _lerp(ha, hb, (float)(p - a) / (float)(b - a));
+}
+
+/* Rasterises the triangles of a chunk's mesh (xyz, ni indices idx; y,
+ * when given, the vertices' heights instead of xyz's) onto a grid of
+ * `per` points a sample spacing from sample (i0, j0), nx x nz points: the
+ * surface at the samples, and with per 2 at the middles of the quads too.
+ * With `touching`, only the triangles with a vertex marked in it. */
+static void _raster(const terrain_heightfield *hf, const float *xyz, const uint32_t *idx, size_t ni, const float *y,
+                    const unsigned char *touching, int i0, int j0, int per, int nx, int nz, float *grid)
+{
+    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
+    for (size_t i = 0; i + 2 < ni; i += 3) {
+        int gx[3], gz[3], touched = !touching;
+        float gy[3];
+        for (int k = 0; k < 3; k++) {
+            uint32_t v = idx[i + (size_t)k];
+            const float *q = xyz + 3 * (size_t)v;
+            gx[k] = (int)lrintf((float)per * q[0] / dx) - per * i0, gz[k] = (int)lrintf((float)per * q[2] / dz) - per * j0;
+            gy[k] = y ? y[v] : q[1];
+            touched |= touching && touching[v];
+        }
+        if (!touched) continue;
+        int x0 = gx[0], x1 = gx[0], z0 = gz[0], z1 = gz[0];
+        for (int k = 1; k < 3; k++)
+            x0 = gx[k] < x0 ? gx[k] : x0, x1 = gx[k] > x1 ? gx[k] : x1, z0 = gz[k] < z0 ? gz[k] : z0, z1 = gz[k] > z1 ? gz[k] : z1;
+        int den = (gz[1] - gz[2]) * (gx[0] - gx[2]) + (gx[2] - gx[1]) * (gz[0] - gz[2]);
+        if (den == 0) continue;
+        for (int z = z0 < 0 ? 0 : z0; z <= z1 && z < nz; z++)
+            for (int x = x0 < 0 ? 0 : x0; x <= x1 && x < nx; x++) {
+                int wa = (gz[1] - gz[2]) * (x - gx[2]) + (gx[2] - gx[1]) * (z - gz[2]);
+                int wb = (gz[2] - gz[0]) * (x - gx[2]) + (gx[0] - gx[2]) * (z - gz[2]);
+                int wc = den - wa - wb;
+                if ((den > 0 && (wa < 0 || wb < 0 || wc < 0)) || (den < 0 && (wa > 0 || wb > 0 || wc > 0))) continue;
+                grid[(size_t)z * (size_t)nx + (size_t)x] =
+                    ((float)wa * gy[0] + (float)wb * gy[1] + (float)wc * gy[2]) / (float)den;
+            }
+    }
+}
+
+void terrain_chunk_morph_targets(const terrain_heightfield *hf, const terrain_chunks *c, int cx, int cz, int lod,
+                                 const int neighbour_lod[4], const float *xyz, size_t nv, float *out)
+{
+    static const int step[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+    int cq = c->chunk_quads, i0, i1, j0, j1;
+    _span(cx, cq, hf->width - 1, &i0, &i1);
+    _span(cz, cq, hf->height - 1, &j0, &j1);
+    /* Rasterised at the samples, and at the middles of the quads too
+     * where LOD 0 has vertices there. */
+    int per = lod == 0 ? 2 : 1, qx = i1 - i0, qz = j1 - j0, nx = per * qx + 1, nz = per * qz + 1;
+    float dx = hf->size_x / (float)(hf->width - 1), dz = hf->size_z / (float)(hf->height - 1);
+    size_t ci = (size_t)cz * (size_t)c->chunks_x + (size_t)cx, cells = (size_t)nx * (size_t)nz;
+    for (size_t v = 0; v < nv; v++) {
+        float *t = out + 4 * v, y = xyz[3 * v + 1];
+        t[0] = t[1] = t[2] = y, t[3] = 0.0f;
+    }
+    /* The neighbours' LODs now and next (-1: none). */
+    int nb[4] = {-1, -1, -1, -1}, nb_next[4] = {-1, -1, -1, -1};
+    for (int e = 0; e < 4 && neighbour_lod; e++) {
+        int ncx = cx + step[e][0], ncz = cz + step[e][1];
+        if (neighbour_lod[e] < 0 || ncx < 0 || ncz < 0 || ncx >= c->chunks_x || ncz >= c->chunks_z) continue;
+        nb[e] = neighbour_lod[e];
+        nb_next[e] = _next_lod(c, (size_t)ncz * (size_t)c->chunks_x + (size_t)ncx, nb[e]);
+    }
+    /* The next level's mesh, and its surface with the neighbours as they
+     * are; then, for each neighbour that has a next level, the surface
+     * with it there: its edge's vertices on the new polyline, and only
+     * the triangles that touch them drawn again (NAN elsewhere). */
+    int next = _next_lod(c, ci, lod);
+    size_t vb = terrain_chunk_vertex_bound(c), ib = terrain_chunk_index_bound(c), nnv = 0;
+    float *mesh = sy_malloc((vb * 4 + 5 * cells) * sizeof(float)), *ys = mesh ? mesh + vb * 3 : NULL;
+    float *grid = mesh ? ys + vb : NULL; /* 5 grids: as they are, then one per edge */
+    uint32_t *idx = sy_malloc(ib * sizeof(uint32_t));
+    unsigned char *moved = sy_malloc(vb);
+    size_t nni = mesh && idx && moved ? terrain_chunk_mesh(hf, c, cx, cz, next, nb, mesh, idx, &nnv) : 0;
+    int changed[4] = {0, 0, 0, 0};
+    if (nni) {
+        for (size_t g = 0; g < cells; g++) grid[g] = NAN;
+        _raster(hf, mesh, idx, nni, NULL, NULL, i0, j0, per, nx, nz, grid);
+        for (int e = 0; e < 4; e++) {
+            if (nb[e] < 0 || nb_next[e] == nb[e]) continue;
+            int ncx = cx + step[e][0], ncz = cz + step[e][1];
+            for (size_t v = 0; v < nnv; v++) {
+                ys[v] = mesh[3 * v + 1], moved[v] = 0;
+                int x = (int)lrintf(mesh[3 * v] / dx) - i0, z = (int)lrintf(mesh[3 * v + 2] / dz) - j0;
+                int on = e == TERRAIN_WEST ? x == 0 : e == TERRAIN_EAST ? x == qx : e == TERRAIN_NORTH ? z == 0 : z == qz;
+                if (!on) continue;
+                ys[v] = _edge_at(hf, c, cx, cz, next, ncx, ncz, nb_next[e], e, e < 2 ? z : x, i0, j0, qx, qz);
+                moved[v] = ys[v] != mesh[3 * v + 1];
+                changed[e] |= moved[v];
+            }
+            if (changed[e]) {
+                for (size_t g = 0; g < cells; g++) grid[(size_t)(e + 1) * cells + g] = NAN;
+            }
+            if (changed[e]) _raster(hf, mesh, idx, nni, ys, moved, i0, j0, per, nx, nz, grid + (size_t)(e + 1) * cells);
+        }
+    }
+    for (size_t v = 0; v < nv && nni; v++) {
+        float *t = out + 4 * v;
+        int xp = (int)lrintf((float)per * xyz[3 * v] / dx) - per * i0, zp = (int)lrintf((float)per * xyz[3 * v + 2] / dz) - per * j0;
+        if (xp < 0 || zp < 0 || xp >= nx || zp >= nz) continue;
+        size_t g = (size_t)zp * (size_t)nx + (size_t)xp;
+        int x = xp / per, z = zp / per, middle = per == 2 && ((xp | zp) & 1);
+        if (isfinite(grid[g])) t[0] = t[2] = grid[g];
+        int corner = (x == 0 || x == qx) && (z == 0 || z == qz);
+        int e = middle ? -1 : x == 0 ? TERRAIN_WEST : x == qx ? TERRAIN_EAST : z == 0 ? TERRAIN_NORTH : z == qz ? TERRAIN_SOUTH : -1;
+        if (corner && !middle) continue;
+        if (e >= 0) {
+            /* On an edge a neighbour shares: the polylines of the samples
+             * both keep, as either side or both morph, the same from
+             * either side. */
+            if (nb[e] < 0) continue;
+            int ncx = cx + step[e][0], ncz = cz + step[e][1], p = e < 2 ? z : x;
+            t[0] = _edge_at(hf, c, cx, cz, next, ncx, ncz, nb[e], e, p, i0, j0, qx, qz);
+            t[1] = _edge_at(hf, c, cx, cz, lod, ncx, ncz, nb_next[e], e, p, i0, j0, qx, qz);
+            t[2] = _edge_at(hf, c, cx, cz, next, ncx, ncz, nb_next[e], e, p, i0, j0, qx, qz);
+            t[3] = (float)(e + 1);
+            continue;
+        }
+        /* Inside, on a triangle of the next level that reaches an edge:
+         * where it goes also follows that neighbour's morph (the edge that
+         * moves it most, should two). */
+        float most = 0.0f;
+        for (int k = 0; k < 4; k++) {
+            if (!changed[k]) continue;
+            float y = grid[(size_t)(k + 1) * cells + g], d = fabsf(y - grid[g]);
+            if (isfinite(y) && d > most) most = d, t[2] = y, t[3] = (float)(k + 1);
+        }
+    }
+    sy_free(mesh);
+    sy_free(idx);
+    sy_free(moved);
 }
 
 /* ---- occlusion by nearer ground -------------------------------------------------- */

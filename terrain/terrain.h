@@ -156,7 +156,9 @@ int terrain_raycast(const terrain_rt *rt, const float origin[3], const float dir
 
 /* ---- chunked meshes with levels of detail -------------------------------- */
 
-/* LOD 0 of a chunk is its full grid. At LOD l >= 1 a square chunk is a
+/* LOD 0 of a chunk is its full grid, split as the terrain is (a quad that
+ * LOD 1 cuts the other way also has a vertex in its middle, on that
+ * split, so LOD 0 can morph into LOD 1). At LOD l >= 1 a square chunk is a
  * right-triangle bisection of the grid that keeps a sample only where
  * leaving it out would move the surface by more than the level's
  * tolerance (an eighth of the sample spacing at LOD 1, twice as much at
@@ -224,6 +226,49 @@ typedef float (*terrain_contrast_fn)(float dist_m, void *user);
 void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *hf,
                            const float eye[3], float fov_y, float viewport_h, float pixel_error,
                            terrain_contrast_fn contrast, void *user, int *out_lods);
+
+/* Morphing, so no chunk pops when its LOD changes. A chunk at `lod` moves
+ * toward the level it coarsens to next (the coarsest with the next
+ * level's error) as its allowed error nears that level's: morph 0 shows
+ * its own mesh, 1 the next level's surface, which it reaches before it
+ * switches; just after any switch its morph is 0 again. Fills
+ * chunks_x * chunks_z morphs in [0, 1] for the LODs `lods` that
+ * terrain_chunks_select gave for the same view and error. */
+void terrain_chunks_morph(const terrain_chunks *c, const terrain_heightfield *hf, const float eye[3], float fov_y,
+                          float viewport_h, float pixel_error, terrain_contrast_fn contrast, void *user,
+                          const int *lods, float *out_morph);
+
+/* The LOD chunk (cx, cz) at `lod` coarsens to next, and morphs toward:
+ * the first with half as much error again (or, from one without error,
+ * any more), the coarsest of those with that error. terrain_chunks_select
+ * only picks levels reached so from LOD 0. `lod` at the coarsest. */
+int terrain_chunk_next_lod(const terrain_chunks *c, int cx, int cz, int lod);
+
+/* Where each vertex of a mesh from terrain_chunk_mesh (same chunk, lod and
+ * neighbour_lod; xyz, nv its vertices) goes as the chunk and the neighbour
+ * it borders morph. Per vertex 4 floats: its height with this chunk's
+ * morph at 1, with the neighbour's at 1, with both, and 1 + the edge
+ * (TERRAIN_WEST ...) it shares with that neighbour, or 0 for a vertex only
+ * this chunk's morph moves. Its height at morphs (m_own, m_nb) is
+ * terrain_morph_height(), the same on both sides of a shared edge, so
+ * morphing meshes meet as the unmorphed ones do. Out of memory, every
+ * vertex keeps its height. */
+void terrain_chunk_morph_targets(const terrain_heightfield *hf, const terrain_chunks *c, int cx, int cz, int lod,
+                                 const int neighbour_lod[4], const float *xyz, size_t nv, float *out_targets);
+
+/* A vertex's height at morphs m_own (its chunk, index own) and m_nb (the
+ * neighbour across its edge, index nb): bilinear in the two, taken in the
+ * order of the chunks' indices so both sides of an edge round alike. The
+ * terrain shader evaluates the same expression. */
+static inline float terrain_morph_height(float y, const float targets[4], size_t own, size_t nb, float m_own,
+                                         float m_nb)
+{
+    float a = y, b = targets[0], c = targets[1], d = targets[2], ma = m_own, mb = m_nb;
+    if (targets[3] == 0.0f) return a + (b - a) * ma;
+    if (own > nb) b = targets[1], c = targets[0], ma = m_nb, mb = m_own;
+    float lo = a + (b - a) * ma, hi = c + (d - c) * ma;
+    return lo + (hi - lo) * mb;
+}
 
 /* Which of the `n` chunks listed (indices into the chunks_x * chunks_z
  * grid, e.g. those in a view) nearer ground hides from `eye`, for any

@@ -65,10 +65,12 @@ static forest *get_forest(void)
  * stands for the one users see: at 144 rows every switch would otherwise
  * come five times closer. */
 static float lod_factor = 1.0f; /* on top of that */
+static float error_factor = 1.0f; /* on the terrain's pixel error */
 static int draw(forest *f, const render_camera *cam, int full, int plants, sy_image *out, render_stats *st)
 {
     render_frame_desc fd = {.width = W, .height = H, .full_detail = full, .sun_azimuth_deg = 205, .sun_elevation_deg = 34,
-                            .lod_scale = lod_factor * 720.0f / H, .pixel_error = RENDER_PIXEL_ERROR_DEFAULT * H / 720.0f};
+                            .lod_scale = lod_factor * 720.0f / H,
+                            .pixel_error = error_factor * RENDER_PIXEL_ERROR_DEFAULT * H / 720.0f};
     if (plants) fd.plants = f->sc.store, fd.ground = f->sc.ground;
     render_context_begin_frame(f->ctx);
     render_world_draw(f->world, cam, &fd, st);
@@ -177,29 +179,24 @@ static int t_lod_keeps_the_look(void)
  * levels are all that changes between frames. In each 8x8 block, a step
  * that changes it far more than the steps before and after it is a pop;
  * the worst is reported. (A moving eye changes every block at every step
- * by parallax alone, which would hide exactly what is looked for.) */
+ * by parallax alone, which would hide exactly what is looked for.) The
+ * same for the ground alone, its pixel error stepped 2.5% a frame, so
+ * its chunks change LOD while they morph. */
 #define STEPS 40
 #define BS 8
 #define BX (W / BS)
 #define BY (H / BS)
-static int t_no_pops(void)
+static int band_dolly(forest *f, const render_camera *c, float *factor, int plants, const char *what)
 {
-    forest *f = get_forest();
-    REQUIRE(f);
-    render_camera cam[3];
-    views(f, cam);
-    /* Above the treetops over the wood, looking ahead and down. */
-    render_camera c = cam[0];
-    c.eye[1] += 30.0f, c.pitch_deg = -10.0f;
     static double step[STEPS][BY][BX];
     sy_image prev = {0}, cur = {0};
     render_stats st;
     size_t first = 0, last = 0;
     for (int s = 0; s <= STEPS; s++) {
-        lod_factor = 0.6f * powf(1.025f, (float)s);
-        REQUIRE(draw(f, &c, 0, 1, &cur, &st));
-        if (s == 0) first = st.plants[0] + st.plants[1];
-        last = st.plants[0] + st.plants[1];
+        *factor = 0.6f * powf(1.025f, (float)s);
+        REQUIRE(draw(f, c, 0, plants, &cur, &st));
+        if (s == 0) first = plants ? st.plants[0] + st.plants[1] : st.terrain_triangles;
+        last = plants ? st.plants[0] + st.plants[1] : st.terrain_triangles;
         if (s > 0)
             for (int by = 0; by < BY; by++)
                 for (int bx = 0; bx < BX; bx++) {
@@ -217,7 +214,7 @@ static int t_no_pops(void)
         memset(&cur, 0, sizeof cur);
     }
     sy_image_free(&prev);
-    lod_factor = 1.0f;
+    *factor = 1.0f;
     double worst = 0, worst_d = 0;
     int ws = 0, wx = 0, wy = 0;
     for (int s = 2; s < STEPS - 2; s++)
@@ -229,9 +226,24 @@ static int t_no_pops(void)
                 double r = step[s][by][bx] / fmax(around, 1.0);
                 if (r > worst) worst = r, worst_d = step[s][by][bx], ws = s, wx = bx, wy = by;
             }
-    printf("band dolly: %d steps, %zu then %zu meshes drawn; worst local jump %.1fx the steps around it (%.1f/255, "
-           "step %d, block %d,%d)\n", STEPS, first, last, worst, worst_d, ws, wx, wy);
-    CHECK_MSG(worst < 4.0, "a pop: block %d,%d changes %.1fx more at step %d than around it", wx, wy, worst, ws);
+    printf("%s: %d steps, %zu then %zu %s; worst local jump %.1fx the steps around it (%.1f/255, step %d, block %d,%d)\n",
+           what, STEPS, first, last, plants ? "meshes drawn" : "ground triangles", worst, worst_d, ws, wx, wy);
+    CHECK_MSG(worst < 4.0, "%s: a pop: block %d,%d changes %.1fx more at step %d than around it", what, wx, wy, worst, ws);
+    return 0;
+}
+
+static int t_no_pops(void)
+{
+    forest *f = get_forest();
+    REQUIRE(f);
+    render_camera cam[3];
+    views(f, cam);
+    /* Above the treetops over the wood, looking ahead and down. */
+    render_camera c = cam[0];
+    c.eye[1] += 30.0f, c.pitch_deg = -10.0f;
+    band_dolly(f, &c, &lod_factor, 1, "band dolly");
+    static const char *names[3] = {"ground inside the wood", "ground over the valley", "ground on the ridge"};
+    for (int v = 0; v < 3; v++) band_dolly(f, &cam[v], &error_factor, 0, names[v]);
     return 0;
 }
 

@@ -696,6 +696,141 @@ static int t_chunks_no_cracks(void)
     return 0;
 }
 
+/* Height of mesh m at (x, z) from its triangles; NAN outside them. */
+static float mesh_height(const mesh *m, float x, float z)
+{
+    for (size_t t = 0; t < m->ni; t += 3) {
+        const float *a = m->xyz + 3 * m->idx[t], *b = m->xyz + 3 * m->idx[t + 1], *d = m->xyz + 3 * m->idx[t + 2];
+        float den = (b[2] - d[2]) * (a[0] - d[0]) + (d[0] - b[0]) * (a[2] - d[2]);
+        float l1 = ((b[2] - d[2]) * (x - d[0]) + (d[0] - b[0]) * (z - d[2])) / den;
+        float l2 = ((d[2] - a[2]) * (x - d[0]) + (a[0] - d[0]) * (z - d[2])) / den;
+        if (l1 >= -1e-5f && l2 >= -1e-5f && 1 - l1 - l2 >= -1e-5f) return l1 * a[1] + l2 * b[1] + (1 - l1 - l2) * d[1];
+    }
+    return NAN;
+}
+
+/* Morphing (so no chunk pops when its LOD changes): chunks morphing by
+ * any amounts still meet without cracks; a chunk morphed whole shows its
+ * next level's surface, so the switch changes nothing; and as the allowed
+ * error grows a chunk's morph reaches 1 as it switches and starts again
+ * from 0 after. */
+static int t_chunks_morph(void)
+{
+    sy_error e = {0};
+    terrain_heightfield hf;
+    REQUIRE(make_surface(129, 99, 128, 98, rough, &hf)); /* ragged last chunks */
+    terrain_chunks c;
+    REQUIRE(terrain_chunks_create(&hf, 16, &c, &e) == SY_OK);
+    int nc = c.chunks_x * c.chunks_z;
+    size_t vb = terrain_chunk_vertex_bound(&c), ib = terrain_chunk_index_bound(&c);
+    mesh *m = calloc((size_t)nc, sizeof *m);
+    float *morph = malloc((size_t)nc * sizeof(float)), *targets = malloc(vb * 4 * sizeof(float));
+    int *lod = malloc((size_t)nc * sizeof(int));
+    for (int k = 0; k < nc; k++) m[k].xyz = malloc(vb * 3 * sizeof(float)), m[k].idx = malloc(ib * sizeof(uint32_t));
+    mesh next = {malloc(vb * 3 * sizeof(float)), malloc(ib * sizeof(uint32_t)), 0, 0};
+    sy_rng r;
+    sy_rng_init(&r, 3, 4);
+    int steps[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}}, moved = 0, fully = 0;
+    for (int trial = 0; trial < 6; trial++) {
+        for (int k = 0; k < nc; k++) {
+            lod[k] = (int)sy_rng_below(&r, (uint32_t)c.lod_count);
+            morph[k] = trial == 0 ? 1.0f : trial == 1 ? 0.5f : sy_rng_range(&r, 0, 1);
+        }
+        for (int k = 0; k < nc; k++) {
+            int cx = k % c.chunks_x, cz = k / c.chunks_x, nb[4], nbk[4];
+            for (int s = 0; s < 4; s++) {
+                int x = cx + steps[s][0], z = cz + steps[s][1];
+                int in = x >= 0 && z >= 0 && x < c.chunks_x && z < c.chunks_z;
+                nb[s] = in ? lod[z * c.chunks_x + x] : -1, nbk[s] = in ? z * c.chunks_x + x : k;
+            }
+            m[k].ni = terrain_chunk_mesh(&hf, &c, cx, cz, lod[k], nb, m[k].xyz, m[k].idx, &m[k].nv);
+            terrain_chunk_morph_targets(&hf, &c, cx, cz, lod[k], nb, m[k].xyz, m[k].nv, targets);
+            /* With no morph nothing moves; whole, the mesh is the next level's surface. */
+            int nl = terrain_chunk_next_lod(&c, cx, cz, lod[k]);
+            if (trial == 0 && nl > lod[k]) {
+                next.ni = terrain_chunk_mesh(&hf, &c, cx, cz, nl, nb, next.xyz, next.idx, &next.nv);
+                mesh whole = {malloc(vb * 3 * sizeof(float)), m[k].idx, m[k].nv, m[k].ni};
+                for (size_t v = 0; v < m[k].nv; v++) {
+                    memcpy(whole.xyz + 3 * v, m[k].xyz + 3 * v, 3 * sizeof(float));
+                    float *t = targets + 4 * v;
+                    int side = (int)t[3] - 1;
+                    whole.xyz[3 * v + 1] = terrain_morph_height(m[k].xyz[3 * v + 1], t, (size_t)k,
+                                                                (size_t)(side >= 0 ? nbk[side] : k), 1.0f, 0.0f);
+                }
+                float worst = 0.0f;
+                for (int q = 0; q < 200; q++) {
+                    float x = (float)(cx * 16) + sy_rng_range(&r, 0, 16), z = (float)(cz * 16) + sy_rng_range(&r, 0, 16);
+                    float a = mesh_height(&whole, x, z), b = mesh_height(&next, x, z);
+                    if (!isnan(a) && !isnan(b)) worst = fmaxf(worst, fabsf(a - b));
+                }
+                CHECK_MSG(worst < 1e-3f, "chunk %d morphed whole from LOD %d is %.4f m off LOD %d", k, lod[k], (double)worst, nl);
+                fully++;
+                free(whole.xyz);
+            }
+            for (size_t v = 0; v < m[k].nv; v++) {
+                float *t = targets + 4 * v, y = m[k].xyz[3 * v + 1];
+                int side = (int)t[3] - 1;
+                CHECK(side >= -1 && side < 4);
+                size_t other = (size_t)(side >= 0 ? nbk[side] : k);
+                CHECK(terrain_morph_height(y, t, (size_t)k, other, 0.0f, 0.0f) == y);
+                float ym = terrain_morph_height(y, t, (size_t)k, other, morph[k], morph[other]);
+                moved += fabsf(ym - y) > 1e-3f;
+                m[k].xyz[3 * v + 1] = ym;
+            }
+        }
+        /* Along every shared edge each side's morphed vertices lie on the
+         * other's morphed edge. */
+        int gaps = 0, checked = 0;
+        for (int k = 0; k < nc; k++) {
+            int cx = k % c.chunks_x, cz = k / c.chunks_x;
+            for (int dir = 0; dir < 2; dir++) {
+                int nx = cx + (dir == 0), nz = cz + (dir == 1);
+                if (nx >= c.chunks_x || nz >= c.chunks_z) continue;
+                int axis = dir == 0 ? 0 : 2;
+                float at = dir == 0 ? (float)(nx * 16) : (float)(nz * 16);
+                const mesh *pair[2] = {&m[k], &m[nz * c.chunks_x + nx]};
+                for (int side = 0; side < 2; side++)
+                    for (size_t v = 0; v < pair[side]->nv; v++) {
+                        const float *p = pair[side]->xyz + 3 * v;
+                        if (fabsf(p[axis] - at) > 1e-3f) continue;
+                        float y;
+                        checked++;
+                        if (!edge_height(pair[1 - side], axis, at, p[axis == 0 ? 2 : 0], &y) || fabsf(y - p[1]) > 1e-4f)
+                            gaps++;
+                    }
+            }
+        }
+        CHECK_MSG(gaps == 0, "trial %d: %d of %d morphed edge vertices off the neighbour's edge", trial, gaps, checked);
+    }
+    CHECK(moved > 1000 && fully > 10);
+    /* From one eye, the allowed error grown 1% a step: a chunk switches
+     * only with its morph at (nearly) 1, and starts the next level at 0. */
+    float eye[3] = {20, 60, 30}, *before = malloc((size_t)nc * sizeof(float));
+    int *was = malloc((size_t)nc * sizeof(int)), switches = 0;
+    for (int s = 0; s <= 600; s++) {
+        float px = 0.05f * powf(1.01f, (float)s);
+        terrain_chunks_select(&c, &hf, eye, 0.9f, 720, px, NULL, NULL, lod);
+        terrain_chunks_morph(&c, &hf, eye, 0.9f, 720, px, NULL, NULL, lod, morph);
+        for (int k = 0; k < nc; k++) {
+            CHECK(morph[k] >= 0.0f && morph[k] <= 1.0f);
+            if (s > 0 && lod[k] != was[k]) {
+                switches++;
+                CHECK(lod[k] == terrain_chunk_next_lod(&c, k % c.chunks_x, k / c.chunks_x, was[k]));
+                CHECK_MSG(before[k] > 0.9f && morph[k] < 0.1f, "chunk %d: LOD %d to %d with morph %.2f, then %.2f", k,
+                          was[k], lod[k], (double)before[k], (double)morph[k]);
+            }
+            if (s > 0 && lod[k] == was[k]) CHECK(morph[k] >= before[k] - 1e-6f && morph[k] - before[k] < 0.3f);
+            was[k] = lod[k], before[k] = morph[k];
+        }
+    }
+    CHECK(switches > 50);
+    for (int k = 0; k < nc; k++) free(m[k].xyz), free(m[k].idx);
+    free(m), free(morph), free(targets), free(lod), free(next.xyz), free(next.idx), free(before), free(was);
+    terrain_chunks_free(&c);
+    terrain_free(&hf);
+    return 0;
+}
+
 /* Builds chunk k's mesh for the LODs in `lods` (neighbours as the renderer
  * passes them). */
 static void chunk_mesh_for(const terrain_heightfield *hf, const terrain_chunks *c, const int *lods, int k, mesh *out)
@@ -1116,6 +1251,6 @@ static int t_cache(void)
 
 TEST_MAIN(TEST(t_sample_analytic), TEST(t_loader_png), TEST(t_loader_pgm), TEST(t_loader_r16),
           TEST(t_loader_asc), TEST(t_bad_inputs), TEST(t_sizes_bounded), TEST(t_procedural), TEST(t_cache), TEST(t_raycast_matches_mesh),
-          TEST(t_raycast_obstacle), TEST(t_chunks_no_cracks), TEST(t_chunks_dirty), TEST(t_chunks_lod_select), TEST(t_chunks_hidden),
+          TEST(t_raycast_obstacle), TEST(t_chunks_no_cracks), TEST(t_chunks_morph), TEST(t_chunks_dirty), TEST(t_chunks_lod_select), TEST(t_chunks_hidden),
           TEST(t_lighting),
           TEST(t_suggest_view))
