@@ -555,6 +555,34 @@ static int edge_height(const mesh *m, int axis, float at, float t, float *out)
     return 1;
 }
 
+/* Of the vertices on the shared edges of chunks (16 quads of 1 m a side)
+ * with meshes m, how many lie off the neighbour's edge; `checked` counts
+ * them all. */
+static int edge_gaps(const terrain_chunks *c, const mesh *m, int *checked)
+{
+    int gaps = 0;
+    for (int k = 0; k < c->chunks_x * c->chunks_z; k++) {
+        int cx = k % c->chunks_x, cz = k / c->chunks_x;
+        for (int dir = 0; dir < 2; dir++) {
+            int nx = cx + (dir == 0), nz = cz + (dir == 1);
+            if (nx >= c->chunks_x || nz >= c->chunks_z) continue;
+            int axis = dir == 0 ? 0 : 2;
+            float at = dir == 0 ? (float)(nx * 16) : (float)(nz * 16);
+            const mesh *pair[2] = {&m[k], &m[nz * c->chunks_x + nx]};
+            for (int side = 0; side < 2; side++)
+                for (size_t v = 0; v < pair[side]->nv; v++) {
+                    const float *p = pair[side]->xyz + 3 * v;
+                    if (fabsf(p[axis] - at) > 1e-3f) continue;
+                    float y;
+                    (*checked)++;
+                    if (!edge_height(pair[1 - side], axis, at, p[axis == 0 ? 2 : 0], &y) || fabsf(y - p[1]) > 1e-4f)
+                        gaps++;
+                }
+        }
+    }
+    return gaps;
+}
+
 static float rough(float x, float z) { return 20.0f * sinf(x * 0.7f) * cosf(z * 0.45f) + 3.0f * sinf(x * 3.1f + z * 2.3f); }
 
 static int t_chunks_no_cracks(void)
@@ -595,28 +623,7 @@ static int t_chunks_no_cracks(void)
                 }
             }
         /* Along every shared edge each side's vertices lie on the other's edge. */
-        int gaps = 0, checked = 0;
-        for (int cz = 0; cz < c.chunks_z; cz++)
-            for (int cx = 0; cx < c.chunks_x; cx++) {
-                int k = cz * c.chunks_x + cx;
-                for (int dir = 0; dir < 2; dir++) {
-                    int nx = cx + (dir == 0), nz = cz + (dir == 1);
-                    if (nx >= c.chunks_x || nz >= c.chunks_z) continue;
-                    int k2 = nz * c.chunks_x + nx, axis = dir == 0 ? 0 : 2;
-                    float at = dir == 0 ? (float)(nx * 16) : (float)(nz * 16); /* 1 m per quad */
-                    const mesh *pair[2] = {&m[k], &m[k2]};
-                    for (int side = 0; side < 2; side++)
-                        for (size_t v = 0; v < pair[side]->nv; v++) {
-                            const float *p = pair[side]->xyz + 3 * v;
-                            if (fabsf(p[axis] - at) > 1e-3f) continue;
-                            float y;
-                            checked++;
-                            if (!edge_height(pair[1 - side], axis, at, p[axis == 0 ? 2 : 0], &y) ||
-                                fabsf(y - p[1]) > 1e-4f)
-                                gaps++;
-                        }
-                }
-            }
+        int checked = 0, gaps = edge_gaps(&c, m, &checked);
         CHECK_MSG(gaps == 0, "trial %d: %d of %d edge vertices off the neighbour's edge", trial, gaps, checked);
         CHECK(checked > 0);
         /* Every sample lies within the worst error of the LODs that meet
@@ -780,26 +787,7 @@ static int t_chunks_morph(void)
         }
         /* Along every shared edge each side's morphed vertices lie on the
          * other's morphed edge. */
-        int gaps = 0, checked = 0;
-        for (int k = 0; k < nc; k++) {
-            int cx = k % c.chunks_x, cz = k / c.chunks_x;
-            for (int dir = 0; dir < 2; dir++) {
-                int nx = cx + (dir == 0), nz = cz + (dir == 1);
-                if (nx >= c.chunks_x || nz >= c.chunks_z) continue;
-                int axis = dir == 0 ? 0 : 2;
-                float at = dir == 0 ? (float)(nx * 16) : (float)(nz * 16);
-                const mesh *pair[2] = {&m[k], &m[nz * c.chunks_x + nx]};
-                for (int side = 0; side < 2; side++)
-                    for (size_t v = 0; v < pair[side]->nv; v++) {
-                        const float *p = pair[side]->xyz + 3 * v;
-                        if (fabsf(p[axis] - at) > 1e-3f) continue;
-                        float y;
-                        checked++;
-                        if (!edge_height(pair[1 - side], axis, at, p[axis == 0 ? 2 : 0], &y) || fabsf(y - p[1]) > 1e-4f)
-                            gaps++;
-                    }
-            }
-        }
+        int checked = 0, gaps = edge_gaps(&c, m, &checked);
         CHECK_MSG(gaps == 0, "trial %d: %d of %d morphed edge vertices off the neighbour's edge", trial, gaps, checked);
     }
     CHECK(moved > 1000 && fully > 10);
