@@ -76,6 +76,10 @@ struct render_terrain {
     unsigned char *hidden; /* per chunk in view: behind nearer ground (terrain_chunks_hidden) */
     terrain_horizon *horizon; /* what the chunks drawn raise, for the plants */
     size_t *todo;         /* the chunks whose meshes a frame makes */
+    float *stage_v;       /* a batch of them being made (_batch), kept from frame to frame */
+    uint32_t *stage_i;
+    size_t *stage_n;
+    size_t stage_v_cap, stage_i_cap, stage_n_cap;
     float *morph;         /* per chunk: this frame's morph toward its next LOD */
     GLuint morph_tex;     /* the same, chunks_x x chunks_z, for the vertex shader */
     /* draw lists, nearest chunk first */
@@ -862,6 +866,9 @@ void render_terrain_destroy(render_terrain *t)
     sy_free(t->hidden);
     terrain_horizon_destroy(t->horizon);
     sy_free(t->todo);
+    sy_free(t->stage_v);
+    sy_free(t->stage_i);
+    sy_free(t->stage_n);
     sy_free(t->morph);
     if (t->morph_tex) rgl.DeleteTextures(1, &t->morph_tex);
     sy_free(t->visible);
@@ -981,14 +988,13 @@ static void _update_meshes(render_terrain *t, size_t nvisible)
     most = most < 1 ? 1 : most;
     while (made < todo) {
         size_t n = todo - made < most ? todo - made : most;
-        _batch b = {t, t->todo + made, sy_malloc(n * vb * _VERTEX * sizeof(float)),
-                    sy_malloc(n * ib * sizeof(uint32_t)), sy_malloc(n * 2 * sizeof(size_t)), NULL};
-        if (!b.vertices || !b.indices || !b.nv) {
-            sy_free(b.vertices), sy_free(b.indices), sy_free(b.nv);
-            for (size_t q = made; q < todo; q++) lost++;
+        if (!sy_grow((void **)&t->stage_v, &t->stage_v_cap, n * vb * _VERTEX, sizeof(float)) ||
+            !sy_grow((void **)&t->stage_i, &t->stage_i_cap, n * ib, sizeof(uint32_t)) ||
+            !sy_grow((void **)&t->stage_n, &t->stage_n_cap, n * 2, sizeof(size_t))) {
+            lost += (int)(todo - made);
             break;
         }
-        b.ni = b.nv + n;
+        _batch b = {t, t->todo + made, t->stage_v, t->stage_i, t->stage_n, t->stage_n + n};
         sy_parallel_for(n, 4, 0, _make_meshes, &b);
         for (size_t q = 0; q < n; q++) {
             size_t k = b.chunks[q];
@@ -999,7 +1005,6 @@ static void _update_meshes(render_terrain *t, size_t nvisible)
                 lost++;
             }
         }
-        sy_free(b.vertices), sy_free(b.indices), sy_free(b.nv);
         made += n;
     }
     rgl.BindVertexArray(0);
