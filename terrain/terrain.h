@@ -228,10 +228,10 @@ void terrain_chunks_select(const terrain_chunks *c, const terrain_heightfield *h
                            terrain_contrast_fn contrast, void *user, int *out_lods);
 
 /* Morphing, so no chunk pops when its LOD changes. A chunk at `lod` moves
- * toward the level it coarsens to next (the coarsest with the next
- * level's error) as its allowed error nears that level's: morph 0 shows
- * its own mesh, 1 the next level's surface, which it reaches before it
- * switches; just after any switch its morph is 0 again. Fills
+ * toward the level it coarsens to next (terrain_chunk_next_lod) as its
+ * allowed error nears that level's: morph 0 shows its own mesh, 1 the
+ * next level's surface, which it reaches as it switches; just after any
+ * switch its morph is 0 again. Fills
  * chunks_x * chunks_z morphs in [0, 1] for the LODs `lods` that
  * terrain_chunks_select gave for the same view and error. */
 void terrain_chunks_morph(const terrain_chunks *c, const terrain_heightfield *hf, const float eye[3], float fov_y,
@@ -248,8 +248,9 @@ int terrain_chunk_next_lod(const terrain_chunks *c, int cx, int cz, int lod);
  * neighbour_lod; xyz, nv its vertices) goes as the chunk and the neighbour
  * it borders morph. Per vertex 4 floats: its height with this chunk's
  * morph at 1, with the neighbour's at 1, with both, and 1 + the edge
- * (TERRAIN_WEST ...) it shares with that neighbour, or 0 for a vertex only
- * this chunk's morph moves. Its height at morphs (m_own, m_nb) is
+ * (TERRAIN_WEST ...) of that neighbour: the edge the vertex lies on, or
+ * for one inside, the edge whose neighbour's morph moves it most; 0 for a
+ * vertex only this chunk's morph moves. Its height at morphs (m_own, m_nb) is
  * terrain_morph_height(), the same on both sides of a shared edge, so
  * morphing meshes meet as the unmorphed ones do. Out of memory, every
  * vertex keeps its height. */
