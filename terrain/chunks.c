@@ -223,6 +223,11 @@ static void _create_chunks(size_t begin, size_t end, int thread, void *user)
     int cq = c->chunk_quads, n = cq + 1, lods = c->lod_count;
     size_t cells = (size_t)n * (size_t)n;
     float *h = cr->scratch[thread], *err = h + cells;
+    /* For LOD 0's count: scratch of LOD 1's cut (map, vert, indices) and
+     * the quads it cuts the other way. */
+    int *map = lods > 1 ? sy_malloc(cells * 2 * sizeof(int)) : NULL;
+    uint32_t *idx = map ? sy_malloc((size_t)cq * (size_t)cq * 6 * sizeof(uint32_t)) : NULL;
+    unsigned char *back = idx ? sy_malloc((size_t)cq * (size_t)cq) : NULL;
     for (size_t k = begin; k < end; k++) {
         int cx = (int)(k % (size_t)c->chunks_x), cz = (int)(k / (size_t)c->chunks_x);
         int i0, i1, j0, j1;
@@ -257,14 +262,8 @@ static void _create_chunks(size_t begin, size_t end, int thread, void *user)
         }
         /* LOD 0 takes four triangles for each quad LOD 1 cuts the other
          * way than the terrain (terrain_chunk_mesh). */
-        int *map = lods > 1 ? sy_malloc(cells * 2 * sizeof(int)) : NULL;
-        uint32_t *idx = map ? sy_malloc((size_t)cq * (size_t)cq * 6 * sizeof(uint32_t)) : NULL;
-        unsigned char *back = idx ? sy_malloc((size_t)cq * (size_t)cq) : NULL;
         if (back) tris[0] = grid + 2u * (uint32_t)_back_quads(n, keep, map, map + cells, idx, back);
         else if (lods > 1) tris[0] = 2u * grid; /* at most, should the count be out of reach */
-        sy_free(map);
-        sy_free(idx);
-        sy_free(back);
         for (int l = 1; l < lods; l++) {
             /* No sample LOD l - 1 was the last to keep: the same mesh. */
             if (!last[l - 1] && l > 1) {
@@ -277,6 +276,9 @@ static void _create_chunks(size_t begin, size_t end, int thread, void *user)
             tris[l] = (uint32_t)cut.tris;
         }
     }
+    sy_free(map);
+    sy_free(idx);
+    sy_free(back);
 }
 
 sy_status terrain_chunks_create(const terrain_heightfield *hf, int chunk_quads,
@@ -380,25 +382,15 @@ size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c
     *out_vertex_count = 0;
     if (!map) return 0;
     size_t ni = 0, nv = 0;
-    if (!square) {
-        /* The full grid, split along (i+1, j)-(i, j+1). */
-        for (int z = 0; z <= qz; z++)
-            for (int x = 0; x <= qx; x++) map[z * nx + x] = z * nx + x, vert[nv++] = z * nx + x;
-        for (int z = 0; z < qz; z++)
-            for (int x = 0; x < qx; x++) {
-                uint32_t v0 = (uint32_t)(z * nx + x), v1 = v0 + 1, v3 = v0 + (uint32_t)nx, v2 = v3 + 1;
-                out_indices[ni++] = v0, out_indices[ni++] = v3, out_indices[ni++] = v1;
-                out_indices[ni++] = v2, out_indices[ni++] = v1, out_indices[ni++] = v3;
-            }
-    } else if (lod == 0) {
+    if (lod == 0 || !square) {
         /* The full grid split from (i+1, j) to (i, j+1), the terrain's own
-         * surface; but a quad that LOD 1 cuts the other way is four
-         * triangles about its middle, which lies on the terrain's split
-         * and moves onto LOD 1 as the corners do, so LOD 0 morphs into
-         * LOD 1 exactly. The middles follow the samples, their quads in
-         * vert too. */
+         * surface; but in a square chunk a quad that LOD 1 cuts the other
+         * way is four triangles about its middle, which lies on the
+         * terrain's split and moves onto LOD 1 as the corners do, so LOD 0
+         * morphs into LOD 1 exactly. The middles follow the samples, their
+         * quads in vert too. */
         size_t k = (size_t)cz * (size_t)c->chunks_x + (size_t)cx;
-        unsigned char *back = sy_malloc((size_t)cq * (size_t)cq);
+        unsigned char *back = square ? sy_malloc((size_t)cq * (size_t)cq) : NULL;
         if (back) _back_quads(n, c->keep + k * cells, map, vert, out_indices, back);
         for (int z = 0; z <= qz; z++)
             for (int x = 0; x <= qx; x++) map[z * nx + x] = z * nx + x, vert[nv++] = z * nx + x;
@@ -425,7 +417,7 @@ size_t terrain_chunk_mesh(const terrain_heightfield *hf, const terrain_chunks *c
         _cut_all(&cut);
         ni = cut.ni, nv = cut.nv;
     }
-    size_t samples = lod == 0 && square ? cells : nv;
+    size_t samples = lod == 0 || !square ? (size_t)nx * (size_t)(qz + 1) : nv;
     for (size_t v = 0; v < samples; v++) {
         int x = vert[v] % nx, z = vert[v] / nx;
         out_xyz[3 * v + 0] = (float)(i0 + x) * dx;
@@ -682,10 +674,10 @@ void terrain_chunk_morph_targets(const terrain_heightfield *hf, const terrain_ch
                 moved[v] = ys[v] != mesh[3 * v + 1];
                 changed[e] |= moved[v];
             }
-            if (changed[e]) {
-                for (size_t g = 0; g < cells; g++) grid[(size_t)(e + 1) * cells + g] = NAN;
-            }
-            if (changed[e]) _raster(hf, mesh, idx, nni, ys, moved, i0, j0, per, nx, nz, grid + (size_t)(e + 1) * cells);
+            if (!changed[e]) continue;
+            float *moved_grid = grid + (size_t)(e + 1) * cells;
+            for (size_t g = 0; g < cells; g++) moved_grid[g] = NAN;
+            _raster(hf, mesh, idx, nni, ys, moved, i0, j0, per, nx, nz, moved_grid);
         }
     }
     for (size_t v = 0; v < nv && nni; v++) {
