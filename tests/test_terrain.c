@@ -585,13 +585,22 @@ static int edge_gaps(const terrain_chunks *c, const mesh *m, int *checked)
 
 static float rough(float x, float z) { return 20.0f * sinf(x * 0.7f) * cosf(z * 0.45f) + 3.0f * sinf(x * 3.1f + z * 2.3f); }
 
-static int t_chunks_no_cracks(void)
+/* The rough surface on 129 x 99 samples, 1 m apart, in chunks of 16
+ * quads: the last column and row of chunks are ragged. */
+static int rough_chunks(terrain_heightfield *hf, terrain_chunks *c)
 {
     sy_error e = {0};
+    if (!make_surface(129, 99, 128, 98, rough, hf)) return 0;
+    if (terrain_chunks_create(hf, 16, c, &e) == SY_OK) return 1;
+    terrain_free(hf);
+    return 0;
+}
+
+static int t_chunks_no_cracks(void)
+{
     terrain_heightfield hf;
-    REQUIRE(make_surface(129, 99, 128, 98, rough, &hf)); /* ragged last chunks */
     terrain_chunks c;
-    REQUIRE(terrain_chunks_create(&hf, 16, &c, &e) == SY_OK);
+    REQUIRE(rough_chunks(&hf, &c));
     CHECK(c.chunks_x == 8 && c.chunks_z == 7 && c.lod_count == TERRAIN_LODS);
     int nc = c.chunks_x * c.chunks_z;
     mesh *m = calloc((size_t)nc, sizeof *m);
@@ -723,11 +732,9 @@ static float mesh_height(const mesh *m, float x, float z)
  * from 0 after. */
 static int t_chunks_morph(void)
 {
-    sy_error e = {0};
     terrain_heightfield hf;
-    REQUIRE(make_surface(129, 99, 128, 98, rough, &hf)); /* ragged last chunks */
     terrain_chunks c;
-    REQUIRE(terrain_chunks_create(&hf, 16, &c, &e) == SY_OK);
+    REQUIRE(rough_chunks(&hf, &c));
     int nc = c.chunks_x * c.chunks_z;
     size_t vb = terrain_chunk_vertex_bound(&c), ib = terrain_chunk_index_bound(&c);
     mesh *m = calloc((size_t)nc, sizeof *m);
@@ -837,11 +844,9 @@ static int same_mesh(const mesh *a, const mesh *b)
 
 static int t_chunks_dirty(void)
 {
-    sy_error e = {0};
     terrain_heightfield hf;
-    REQUIRE(make_surface(129, 99, 128, 98, rough, &hf)); /* ragged last chunks */
     terrain_chunks c;
-    REQUIRE(terrain_chunks_create(&hf, 16, &c, &e) == SY_OK);
+    REQUIRE(rough_chunks(&hf, &c));
     int nc = c.chunks_x * c.chunks_z, w = c.chunks_x;
     int *old_lods = malloc((size_t)nc * sizeof(int)), *new_lods = malloc((size_t)nc * sizeof(int));
     unsigned char *dirty = malloc((size_t)nc);
