@@ -1186,12 +1186,14 @@ void render_terrain_draw(render_terrain *t, const render_frame_state *fs, const 
         nvisible = kept;
     }
     float err_px = 0.0f;
-    if (frame->full_detail) memset(t->lod, 0, t->nchunks * sizeof(int));
-    else err_px = _select_lods(t, fs, frame, fov_y, nvisible);
-    if (frame->full_detail) memset(t->morph, 0, t->nchunks * sizeof *t->morph);
-    else
+    if (frame->full_detail) {
+        memset(t->lod, 0, t->nchunks * sizeof(int));
+        memset(t->morph, 0, t->nchunks * sizeof *t->morph);
+    } else {
+        err_px = _select_lods(t, fs, frame, fov_y, nvisible);
         terrain_chunks_morph(t->chunks, hf, fs->eye, fov_y, (float)frame->height, err_px, _contrast, (void *)fs, t->lod,
                              t->morph);
+    }
     _upload_morph(t);
     _update_meshes(t, nvisible);
     _bake_light(t, fs->sun_dir);

@@ -128,23 +128,36 @@ static uint32_t _use(_cut *e, int x, int z)
     return (uint32_t)e->map[g];
 }
 
+/* Twice the signed area of the triangle of grid points (px[k], pz[k]). */
+static int _doubled_area(const int px[3], const int pz[3])
+{
+    return (pz[1] - pz[2]) * (px[0] - px[2]) + (px[2] - px[1]) * (pz[0] - pz[2]);
+}
+
+/* Whether grid point (x, z) lies in that triangle (den its doubled area),
+ * with its corners' weights w over den. */
+static int _inside(const int px[3], const int pz[3], int den, int x, int z, int w[3])
+{
+    w[0] = (pz[1] - pz[2]) * (x - px[2]) + (px[2] - px[1]) * (z - pz[2]);
+    w[1] = (pz[2] - pz[0]) * (x - px[2]) + (px[0] - px[2]) * (z - pz[2]);
+    w[2] = den - w[0] - w[1];
+    return !((den > 0 && (w[0] < 0 || w[1] < 0 || w[2] < 0)) || (den < 0 && (w[0] > 0 || w[1] > 0 || w[2] > 0)));
+}
+
 /* The worst height off triangle (a, b, c) of the samples inside it. */
 static void _worst_off(_cut *e, const int a[2], const int b[2], const int c[2])
 {
+    const int px[3] = {a[0], b[0], c[0]}, pz[3] = {a[1], b[1], c[1]};
     int x0 = a[0] < b[0] ? a[0] : b[0], x1 = a[0] > b[0] ? a[0] : b[0];
     int z0 = a[1] < b[1] ? a[1] : b[1], z1 = a[1] > b[1] ? a[1] : b[1];
     x0 = c[0] < x0 ? c[0] : x0, x1 = c[0] > x1 ? c[0] : x1;
     z0 = c[1] < z0 ? c[1] : z0, z1 = c[1] > z1 ? c[1] : z1;
-    int n = e->n;
+    int n = e->n, den = _doubled_area(px, pz), w[3];
     float ha = e->h[a[1] * n + a[0]], hb = e->h[b[1] * n + b[0]], hc = e->h[c[1] * n + c[0]];
-    int den = (b[1] - c[1]) * (a[0] - c[0]) + (c[0] - b[0]) * (a[1] - c[1]);
     for (int z = z0; z <= z1; z++)
         for (int x = x0; x <= x1; x++) {
-            int wa = (b[1] - c[1]) * (x - c[0]) + (c[0] - b[0]) * (z - c[1]);
-            int wb = (c[1] - a[1]) * (x - c[0]) + (a[0] - c[0]) * (z - c[1]);
-            int wc = den - wa - wb;
-            if ((den > 0 && (wa < 0 || wb < 0 || wc < 0)) || (den < 0 && (wa > 0 || wb > 0 || wc > 0))) continue;
-            float y = ((float)wa * ha + (float)wb * hb + (float)wc * hc) / (float)den;
+            if (!_inside(px, pz, den, x, z, w)) continue;
+            float y = ((float)w[0] * ha + (float)w[1] * hb + (float)w[2] * hc) / (float)den;
             float d = fabsf(y - e->h[z * n + x]);
             if (d > e->worst) e->worst = d;
         }
@@ -609,17 +622,13 @@ static void _raster(const terrain_heightfield *hf, const float *xyz, const uint3
         int x0 = gx[0], x1 = gx[0], z0 = gz[0], z1 = gz[0];
         for (int k = 1; k < 3; k++)
             x0 = gx[k] < x0 ? gx[k] : x0, x1 = gx[k] > x1 ? gx[k] : x1, z0 = gz[k] < z0 ? gz[k] : z0, z1 = gz[k] > z1 ? gz[k] : z1;
-        int den = (gz[1] - gz[2]) * (gx[0] - gx[2]) + (gx[2] - gx[1]) * (gz[0] - gz[2]);
+        int den = _doubled_area(gx, gz), w[3];
         if (den == 0) continue;
         for (int z = z0 < 0 ? 0 : z0; z <= z1 && z < nz; z++)
-            for (int x = x0 < 0 ? 0 : x0; x <= x1 && x < nx; x++) {
-                int wa = (gz[1] - gz[2]) * (x - gx[2]) + (gx[2] - gx[1]) * (z - gz[2]);
-                int wb = (gz[2] - gz[0]) * (x - gx[2]) + (gx[0] - gx[2]) * (z - gz[2]);
-                int wc = den - wa - wb;
-                if ((den > 0 && (wa < 0 || wb < 0 || wc < 0)) || (den < 0 && (wa > 0 || wb > 0 || wc > 0))) continue;
-                grid[(size_t)z * (size_t)nx + (size_t)x] =
-                    ((float)wa * gy[0] + (float)wb * gy[1] + (float)wc * gy[2]) / (float)den;
-            }
+            for (int x = x0 < 0 ? 0 : x0; x <= x1 && x < nx; x++)
+                if (_inside(gx, gz, den, x, z, w))
+                    grid[(size_t)z * (size_t)nx + (size_t)x] =
+                        ((float)w[0] * gy[0] + (float)w[1] * gy[1] + (float)w[2] * gy[2]) / (float)den;
     }
 }
 
