@@ -46,6 +46,8 @@ static sy_status _file_arg(const char *flag, const char *v, const char *want_ext
     return SY_OK;
 }
 
+/* n comma-separated numbers, each finite and within +-1e7; a failure names
+ * the value at fault: not a number, out of range, or too few or many. */
 static sy_status _floats_arg(const char *flag, const char *v, int n, const char *what, float *out, sy_error *err)
 {
     const char *p = v;
@@ -53,9 +55,17 @@ static sy_status _floats_arg(const char *flag, const char *v, int n, const char 
         char *end;
         errno = 0;
         out[k] = strtof(p, &end);
-        int sep_ok = k < n - 1 ? *end == ',' : *end == '\0';
-        if (end == p || !sep_ok || errno == ERANGE || !isfinite(out[k]) || fabsf(out[k]) > 1e7f)
-            return sy_fail(err, SY_ERR_INPUT, "%s '%s': expected %s", flag, v, what);
+        size_t len = strcspn(p, ",");
+        if (end == p || (*end != ',' && *end != '\0'))
+            return sy_fail(err, SY_ERR_INPUT, "%s '%s': value %d of %d, '%.*s', is not a number; expected %s", flag, v,
+                           k + 1, n, (int)(len > 40 ? 40 : len), p, what);
+        if (errno == ERANGE || !isfinite(out[k]) || fabsf(out[k]) > 1e7f)
+            return sy_fail(err, SY_ERR_INPUT, "%s '%s': value %d of %d, '%.*s', is %s", flag, v, k + 1, n,
+                           (int)(len > 40 ? 40 : len), p, isnan(out[k]) ? "not a number" : "outside -1e7..1e7");
+        if ((*end == ',') != (k < n - 1))
+            return sy_fail(err, SY_ERR_INPUT, "%s '%s': %s %d value%s; expected %s", flag, v,
+                           *end == ',' ? "more than" : "only", *end == ',' ? n : k + 1,
+                           (*end == ',' ? n : k + 1) == 1 ? "" : "s", what);
         p = end + 1;
     }
     return SY_OK;

@@ -432,8 +432,11 @@ expect_bad "unexpected argument 'stray'" render stray
 expect_bad "--width '0'" render --width 0
 expect_bad "--height 'tall'" render --height tall
 expect_bad "--width" render --width
-expect_bad "--camera '1,2,3'" render --camera 1,2,3
-expect_bad "--camera '1,2,3,4,nan'" render --camera 1,2,3,4,nan
+expect_bad "--camera '1,2,3': only 3 values; expected X,Y,Z,YAW,PITCH" render --camera 1,2,3
+expect_bad "--camera '1,2,3,4,5,6': more than 5 values" render --camera 1,2,3,4,5,6
+expect_bad "--camera '1,2,3,4,nan': value 5 of 5, 'nan', is not a number" render --camera 1,2,3,4,nan
+expect_bad "--camera '1,x,3,4,5': value 2 of 5, 'x', is not a number" render --camera 1,x,3,4,5
+expect_bad "--camera '1e30,2,3,4,5': value 1 of 5, '1e30', is outside -1e7..1e7" render --camera 1e30,2,3,4,5
 expect_bad "pitch 95" render --camera 1,2,3,4,95
 expect_bad "--out 'x.jpg'" render --out x.jpg
 expect_bad "--backend 'vulkan'" render --backend vulkan
