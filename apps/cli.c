@@ -56,16 +56,16 @@ static sy_status _floats_arg(const char *flag, const char *v, int n, const char 
         errno = 0;
         out[k] = strtof(p, &end);
         size_t len = strcspn(p, ",");
+        int shown = (int)(len > 40 ? 40 : len), got = *end == ',' ? n : k + 1;
         if (end == p || (*end != ',' && *end != '\0'))
             return sy_fail(err, SY_ERR_INPUT, "%s '%s': value %d of %d, '%.*s', is not a number; expected %s", flag, v,
-                           k + 1, n, (int)(len > 40 ? 40 : len), p, what);
+                           k + 1, n, shown, p, what);
         if (errno == ERANGE || !isfinite(out[k]) || fabsf(out[k]) > 1e7f)
-            return sy_fail(err, SY_ERR_INPUT, "%s '%s': value %d of %d, '%.*s', is %s", flag, v, k + 1, n,
-                           (int)(len > 40 ? 40 : len), p, isnan(out[k]) ? "not a number" : "outside -1e7..1e7");
+            return sy_fail(err, SY_ERR_INPUT, "%s '%s': value %d of %d, '%.*s', is %s", flag, v, k + 1, n, shown, p,
+                           isnan(out[k]) ? "not a number" : "outside -1e7..1e7");
         if ((*end == ',') != (k < n - 1))
             return sy_fail(err, SY_ERR_INPUT, "%s '%s': %s %d value%s; expected %s", flag, v,
-                           *end == ',' ? "more than" : "only", *end == ',' ? n : k + 1,
-                           (*end == ',' ? n : k + 1) == 1 ? "" : "s", what);
+                           *end == ',' ? "more than" : "only", got, got == 1 ? "" : "s", what);
         p = end + 1;
     }
     return SY_OK;
