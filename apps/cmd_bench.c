@@ -178,9 +178,9 @@ static double _triangles(const _run *r)
 
 static void _print_run(const _run *r, size_t stored)
 {
-    printf("  frame: mean %.2f ms (%.1f fps), median %.2f ms, 95th percentile %.2f ms (rank %d of %d frames); "
-           "selection %.2f ms of CPU\n",
-           r->st.mean, 1000.0 / r->st.mean, r->st.median, r->st.p95, r->st.p95_rank, r->frames,
+    printf("  frame: mean %.2f ms (%.1f fps), median %.2f ms, 95th percentile %.2f ms (rank %d of %d frames), %.2fx the "
+           "median; selection %.2f ms of CPU\n",
+           r->st.mean, 1000.0 / r->st.mean, r->st.median, r->st.p95, r->st.p95_rank, r->frames, r->st.p95 / r->st.median,
            r->select_ms / r->frames);
     printf("  CPU time a frame, all threads: median %.2f ms, 95th percentile %.2f ms\n", r->cpu.median, r->cpu.p95);
     printf("  per frame: plants %.0f LOD0, %.0f LOD1, %.0f impostors (%.0f of them ground cover made around the eye, "
@@ -489,9 +489,10 @@ int cmd_bench(int argc, char **argv, int first)
                 printf("  %-9s not flown: interrupted\n", r->name);
                 continue;
             }
-            printf("  %-9s median %9.2f ms, mean %9.2f ms, 95th percentile %9.2f ms (rank %d of %d frames); CPU "
-                   "median %9.2f ms; %.0f triangles a frame%s\n",
-                   r->name, r->st.median, r->st.mean, r->st.p95, r->st.p95_rank, r->frames, r->cpu.median, _triangles(r),
+            printf("  %-9s median %9.2f ms, mean %9.2f ms, 95th percentile %9.2f ms (rank %d of %d frames), %.2fx the "
+                   "median; CPU median %9.2f ms; %.0f triangles a frame%s\n",
+                   r->name, r->st.median, r->st.mean, r->st.p95, r->st.p95_rank, r->frames, r->st.p95 / r->st.median,
+                   r->cpu.median, _triangles(r),
                    r->frames < r->planned ? " (interrupted)"
                    : r->planned < frames  ? " (capped: a frame takes seconds)"
                                           : "");

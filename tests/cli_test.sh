@@ -241,7 +241,7 @@ grep -q '"plants_impostor": 0.0' b_sylva.json && fail "bench sylva drew no impos
 grep -q '"plants_impostor": 0.0' b_instanced.json || fail "bench instanced drew impostors"
 checks=$((checks + 2))
 # The 95th percentile by nearest rank: of 2 frames the slower, never below the median.
-grep -q '95th percentile [0-9.]* ms (rank 2 of 2 frames)' stdout.txt || fail "bench p95 rank: $(cat stdout.txt)"
+grep -q '95th percentile [0-9.]* ms (rank 2 of 2 frames), [0-9.]*x the median' stdout.txt || fail "bench p95 rank: $(cat stdout.txt)"
 grep -q '"frame_ms": \[[0-9.]*[1-9][0-9.]*, [0-9.]*\]' b_sylva.json &&
     grep -q '"frame_cpu_ms": \[[0-9.]*, [0-9.]*\]' b_sylva.json || fail "bench JSON per-frame times: $(cat b_sylva.json)"
 awk -F'[:,]' '/"frame_ms_median"/ { m = $2 } /"frame_ms_p95"/ { p = $2 } END { exit !(p + 0 >= m + 0 && p != "") }' \
