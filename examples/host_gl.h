@@ -41,6 +41,8 @@
     X(PFNGLCLEARPROC, Clear)                                                             \
     X(PFNGLCLEARCOLORPROC, ClearColor)                                                   \
     X(PFNGLDEPTHFUNCPROC, DepthFunc)                                                     \
+    X(PFNGLCULLFACEPROC, CullFace)                                                       \
+    X(PFNGLFRONTFACEPROC, FrontFace)                                                     \
     X(PFNGLPIXELSTOREIPROC, PixelStorei)                                                 \
     X(PFNGLREADPIXELSPROC, ReadPixels)                                                   \
     X(PFNGLCREATESHADERPROC, CreateShader)                                               \

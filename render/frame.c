@@ -18,7 +18,7 @@ struct render_world {
  * so a host's own drawing goes on as it left it. */
 typedef struct _gl_state {
     GLint program, vao, array_buffer, active_texture, textures[4], draw_fbo, read_fbo, renderbuffer;
-    GLint viewport[4], depth_func, polygon_mode[2], unpack_alignment, pack_alignment;
+    GLint viewport[4], depth_func, polygon_mode[2], unpack_alignment, pack_alignment, cull_face_mode, front_face;
     GLboolean depth_test, cull_face, blend, stencil_test, scissor_test, depth_mask, color_mask[4];
     GLfloat clear_color[4], clear_depth;
 } _gl_state;
@@ -38,6 +38,8 @@ static void _gl_save(_gl_state *g)
     rgl.GetIntegerv(GL_RENDERBUFFER_BINDING, &g->renderbuffer);
     rgl.GetIntegerv(GL_VIEWPORT, g->viewport);
     rgl.GetIntegerv(GL_DEPTH_FUNC, &g->depth_func);
+    rgl.GetIntegerv(GL_CULL_FACE_MODE, &g->cull_face_mode);
+    rgl.GetIntegerv(GL_FRONT_FACE, &g->front_face);
     rgl.GetIntegerv(GL_POLYGON_MODE, g->polygon_mode);
     rgl.GetIntegerv(GL_UNPACK_ALIGNMENT, &g->unpack_alignment);
     rgl.GetIntegerv(GL_PACK_ALIGNMENT, &g->pack_alignment);
@@ -73,6 +75,8 @@ static void _gl_restore(const _gl_state *g)
     rgl.BindRenderbuffer(GL_RENDERBUFFER, (GLuint)g->renderbuffer);
     rgl.Viewport(g->viewport[0], g->viewport[1], g->viewport[2], g->viewport[3]);
     rgl.DepthFunc((GLenum)g->depth_func);
+    rgl.CullFace((GLenum)g->cull_face_mode);
+    rgl.FrontFace((GLenum)g->front_face);
     rgl.PolygonMode(GL_FRONT_AND_BACK, (GLenum)g->polygon_mode[0]);
     rgl.PixelStorei(GL_UNPACK_ALIGNMENT, g->unpack_alignment);
     rgl.PixelStorei(GL_PACK_ALIGNMENT, g->pack_alignment);

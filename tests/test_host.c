@@ -88,7 +88,8 @@ static int colours(const sy_image *img)
 }
 
 typedef struct {
-    GLint program, vao, buffer, active, tex[4], viewport[4], scissor[4], depth_func, polygon[2], unpack, pack;
+    GLint program, vao, buffer, active, tex[4], viewport[4], scissor[4], depth_func, cull_mode, front_face, polygon[2];
+    GLint unpack, pack;
     GLint draw_fbo, read_fbo;
     GLboolean blend, scissor_on, cull, depth_test, depth_mask, color_mask[4];
     GLfloat clear[4], clear_depth;
@@ -109,6 +110,8 @@ static void query(host_state *s)
     hgl.GetIntegerv(GL_VIEWPORT, s->viewport);
     hgl.GetIntegerv(GL_SCISSOR_BOX, s->scissor);
     hgl.GetIntegerv(GL_DEPTH_FUNC, &s->depth_func);
+    hgl.GetIntegerv(GL_CULL_FACE_MODE, &s->cull_mode);
+    hgl.GetIntegerv(GL_FRONT_FACE, &s->front_face);
     hgl.GetIntegerv(GL_POLYGON_MODE, s->polygon);
     hgl.GetIntegerv(GL_UNPACK_ALIGNMENT, &s->unpack);
     hgl.GetIntegerv(GL_PACK_ALIGNMENT, &s->pack);
@@ -156,6 +159,8 @@ static int t_host_state_is_kept(void)
     hgl.Enable(GL_SCISSOR_TEST);
     hgl.Scissor(0, 0, W, H);
     hgl.Enable(GL_CULL_FACE);
+    hgl.CullFace(GL_FRONT);
+    hgl.FrontFace(GL_CW);
     hgl.DepthFunc(GL_GEQUAL);
     hgl.DepthMask(GL_FALSE);
     hgl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
@@ -180,7 +185,8 @@ static int t_host_state_is_kept(void)
     render_world_draw_view(w, view, proj, &f, RENDER_DRAW_ALL, &st);
     query(&after);
     CHECK_MSG(memcmp(&before, &after, sizeof before) == 0, "the host's GL state changed across a frame");
-    CHECK(before.program == (GLint)prog && after.active == GL_TEXTURE2 && after.blend && after.depth_func == GL_GEQUAL);
+    CHECK(before.program == (GLint)prog && after.active == GL_TEXTURE2 && after.blend && after.depth_func == GL_GEQUAL &&
+          after.cull_mode == GL_FRONT && after.front_face == GL_CW);
     CHECK(st.terrain_triangles > 0 && st.plants[0] + st.plants[1] + st.plants[2] > 0);
     render_world_draw_view(w, view, proj, &f, RENDER_DRAW_PLANTS, &st);
     query(&after);
@@ -190,6 +196,8 @@ static int t_host_state_is_kept(void)
     hgl.Disable(GL_BLEND);
     hgl.Disable(GL_SCISSOR_TEST);
     hgl.Disable(GL_CULL_FACE);
+    hgl.CullFace(GL_BACK);
+    hgl.FrontFace(GL_CCW);
     hgl.DepthFunc(GL_LESS);
     hgl.DepthMask(GL_TRUE);
     hgl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
