@@ -270,7 +270,12 @@ void render_plant_draw(render_plant *p, const render_frame_state *fs, int varian
     render_plant_draw_raw(p, prog, variant, lod);
 }
 
-/* One submesh's material, then its triangles. */
+/* One submesh's material, then its triangles. LOD0 of a one-sided
+ * material (closed and wound outward, as the built-in bark's tubes) is
+ * drawn with its back faces culled: they lie behind its front ones, yet a
+ * software rasteriser pays for every 4x4 block a thin branch's faces
+ * cross. LOD1 keeps both sides: simplifying a thin tube can flatten it
+ * into a ribbon that is seen from behind. */
 static void _submeshes(render_plant *p, GLuint prog, int variant, int lod, GLsizei instances)
 {
     const veg_species *sp = p->sp;
@@ -286,8 +291,15 @@ static void _submeshes(render_plant *p, GLuint prog, int variant, int lod, GLsiz
         rgl.Uniform1i(foliage, mat->foliage);
         rgl.Uniform1i(vcolor, mat->vertex_colors);
         const void *offset = (const void *)((size_t)sm->first_index * sizeof(uint32_t));
+        int cull = lod == 0 && !mat->two_sided;
+        if (cull) {
+            rgl.Enable(GL_CULL_FACE);
+            rgl.CullFace(GL_BACK);
+            rgl.FrontFace(GL_CCW);
+        }
         if (instances) rgl.DrawElementsInstanced(GL_TRIANGLES, (GLsizei)sm->index_count, GL_UNSIGNED_INT, offset, instances);
         else rgl.DrawElements(GL_TRIANGLES, (GLsizei)sm->index_count, GL_UNSIGNED_INT, offset);
+        if (cull) rgl.Disable(GL_CULL_FACE);
     }
 }
 

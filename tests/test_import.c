@@ -203,7 +203,7 @@ static int t_birch_obj(void)
     CHECK_MSG(fabsf(0.5f * (lo[0] + hi[0])) > 0.2f, "the crown's centre is off the trunk: %g", (double)(lo[0] + hi[0]));
 
     const veg_material *bark = &r.mats[0], *leaf = &r.mats[1];
-    CHECK(!bark->alpha_cutout && !bark->foliage && !bark->two_sided);
+    CHECK(!bark->alpha_cutout && !bark->foliage && bark->two_sided); /* nothing imported is culled */
     CHECK(leaf->alpha_cutout && leaf->foliage && leaf->two_sided);
     CHECK(bark->texture.width == 768 && bark->texture.height == 768 && bark->texture.levels == 10);
     CHECK(leaf->texture.width == 512 && leaf->texture.height == 512 && leaf->texture.levels == 10);
@@ -658,7 +658,7 @@ static int t_material_textures(void)
     CHECK_NEAR(r.mats[0].color[0], 0.5, 1e-6);
     CHECK_NEAR(r.mats[0].color[1], 0.25, 1e-6);
     CHECK_NEAR(r.mats[0].color[2], 1.0, 1e-6);
-    CHECK(r.mats[0].texture.width == 2 && !r.mats[0].alpha_cutout && !r.mats[0].two_sided);
+    CHECK(r.mats[0].texture.width == 2 && !r.mats[0].alpha_cutout && r.mats[0].two_sided);
     CHECK(r.mats[1].texture.width == 8 && r.mats[1].texture.height == 4);
     CHECK(r.mats[1].alpha_cutout && r.mats[1].two_sided && r.mats[1].foliage); /* d 0.5 */
     CHECK(veg_mesh_triangles(&r.mesh) == 4);

@@ -117,6 +117,41 @@ static int t_builtins_budget_and_shape(void)
     return 0;
 }
 
+/* Built-in bark is one-sided (LOD0 draws it with back faces culled), so
+ * every LOD0 bark triangle must be wound counter-clockwise seen from the
+ * side its normals face: a triangle wound the other way would vanish. */
+static int t_builtin_bark_faces_out(void)
+{
+    const char *names[] = {"builtin:pine", "builtin:broadleaf", "builtin:shrub", "builtin:grass"};
+    for (int k = 0; k < 4; k++) {
+        veg_species *sp = make(names[k], 5, 0);
+        REQUIRE(sp);
+        CHECK(!sp->materials[0].two_sided && sp->materials[1].two_sided);
+        for (int v = 0; v < sp->variant_count; v++) {
+            const veg_mesh *m = &sp->lod[v][0];
+            size_t bark = 0, inward = 0;
+            for (int s = 0; s < m->submesh_count; s++) {
+                if (sp->materials[m->submeshes[s].material].two_sided) continue;
+                for (uint32_t i = m->submeshes[s].first_index; i + 2 < m->submeshes[s].first_index + m->submeshes[s].index_count; i += 3) {
+                    const veg_vertex *a = &m->vertices[m->indices[i]], *b = &m->vertices[m->indices[i + 1]],
+                                     *c = &m->vertices[m->indices[i + 2]];
+                    double e1[3], e2[3], dot = 0.0;
+                    for (int d = 0; d < 3; d++) e1[d] = b->pos[d] - a->pos[d], e2[d] = c->pos[d] - a->pos[d];
+                    double f[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+                    for (int d = 0; d < 3; d++) dot += f[d] * ((double)a->normal[d] + b->normal[d] + c->normal[d]);
+                    bark++;
+                    inward += !(dot > 0.0);
+                }
+            }
+            CHECK_MSG(inward == 0, "%s variant %d: %zu of %zu bark triangles wound against their normals", names[k], v,
+                      inward, bark);
+            if (sp->kind != VEG_GROUND_COVER) CHECK_MSG(bark > 100, "%s variant %d: %zu bark triangles", names[k], v, bark);
+        }
+        veg_species_destroy(sp);
+    }
+    return 0;
+}
+
 static int t_deterministic_per_seed(void)
 {
     for (const char *const *name = veg_builtin_names(); *name; name++) {
@@ -324,6 +359,7 @@ static int t_lod1_cached(void)
     return 0;
 }
 
-TEST_MAIN(TEST(t_weights_follow_height), TEST(t_builtins_budget_and_shape), TEST(t_deterministic_per_seed),
+TEST_MAIN(TEST(t_weights_follow_height), TEST(t_builtins_budget_and_shape), TEST(t_builtin_bark_faces_out),
+          TEST(t_deterministic_per_seed),
           TEST(t_lod1_ratio), TEST(t_lod1_keeps_the_outline), TEST(t_textures_keep_coverage), TEST(t_bad_descriptors),
           TEST(t_lod1_cached))

@@ -201,7 +201,7 @@ static sy_status _canvas_texture(_canvas *c, int cutout, veg_material *m, float 
     sy_free(c->px);
     c->px = NULL;
     m->alpha_cutout = cutout;
-    m->two_sided = cutout;
+    m->two_sided = cutout; /* bark is only ever closed tubes (_tube), wound outward */
     m->foliage = cutout;
     m->color[0] = m->color[1] = m->color[2] = 1.0f;
     return st;

@@ -507,8 +507,6 @@ static sy_status _import_material(const _import_ctx *c, const struct aiMaterial 
         const float rgb[3] = {(float)col.r, (float)col.g, (float)col.b};
         for (int k = 0; k < 3; k++) out->color[k] = isfinite(rgb[k]) ? fminf(fmaxf(rgb[k], 0.0f), 1.0f) : 1.0f;
     }
-    int two = 0;
-    if (aiGetMaterialIntegerArray(am, AI_MATKEY_TWOSIDED, &two, NULL) == aiReturn_SUCCESS && two) out->two_sided = 1;
     ai_real opacity = 1;
     if (aiGetMaterialFloatArray(am, AI_MATKEY_OPACITY, &opacity, NULL) == aiReturn_SUCCESS && opacity < 1)
         out->alpha_cutout = 1;
@@ -516,8 +514,10 @@ static sy_status _import_material(const _import_ctx *c, const struct aiMaterial 
 
     sy_status st = _import_texture(c, am, full, out, err);
     if (st) return st;
-    /* Cards are seen from both sides; back-face culling would halve a crown. */
-    if (out->alpha_cutout) out->two_sided = 1;
+    /* Cards are seen from both sides, and a file cannot say that its other
+     * meshes are closed (a bark plane or an open stump shows its back):
+     * nothing imported is culled. */
+    out->two_sided = 1;
     out->foliage = out->alpha_cutout;
     return SY_OK;
 }

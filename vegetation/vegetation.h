@@ -76,7 +76,9 @@ typedef struct veg_material {
     veg_texture texture;
     float color[3];   /* multiplies the texture (an imported diffuse colour) */
     int alpha_cutout; /* leaves, needles, grass: alpha-tested at 0.5 */
-    int two_sided;
+    int two_sided;    /* its back faces can show: never culled. 0 only where the mesh is known to be
+                         closed and wound outward (the built-in bark); LOD0 of such a material is
+                         drawn with its back faces culled */
     int foliage;      /* made of cards: LOD1 thins them instead of simplifying */
     int vertex_colors; /* its albedo is also multiplied by each vertex's colour */
 } veg_material;
