@@ -131,13 +131,15 @@ static int t_builtin_bark_faces_out(void)
             const veg_mesh *m = &sp->lod[v][0];
             size_t bark = 0, inward = 0;
             for (int s = 0; s < m->submesh_count; s++) {
-                if (sp->materials[m->submeshes[s].material].two_sided) continue;
-                for (uint32_t i = m->submeshes[s].first_index; i + 2 < m->submeshes[s].first_index + m->submeshes[s].index_count; i += 3) {
+                const veg_submesh *sm = &m->submeshes[s];
+                if (sp->materials[sm->material].two_sided) continue;
+                for (uint32_t i = sm->first_index; i + 2 < sm->first_index + sm->index_count; i += 3) {
                     const veg_vertex *a = &m->vertices[m->indices[i]], *b = &m->vertices[m->indices[i + 1]],
                                      *c = &m->vertices[m->indices[i + 2]];
                     double e1[3], e2[3], dot = 0.0;
                     for (int d = 0; d < 3; d++) e1[d] = b->pos[d] - a->pos[d], e2[d] = c->pos[d] - a->pos[d];
-                    double f[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+                    double f[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                                   e1[0] * e2[1] - e1[1] * e2[0]};
                     for (int d = 0; d < 3; d++) dot += f[d] * ((double)a->normal[d] + b->normal[d] + c->normal[d]);
                     bark++;
                     inward += !(dot > 0.0);
@@ -360,6 +362,5 @@ static int t_lod1_cached(void)
 }
 
 TEST_MAIN(TEST(t_weights_follow_height), TEST(t_builtins_budget_and_shape), TEST(t_builtin_bark_faces_out),
-          TEST(t_deterministic_per_seed),
-          TEST(t_lod1_ratio), TEST(t_lod1_keeps_the_outline), TEST(t_textures_keep_coverage), TEST(t_bad_descriptors),
-          TEST(t_lod1_cached))
+          TEST(t_deterministic_per_seed), TEST(t_lod1_ratio), TEST(t_lod1_keeps_the_outline),
+          TEST(t_textures_keep_coverage), TEST(t_bad_descriptors), TEST(t_lod1_cached))
