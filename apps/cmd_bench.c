@@ -401,6 +401,8 @@ int cmd_bench(int argc, char **argv, int first)
     render_camera first_view = _path(&s.scene.terrain, 0, frames);
     cli_sun(&first_view, &frame);
     float lod_scale = frame.lod_scale > 0.0f ? frame.lod_scale : 1.0f;
+    /* One lap in the run's frames: a bigger world or a shorter run flies faster. */
+    double tour_m = (double)cli_tour_length(&s.scene.terrain) / frames;
 
     /* Which runs: the one mode, or every mode in turn on the same path. */
     _run runs[_NMODES] = {{0}};
@@ -481,8 +483,9 @@ int cmd_bench(int argc, char **argv, int first)
         bare_cpu_ratio = _ratio(runs[_SYLVA].cpu.median, runs[_BARE].cpu.median);
     }
     if (o.compare) {
-        printf("bench --compare: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s\n", frames,
-               o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup);
+        printf("bench --compare: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s; the tour "
+               "flies %.1f m a frame\n",
+               frames, o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup, tour_m);
         for (int m = 0; m < _NMODES; m++) {
             const _run *r = &runs[m];
             if (!r->frames) {
@@ -504,8 +507,10 @@ int cmd_bench(int argc, char **argv, int first)
         if (all_flown)
             printf("  ratios of CPU medians: naive/sylva %.1fx, sylva/bare %.2fx\n", naive_cpu_ratio, bare_cpu_ratio);
     } else {
-        printf("bench %s: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s\n", main_run->name,
-               frames, o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup);
+        printf("bench %s: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s; the tour flies %.1f m "
+               "a frame\n",
+               main_run->name, frames, o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup,
+               tour_m);
         _print_run(main_run, stored);
     }
     double settled_median = 0.0;
@@ -523,7 +528,7 @@ int cmd_bench(int argc, char **argv, int first)
         double n = (double)r->frames;
         fprintf(json.fp,
                 "{\n  \"mode\": \"%s\",\n  \"frames\": %d,\n  \"width\": %d,\n  \"height\": %d,\n"
-                "  \"backend\": \"%s\",\n  \"renderer\": \"%s\",\n  \"cores\": %d,\n  \"setup_s\": %.4f,\n"
+                "  \"backend\": \"%s\",\n  \"renderer\": \"%s\",\n  \"cores\": %d,\n  \"setup_s\": %.4f,\n  \"tour_m_per_frame\": %.4f,\n"
                 "  \"frame_ms_mean\": %.4f,\n  \"frame_ms_median\": %.4f,\n  \"frame_ms_p95\": %.4f,\n"
                 "  \"frame_ms_p95_rank\": %d,\n  \"frame_cpu_ms_median\": %.4f,\n  \"frame_cpu_ms_p95\": %.4f,\n  \"fps\": %.3f,\n  \"select_ms\": %.4f,\n  \"plants_stored\": %zu,\n"
                 "  \"plants_lod0\": %.1f,\n  \"plants_lod1\": %.1f,\n"
@@ -531,7 +536,7 @@ int cmd_bench(int argc, char **argv, int first)
                 "  \"terrain_error_px\": %.4f,\n  \"terrain_chunks_drawn\": %.1f,\n  \"terrain_chunks_hidden\": %.1f,\n"
                 "  \"plant_draw_calls\": %.1f,\n  \"lod_scale\": %.4f,\n"
                 "  \"interrupted\": %s",
-                r->name, r->frames, o.width, o.height, backend, renderer, sy_cpu_count(), setup, r->st.mean,
+                r->name, r->frames, o.width, o.height, backend, renderer, sy_cpu_count(), setup, tour_m, r->st.mean,
                 r->st.median, r->st.p95, r->st.p95_rank, r->cpu.median, r->cpu.p95, 1000.0 / r->st.mean, r->select_ms / n, stored,
                 _per_frame(r->sum.plants[0], r), _per_frame(r->sum.plants[1], r), _per_frame(r->sum.plants[2], r),
                 _per_frame(r->sum.ground_cover, r), _per_frame(r->sum.plant_triangles, r), _per_frame(r->sum.terrain_triangles, r),

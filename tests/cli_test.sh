@@ -246,7 +246,10 @@ grep -q '"frame_ms": \[[0-9.]*[1-9][0-9.]*, [0-9.]*\]' b_sylva.json &&
     grep -q '"frame_cpu_ms": \[[0-9.]*, [0-9.]*\]' b_sylva.json || fail "bench JSON per-frame times: $(cat b_sylva.json)"
 awk -F'[:,]' '/"frame_ms_median"/ { m = $2 } /"frame_ms_p95"/ { p = $2 } END { exit !(p + 0 >= m + 0 && p != "") }' \
     b_naive.json || fail "bench p95 below the median: $(cat b_naive.json)"
-checks=$((checks + 2))
+# One lap of the 2048 m world's tour (radius 614.4 m) in 2 frames.
+grep -q '; the tour flies 1930.2 m a frame$' stdout.txt && grep -q '"tour_m_per_frame": 1930.19' b_naive.json ||
+    fail "bench tour speed: $(head -1 stdout.txt)"
+checks=$((checks + 3))
 # A small scene for --sweep and --compare.
 T="--set terrain.resolution=129 --set terrain.size_x_m=512 --set terrain.size_z_m=512 --width 160 --height 90"
 # --sweep: worlds grown to hold the trees asked for; each a row and a JSON entry.
@@ -271,7 +274,9 @@ grep -q "^bench sylva+bare: 4/4 frames, running median [0-9.]* ms, [0-9.]* ms" s
     grep -q "^bench instanced: [0-9]*/[0-9]* frames, running median" stderr.txt &&
     grep -q "^bench naive: [0-9]*/[0-9]* frames, running median" stderr.txt || fail "bench --compare progress: $(cat stderr.txt)"
 grep -q 'sylva/bare [0-9.]*x (flown side by side)' stdout.txt || fail "bench --compare pairing: $(cat stdout.txt)"
-checks=$((checks + 2))
+# The 512 m world's lap in 4 frames.
+grep -q '^bench --compare: .*; the tour flies 241.3 m a frame$' stdout.txt || fail "bench --compare tour: $(cat stdout.txt)"
+checks=$((checks + 3))
 grep -q 'naive .*(capped' stdout.txt && grep -q '"naive": {"frames": 3,' cmp.json || fail "naive not capped: $(cat stdout.txt)"
 grep -q '"bare": {"frames": 4,.*"plant_triangles": 0,' cmp.json || fail "bare drew plants: $(cat cmp.json)"
 grep -q 'naive/sylva [0-9.]*x (over the first 3 frames of each), instanced/sylva [0-9.]*x (first 4), sylva/bare [0-9.]*x' stdout.txt ||
