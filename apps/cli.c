@@ -481,6 +481,7 @@ void cli_frame_plants(cli_session *s, render_frame_desc *frame)
     frame->ground = s->scene.ground;
     frame->wind = s->scene.wind;
     frame->lod_scale = s->scene.lod_scale;
+    frame->pixel_error = s->scene.terrain_error_px;
     frame->visibility_m = s->scene.visibility_m;
 }
 

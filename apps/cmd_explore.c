@@ -160,10 +160,10 @@ int cmd_explore(int argc, char **argv, int first)
     cli_sun(&cam, &frame);
     cli_frame_plants(&s, &frame);
     /* A software rasteriser gets a coarser terrain and shorter plant LOD
-     * bands to stay interactive; a lod_scale the user gave wins. */
+     * bands to stay interactive; what the scene gives wins. */
     int software = render_context_software(s.ctx);
     if (software) {
-        frame.pixel_error = 4.0f;
+        if (frame.pixel_error <= 0.0f) frame.pixel_error = 4.0f;
         if (frame.lod_scale <= 0.0f) frame.lod_scale = 0.5f;
     }
     /* And there, by default, the detail follows the frame time. */

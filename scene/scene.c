@@ -39,6 +39,7 @@ static const _key_def _keys[] = {
     {"scene", "plants", _K_CHOICE, 0, 0, "on|off"},
     {"scene", "lod_scale", _K_FLOAT, 0.05, 20, NULL},
     {"scene", "visibility_m", _K_FLOAT, 100, 1e6, NULL},
+    {"scene", "terrain_error_px", _K_FLOAT, 0.5, 50, NULL},
     {"terrain", "source", _K_PATH, 0, 0, NULL},
     {"terrain", "size_x_m", _K_SIZE, 0, 0, NULL},
     {"terrain", "size_z_m", _K_SIZE, 0, 0, NULL},
@@ -1139,6 +1140,7 @@ sy_status scene_build(const scene_config *cfg, scene *out, sy_error *err)
     out->tile_m = (float)_num(cfg, "scene", "tile_m");
     out->lod_scale = (float)_num(cfg, "scene", "lod_scale");
     out->visibility_m = (float)_num(cfg, "scene", "visibility_m");
+    out->terrain_error_px = (float)_num(cfg, "scene", "terrain_error_px");
     terrain_desc tdesc = scene_config_terrain(cfg);
     const terrain_desc *td = &tdesc;
     if (!(td->height_max_m > td->height_min_m))

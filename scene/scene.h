@@ -134,6 +134,7 @@ typedef struct scene {
     uint64_t seed;         /* scene.seed */
     float cell_m, tile_m;  /* scene.cell_m, scene.tile_m */
     float lod_scale;       /* scene.lod_scale, the plant LOD distances' factor; 0: unset */
+    float terrain_error_px; /* scene.terrain_error_px, the ground's LOD error in pixels; 0: unset */
     float visibility_m;    /* scene.visibility_m, where the haze closes; 0: unset */
     terrain_rt *rt;        /* with obstacles: made by scene_build; else by scene_place */
     veg_store *store;      /* stored plants: scene_place or scene_load_instances */

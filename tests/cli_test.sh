@@ -301,7 +301,13 @@ a=$(sed -n 's/.*impostors, \([0-9]*\) triangles.*/\1/p' stdout.txt)
 "$SYLVA" render $T --set scene.lod_scale=0.2 --lod-scale 4 --out lod2.png >stdout.txt 2>&1 || fail "render --lod-scale"
 b=$(sed -n 's/.*impostors, \([0-9]*\) triangles.*/\1/p' stdout.txt)
 [ -n "$a" ] && [ -n "$b" ] && [ "$b" -gt $((2 * a)) ] || fail "render --lod-scale over scene.lod_scale: $a and $b triangles"
-checks=$((checks + 2))
+# scene.terrain_error_px reaches the ground: a coarser error, fewer triangles.
+"$SYLVA" bench $T --frames 1 --set scene.terrain_error_px=12 --json err_12.json >/dev/null 2>stderr.txt ||
+    fail "bench scene.terrain_error_px: $(cat stderr.txt)"
+awk -F'[:,]' '/"terrain_triangles"/ { t[FILENAME] = $2 } /"terrain_error_px"/ { e[FILENAME] = $2 }
+    END { exit !(2 * t["err_12.json"] < t["lod_4.json"] && e["err_12.json"] == 12 && e["lod_4.json"] == 3) }' \
+    lod_4.json err_12.json || fail "scene.terrain_error_px changes nothing: $(cat lod_4.json err_12.json)"
+checks=$((checks + 3))
 # --target-ms: the controller runs and reports where it rested, in text and JSON.
 "$SYLVA" bench $T --frames 12 --target-ms 20 --json tgt.json >stdout.txt 2>stderr.txt || fail "bench --target-ms: $(cat stderr.txt)"
 grep -q '^  target 20.0 ms: .*; lod_scale [0-9.]*, terrain error [0-9.]* px, smoothed [0-9.]* ms' stdout.txt ||

@@ -843,7 +843,7 @@ static int comma_checks(void)
     int wrote = test_write(test_path("comma.asc"), asc, n);
     free(asc);
     REQUIRE(wrote);
-    const char *ini = "[scene]\nlod_scale = 1.5\n[terrain]\nsource = comma.asc\n[wind]\nspeed_max = 7.25\n"
+    const char *ini = "[scene]\nlod_scale = 1.5\nterrain_error_px = 6\n[terrain]\nsource = comma.asc\n[wind]\nspeed_max = 7.25\n"
                       "noise_amount = 0.25\n[species.fir]\nmodel = builtin:pine\nlength = 2.5\nscale_min = 0.75\n"
                       "scale_max = 1.25\naltitude_min_m = 100.5\n";
     const char *path = test_path("comma.ini");
@@ -863,6 +863,9 @@ static int comma_checks(void)
     sy_error_clear(&ce);
     CHECK(scene_config_set(cfg, "scene.lod_scale=0.01", "--set", &ce) == SY_ERR_INPUT);
     CHECK_MSG(strcmp(ce.msg, "--set: scene.lod_scale = '0.01': must be a number 0.05..20") == 0, "%s", ce.msg);
+    sy_error_clear(&ce);
+    CHECK(scene_config_set(cfg, "scene.terrain_error_px=0.1", "--set", &ce) == SY_ERR_INPUT);
+    CHECK_MSG(strcmp(ce.msg, "--set: scene.terrain_error_px = '0.1': must be a number 0.5..50") == 0, "%s", ce.msg);
 
     /* (b) The .asc header's cellsize 0.5 and its fractional heights. */
     scene sc;
@@ -876,7 +879,7 @@ static int comma_checks(void)
         CHECK_NEAR(terrain_sample(&sc.terrain, 0, 0), 100.25, 1e-4);
         CHECK_NEAR(terrain_sample(&sc.terrain, 40, 20), 160.25, 1e-4);
         CHECK_NEAR(terrain_height(&sc.terrain, 10.0f, 5.0f), 130.25, 1e-3); /* 0.5 m a sample */
-        CHECK(sc.lod_scale == 1.5f && sc.species_count == 1);
+        CHECK(sc.lod_scale == 1.5f && sc.terrain_error_px == 6.0f && sc.species_count == 1);
         CHECK(sc.rules[0].altitude_min_m == 100.5f && sc.rules[0].scale_min == 0.75f);
 
         /* (c) A CSV of instances written and read back keeps its fractions. */
