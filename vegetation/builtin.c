@@ -201,7 +201,7 @@ static sy_status _canvas_texture(_canvas *c, int cutout, veg_material *m, float 
     sy_free(c->px);
     c->px = NULL;
     m->alpha_cutout = cutout;
-    m->two_sided = cutout; /* bark is only ever closed tubes (_tube), wound outward */
+    m->two_sided = cutout; /* bark is only ever tubes wound outward, ends over 2 cm capped (_tube) */
     m->foliage = cutout;
     m->color[0] = m->color[1] = m->color[2] = 1.0f;
     return st;
@@ -395,6 +395,23 @@ static void _tube(_grow *g, const v3 *spine, const float *radius, int n, int sid
             veg_build_tri(g->b, a, b, d, material);
             veg_build_tri(g->b, a, d, c, material);
         }
+    /* An end wide enough to look into (a trunk at its fork) is closed by a
+     * cap facing along the tube: bark is drawn one-sided, so an open end
+     * would show what lies behind the tube. */
+    if (radius[n] < 0.02f) return;
+    v3 dir = v3_norm(v3_sub(spine[n], spine[n - 1]));
+    v3 side1 = v3_cross(dir, side0);
+    float fl = flutter_tip, ao = _ao(g, spine[n]) * 0.9f;
+    veg_vertex cv = _vtx(spine[n], dir, 0.5f, -v_acc, fl, phase, ao);
+    uint32_t centre = veg_build_vertex(g->b, &cv), rim = 0;
+    for (int s = 0; s <= sides; s++) {
+        float a = 2.0f * _PI * (float)s / (float)sides;
+        v3 p = v3_add(spine[n], v3_scale(v3_add(v3_scale(side0, cosf(a)), v3_scale(side1, sinf(a))), radius[n]));
+        veg_vertex vx = _vtx(p, dir, 0.5f + 0.5f * cosf(a), -v_acc + 0.5f * sinf(a), fl, phase, ao);
+        uint32_t id = veg_build_vertex(g->b, &vx);
+        if (s == 0) rim = id;
+    }
+    for (int s = 0; s < sides; s++) veg_build_tri(g->b, centre, rim + (uint32_t)s, rim + (uint32_t)s + 1, material);
 }
 
 /* A card: its bottom edge centred at `base`, rising `height` along `up`,
