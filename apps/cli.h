@@ -83,8 +83,8 @@ typedef struct cli_session {
 } cli_session;
 
 /* The frame's plant inputs from a session, its plant LOD scale
- * (scene.lod_scale, --lod-scale) and visibility (scene.visibility_m);
- * 0 when unset. */
+ * (scene.lod_scale, --lod-scale), terrain error (scene.terrain_error_px)
+ * and visibility (scene.visibility_m); 0 when unset. */
 void cli_frame_plants(cli_session *s, render_frame_desc *frame);
 
 sy_status cli_session_open(const cli_options *o, int window, cli_session *s, sy_error *err);

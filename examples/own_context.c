@@ -186,7 +186,8 @@ static void draw_frame(app *a, const host_camera *c, float time_s, render_stats 
     render_frame_desc frame = {.width = a->width, .height = a->height,
                                .sun_azimuth_deg = fmodf(c->yaw_deg + 135.0f, 360.0f), .sun_elevation_deg = 32.0f,
                                .plants = a->sc.store, .ground = a->sc.ground, .wind = a->sc.wind, .time_s = time_s,
-                               .lod_scale = a->sc.lod_scale, .visibility_m = a->sc.visibility_m};
+                               .lod_scale = a->sc.lod_scale, .pixel_error = a->sc.terrain_error_px,
+                               .visibility_m = a->sc.visibility_m};
     hgl.Viewport(0, 0, a->width, a->height);
     hgl.Enable(GL_DEPTH_TEST);
     hgl.DepthFunc(GL_LESS);
