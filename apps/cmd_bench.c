@@ -235,7 +235,7 @@ typedef struct {
     size_t stored, store_bytes, resident;
     float size_x, size_z;
     int resolution;
-    double setup_s;
+    double setup_s, tour_m; /* tour_m: metres the tour flies a frame */
     _run run;
 } _world;
 
@@ -297,6 +297,7 @@ static int _sweep(cli_options *o, int frames, sy_atomic_file *json, sy_error *er
         st = cli_session_open(o, 0, &s, err);
         if (st) break;
         w->setup_s = sy_time_now() - ts;
+        w->tour_m = (double)cli_tour_length(&s.scene.terrain) / frames;
         w->stored = s.scene.store ? veg_store_count(s.scene.store) : 0;
         w->store_bytes = s.scene.store ? veg_store_bytes(s.scene.store) : 0;
         render_frame_desc frame = {.width = o->width, .height = o->height};
@@ -321,13 +322,14 @@ static int _sweep(cli_options *o, int frames, sy_atomic_file *json, sy_error *er
            "the scene's density, with its sample spacing and height range (the rules' share of it varies, so the "
            "stored count does too)\n",
            frames, o->width, o->height, sy_cpu_count());
-    printf("  %9s %9s %11s %7s %8s %10s %10s %10s %9s %9s %10s\n", "asked", "stored", "world m", "samples", "setup s",
-           "median ms", "CPU ms", "select ms", "store MB", "RSS MB", "vs first");
+    printf("  %9s %9s %11s %7s %8s %9s %10s %10s %10s %9s %9s %10s\n", "asked", "stored", "world m", "samples", "setup s",
+           "tour m/f", "median ms", "CPU ms", "select ms", "store MB", "RSS MB", "vs first");
     for (int k = 0; k < done; k++) {
         const _world *w = &worlds[k];
         const _run *r = &w->run;
-        printf("  %9ld %9zu %5.0fx%-5.0f %7d %8.1f %10.2f %10.2f %10.2f %9.1f %9.0f %9.2fx\n", w->want, w->stored, (double)w->size_x,
-               (double)w->size_z, w->resolution, w->setup_s, r->st.median, r->cpu.median, r->select_ms / r->frames,
+        printf("  %9ld %9zu %5.0fx%-5.0f %7d %8.1f %9.1f %10.2f %10.2f %10.2f %9.1f %9.0f %9.2fx\n", w->want, w->stored,
+               (double)w->size_x, (double)w->size_z, w->resolution, w->setup_s, w->tour_m, r->st.median, r->cpu.median,
+               r->select_ms / r->frames,
                (double)w->store_bytes / 1048576.0, (double)w->resident / 1048576.0,
                _ratio(r->st.median, worlds[0].run.st.median));
     }
@@ -340,10 +342,11 @@ static int _sweep(cli_options *o, int frames, sy_atomic_file *json, sy_error *er
             const _run *r = &w->run;
             fprintf(json->fp,
                     "%s\n    {\"trees_wanted\": %ld, \"plants_stored\": %zu, \"size_x_m\": %.2f, \"size_z_m\": %.2f, "
-                    "\"resolution\": %d, \"setup_s\": %.4f, \"frames\": %d, \"frame_ms_median\": %.4f, "
-                    "\"frame_cpu_ms_median\": %.4f, \"select_ms\": %.4f, \"store_bytes\": %zu, \"resident_bytes\": %zu}",
+                    "\"resolution\": %d, \"setup_s\": %.4f, \"tour_m_per_frame\": %.4f, \"frames\": %d, "
+                    "\"frame_ms_median\": %.4f, \"frame_cpu_ms_median\": %.4f, \"select_ms\": %.4f, \"store_bytes\": %zu, "
+                    "\"resident_bytes\": %zu}",
                     k ? "," : "", w->want, w->stored, (double)w->size_x, (double)w->size_z, w->resolution, w->setup_s,
-                    r->frames, r->st.median, r->cpu.median, r->select_ms / r->frames, w->store_bytes, w->resident);
+                    w->tour_m, r->frames, r->st.median, r->cpu.median, r->select_ms / r->frames, w->store_bytes, w->resident);
         }
         fprintf(json->fp, "\n  ]\n}\n");
         if (sy_atomic_commit(json, err)) return _fail(err);

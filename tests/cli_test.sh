@@ -259,7 +259,10 @@ grep -Eq '^ +1000 +[0-9]+ +[0-9]+x[0-9]+ +[0-9]+ ' stdout.txt && grep -Eq '^ +40
     fail "bench --sweep rows: $(cat stdout.txt)"
 [ "$(grep -c '"trees_wanted": ' sweep.json)" -eq 2 ] && grep -q '"frame_ms_median": [0-9.]*, "frame_cpu_ms_median"' sweep.json ||
     fail "bench --sweep JSON: $(cat sweep.json)"
-checks=$((checks + 2))
+# Four times the trees, twice the world's side: its tour flies twice as fast.
+sed -n 's/.*"tour_m_per_frame": \([0-9.]*\).*/\1/p' sweep.json | awk 'NR == 1 { a = $1 } NR == 2 { b = $1 }
+    END { exit !(a > 0 && b > 1.99 * a && b < 2.01 * a) }' || fail "bench --sweep tour speeds: $(cat sweep.json)"
+checks=$((checks + 3))
 # --compare: four modes on one small scene, naive capped at 3 frames (instanced at 5).
 "$SYLVA" bench $T --compare --frames 4 --json cmp.json >stdout.txt 2>stderr.txt || fail "bench --compare: $(cat stderr.txt)"
 for m in sylva instanced naive bare; do
