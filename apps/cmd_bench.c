@@ -31,6 +31,10 @@ static render_camera _path(const terrain_heightfield *hf, int frame, int frames)
     return cli_tour_camera(hf, (float)frame / (float)(frames > 1 ? frames : 1));
 }
 
+/* The metres _path flies a frame: one lap in the run's frames, so a bigger
+ * world or a shorter run flies faster. */
+static double _path_step(const terrain_heightfield *hf, int frames) { return (double)cli_tour_length(hf) / frames; }
+
 /* Order statistics of n frame times, sorted in place. */
 typedef struct {
     double mean, median, p95;
@@ -297,7 +301,7 @@ static int _sweep(cli_options *o, int frames, sy_atomic_file *json, sy_error *er
         st = cli_session_open(o, 0, &s, err);
         if (st) break;
         w->setup_s = sy_time_now() - ts;
-        w->tour_m = (double)cli_tour_length(&s.scene.terrain) / frames;
+        w->tour_m = _path_step(&s.scene.terrain, frames);
         w->stored = s.scene.store ? veg_store_count(s.scene.store) : 0;
         w->store_bytes = s.scene.store ? veg_store_bytes(s.scene.store) : 0;
         render_frame_desc frame = {.width = o->width, .height = o->height};
@@ -404,8 +408,7 @@ int cmd_bench(int argc, char **argv, int first)
     render_camera first_view = _path(&s.scene.terrain, 0, frames);
     cli_sun(&first_view, &frame);
     float lod_scale = frame.lod_scale > 0.0f ? frame.lod_scale : 1.0f;
-    /* One lap in the run's frames: a bigger world or a shorter run flies faster. */
-    double tour_m = (double)cli_tour_length(&s.scene.terrain) / frames;
+    double tour_m = _path_step(&s.scene.terrain, frames);
 
     /* Which runs: the one mode, or every mode in turn on the same path. */
     _run runs[_NMODES] = {{0}};
