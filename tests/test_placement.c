@@ -701,6 +701,18 @@ static int t_levels_by_pixels(void)
     float fade;
     CHECK(veg_lod_level(&p, &v, 15.0f, 0.5f * sw[0][0] * 0.99f, &fade) == VEG_LOD0 &&
           veg_lod_level(&p, &v, 15.0f, 0.5f * sw[0][0] * 1.01f, &fade) == VEG_LOD1);
+    /* ...but never makes an impostor taller than its texels hold: at 0.1 a
+     * plant is LOD1 until 165 px tall (not 1650), and LOD0 above 2500 px. */
+    v.lod_scale = 0.1f;
+    float tall[4] = {2600.0f, 2400.0f, 170.0f, 160.0f};
+    int want[4] = {VEG_LOD0, VEG_LOD1, VEG_LOD1, VEG_IMPOSTOR}, got[4];
+    for (int k = 0; k < 4; k++) got[k] = veg_lod_level(&p, &v, 15.0f, 15.0f * 772.0f / tall[k], &fade);
+    CHECK_MSG(memcmp(got, want, sizeof got) == 0, "at lod_scale 0.1, 2600, 2400, 170 and 160 px: levels %d %d %d %d",
+              got[0], got[1], got[2], got[3]);
+    /* Above 1 the impostor comes later in pixels, as every switch does. */
+    v.lod_scale = 2.0f;
+    CHECK(veg_lod_level(&p, &v, 15.0f, 15.0f * 772.0f / 90.0f, &fade) == VEG_LOD1 &&
+          veg_lod_level(&p, &v, 15.0f, 15.0f * 772.0f / 80.0f, &fade) == VEG_IMPOSTOR);
     return 0;
 }
 
@@ -739,6 +751,16 @@ static int t_whole_cells(void)
     CHECK_MSG(a.whole_cells > 20 && b.whole_cells == 0 && lists_equal,
               "%zu whole cells, %zu and %zu plants drawn, lists %s", a.whole_cells, a.count, b.count,
               lists_equal ? "equal" : "differ");
+    /* The same where the impostor's cap (here under lod1_px) sets its switch. */
+    pol.per_plant = 0, pol.impostor_max_px = 110.0f;
+    REQUIRE(veg_select(s, sp, 2, &view, &pol, NULL, 0, NULL, NULL, &a, &e) == SY_OK);
+    pol.per_plant = 1;
+    REQUIRE(veg_select(s, sp, 2, &view, &pol, NULL, 0, NULL, NULL, &b, &e) == SY_OK);
+    lists_equal = a.count == b.count && memcmp(a.n, b.n, buckets * sizeof *a.n) == 0 &&
+                  memcmp(a.items, b.items, a.count * sizeof *a.items) == 0;
+    CHECK_MSG(a.whole_cells > 20 && lists_equal, "capped: %zu whole cells, %zu and %zu plants drawn, lists %s",
+              a.whole_cells, a.count, b.count, lists_equal ? "equal" : "differ");
+    pol.impostor_max_px = 0.0f;
     /* The canopy band: plants fade out across it and none lie beyond. */
     REQUIRE(isfinite(a.canopy_end) && a.canopy_start < a.canopy_end);
     size_t beyond = 0, fading = 0, bad_fade = 0;

@@ -22,6 +22,7 @@ void veg_lod_policy_defaults(veg_lod_policy *p)
 {
     if (p->lod0_px == 0.0f) p->lod0_px = 250.0f;
     if (p->lod1_px == 0.0f) p->lod1_px = 165.0f;
+    if (p->impostor_max_px == 0.0f) p->impostor_max_px = 165.0f;
     if (p->canopy_px == 0.0f) p->canopy_px = 8.0f;
     if (p->min_px == 0.0f) p->min_px = 3.0f;
     if (p->fade_share == 0.0f) p->fade_share = 0.15f;
@@ -53,11 +54,20 @@ typedef struct {
     veg_draw d;
 } _pick;
 
+static float _px_per_m(const veg_view *v) { return v->px_per_m > 0 ? v->px_per_m : 772.0f; }
+
 /* Metres per metre of plant height at which a plant is `px` pixels tall. */
 static float _reach(const veg_view *v, float px)
 {
-    float f = v->px_per_m > 0 ? v->px_per_m : 772.0f, s = v->lod_scale > 0 ? v->lod_scale : 1.0f;
-    return f * s / px;
+    return _px_per_m(v) * (v->lod_scale > 0 ? v->lod_scale : 1.0f) / px;
+}
+
+/* Where LOD1 gives way to the impostor, per metre of height: lod_scale
+ * moves it, but never nearer than where the impostor is impostor_max_px
+ * tall, past which its texels show. */
+static float _impostor_reach(const veg_view *v, const veg_lod_policy *p)
+{
+    return fmaxf(_reach(v, p->lod1_px), _px_per_m(v) / p->impostor_max_px);
 }
 
 /* The level and crossfade of a plant `dist` away whose bands end at t0, t1. */
@@ -79,7 +89,7 @@ static int _level(float dist, float t0, float t1, float share, float *fade)
 
 int veg_lod_level(const veg_lod_policy *policy, const veg_view *view, float height, float dist, float *fade)
 {
-    return _level(dist, height * _reach(view, policy->lod0_px), height * _reach(view, policy->lod1_px),
+    return _level(dist, height * _reach(view, policy->lod0_px), height * _impostor_reach(view, policy),
                   policy->fade_share, fade);
 }
 
@@ -133,7 +143,7 @@ static int _cell_level(const veg_lod_policy *p, const veg_view *v, float h_lo, f
     float share = 1.0f - p->fade_share;
     if (d_min <= 0.0f || d_max >= 0.99f * fminf(canopy_start, h_lo * _reach(v, p->min_px) * share)) return -1;
     float near0 = h_lo * _reach(v, p->lod0_px) * share, far0 = h_hi * _reach(v, p->lod0_px);
-    float near1 = h_lo * _reach(v, p->lod1_px) * share, far1 = h_hi * _reach(v, p->lod1_px);
+    float near1 = h_lo * _impostor_reach(v, p) * share, far1 = h_hi * _impostor_reach(v, p);
     if (d_max < 0.99f * near0) return VEG_LOD0;
     if (d_min > 1.01f * far0 && d_max < 0.99f * near1) return VEG_LOD1;
     if (d_min > 1.01f * far1) return VEG_IMPOSTOR;

@@ -367,7 +367,9 @@ typedef struct veg_view {
 } veg_view;
 
 /* Levels follow a plant's height on screen in pixels (times lod_scale):
- * LOD0 from `lod0_px`, LOD1 from `lod1_px`, the impostor below. Where the
+ * LOD0 from `lod0_px`, LOD1 from `lod1_px`, the impostor below, but never
+ * an impostor taller than `impostor_max_px` (a lod_scale under 1 keeps the
+ * plants between as LOD1). Where the
  * tallest stored plant is under `canopy_px` the forest is the ground's
  * canopy layer and nothing is drawn plant by plant; a plant under `min_px`
  * (a far shrub) is not drawn either. The last `fade_share`
@@ -375,6 +377,8 @@ typedef struct veg_view {
 typedef struct veg_lod_policy {
     float lod0_px;     /* 0: 250 */
     float lod1_px;     /* 0: 165 (a 128-texel impostor tile is about 0.7 texel a pixel there) */
+    float impostor_max_px; /* the tallest an impostor is drawn, whatever lod_scale: taller, its
+                              tile's texels would show as blocks; 0: 165 */
     float canopy_px;   /* 0: 8; negative: no canopy, impostors to the horizon */
     float min_px;      /* a plant under this many pixels tall is not drawn (it fades out first); 0: 3 */
     float fade_share;  /* 0: 0.15 */
