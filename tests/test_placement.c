@@ -803,6 +803,55 @@ static int t_whole_cells(void)
     return 0;
 }
 
+/* Ground cover whose LOD1 is LOD0 itself (the built-in grass) is listed
+ * once, at one level, and still dissolves toward its reach; one with a
+ * reduced LOD1 (a shrub used as ground cover) crossfades between them. */
+static int t_ground_cover_levels(void)
+{
+    world w;
+    REQUIRE(make_world(&w, flat, 1000, 65));
+    REQUIRE(w.sp[2]->lod[0][1].index_count == w.sp[2]->lod[0][0].index_count &&
+            w.sp[1]->lod[0][1].index_count < w.sp[1]->lod[0][0].index_count);
+    enum { N = 320 };
+    veg_instance g[N];
+    for (int k = 0; k < N; k++) /* every 0.25 m out to 80 m, grass and shrubs in turn */
+        g[k] = (veg_instance){{500.0f + 0.25f * (float)(k + 1), 0.0f, 500.0f}, 0.0f, 1.0f, {0, 0}, 1 + k % 2, 0, 0.5f, 0.5f};
+    veg_view view = {.eye = {500.0f, 0.0f, 500.0f}, .lod_scale = 1.0f, .px_per_m = 772.0f};
+    for (int p = 0; p < 6; p++) view.planes[p][3] = 1.0f;
+    const veg_species *const *sp = (const veg_species *const *)w.sp;
+    veg_selection sel = {0};
+    sy_error e = {0};
+    REQUIRE(veg_select(NULL, sp, 3, &view, NULL, g, N, NULL, NULL, &sel, &e) == SY_OK);
+    /* Per species: listings at each level, twins (a negative fade), and
+     * the farthest clump listed without a fade. */
+    size_t at[3][VEG_LODS] = {{0}}, twins[3] = {0};
+    float last_plain[3] = {0};
+    for (size_t b = 0; b < (size_t)3 * VEG_MAX_VARIANTS * VEG_LODS; b++)
+        for (size_t k = sel.first[b]; k < sel.first[b] + sel.n[b]; k++) {
+            int s = (int)(b / ((size_t)VEG_MAX_VARIANTS * VEG_LODS)), l = (int)(b % VEG_LODS);
+            const veg_draw *d = &sel.items[k];
+            at[s][l]++;
+            twins[s] += d->fade < 0.0f;
+            if (d->fade == 0.0f) last_plain[s] = fmaxf(last_plain[s], d->pos[0] - 500.0f);
+        }
+    /* Within reach (70 m): LOD0 to 28 m, LOD1 beyond, fading over its last 30%. */
+    veg_lod_policy pol = {0};
+    veg_lod_policy_defaults(&pol);
+    size_t within[3] = {0};
+    for (int k = 0; k < N; k++)
+        within[g[k].species] += hypotf(g[k].pos[0] - 500.0f, 0.5f * sp[g[k].species]->height) < veg_ground_reach(&pol, &view);
+    CHECK(within[1] > 130 && within[2] > 130);
+    CHECK_MSG(at[2][VEG_LOD1] == 0 && twins[2] == 0 && at[2][VEG_LOD0] == within[2] && last_plain[2] > 48.0f &&
+                  last_plain[2] < 50.0f,
+              "grass: %zu LOD0, %zu LOD1, %zu twins, unfaded to %.1f m", at[2][VEG_LOD0], at[2][VEG_LOD1], twins[2],
+              (double)last_plain[2]);
+    CHECK_MSG(at[1][VEG_LOD0] > 0 && at[1][VEG_LOD1] > 0 && twins[1] > 0 && at[1][VEG_LOD0] + at[1][VEG_LOD1] == within[1] + twins[1],
+              "shrubs: %zu LOD0, %zu LOD1, %zu twins", at[1][VEG_LOD0], at[1][VEG_LOD1], twins[1]);
+    veg_selection_free(&sel);
+    free_world(&w);
+    return 0;
+}
+
 /* The canopy layer keeps the crowns' area cell by cell, and their colour. */
 static int t_canopy(void)
 {
@@ -878,4 +927,4 @@ static int t_canopy(void)
 
 TEST_MAIN(TEST(t_rules_surface_spacing), TEST(t_density_on_flat_ground), TEST(t_memory_follows_plants), TEST(t_deterministic),
           TEST(t_obstacle_blocks_or_carries), TEST(t_ground_cover), TEST(t_files), TEST(t_select),
-          TEST(t_levels_by_pixels), TEST(t_whole_cells), TEST(t_canopy))
+          TEST(t_levels_by_pixels), TEST(t_whole_cells), TEST(t_ground_cover_levels), TEST(t_canopy))

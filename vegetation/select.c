@@ -127,10 +127,15 @@ static void _add(_pick **picks, size_t *np, size_t *cap, int *nomem, uint32_t bu
 
 /* The draw list of a plant. Stored variants come from the 16 the store
  * keeps; a species with fewer shapes folds them onto its own. */
-static uint32_t _bucket(const veg_species *sp, int species, int variant, int lod)
+static int _variant(const veg_species *sp, int variant)
 {
     int nv = sp->variant_count < 1 ? 1 : (sp->variant_count > VEG_MAX_VARIANTS ? VEG_MAX_VARIANTS : sp->variant_count);
-    return (uint32_t)(((size_t)species * VEG_MAX_VARIANTS + (size_t)(variant % nv)) * VEG_LODS + (size_t)lod);
+    return variant % nv;
+}
+
+static uint32_t _bucket(const veg_species *sp, int species, int variant, int lod)
+{
+    return (uint32_t)(((size_t)species * VEG_MAX_VARIANTS + (size_t)_variant(sp, variant)) * VEG_LODS + (size_t)lod);
 }
 
 /* The one level every plant of a cell takes, or -1 when they may differ or
@@ -293,8 +298,13 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
         int lod = _level(dist, 0.4f * reach, reach, policy.fade_share * 2.0f, &fade);
         if (lod == VEG_IMPOSTOR) continue;
         /* The reference keeps LOD0 throughout but dissolves at the reach as
-         * the levels do, so the two differ only in the levels. */
-        if (policy.all_lod0) {
+         * the levels do, so the two differ only in the levels. So does a
+         * clump whose LOD1 is no reduction (the built-in grass, 6
+         * triangles): lit per vertex at both levels, it looks the same at
+         * either, and a crossfade would only draw it twice. */
+        const veg_mesh *lods = sp->lod[_variant(sp, v->variant)];
+        int one_level = policy.all_lod0 || lods[1].index_count >= lods[0].index_count;
+        if (one_level) {
             if (lod == VEG_LOD0) fade = 0.0f;
             lod = VEG_LOD0;
         }
@@ -303,7 +313,7 @@ sy_status veg_select(const veg_store *store, const veg_species *const *species, 
                       fade, 0.0f};
         uint32_t b = _bucket(sp, v->species, v->variant, lod);
         _add(&picks, &np, &cap, &nomem, b, &d);
-        if (fade > 0.0f && lod == VEG_LOD0 && !policy.all_lod0) {
+        if (fade > 0.0f && lod == VEG_LOD0 && !one_level) {
             d.fade = -fade;
             _add(&picks, &np, &cap, &nomem, b + 1, &d);
         }
