@@ -81,6 +81,7 @@ typedef struct {
 typedef struct {
     cli_session *s;
     int path_frames; /* the path's length: a capped run flies its first frames */
+    const render_camera *held; /* --camera: this view every frame instead of the tour */
     frame_target *target;
     long png_every; /* keep every K-th frame as a PNG; 0: none */
 } _bench;
@@ -115,7 +116,7 @@ static sy_status _fly(const _bench *b, const render_frame_desc *frames, _run *co
     double told = sy_time_now();
     int planned = runs[0]->frames, done[_MAX_PAIRED] = {0};
     for (int f = -1; f < planned && !cli_interrupted; f++) {
-        render_camera cam = _path(&s->scene.terrain, f < 0 ? 0 : f, b->path_frames);
+        render_camera cam = b->held ? *b->held : _path(&s->scene.terrain, f < 0 ? 0 : f, b->path_frames);
         if (s->scene.wind) wind_field_run(s->scene.wind, 1);
         for (int turn = 0; turn < n && !cli_interrupted; turn++) {
             int k = (f + 1 + turn) % n;
@@ -308,7 +309,7 @@ static int _sweep(cli_options *o, int frames, sy_atomic_file *json, sy_error *er
         cli_frame_plants(&s, &frame);
         render_camera first_view = _path(&s.scene.terrain, 0, frames);
         cli_sun(&first_view, &frame);
-        _bench b = {&s, frames, NULL, 0};
+        _bench b = {.s = &s, .path_frames = frames};
         char name[32];
         snprintf(name, sizeof name, "sylva %ld", w->want);
         w->run = (_run){.name = name, .frames = frames, .planned = frames, .ms = buf, .cpu_ms = buf + frames};
@@ -368,7 +369,7 @@ int cmd_bench(int argc, char **argv, int first)
     sy_error err = {0};
     cli_options o;
     if (cli_parse(argc, argv, first, "bench",
-                  CLI_SCENE | CLI_BACKEND | CLI_SIZE | CLI_INSTANCES | CLI_BENCH | CLI_TARGET, &o, &err))
+                  CLI_SCENE | CLI_BACKEND | CLI_SIZE | CLI_CAMERA | CLI_INSTANCES | CLI_BENCH | CLI_TARGET, &o, &err))
         return _fail(&err);
     sy_status rc = SY_OK;
     if (o.compare && o.have_mode)
@@ -376,9 +377,13 @@ int cmd_bench(int argc, char **argv, int first)
     else if (o.compare && o.target_ms > 0.0)
         rc = sy_fail(&err, SY_ERR_INPUT,
                      "--target-ms: not with --compare, which draws every mode at the same settings");
-    else if (o.sweep_count && (o.compare || o.have_mode || o.target_ms > 0.0 || o.png_every))
+    else if (o.sweep_count && (o.compare || o.have_mode || o.target_ms > 0.0 || o.png_every || o.have_camera))
         rc = sy_fail(&err, SY_ERR_INPUT, "--sweep: flies the sylva mode at the scene's settings; not with %s",
-                     o.compare ? "--compare" : o.have_mode ? "--mode" : o.target_ms > 0.0 ? "--target-ms" : "--png-every");
+                     o.compare               ? "--compare"
+                     : o.have_mode           ? "--mode"
+                     : o.target_ms > 0.0     ? "--target-ms"
+                     : o.png_every           ? "--png-every"
+                                             : "--camera (each world has its own tour)");
     if (rc) {
         cli_free(&o);
         return _fail(&err);
@@ -405,10 +410,17 @@ int cmd_bench(int argc, char **argv, int first)
     double setup = sy_time_now() - t0;
     render_frame_desc frame = {.width = o.width, .height = o.height};
     cli_frame_plants(&s, &frame);
-    render_camera first_view = _path(&s.scene.terrain, 0, frames);
+    render_camera first_view = o.have_camera ? o.camera : _path(&s.scene.terrain, 0, frames);
     cli_sun(&first_view, &frame);
     float lod_scale = frame.lod_scale > 0.0f ? frame.lod_scale : 1.0f;
-    double tour_m = _path_step(&s.scene.terrain, frames);
+    double tour_m = o.have_camera ? 0.0 : _path_step(&s.scene.terrain, frames);
+    /* Where the frames are drawn from, for the header line. */
+    char where[128];
+    if (o.have_camera)
+        snprintf(where, sizeof where, "the camera held at %.1f,%.1f,%.1f,%.1f,%.1f", (double)o.camera.eye[0],
+                 (double)o.camera.eye[1], (double)o.camera.eye[2], (double)o.camera.yaw_deg, (double)o.camera.pitch_deg);
+    else
+        snprintf(where, sizeof where, "the tour flies %.1f m a frame", tour_m);
 
     /* Which runs: the one mode, or every mode in turn on the same path. */
     _run runs[_NMODES] = {{0}};
@@ -431,7 +443,8 @@ int cmd_bench(int argc, char **argv, int first)
     double *scratch = buf + (size_t)(2 * nruns) * (size_t)frames;
     frame_target target;
     if (o.target_ms > 0.0) frame_target_init(&target, o.target_ms, frame.lod_scale, frame.pixel_error);
-    _bench b = {&s, frames, o.target_ms > 0.0 ? &target : NULL, o.png_every};
+    _bench b = {.s = &s, .path_frames = frames, .held = o.have_camera ? &o.camera : NULL,
+                .target = o.target_ms > 0.0 ? &target : NULL, .png_every = o.png_every};
     for (int m = 0; m < _NMODES; m++) runs[m].name = _mode_names[m];
     cli_graceful = 1; /* Ctrl-C stops between frames; what was measured is reported */
     render_frame_desc descs[_NMODES] = {{0}};
@@ -489,9 +502,8 @@ int cmd_bench(int argc, char **argv, int first)
         bare_cpu_ratio = _ratio(runs[_SYLVA].cpu.median, runs[_BARE].cpu.median);
     }
     if (o.compare) {
-        printf("bench --compare: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s; the tour "
-               "flies %.1f m a frame\n",
-               frames, o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup, tour_m);
+        printf("bench --compare: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s; %s\n", frames,
+               o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup, where);
         for (int m = 0; m < _NMODES; m++) {
             const _run *r = &runs[m];
             if (!r->frames) {
@@ -513,10 +525,8 @@ int cmd_bench(int argc, char **argv, int first)
         if (all_flown)
             printf("  ratios of CPU medians: naive/sylva %.1fx, sylva/bare %.2fx\n", naive_cpu_ratio, bare_cpu_ratio);
     } else {
-        printf("bench %s: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s; the tour flies %.1f m "
-               "a frame\n",
-               main_run->name, frames, o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup,
-               tour_m);
+        printf("bench %s: %d frames at %dx%d on %s (%s), %d cores, lod_scale %.2f; setup %.2f s; %s\n", main_run->name,
+               frames, o.width, o.height, backend, renderer, sy_cpu_count(), (double)lod_scale, setup, where);
         _print_run(main_run, stored);
     }
     double settled_median = 0.0;
@@ -549,6 +559,9 @@ int cmd_bench(int argc, char **argv, int first)
                 (double)r->sum.terrain_error_px / n, _per_frame((size_t)r->sum.terrain_chunks_drawn, r),
                 _per_frame((size_t)r->sum.terrain_chunks_hidden, r), _per_frame(r->sum.plant_draws, r), (double)lod_scale,
                 cli_interrupted ? "true" : "false");
+        if (o.have_camera)
+            fprintf(json.fp, ",\n  \"camera\": [%.4f, %.4f, %.4f, %.4f, %.4f]", (double)o.camera.eye[0],
+                    (double)o.camera.eye[1], (double)o.camera.eye[2], (double)o.camera.yaw_deg, (double)o.camera.pitch_deg);
         /* Each frame in flight order, so a slow one can be found on the
          * path (and kept with --png-every 1 for a look). */
         for (int k = 0; k < 2; k++) {

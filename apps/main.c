@@ -35,6 +35,8 @@ static const char *_usage =
     "            the slow baselines, which fly a few frames)\n"
     "            [--target-ms N] (settle plant LOD and terrain error to N ms)\n"
     "            [--png-every K] (keep frames 1, K+1, ... as bench-MODE-NNNN.png)\n"
+    "            [--camera X,Y,Z,YAW,PITCH] (time that one view, as render draws it,\n"
+    "            instead of flying the circle; the wind goes on)\n"
     "            [--sweep trees=N1,N2,...] (worlds of that many trees and shrubs at the\n"
     "            scene's density: how frame, selection and memory grow with the world)\n"
     "            [--backend egl|osmesa] (default: EGL when it works, else OSMesa)\n"

@@ -263,6 +263,20 @@ grep -Eq '^ +1000 +[0-9]+ +[0-9]+x[0-9]+ +[0-9]+ ' stdout.txt && grep -Eq '^ +40
 sed -n 's/.*"tour_m_per_frame": \([0-9.]*\).*/\1/p' sweep.json | awk 'NR == 1 { a = $1 } NR == 2 { b = $1 }
     END { exit !(a > 0 && b > 1.99 * a && b < 2.01 * a) }' || fail "bench --sweep tour speeds: $(cat sweep.json)"
 checks=$((checks + 3))
+# --camera holds one view: every frame draws the ground render draws there
+# (the same terrain triangles), and the header and JSON say where.
+C=256,330,400,20,-25
+"$SYLVA" render $T --camera $C --out held.png >render.txt 2>stderr.txt || fail "render --camera: $(cat stderr.txt)"
+"$SYLVA" bench $T --camera $C --frames 3 --json held.json >stdout.txt 2>stderr.txt || fail "bench --camera: $(cat stderr.txt)"
+tris=$(sed -n 's/.*; \([0-9]*\) terrain triangles at .*/\1/p' render.txt)
+[ -n "$tris" ] && grep -q " $tris terrain triangles (error" stdout.txt ||
+    fail "bench --camera drew other ground than render: $(cat render.txt) $(cat stdout.txt)"
+grep -q '; the camera held at 256.0,330.0,400.0,20.0,-25.0$' stdout.txt &&
+    grep -q '"camera": \[256.0000, 330.0000, 400.0000, 20.0000, -25.0000\]' held.json &&
+    grep -q '"tour_m_per_frame": 0.0000' held.json || fail "bench --camera header or JSON: $(head -1 stdout.txt)"
+checks=$((checks + 2))
+expect_bad "--camera '1,2': only 2 values" bench --camera 1,2
+expect_bad "--sweep: flies the sylva mode at the scene's settings; not with --camera" bench --sweep trees=100 --camera $C
 # --compare: four modes on one small scene, naive capped at 3 frames (instanced at 5).
 "$SYLVA" bench $T --compare --frames 4 --json cmp.json >stdout.txt 2>stderr.txt || fail "bench --compare: $(cat stderr.txt)"
 for m in sylva instanced naive bare; do
