@@ -130,7 +130,7 @@ static void _add(_pick **picks, size_t *np, size_t *cap, int *nomem, uint32_t bu
 static int _variant(const veg_species *sp, int variant)
 {
     int nv = sp->variant_count < 1 ? 1 : (sp->variant_count > VEG_MAX_VARIANTS ? VEG_MAX_VARIANTS : sp->variant_count);
-    return variant % nv;
+    return (int)((unsigned)variant % (unsigned)nv); /* a caller's negative variant still lands on a shape */
 }
 
 static uint32_t _bucket(const veg_species *sp, int species, int variant, int lod)
