@@ -716,6 +716,13 @@ static int t_levels_by_pixels(void)
     return 0;
 }
 
+/* The same draw lists: runs of the same lengths holding the same plants. */
+static int same_lists(const veg_selection *a, const veg_selection *b, size_t buckets)
+{
+    return a->count == b->count && memcmp(a->n, b->n, buckets * sizeof *a->n) == 0 &&
+           memcmp(a->items, b->items, a->count * sizeof *a->items) == 0;
+}
+
 /* Whole cells taken at one level give the very draw lists that testing
  * every plant gives, and past the canopy band nothing is drawn. */
 static int t_whole_cells(void)
@@ -746,8 +753,7 @@ static int t_whole_cells(void)
     pol.per_plant = 1;
     REQUIRE(veg_select(s, sp, 2, &view, &pol, NULL, 0, NULL, NULL, &b, &e) == SY_OK);
     size_t buckets = (size_t)2 * VEG_MAX_VARIANTS * VEG_LODS;
-    int lists_equal = a.count == b.count && memcmp(a.n, b.n, buckets * sizeof *a.n) == 0 &&
-                      memcmp(a.items, b.items, a.count * sizeof *a.items) == 0;
+    int lists_equal = same_lists(&a, &b, buckets);
     CHECK_MSG(a.whole_cells > 20 && b.whole_cells == 0 && lists_equal,
               "%zu whole cells, %zu and %zu plants drawn, lists %s", a.whole_cells, a.count, b.count,
               lists_equal ? "equal" : "differ");
@@ -756,8 +762,7 @@ static int t_whole_cells(void)
     REQUIRE(veg_select(s, sp, 2, &view, &pol, NULL, 0, NULL, NULL, &a, &e) == SY_OK);
     pol.per_plant = 1;
     REQUIRE(veg_select(s, sp, 2, &view, &pol, NULL, 0, NULL, NULL, &b, &e) == SY_OK);
-    lists_equal = a.count == b.count && memcmp(a.n, b.n, buckets * sizeof *a.n) == 0 &&
-                  memcmp(a.items, b.items, a.count * sizeof *a.items) == 0;
+    lists_equal = same_lists(&a, &b, buckets);
     CHECK_MSG(a.whole_cells > 20 && lists_equal, "capped: %zu whole cells, %zu and %zu plants drawn, lists %s",
               a.whole_cells, a.count, b.count, lists_equal ? "equal" : "differ");
     pol.impostor_max_px = 0.0f;
