@@ -147,8 +147,8 @@ static int _cell_level(const veg_lod_policy *p, const veg_view *v, float h_lo, f
 {
     float share = 1.0f - p->fade_share;
     if (d_min <= 0.0f || d_max >= 0.99f * fminf(canopy_start, h_lo * _reach(v, p->min_px) * share)) return -1;
-    float near0 = h_lo * _reach(v, p->lod0_px) * share, far0 = h_hi * _reach(v, p->lod0_px);
-    float near1 = h_lo * _impostor_reach(v, p) * share, far1 = h_hi * _impostor_reach(v, p);
+    float r0 = _reach(v, p->lod0_px), r1 = _impostor_reach(v, p);
+    float near0 = h_lo * r0 * share, far0 = h_hi * r0, near1 = h_lo * r1 * share, far1 = h_hi * r1;
     if (d_max < 0.99f * near0) return VEG_LOD0;
     if (d_min > 1.01f * far0 && d_max < 0.99f * near1) return VEG_LOD1;
     if (d_min > 1.01f * far1) return VEG_IMPOSTOR;
